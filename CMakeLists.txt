@@ -1,0 +1,38 @@
+cmake_minimum_required(VERSION 3.18...4.5)
+project(gtmr VERSION 0.1.0 LANGUAGES CXX)
+
+# Build options. `pip install .` (scikit-build-core) turns the Python module on;
+# a plain CMake build gives the C++ library and, with GTMR_BUILD_TESTS, its tests.
+option(GTMR_BUILD_PYTHON "Build the pybind11 module gtmr_core" OFF)
+option(GTMR_BUILD_TESTS "Build the C++ unit tests (ctest)" OFF)
+option(GTMR_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+if(GTMR_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# Dependencies come from Debian: libeigen3-dev, libcgal-dev (with GMP, MPFR, Boost).
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+set(CMAKE_POLICY_DEFAULT_CMP0167 NEW)  # CGAL finds Boost through Boost's own CMake config
+set(CGAL_DO_NOT_WARN_ABOUT_CMAKE_BUILD_TYPE TRUE)
+find_package(CGAL REQUIRED)
+find_package(Threads REQUIRED)
+
+add_subdirectory(cpp)
+
+if(GTMR_BUILD_PYTHON)
+  add_subdirectory(bindings)
+endif()
+
+if(GTMR_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests/cpp)
+endif()

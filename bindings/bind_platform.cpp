@@ -1,0 +1,205 @@
+// Platform, GTMR generator, allocation and zonotopes.
+#include <cmath>
+#include <sstream>
+
+#include <pybind11/eigen.h>
+#include <pybind11/stl.h>
+
+#include "bindings.hpp"
+#include "convert.hpp"
+#include "gtmr/allocation.hpp"
+#include "gtmr/platform.hpp"
+#include "gtmr/zonotope.hpp"
+
+namespace py = pybind11;
+using namespace gtmr;
+
+namespace gtmr_bindings {
+
+namespace {
+
+Mat3 inertia_or_default(const py::object& inertia, const Mat3& fallback) {
+  if (inertia.is_none()) return fallback;
+  py::array_t<double> a = py::array_t<double, py::array::forcecast>::ensure(inertia);
+  if (a && a.ndim() == 1) {
+    const VecX d = to_vector(inertia, 3, "inertia");
+    return d.asDiagonal();
+  }
+  return to_matrix(inertia, 3, 3, "inertia");
+}
+
+Platform platform_from_arrays(const py::object& positions, const py::object& axes, const py::object& spins,
+                              const py::object& c_f, const py::object& kappa, const py::object& u_max,
+                              const py::object& mass, double thrust_to_weight, const py::object& inertia, double g) {
+  const MatX P = to_matrix(positions, -1, 3, "positions");
+  const long n = static_cast<long>(P.rows());
+  if (n < 1) throw py::value_error("positions: expected at least 1 rotor");
+  const MatX Z = to_matrix(axes, n, 3, "axes");
+  const VecX s = to_vector(spins, n, "spins");
+  const VecX cf = to_vector(c_f, n, "c_f"), kp = to_vector(kappa, n, "kappa"), um = to_vector(u_max, n, "u_max");
+  Platform p;
+  p.rotors.resize(static_cast<std::size_t>(n));
+  for (long i = 0; i < n; ++i) {
+    Rotor& r = p.rotors[static_cast<std::size_t>(i)];
+    r.position = P.row(i).transpose();
+    r.axis = Z.row(i).transpose();
+    if (s[i] != 1.0 && s[i] != -1.0) {
+      std::ostringstream os;
+      os << "spins[" << i << "] = " << s[i] << ": expected +1 (clockwise) or -1 (counter-clockwise)";
+      throw py::value_error(os.str());
+    }
+    r.spin = static_cast<int>(s[i]);
+    r.c_f = cf[i];
+    r.kappa = kp[i];
+    r.u_max = um[i];
+  }
+  p.g = g;
+  p.inertia = inertia_or_default(inertia, Mat3(Eigen::Vector3d(0.029, 0.029, 0.055).asDiagonal()));
+  if (mass.is_none()) {
+    require_positive(thrust_to_weight, "thrust_to_weight");
+    require_positive(g, "g");
+    for (const Rotor& r : p.rotors) {
+      require_positive(r.c_f, "c_f");
+      require_positive(r.u_max, "u_max");
+    }
+    p.mass = max_total_thrust(p) / (thrust_to_weight * g);
+  } else {
+    p.mass = mass.cast<double>();
+  }
+  validate(p);
+  return p;
+}
+
+template <class Getter>
+py::array_t<double> per_rotor(const Platform& p, Getter get) {
+  py::array_t<double> out(static_cast<py::ssize_t>(p.rotors.size()));
+  for (std::size_t i = 0; i < p.rotors.size(); ++i) out.mutable_data()[i] = get(p.rotors[i]);
+  return out;
+}
+
+MatX3 rows_of(const Mat3X& cols) { return cols.transpose(); }
+
+}  // namespace
+
+void bind_platform(py::module_& m) {
+  m.def("rot_x", &rot_x, py::arg("angle"), "Rotation about x by `angle` [rad], thesis (2.1).");
+  m.def("rot_y", &rot_y, py::arg("angle"), "Rotation about y by `angle` [rad], thesis (2.2).");
+  m.def("rot_z", &rot_z, py::arg("angle"), "Rotation about z by `angle` [rad], thesis (2.3).");
+
+  py::class_<Platform>(m, "Platform", R"doc(
+A rigid body with n rotors (MODEL.md section 1), body frame z up.
+
+Platform(positions, axes, spins, c_f=1.0, kappa=0.0, u_max=1.0, mass=None,
+         thrust_to_weight=2.0, inertia=None, g=9.81)
+
+positions : (n, 3) rotor positions [m]
+axes      : (n, 3) thrust directions (normalised on use)
+spins     : (n,) +1 clockwise, -1 counter-clockwise, seen from above along the axis
+c_f       : thrust coefficient [N per unit input], scalar or (n,)
+kappa     : drag coefficient magnitude [N m per unit input], scalar or (n,)
+u_max     : input upper bound [unit input], scalar or (n,)
+mass      : [kg]; None: m g = sum(c_f u_max) / thrust_to_weight
+inertia   : (3, 3) or its diagonal (3,) [kg m^2]; None: diag(0.029, 0.029, 0.055)
+g         : [m/s^2]
+)doc")
+      .def(py::init(&platform_from_arrays), py::arg("positions"), py::arg("axes"), py::arg("spins"),
+           py::arg("c_f") = 1.0, py::arg("kappa") = 0.0, py::arg("u_max") = 1.0, py::arg("mass") = py::none(),
+           py::arg("thrust_to_weight") = 2.0, py::arg("inertia") = py::none(), py::arg("g") = 9.81)
+      .def_property_readonly("n", [](const Platform& p) { return p.rotors.size(); }, "Rotor count.")
+      .def_property_readonly("positions", [](const Platform& p) {
+        MatX3 P(static_cast<Eigen::Index>(p.rotors.size()), 3);
+        for (std::size_t i = 0; i < p.rotors.size(); ++i) P.row(static_cast<Eigen::Index>(i)) = p.rotors[i].position.transpose();
+        return P;
+      }, "(n, 3) rotor positions [m].")
+      .def_property_readonly("axes", [](const Platform& p) { return rows_of(unit_axes(p)); }, "(n, 3) unit thrust axes.")
+      .def_property_readonly("spins", [](const Platform& p) {
+        std::vector<int> s;
+        for (const Rotor& r : p.rotors) s.push_back(r.spin);
+        return s;
+      }, "Spin directions, +1 clockwise, -1 counter-clockwise.")
+      .def_property_readonly("c_f", [](const Platform& p) { return per_rotor(p, [](const Rotor& r) { return r.c_f; }); }, "Thrust coefficients.")
+      .def_property_readonly("kappa", [](const Platform& p) { return per_rotor(p, [](const Rotor& r) { return r.kappa; }); }, "Drag coefficients.")
+      .def_property_readonly("u_max", [](const Platform& p) { return per_rotor(p, [](const Rotor& r) { return r.u_max; }); }, "Input upper bounds.")
+      .def_property_readonly("mass", [](const Platform& p) { return p.mass; }, "Mass [kg].")
+      .def_property_readonly("inertia", [](const Platform& p) { return p.inertia; }, "Inertia [kg m^2].")
+      .def_property_readonly("g", [](const Platform& p) { return p.g; }, "Gravity [m/s^2].")
+      .def_property_readonly("hover_force", [](const Platform& p) { return p.mass * p.g; }, "m g [N].")
+      .def_property_readonly("max_total_thrust", &max_total_thrust, "sum_i c_f,i u_max,i [N].")
+      .def("__repr__", [](const Platform& p) {
+        std::ostringstream os;
+        os << "Platform(n=" << p.rotors.size() << ", mass=" << p.mass << ", g=" << p.g << ")";
+        return os.str();
+      });
+
+  m.def("make_gtmr", [](int n, double alpha, double beta, double arm_length, double c_f, double kappa, double u_max,
+                        const py::object& mass, double thrust_to_weight, const py::object& inertia, double g) {
+        GtmrSpec s;
+        s.n = n;
+        s.alpha = alpha;
+        s.beta = beta;
+        s.arm_length = arm_length;
+        s.c_f = c_f;
+        s.kappa = kappa;
+        s.u_max = u_max;
+        s.mass = mass.is_none() ? std::nan("") : mass.cast<double>();
+        if (!mass.is_none() && std::isnan(s.mass)) require_positive(s.mass, "mass");
+        s.thrust_to_weight = thrust_to_weight;
+        s.inertia = inertia_or_default(inertia, s.inertia);
+        s.g = g;
+        return make_gtmr(s);
+      },
+      py::arg("n"), py::arg("alpha"), py::arg("beta"), py::arg("arm_length") = 1.0, py::arg("c_f") = 1.0,
+      py::arg("kappa") = 0.0, py::arg("u_max") = 1.0, py::arg("mass") = py::none(), py::arg("thrust_to_weight") = 2.0,
+      py::arg("inertia") = py::none(), py::arg("g") = 9.81,
+      R"doc(The generically tilted star-shaped multirotor (thesis (2.17)-(2.20)).
+
+alpha, beta in radians; rotor i (1-based) at Rz(gamma_i) l e1 with axis
+Rz(gamma_i) Ry(beta) Rx((-1)^i alpha) e3, rotor 1 clockwise then alternating.
+mass None: from thrust_to_weight (m g = n c_f u_max / thrust_to_weight).)doc");
+
+  m.def("validate", &validate, py::arg("platform"), "Raise ValueError naming the first invalid field.");
+  m.def("rotated", &rotated, py::arg("platform"), py::arg("R"), "The platform with positions and axes rotated by R.");
+  m.def("max_total_thrust", &max_total_thrust, py::arg("platform"), "sum_i c_f,i u_max,i [N].");
+
+  m.attr("RANK_TOLERANCE") = kRankTolerance;
+  m.def("force_matrix", &force_matrix, py::arg("platform"), "F (3, n): column i = c_f,i z_i (2.23).");
+  m.def("moment_matrix", &moment_matrix, py::arg("platform"), "M (3, n): column i = c_f,i p_i x z_i + s_i kappa_i z_i.");
+  m.def("wrench_matrix", &wrench_matrix, py::arg("platform"), "W = [F; M] (6, n).");
+  m.def("numerical_rank", [](const py::object& A, double tol) { return numerical_rank(to_matrix(A, -1, -1, "A"), tol); },
+        py::arg("A"), py::arg("rel_tol") = kRankTolerance,
+        "Singular values above rel_tol times the largest one.");
+  m.def("kernel_basis", [](const py::object& A, double tol) { return kernel_basis(to_matrix(A, -1, -1, "A"), tol); },
+        py::arg("A"), py::arg("rel_tol") = kRankTolerance, "Orthonormal basis of Ker A (columns).");
+  m.def("row_space_basis", [](const py::object& A, double tol) { return row_space_basis(to_matrix(A, -1, -1, "A"), tol); },
+        py::arg("A"), py::arg("rel_tol") = kRankTolerance, "Orthonormal basis of Im A^T (columns).");
+  m.def("echelon_kernel_basis", [](const py::object& A, double tol) { return echelon_kernel_basis(to_matrix(A, -1, -1, "A"), tol); },
+        py::arg("A"), py::arg("rel_tol") = kRankTolerance,
+        "Kernel basis in SageMath's echelon form (first rows the identity), thesis (3.6).");
+
+  py::class_<Allocation>(m, "Allocation", "F, M, W, ranks and the decoupling T = [A | B] (MODEL.md section 2).")
+      .def_readonly("F", &Allocation::F, "(3, n) force matrix.")
+      .def_readonly("M", &Allocation::M, "(3, n) moment matrix.")
+      .def_readonly("W", &Allocation::W, "(6, n) wrench matrix [F; M].")
+      .def_readonly("rank_F", &Allocation::rank_F)
+      .def_readonly("rank_M", &Allocation::rank_M)
+      .def_readonly("rank_W", &Allocation::rank_W)
+      .def_readonly("fully_actuated", &Allocation::fully_actuated, "rank W = 6.")
+      .def_readonly("A", &Allocation::A, "(n, rank M) orthonormal basis of Im M^T.")
+      .def_readonly("B", &Allocation::B, "(n, n - rank M) orthonormal basis of Ker M.")
+      .def_readonly("T", &Allocation::T, "(n, n) [A | B], orthogonal.");
+  m.def("allocation", &allocation, py::arg("platform"), "Allocation matrices, ranks and decoupling of a platform.");
+
+  m.def("zonotope_volume", [](const py::object& G) { return zonotope_volume(to_matrix(G, -1, -1, "generators")); },
+        py::arg("generators"),
+        "Exact volume of {G x : 0 <= x <= 1} for G of shape (d, n): sum over d-subsets of |det|.");
+  py::class_<Zonotope3>(m, "Zonotope3", "A 3-D zonotope in closed form.")
+      .def_readonly("dimension", &Zonotope3::dimension, "Affine dimension 0..3.")
+      .def_property_readonly("vertices", [](const Zonotope3& z) { return rows_of(z.vertices); }, "(V, 3) vertices.")
+      .def_readonly("A", &Zonotope3::A, "(m, 3) unit facet normals.")
+      .def_readonly("b", &Zonotope3::b, "(m,) offsets: A f <= b.")
+      .def_readonly("facets", &Zonotope3::facets, "Vertex indices of each facet, counter-clockwise from outside.");
+  m.def("zonotope3", [](const py::object& G) { return zonotope3(to_matrix(G, 3, -1, "generators")); },
+        py::arg("generators"), "Vertices and facets of {G x : 0 <= x <= 1}, G of shape (3, n).");
+}
+
+}  // namespace gtmr_bindings

@@ -1,0 +1,12 @@
+// Registration functions of the gtmr_core module, one per group of headers.
+#pragma once
+
+#include <pybind11/pybind11.h>
+
+namespace gtmr_bindings {
+
+void bind_platform(pybind11::module_& m);  // platform.hpp, allocation.hpp, zonotope.hpp
+void bind_geometry(pybind11::module_& m);  // polytope.hpp, zero_moment.hpp
+void bind_analysis(pybind11::module_& m);  // hover.hpp, failure.hpp, report.hpp
+
+}  // namespace gtmr_bindings

@@ -1,0 +1,71 @@
+// Rotor, Platform, the GTMR generator of MODEL.md section 1, and validation.
+//
+// Conventions (MODEL.md section 1): body frame with z up; rotor i produces the
+// thrust c_f u_i along its unit axis z_i and the drag moment s_i kappa_i u_i z_i,
+// with s_i = +1 for a rotor spinning clockwise seen from above along z_i.
+// Inputs are bounded 0 <= u_i <= u_max,i.
+#pragma once
+
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "gtmr/types.hpp"
+
+namespace gtmr {
+
+struct Rotor {
+  Vec3 position = Vec3::Zero();  // [m], body frame
+  Vec3 axis = Vec3::UnitZ();     // thrust direction; any non-zero length (normalised on use)
+  int spin = 1;                  // +1 clockwise, -1 counter-clockwise (seen from above along axis)
+  double c_f = 1.0;              // thrust coefficient [N per unit input], > 0
+  double kappa = 0.0;            // drag coefficient magnitude [N m per unit input], >= 0
+  double u_max = 1.0;            // input upper bound [unit input], > 0
+};
+
+struct Platform {
+  std::vector<Rotor> rotors;
+  double mass = 1.0;                 // [kg], > 0
+  Mat3 inertia = Mat3::Identity();   // [kg m^2], symmetric positive definite
+  double g = 9.81;                   // [m/s^2], > 0
+};
+
+// Parameters of the generically tilted star-shaped multirotor, thesis (2.17)-(2.20).
+// Angles in radians. When `mass` is NaN it follows from the thrust-to-weight
+// ratio: m g = sum_i c_f u_max / thrust_to_weight.
+struct GtmrSpec {
+  int n = 6;
+  double alpha = 0.0;         // sideways tilt, alternating sign [rad]
+  double beta = 0.0;          // inward/outward tilt [rad]
+  double arm_length = 1.0;    // [m]
+  double c_f = 1.0;
+  double kappa = 0.0;
+  double u_max = 1.0;
+  double mass = std::numeric_limits<double>::quiet_NaN();
+  double thrust_to_weight = 2.0;
+  Mat3 inertia = (Eigen::Vector3d(0.029, 0.029, 0.055)).asDiagonal();
+  double g = 9.81;
+};
+
+// The GTMR platform: gamma_i = (i-1) 2 pi / n, p_i = Rz(gamma_i) l e1,
+// z_i = Rz(gamma_i) Ry(beta) Rx((-1)^i alpha) e3, s_i = (-1)^(i+1).
+// Throws std::invalid_argument on invalid parameters.
+Platform make_gtmr(const GtmrSpec& spec);
+
+// Throws std::invalid_argument naming the first invalid field and its accepted range.
+void validate(const Platform& platform);
+
+// Unit thrust axis of every rotor as the columns of a 3 x n matrix.
+Mat3X unit_axes(const Platform& platform);
+
+// Sum of the largest thrusts, sum_i c_f,i u_max,i [N].
+double max_total_thrust(const Platform& platform);
+
+// The same platform seen in a frame rotated by R (positions and axes mapped by R).
+Platform rotated(const Platform& platform, const Mat3& R);
+
+// Helpers used by the validators of every layer (C++ and bindings).
+void require_finite(double value, const std::string& name);
+void require_positive(double value, const std::string& name);
+
+}  // namespace gtmr

@@ -1,0 +1,41 @@
+// The zero-moment force polytope Z0 = { F u : u in U, M u = 0 } (MODEL.md
+// section 3), exact, and the thesis's inner approximation (3.6)-(3.8).
+//
+// Z0 is the image under F of the slice S = { u : lo <= u <= hi, M u = 0 } of the
+// input box. Every vertex of S is a basic solution: n - rank M inputs at a
+// bound, the other rank M solved from M u = 0. The vertices of Z0 are images of
+// vertices of S, so Z0 is the convex hull (polytope.hpp) of F applied to them.
+#pragma once
+
+#include <functional>
+#include <vector>
+
+#include "gtmr/platform.hpp"
+#include "gtmr/polytope.hpp"
+#include "gtmr/types.hpp"
+
+namespace gtmr {
+
+// Enumerates the basic solutions of { u : lo <= u <= hi, M u = 0 }: calls
+// visit(u) for every feasible one (vertices of the slice, possibly repeated when
+// the slice is degenerate). M is k x n of any rank; lo <= hi (equal bounds fix an
+// input). Feasibility is tested with an absolute tolerance of 1e-12 max(hi - lo).
+void for_each_slice_vertex(const MatX& M, const VecX& lo, const VecX& hi,
+                           const std::function<void(const VecX&)>& visit);
+
+// Input bounds of a platform with the rotors in `failed` (0-based) forced to 0.
+void input_bounds(const Platform& platform, const std::vector<int>& failed, VecX& lo, VecX& hi);
+
+// The forces F u of the vertices of the zero-moment slice (3 x V, with repeats).
+Mat3X zero_moment_points(const Platform& platform, const std::vector<int>& failed = {});
+
+// Z0, exact (up to the tolerance of polytope.hpp).
+Polytope zero_moment_polytope(const Platform& platform, const std::vector<int>& failed = {});
+
+// The thesis approximation (MODEL.md section 3): echelon kernel basis, each
+// column shifted by its minimum times 1_n and scaled to u_max, hull of F w_S over
+// the subset sums w_S, each scaled into the input box. Needs 1_n in Ker M;
+// otherwise the result is empty (dimension -1).
+Polytope zero_moment_polytope_thesis(const Platform& platform);
+
+}  // namespace gtmr

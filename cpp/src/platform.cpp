@@ -1,0 +1,145 @@
+#include "gtmr/platform.hpp"
+
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+#include <Eigen/Eigenvalues>
+
+namespace gtmr {
+
+Mat3 rot_x(double a) {
+  const double c = std::cos(a), s = std::sin(a);
+  Mat3 R;
+  R << 1, 0, 0, 0, c, -s, 0, s, c;
+  return R;
+}
+
+Mat3 rot_y(double a) {
+  const double c = std::cos(a), s = std::sin(a);
+  Mat3 R;
+  R << c, 0, s, 0, 1, 0, -s, 0, c;
+  return R;
+}
+
+Mat3 rot_z(double a) {
+  const double c = std::cos(a), s = std::sin(a);
+  Mat3 R;
+  R << c, -s, 0, s, c, 0, 0, 0, 1;
+  return R;
+}
+
+namespace {
+
+std::string fmt(double v) {
+  std::ostringstream os;
+  os.precision(17);
+  os << v;
+  return os.str();
+}
+
+[[noreturn]] void fail(const std::string& name, const std::string& value, const std::string& range) {
+  throw std::invalid_argument(name + " = " + value + ": expected " + range);
+}
+
+}  // namespace
+
+void require_finite(double value, const std::string& name) {
+  if (!std::isfinite(value)) fail(name, fmt(value), "a finite number");
+}
+
+void require_positive(double value, const std::string& name) {
+  require_finite(value, name);
+  if (!(value > 0.0)) fail(name, fmt(value), "a number > 0");
+}
+
+void validate(const Platform& p) {
+  if (p.rotors.empty()) fail("n", "0", "at least 1 rotor");
+  for (std::size_t k = 0; k < p.rotors.size(); ++k) {
+    const Rotor& r = p.rotors[k];
+    const std::string tag = "rotor " + std::to_string(k + 1) + " ";
+    for (int j = 0; j < 3; ++j) {
+      require_finite(r.position[j], tag + "position[" + std::to_string(j) + "]");
+      require_finite(r.axis[j], tag + "axis[" + std::to_string(j) + "]");
+    }
+    if (!(r.axis.norm() > 0.0)) fail(tag + "axis", "[0, 0, 0]", "a non-zero vector");
+    if (r.spin != 1 && r.spin != -1) fail(tag + "spin", std::to_string(r.spin), "+1 (clockwise) or -1 (counter-clockwise)");
+    require_positive(r.c_f, tag + "c_f");
+    require_finite(r.kappa, tag + "kappa");
+    if (r.kappa < 0.0) fail(tag + "kappa", fmt(r.kappa), "kappa >= 0");
+    require_positive(r.u_max, tag + "u_max");
+  }
+  require_positive(p.mass, "mass");
+  require_positive(p.g, "g");
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) require_finite(p.inertia(i, j), "inertia[" + std::to_string(i) + "][" + std::to_string(j) + "]");
+  const double scale = p.inertia.cwiseAbs().maxCoeff();
+  if (!((p.inertia - p.inertia.transpose()).cwiseAbs().maxCoeff() <= 1e-12 * scale))
+    fail("inertia", "a non-symmetric matrix", "a symmetric positive definite 3x3 matrix");
+  const Eigen::SelfAdjointEigenSolver<Mat3> eig(p.inertia, Eigen::EigenvaluesOnly);
+  if (!(eig.eigenvalues().minCoeff() > 0.0))
+    fail("inertia", "a matrix with smallest eigenvalue " + fmt(eig.eigenvalues().minCoeff()),
+         "a symmetric positive definite 3x3 matrix");
+}
+
+Platform make_gtmr(const GtmrSpec& s) {
+  if (s.n < 1) fail("n", std::to_string(s.n), "n >= 1");
+  require_finite(s.alpha, "alpha");
+  require_finite(s.beta, "beta");
+  require_finite(s.arm_length, "arm_length");
+  if (s.arm_length < 0.0) fail("arm_length", fmt(s.arm_length), "arm_length >= 0");
+  require_positive(s.c_f, "c_f");
+  require_finite(s.kappa, "kappa");
+  if (s.kappa < 0.0) fail("kappa", fmt(s.kappa), "kappa >= 0");
+  require_positive(s.u_max, "u_max");
+  require_positive(s.g, "g");
+
+  Platform p;
+  p.rotors.resize(static_cast<std::size_t>(s.n));
+  for (int i = 1; i <= s.n; ++i) {
+    const double gamma = (i - 1) * 2.0 * M_PI / s.n;
+    const double sign = (i % 2 == 0) ? 1.0 : -1.0;  // (-1)^i
+    Rotor& r = p.rotors[static_cast<std::size_t>(i - 1)];
+    const Mat3 Rz = rot_z(gamma);
+    r.position = Rz * (s.arm_length * Vec3::UnitX());
+    r.axis = Rz * rot_y(s.beta) * rot_x(sign * s.alpha) * Vec3::UnitZ();
+    r.spin = (i % 2 == 1) ? 1 : -1;  // (-1)^(i+1): rotor 1 clockwise
+    r.c_f = s.c_f;
+    r.kappa = s.kappa;
+    r.u_max = s.u_max;
+  }
+  p.g = s.g;
+  p.inertia = s.inertia;
+  if (std::isnan(s.mass)) {
+    require_positive(s.thrust_to_weight, "thrust_to_weight");
+    p.mass = max_total_thrust(p) / (s.thrust_to_weight * s.g);
+  } else {
+    p.mass = s.mass;
+  }
+  validate(p);
+  return p;
+}
+
+Mat3X unit_axes(const Platform& p) {
+  Mat3X Z(3, static_cast<Eigen::Index>(p.rotors.size()));
+  for (std::size_t i = 0; i < p.rotors.size(); ++i) Z.col(static_cast<Eigen::Index>(i)) = p.rotors[i].axis.normalized();
+  return Z;
+}
+
+double max_total_thrust(const Platform& p) {
+  double sum = 0.0;
+  for (const Rotor& r : p.rotors) sum += r.c_f * r.u_max;
+  return sum;
+}
+
+Platform rotated(const Platform& p, const Mat3& R) {
+  Platform q = p;
+  for (Rotor& r : q.rotors) {
+    r.position = R * r.position;
+    r.axis = R * r.axis;
+  }
+  q.inertia = R * p.inertia * R.transpose();
+  return q;
+}
+
+}  // namespace gtmr

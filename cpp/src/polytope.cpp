@@ -1,0 +1,487 @@
+#include "gtmr/polytope.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <map>
+#include <numeric>
+
+#include <CGAL/Convex_hull_traits_adapter_2.h>
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Triangulation_3.h>
+#include <CGAL/Triangulation_vertex_base_with_info_3.h>
+#include <CGAL/convex_hull_2.h>
+#include <CGAL/property_map.h>
+
+namespace gtmr {
+
+namespace {
+
+using K = CGAL::Exact_predicates_inexact_constructions_kernel;
+struct VertexId {
+  int id = -1;
+};
+using Vb = CGAL::Triangulation_vertex_base_with_info_3<VertexId, K>;
+using Tds = CGAL::Triangulation_data_structure_3<Vb>;
+using Triangulation = CGAL::Triangulation_3<K, Tds>;
+using Vec2 = Eigen::Vector2d;
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+// Points closer than tol (per coordinate) merge, first one kept.
+std::vector<Vec3> unique_points(const Mat3X& pts, double tol) {
+  std::vector<int> order(static_cast<std::size_t>(pts.cols()));
+  std::iota(order.begin(), order.end(), 0);
+  std::sort(order.begin(), order.end(), [&](int i, int j) { return pts(0, i) < pts(0, j); });
+  std::vector<Vec3> out;
+  std::vector<double> xs;
+  for (int i : order) {
+    const Vec3 p = pts.col(i);
+    bool dup = false;
+    for (std::size_t k = out.size(); k-- > 0;) {
+      if (p.x() - xs[k] > tol) break;
+      if ((out[k] - p).cwiseAbs().maxCoeff() <= tol) {
+        dup = true;
+        break;
+      }
+    }
+    if (!dup) {
+      out.push_back(p);
+      xs.push_back(p.x());
+    }
+  }
+  return out;
+}
+
+struct Frame {
+  int dim = 0;
+  Vec3 origin = Vec3::Zero(), u = Vec3::UnitX(), v = Vec3::UnitY(), n = Vec3::UnitZ();
+  double diameter = 0.0;
+};
+
+// Affine dimension within kGeometryTolerance, with an orthonormal frame (u, v, n).
+Frame affine_frame(const std::vector<Vec3>& P) {
+  Frame f;
+  f.origin = P[0];
+  double d1 = 0.0, magnitude = 0.0;
+  std::size_t i1 = 0;
+  for (std::size_t i = 0; i < P.size(); ++i) {
+    magnitude = std::max(magnitude, P[i].cwiseAbs().maxCoeff());
+    const double d = (P[i] - P[0]).norm();
+    if (d > d1) { d1 = d; i1 = i; }
+  }
+  f.diameter = d1;
+  if (!(d1 > kGeometryTolerance * magnitude) || d1 == 0.0) { f.dim = 0; return f; }
+  f.u = (P[i1] - P[0]) / d1;
+  double d2 = 0.0;
+  std::size_t i2 = 0;
+  for (std::size_t i = 0; i < P.size(); ++i) {
+    const Vec3 w = P[i] - P[0];
+    const double d = (w - w.dot(f.u) * f.u).norm();
+    if (d > d2) { d2 = d; i2 = i; }
+  }
+  f.n = f.u.unitOrthogonal();
+  f.v = f.n.cross(f.u);
+  if (!(d2 > kGeometryTolerance * d1)) { f.dim = 1; return f; }
+  f.n = f.u.cross(P[i2] - P[0]).normalized();
+  f.v = f.n.cross(f.u);
+  double d3 = 0.0;
+  for (const Vec3& p : P) d3 = std::max(d3, std::abs(f.n.dot(p - P[0])));
+  f.dim = d3 > kGeometryTolerance * d1 ? 3 : 2;
+  return f;
+}
+
+void set_hrep(Polytope& poly, const std::vector<Vec3>& normals, const std::vector<double>& offsets) {
+  poly.A.resize(static_cast<Eigen::Index>(normals.size()), 3);
+  poly.b.resize(static_cast<Eigen::Index>(normals.size()));
+  for (std::size_t k = 0; k < normals.size(); ++k) {
+    poly.A.row(static_cast<Eigen::Index>(k)) = normals[k].transpose();
+    poly.b[static_cast<Eigen::Index>(k)] = offsets[k];
+  }
+}
+
+void set_vertices(Polytope& poly, const std::vector<Vec3>& V) {
+  poly.vertices.resize(3, static_cast<Eigen::Index>(V.size()));
+  for (std::size_t i = 0; i < V.size(); ++i) poly.vertices.col(static_cast<Eigen::Index>(i)) = V[i];
+}
+
+bool collinear(const Vec3& a, const Vec3& b, const Vec3& c) {
+  const Vec3 e1 = b - a, e2 = c - b;
+  return e1.cross(e2).norm() <= kGeometryTolerance * e1.norm() * e2.norm() || e1.norm() == 0.0 || e2.norm() == 0.0;
+}
+
+// Drops loop vertices where the boundary goes straight on.
+std::vector<int> drop_collinear(std::vector<int> loop, const std::vector<Vec3>& P) {
+  bool changed = true;
+  while (changed && loop.size() > 3) {
+    changed = false;
+    for (std::size_t k = 0; k < loop.size() && loop.size() > 3; ++k) {
+      const std::size_t m = loop.size();
+      if (collinear(P[static_cast<std::size_t>(loop[(k + m - 1) % m])], P[static_cast<std::size_t>(loop[k])],
+                    P[static_cast<std::size_t>(loop[(k + 1) % m])])) {
+        loop.erase(loop.begin() + static_cast<std::ptrdiff_t>(k));
+        changed = true;
+      }
+    }
+  }
+  return loop;
+}
+
+void finish_edges(Polytope& poly) {
+  std::vector<std::array<int, 2>> edges;
+  for (const auto& f : poly.facets)
+    for (std::size_t k = 0; k < f.size(); ++k) {
+      int a = f[k], b = f[(k + 1) % f.size()];
+      if (f.size() == 2 && k == 1) break;
+      edges.push_back({std::min(a, b), std::max(a, b)});
+    }
+  std::sort(edges.begin(), edges.end());
+  edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
+  poly.edges = edges;
+}
+
+Polytope flat_polytope(const std::vector<Vec3>& P, const Frame& f) {
+  Polytope poly;
+  poly.dimension = f.dim;
+  std::vector<Vec3> normals;
+  std::vector<double> offsets;
+  auto both = [&](const Vec3& a, double b_pos, double b_neg) {
+    normals.push_back(a);
+    offsets.push_back(b_pos);
+    normals.push_back(-a);
+    offsets.push_back(b_neg);
+  };
+  if (f.dim == 0) {
+    set_vertices(poly, {P[0]});
+    for (int j = 0; j < 3; ++j) both(Vec3::Unit(j), P[0][j], -P[0][j]);
+  } else if (f.dim == 1) {
+    std::size_t lo = 0, hi = 0;
+    for (std::size_t i = 0; i < P.size(); ++i) {
+      const double s = f.u.dot(P[i]);
+      if (s < f.u.dot(P[lo])) lo = i;
+      if (s > f.u.dot(P[hi])) hi = i;
+    }
+    set_vertices(poly, {P[lo], P[hi]});
+    both(f.u, f.u.dot(P[hi]), -f.u.dot(P[lo]));
+    both(f.v, f.v.dot(f.origin), -f.v.dot(f.origin));
+    both(f.n, f.n.dot(f.origin), -f.n.dot(f.origin));
+    poly.facets.push_back({0, 1});
+  } else {
+    std::vector<K::Point_2> pts2;
+    for (const Vec3& p : P) pts2.emplace_back(f.u.dot(p - f.origin), f.v.dot(p - f.origin));
+    std::vector<std::size_t> idx(P.size()), hull;
+    std::iota(idx.begin(), idx.end(), 0);
+    using Traits = CGAL::Convex_hull_traits_adapter_2<K, CGAL::Pointer_property_map<K::Point_2>::type>;
+    CGAL::convex_hull_2(idx.begin(), idx.end(), std::back_inserter(hull), Traits(CGAL::make_property_map(pts2)));
+    std::vector<int> loop(hull.begin(), hull.end());
+    loop = drop_collinear(loop, P);
+    std::vector<Vec3> V;
+    std::vector<int> polygon;
+    for (int i : loop) {
+      polygon.push_back(static_cast<int>(V.size()));
+      V.push_back(P[static_cast<std::size_t>(i)]);
+    }
+    set_vertices(poly, V);
+    both(f.n, f.n.dot(f.origin), -f.n.dot(f.origin));
+    for (std::size_t k = 0; k < V.size(); ++k) {
+      const Vec3 e = (V[(k + 1) % V.size()] - V[k]).cross(f.n).normalized();
+      normals.push_back(e);
+      offsets.push_back(e.dot(V[k]));
+    }
+    poly.facets.push_back(polygon);
+  }
+  set_hrep(poly, normals, offsets);
+  finish_edges(poly);
+  return poly;
+}
+
+int find_root(std::vector<int>& parent, int x) {
+  while (parent[static_cast<std::size_t>(x)] != x) {
+    parent[static_cast<std::size_t>(x)] = parent[static_cast<std::size_t>(parent[static_cast<std::size_t>(x)])];
+    x = parent[static_cast<std::size_t>(x)];
+  }
+  return x;
+}
+
+Polytope solid_polytope(const std::vector<Vec3>& P, const Frame& frame) {
+  Triangulation t;
+  Triangulation::Cell_handle hint;
+  for (std::size_t i = 0; i < P.size(); ++i) {
+    const auto vh = t.insert(K::Point_3(P[i].x(), P[i].y(), P[i].z()), hint);
+    if (vh->info().id < 0) vh->info().id = static_cast<int>(i);
+    hint = vh->cell();
+  }
+  if (t.dimension() < 3) {
+    Frame flat = frame;
+    flat.dim = 2;
+    return flat_polytope(P, flat);
+  }
+  std::vector<Triangulation::Cell_handle> cells;
+  t.incident_cells(t.infinite_vertex(), std::back_inserter(cells));
+  Vec3 inside = Vec3::Zero();
+  int count = 0;
+  for (auto v = t.finite_vertices_begin(); v != t.finite_vertices_end(); ++v, ++count)
+    inside += P[static_cast<std::size_t>(v->info().id)];
+  inside /= count;
+
+  struct Tri { std::array<int, 3> v; Vec3 n; double b; double area; };
+  std::vector<Tri> tris;
+  tris.reserve(cells.size());
+  double volume = 0.0;
+  for (const auto& c : cells) {
+    const int inf = c->index(t.infinite_vertex());
+    std::array<int, 3> v;
+    for (int j = 0; j < 3; ++j) v[static_cast<std::size_t>(j)] = c->vertex((inf + 1 + j) % 4)->info().id;
+    const Vec3 &a = P[static_cast<std::size_t>(v[0])], &b = P[static_cast<std::size_t>(v[1])], &cc = P[static_cast<std::size_t>(v[2])];
+    Vec3 n = (b - a).cross(cc - a);
+    if (n.dot(a - inside) < 0.0) { std::swap(v[1], v[2]); n = -n; }
+    const double twice_area = n.norm();
+    volume += n.dot(a - inside) / 6.0;
+    n /= twice_area;
+    tris.push_back({v, n, n.dot(a), 0.5 * twice_area});
+  }
+
+  // Merge adjacent hull triangles that are coplanar within the tolerance.
+  const double plane_tol = kGeometryTolerance * frame.diameter;
+  std::map<std::pair<int, int>, int> edge_owner;  // directed edge -> triangle
+  for (std::size_t k = 0; k < tris.size(); ++k)
+    for (int j = 0; j < 3; ++j)
+      edge_owner[{tris[k].v[static_cast<std::size_t>(j)], tris[k].v[static_cast<std::size_t>((j + 1) % 3)]}] = static_cast<int>(k);
+  std::vector<int> parent(tris.size());
+  std::iota(parent.begin(), parent.end(), 0);
+  for (std::size_t k = 0; k < tris.size(); ++k)
+    for (int j = 0; j < 3; ++j) {
+      const int a = tris[k].v[static_cast<std::size_t>(j)], b = tris[k].v[static_cast<std::size_t>((j + 1) % 3)];
+      const auto it = edge_owner.find({b, a});
+      if (it == edge_owner.end() || it->second < static_cast<int>(k)) continue;
+      const Tri& o = tris[static_cast<std::size_t>(it->second)];
+      bool coplanar = tris[k].n.dot(o.n) > 0.0;
+      for (int q : o.v) coplanar = coplanar && std::abs(tris[k].n.dot(P[static_cast<std::size_t>(q)]) - tris[k].b) <= plane_tol;
+      for (int q : tris[k].v) coplanar = coplanar && std::abs(o.n.dot(P[static_cast<std::size_t>(q)]) - o.b) <= plane_tol;
+      if (coplanar) parent[static_cast<std::size_t>(find_root(parent, static_cast<int>(k)))] = find_root(parent, it->second);
+    }
+
+  std::map<int, std::vector<int>> groups;
+  for (std::size_t k = 0; k < tris.size(); ++k) groups[find_root(parent, static_cast<int>(k))].push_back(static_cast<int>(k));
+
+  Polytope poly;
+  poly.dimension = 3;
+  poly.volume = volume;
+  std::vector<Vec3> normals;
+  std::vector<double> offsets;
+  std::vector<std::vector<int>> loops;
+  for (const auto& [root, members] : groups) {
+    Vec3 n = Vec3::Zero();
+    std::map<int, int> next;  // boundary: directed edges whose reverse is not in the group
+    std::map<std::pair<int, int>, bool> in_group;
+    for (int k : members)
+      for (int j = 0; j < 3; ++j)
+        in_group[{tris[static_cast<std::size_t>(k)].v[static_cast<std::size_t>(j)], tris[static_cast<std::size_t>(k)].v[static_cast<std::size_t>((j + 1) % 3)]}] = true;
+    for (int k : members) {
+      const Tri& tr = tris[static_cast<std::size_t>(k)];
+      n += tr.area * tr.n;
+      for (int j = 0; j < 3; ++j) {
+        const int a = tr.v[static_cast<std::size_t>(j)], b = tr.v[static_cast<std::size_t>((j + 1) % 3)];
+        if (!in_group.count({b, a})) next[a] = b;
+      }
+    }
+    n.normalize();
+    std::vector<int> loop;
+    if (next.empty()) continue;
+    const int start = next.begin()->first;
+    int cur = start;
+    do {
+      loop.push_back(cur);
+      const auto it = next.find(cur);
+      if (it == next.end()) break;
+      cur = it->second;
+    } while (cur != start && loop.size() <= next.size());
+    loop = drop_collinear(loop, P);
+    double b = -std::numeric_limits<double>::infinity();
+    for (int k : members)
+      for (int q : tris[static_cast<std::size_t>(k)].v) b = std::max(b, n.dot(P[static_cast<std::size_t>(q)]));
+    normals.push_back(n);
+    offsets.push_back(b);
+    loops.push_back(loop);
+  }
+  // Corners: vertices that survive in some facet loop.
+  std::map<int, int> corner;
+  std::vector<Vec3> V;
+  for (auto& loop : loops) {
+    for (int& i : loop) {
+      auto it = corner.find(i);
+      if (it == corner.end()) {
+        it = corner.emplace(i, static_cast<int>(V.size())).first;
+        V.push_back(P[static_cast<std::size_t>(i)]);
+      }
+      i = it->second;
+    }
+  }
+  poly.facets = loops;
+  set_vertices(poly, V);
+  set_hrep(poly, normals, offsets);
+  finish_edges(poly);
+  return poly;
+}
+
+}  // namespace
+
+Polytope convex_hull(const Mat3X& points) {
+  Polytope empty;
+  if (points.cols() == 0) return empty;
+  for (Eigen::Index i = 0; i < points.cols(); ++i)
+    if (!points.col(i).allFinite()) throw std::invalid_argument("convex_hull: points contain NaN or infinity; expected finite coordinates");
+  double magnitude = points.cwiseAbs().maxCoeff();
+  const std::vector<Vec3> P = unique_points(points, 1e-14 * magnitude);
+  const Frame f = affine_frame(P);
+  return f.dim == 3 ? solid_polytope(P, f) : flat_polytope(P, f);
+}
+
+double max_violation(const Polytope& poly, const Vec3& x) {
+  if (poly.dimension < 0) return std::numeric_limits<double>::infinity();
+  return (poly.A * x - poly.b).maxCoeff();
+}
+
+bool contains(const Polytope& poly, const Vec3& x, double abs_tol) { return max_violation(poly, x) <= abs_tol; }
+
+Polytope clip(const Polytope& poly, const Vec3& a, double b) {
+  std::vector<Vec3> kept;
+  const Eigen::Index V = poly.vertices.cols();
+  VecX s(V);
+  for (Eigen::Index i = 0; i < V; ++i) {
+    s[i] = a.dot(poly.vertices.col(i)) - b;
+    if (s[i] <= 0.0) kept.push_back(poly.vertices.col(i));
+  }
+  for (const auto& e : poly.edges) {
+    const double si = s[e[0]], sj = s[e[1]];
+    if ((si < 0.0 && sj > 0.0) || (si > 0.0 && sj < 0.0)) {
+      const Vec3 vi = poly.vertices.col(e[0]), vj = poly.vertices.col(e[1]);
+      kept.push_back(vi + (vj - vi) * (si / (si - sj)));
+    }
+  }
+  Mat3X pts(3, static_cast<Eigen::Index>(kept.size()));
+  for (std::size_t i = 0; i < kept.size(); ++i) pts.col(static_cast<Eigen::Index>(i)) = kept[i];
+  return convex_hull(pts);
+}
+
+double polygon_area(const std::vector<Vec3>& polygon, const Vec3& normal) {
+  Vec3 sum = Vec3::Zero();
+  for (std::size_t k = 0; k < polygon.size(); ++k) sum += polygon[k].cross(polygon[(k + 1) % polygon.size()]);
+  return 0.5 * normal.dot(sum);
+}
+
+namespace {
+
+std::vector<Vec3> facet_points(const Polytope& poly, std::size_t k) {
+  std::vector<Vec3> pts;
+  for (int i : poly.facets[k]) pts.push_back(poly.vertices.col(i));
+  return pts;
+}
+
+// Sutherland-Hodgman: the part of a convex polygon with a . x <= b.
+std::vector<Vec3> clip_polygon(const std::vector<Vec3>& poly, const Vec3& a, double b) {
+  std::vector<Vec3> out;
+  for (std::size_t k = 0; k < poly.size(); ++k) {
+    const Vec3& p = poly[k];
+    const Vec3& q = poly[(k + 1) % poly.size()];
+    const double sp = a.dot(p) - b, sq = a.dot(q) - b;
+    if (sp <= 0.0) out.push_back(p);
+    if ((sp < 0.0 && sq > 0.0) || (sp > 0.0 && sq < 0.0)) out.push_back(p + (q - p) * (sp / (sp - sq)));
+  }
+  return out;
+}
+
+}  // namespace
+
+double clipped_volume(const Polytope& poly, const Vec3& a_in, double b_in) {
+  if (poly.dimension < 3) return 0.0;
+  const double norm = a_in.norm();
+  if (!(norm > 0.0)) return b_in >= 0.0 ? poly.volume : 0.0;
+  const Vec3 a = a_in / norm;
+  const double b = b_in / norm;
+  const Vec3 x0 = b * a;  // on the cutting plane: the cut face adds no volume
+  double vol = 0.0;
+  for (std::size_t k = 0; k < poly.facets.size(); ++k) {
+    const std::vector<Vec3> q = clip_polygon(facet_points(poly, k), a, b);
+    if (q.size() < 3) continue;
+    const Vec3 ak = poly.A.row(static_cast<Eigen::Index>(k)).transpose();
+    vol += (poly.b[static_cast<Eigen::Index>(k)] - ak.dot(x0)) * polygon_area(q, ak) / 3.0;
+  }
+  return std::max(vol, 0.0);
+}
+
+double radial_function(const Polytope& poly, const Vec3& d) {
+  if (poly.dimension < 0) return kNaN;
+  const double scale = poly.vertices.cwiseAbs().maxCoeff();
+  const double tol = kGeometryTolerance * std::max(scale, 1e-300);
+  if (poly.b.minCoeff() < -tol) return kNaN;
+  double s = std::numeric_limits<double>::infinity();
+  for (Eigen::Index k = 0; k < poly.A.rows(); ++k) {
+    const double ad = poly.A.row(k).dot(d);
+    if (ad > 0.0) s = std::min(s, std::max(poly.b[k], 0.0) / ad);
+  }
+  return s;
+}
+
+namespace {
+
+// Integral of min(1, r/|x|)^3 over the triangle (foot, A, B) of a plane at
+// distance H from the origin, signed by the triangle's orientation; A and B are
+// in plane coordinates centred at the foot of the perpendicular.
+double edge_term(const Vec2& A, const Vec2& B, double H, double r) {
+  Vec2 t = B - A;
+  const double L = t.norm();
+  if (!(L > 0.0)) return 0.0;
+  t /= L;
+  const double sA = A.dot(t), sB = B.dot(t);
+  const Vec2 q = A - sA * t;
+  const double d = q.norm();
+  if (!(d > 1e-14 * (A.norm() + B.norm()))) return 0.0;
+  const double sigma = (q.x() * t.y() - q.y() * t.x()) > 0.0 ? 1.0 : -1.0;
+  const double c = std::sqrt(H * H + d * d);
+  auto asin_term = [&](double th) { return std::asin(H * std::sin(th) / c) / H; };
+  auto outer = [&](double th, double rho0_sq) { return (0.5 * rho0_sq + r * r) * th - r * r * r * asin_term(th); };
+  double value;
+  if (r <= H) {
+    auto phi = [&](double th) { return r * r * r * (th / H - asin_term(th)); };
+    value = phi(std::atan2(sB, d)) - phi(std::atan2(sA, d));
+  } else {
+    const double rho0_sq = r * r - H * H;
+    const double rho0 = std::sqrt(rho0_sq);
+    const double thc = d < rho0 ? std::acos(d / rho0) : 0.0;
+    auto inner = [&](double th) { return 0.5 * d * d * std::tan(th); };
+    auto phi = [&](double th) {
+      if (std::abs(th) <= thc) return inner(th);
+      const double edge = th > 0.0 ? thc : -thc;
+      return inner(edge) + outer(th, rho0_sq) - outer(edge, rho0_sq);
+    };
+    value = phi(std::atan2(sB, d)) - phi(std::atan2(sA, d));
+  }
+  return sigma * value;
+}
+
+}  // namespace
+
+double ball_intersection_volume(const Polytope& poly, double r) {
+  if (poly.dimension < 3 || !(r > 0.0)) return 0.0;
+  if (std::isinf(r)) return poly.volume;
+  const double scale = poly.vertices.cwiseAbs().maxCoeff();
+  double vol = 0.0;
+  for (std::size_t k = 0; k < poly.facets.size(); ++k) {
+    const Vec3 a = poly.A.row(static_cast<Eigen::Index>(k)).transpose();
+    const double h = poly.b[static_cast<Eigen::Index>(k)];
+    if (std::abs(h) <= 1e-13 * scale) continue;  // facet through the origin: a flat cone
+    const Vec3 foot = h * a;
+    const Vec3 e1 = a.unitOrthogonal(), e2 = a.cross(e1);
+    const std::vector<Vec3> pts = facet_points(poly, k);
+    double integral = 0.0;
+    for (std::size_t j = 0; j < pts.size(); ++j) {
+      const Vec3 p = pts[j] - foot, q = pts[(j + 1) % pts.size()] - foot;
+      integral += edge_term(Vec2(p.dot(e1), p.dot(e2)), Vec2(q.dot(e1), q.dot(e2)), std::abs(h), r);
+    }
+    vol += h * integral / 3.0;
+  }
+  return std::min(std::max(vol, 0.0), poly.volume);
+}
+
+}  // namespace gtmr

@@ -1,0 +1,183 @@
+#include "gtmr/report.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <functional>
+#include <limits>
+#include <map>
+#include <stdexcept>
+
+#include "gtmr/allocation.hpp"
+#include "gtmr/hover.hpp"
+#include "gtmr/zero_moment.hpp"
+
+namespace gtmr {
+
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+using Getter = std::function<double(const Report&)>;
+
+struct MetricEntry {
+  MetricInfo info;
+  Getter get;
+};
+
+double flag(const std::optional<bool>& b) { return b ? (*b ? 1.0 : 0.0) : kNaN; }
+
+const std::vector<MetricEntry>& metric_table() {
+  static const std::vector<MetricEntry> table = {
+      {{"rank_F", "1", "rank of the force matrix F", false}, [](const Report& r) { return double(r.rank_F); }},
+      {{"rank_M", "1", "rank of the moment matrix M", false}, [](const Report& r) { return double(r.rank_M); }},
+      {{"rank_W", "1", "rank of the wrench matrix W = [F; M]", false}, [](const Report& r) { return double(r.rank_W); }},
+      {{"fully_actuated", "1", "rank W = 6 (1 yes, 0 no)", false}, [](const Report& r) { return r.fully_actuated ? 1.0 : 0.0; }},
+      {{"force_volume", "N^3", "volume of the force zonotope F U", false}, [](const Report& r) { return r.force_volume; }},
+      {{"moment_volume", "N^3 m^3", "volume of the moment zonotope M U", false}, [](const Report& r) { return r.moment_volume; }},
+      {{"wrench_volume", "N^6 m^3", "6-D volume of the wrench zonotope W U", false}, [](const Report& r) { return r.wrench_volume; }},
+      {{"z0_volume", "N^3", "volume of the zero-moment force polytope Z0 (exact)", false}, [](const Report& r) { return r.z0_volume; }},
+      {{"z0_volume_thesis", "N^3", "volume of the thesis's inner approximation of Z0 (3.6)-(3.8)", false},
+       [](const Report& r) { return r.z0_volume_thesis; }},
+      {{"z0_vertices", "1", "number of vertices of Z0", false}, [](const Report& r) { return double(r.z0_vertices); }},
+      {{"level_hover", "1", "f_h e3 in Z0: level hover possible (1 yes, 0 no)", false}, [](const Report& r) { return r.level_hover ? 1.0 : 0.0; }},
+      {{"hoverable", "1", "statically hoverable (rank M = 3 and positive margin; 1 yes, 0 no)", false},
+       [](const Report& r) { return r.hoverable ? 1.0 : 0.0; }},
+      {{"hover_margin", "unit input", "largest t with t <= u_i <= u_max - t at a zero-moment hover at some attitude", false},
+       [](const Report& r) { return r.hover_margin; }},
+      {{"max_force", "N", "largest zero-moment force max |f| over Z0", false}, [](const Report& r) { return r.max_force; }},
+      {{"hover_volume", "N^3", "vol(Z0 with f_z >= f_h)", false}, [](const Report& r) { return r.hover_volume; }},
+      {{"cap_volume", "N^3", "vol(Z0 outside the ball of radius f_h)", false}, [](const Report& r) { return r.cap_volume; }},
+      {{"tilt_max", "rad", "largest hover tilt over all azimuths", true}, [](const Report& r) { return r.tilt_max; }},
+      {{"tilt_omni", "rad", "hover tilt reachable toward every azimuth", true}, [](const Report& r) { return r.tilt_omni; }},
+      {{"roll_min", "rad", "most negative hover roll reachable from level hover", true}, [](const Report& r) { return r.roll_min; }},
+      {{"roll_max", "rad", "largest hover roll reachable from level hover", true}, [](const Report& r) { return r.roll_max; }},
+      {{"pitch_min", "rad", "most negative hover pitch reachable from level hover", true}, [](const Report& r) { return r.pitch_min; }},
+      {{"pitch_max", "rad", "largest hover pitch reachable from level hover", true}, [](const Report& r) { return r.pitch_max; }},
+      {{"robust1", "1", "statically hoverable after any single rotor failure (1 yes, 0 no)", false},
+       [](const Report& r) { return flag(r.robust1); }},
+      {{"robust2", "1", "statically hoverable after any two rotor failures (1 yes, 0 no)", false},
+       [](const Report& r) { return flag(r.robust2); }},
+  };
+  return table;
+}
+
+const MetricEntry& metric_entry(const std::string& name) {
+  for (const MetricEntry& e : metric_table())
+    if (e.info.name == name) return e;
+  std::string known;
+  for (const MetricEntry& e : metric_table()) known += (known.empty() ? "" : ", ") + e.info.name;
+  throw std::invalid_argument("metric '" + name + "': expected one of " + known);
+}
+
+}  // namespace
+
+const std::vector<MetricInfo>& metric_infos() {
+  static const std::vector<MetricInfo> infos = [] {
+    std::vector<MetricInfo> v;
+    for (const MetricEntry& e : metric_table()) v.push_back(e.info);
+    return v;
+  }();
+  return infos;
+}
+
+const MetricInfo& metric_info(const std::string& name) { return metric_entry(name).info; }
+
+double metric_value(const Report& r, const std::string& name) { return metric_entry(name).get(r); }
+
+Report analyze(const Platform& p, const ReportOptions& o) {
+  validate(p);
+  if (o.failures < 0 || o.failures > 2)
+    throw std::invalid_argument("failures = " + std::to_string(o.failures) + ": expected 0, 1 or 2");
+  if (o.tilt_samples < 0)
+    throw std::invalid_argument("tilt_samples = " + std::to_string(o.tilt_samples) + ": expected tilt_samples >= 0");
+  if (o.tilt_grid < 8) throw std::invalid_argument("tilt_grid = " + std::to_string(o.tilt_grid) + ": expected tilt_grid >= 8");
+  for (const std::string& m : o.metrics) metric_info(m);
+  const bool full = o.metrics.empty();
+  auto need = [&](std::initializer_list<const char*> names) {
+    if (full) return true;
+    for (const char* n : names)
+      if (std::find(o.metrics.begin(), o.metrics.end(), n) != o.metrics.end()) return true;
+    return false;
+  };
+
+  Report r;
+  const int n = static_cast<int>(p.rotors.size());
+  const Allocation a = allocation(p);
+  r.rank_F = a.rank_F;
+  r.rank_M = a.rank_M;
+  r.rank_W = a.rank_W;
+  r.fully_actuated = a.fully_actuated;
+  VecX umax(n);
+  for (int i = 0; i < n; ++i) umax[i] = p.rotors[static_cast<std::size_t>(i)].u_max;
+  if (need({"force_volume"})) r.force_volume = zonotope_volume(a.F * umax.asDiagonal());
+  if (need({"moment_volume"})) r.moment_volume = zonotope_volume(a.M * umax.asDiagonal());
+  if (need({"wrench_volume"})) r.wrench_volume = zonotope_volume(a.W * umax.asDiagonal());
+  if (full) r.force_zonotope = zonotope3(a.F * umax.asDiagonal());
+
+  r.hover_force = hover_force(p);
+  const double fh = r.hover_force;
+  if (need({"z0_volume", "z0_vertices", "level_hover", "max_force", "hover_volume", "cap_volume", "tilt_max",
+            "tilt_omni", "roll_min", "roll_max", "pitch_min", "pitch_max"})) {
+    r.z0 = zero_moment_polytope(p);
+    r.z0_volume = r.z0.volume;
+    r.z0_vertices = static_cast<int>(r.z0.vertices.cols());
+    r.max_force = r.z0.vertices.cols() > 0 ? r.z0.vertices.colwise().norm().maxCoeff() : 0.0;
+    r.level_hover = level_hover(r.z0, fh);
+    if (need({"hover_volume"})) r.hover_volume = hover_volume(r.z0, fh);
+    if (need({"cap_volume"})) r.cap_volume = cap_volume(r.z0, fh);
+    if (need({"tilt_max", "tilt_omni", "roll_min", "roll_max", "pitch_min", "pitch_max"})) {
+      const TiltLimits t = tilt_limits(r.z0, fh, o.tilt_grid);
+      r.tilt_max = t.tilt_max;
+      r.tilt_omni = t.tilt_omni;
+      r.tilt_max_azimuth = t.tilt_max_azimuth;
+      r.tilt_omni_azimuth = t.tilt_omni_azimuth;
+      r.roll_min = t.roll_min;
+      r.roll_max = t.roll_max;
+      r.pitch_min = t.pitch_min;
+      r.pitch_max = t.pitch_max;
+    }
+    if (full && o.tilt_samples > 0) {
+      r.tilt_psi = VecX::LinSpaced(o.tilt_samples, -M_PI, M_PI - 2.0 * M_PI / o.tilt_samples);
+      r.tilt_delta = tilt_curve(r.z0, fh, r.tilt_psi);
+    }
+  }
+  if (need({"z0_volume_thesis"})) {
+    r.z0_thesis = zero_moment_polytope_thesis(p);
+    r.z0_volume_thesis = r.z0_thesis.dimension < 0 ? kNaN : r.z0_thesis.volume;
+  }
+  if (need({"hoverable", "hover_margin"})) {
+    const StaticHover sh = static_hover(p, {}, full && o.certify);
+    r.hoverable = sh.hoverable;
+    r.hover_margin = sh.margin;
+    r.hover_direction = sh.direction;
+    if (sh.certified) r.hover_input = sh.input;
+    if (full && o.certify && r.level_hover) {
+      double t;
+      VecX u;
+      if (hover_lp(p, {}, Vec3(0, 0, fh), t, u)) r.level_input = u;
+    }
+  }
+  // Failure table (full report) and robustness flags.
+  if (full) {
+    for (int k = 1; k <= std::min(o.failures, n); ++k)
+      for (const auto& s : failure_sets(n, k)) r.failures.push_back(analyze_failure(p, s, o.tilt_grid));
+  }
+  auto robust_from_table = [&](int k) -> std::optional<bool> {
+    bool any = false, all = true;
+    for (const FailureCase& c : r.failures)
+      if (static_cast<int>(c.failed.size()) == k) { any = true; all = all && c.hoverable; }
+    if (!any) return std::nullopt;
+    return all;
+  };
+  if (need({"robust1"})) {
+    r.robust1 = robust_from_table(1);
+    if (!r.robust1) r.robust1 = n >= 1 ? robust_to_failures(p, 1) : false;
+  }
+  if (need({"robust2"}) && (!full || o.failures >= 2 || o.robust2)) {
+    r.robust2 = robust_from_table(2);
+    if (!r.robust2) r.robust2 = n >= 2 ? robust_to_failures(p, 2) : false;
+  }
+  return r;
+}
+
+}  // namespace gtmr

@@ -1,0 +1,3 @@
+from gtmr_cli.main import main
+
+main()

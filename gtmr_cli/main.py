@@ -1,0 +1,82 @@
+"""The ``gtmr`` command: one group, commands loaded on demand."""
+
+from __future__ import annotations
+
+import importlib
+import sys
+from typing import Any, Optional
+
+import click
+
+from gtmr_cli import __version__
+from gtmr_cli.errors import EXIT_USAGE, one_line
+
+# name -> "module:function"; imported only when used, so `gtmr analyze` does not load matplotlib.
+COMMANDS = {
+    "analyze": "gtmr_cli.analyze:analyze",
+    "polytope": "gtmr_cli.polytope:polytope",
+}
+
+EPILOG = """\b
+Examples:
+  gtmr analyze --rotors 6 --alpha 35 --beta 10
+  gtmr analyze --platform examples/hexa_tilted.toml --failures 2 --json
+  gtmr polytope --rotors 6 --alpha 35 --beta 10 --out fig.png
+"""
+
+
+class GtmrGroup(click.Group):
+    """A group whose user errors print one line on stderr and exit with code 2."""
+
+    def list_commands(self, ctx: click.Context) -> list:
+        return sorted(COMMANDS)
+
+    def get_command(self, ctx: click.Context, name: str) -> Optional[click.Command]:
+        target = COMMANDS.get(name)
+        if target is None:
+            return None
+        module, attr = target.split(":")
+        return getattr(importlib.import_module(module), attr)
+
+    def main(self, args: Any = None, prog_name: Optional[str] = None, complete_var: Optional[str] = None,
+             standalone_mode: bool = True, **extra: Any) -> Any:
+        try:
+            rv = super().main(args=args, prog_name=prog_name or "gtmr", complete_var=complete_var,
+                              standalone_mode=False, **extra)
+        except click.exceptions.Exit as e:
+            sys.exit(e.exit_code)
+        except click.exceptions.Abort:
+            click.echo("gtmr: interrupted", err=True)
+            sys.exit(130)
+        except click.ClickException as e:
+            click.echo(f"gtmr: error: {one_line(e.format_message())}", err=True)
+            sys.exit(e.exit_code if e.exit_code else EXIT_USAGE)
+        except ValueError as e:
+            click.echo(f"gtmr: error: {one_line(str(e))}", err=True)
+            sys.exit(EXIT_USAGE)
+        except OSError as e:
+            where = f"{e.filename}: " if getattr(e, "filename", None) else ""
+            click.echo(f"gtmr: error: {where}{one_line(e.strerror or str(e))}", err=True)
+            sys.exit(EXIT_USAGE)
+        except KeyboardInterrupt:
+            click.echo("gtmr: interrupted", err=True)
+            sys.exit(130)
+        if not standalone_mode:
+            return rv
+        sys.exit(rv if isinstance(rv, int) else 0)
+
+
+@click.group(cls=GtmrGroup, epilog=EPILOG, context_settings={"help_option_names": ["-h", "--help"]})
+@click.version_option(__version__, prog_name="gtmr")
+def cli() -> None:
+    """gtmr - what can this multirotor with tilted propellers do?
+
+    Exact zero-moment force sets, hover and tilt limits, rotor failures,
+    design-space sweeps and NMPC simulations. Angles are in degrees on the
+    command line; files record their units.
+    """
+
+
+def main(argv: Optional[list] = None) -> None:
+    """Console-script entry point."""
+    cli.main(args=argv, prog_name="gtmr")
