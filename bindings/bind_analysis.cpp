@@ -173,8 +173,9 @@ void bind_analysis(py::module_& m) {
       }, "Metrics (SI, radians) and details as plain Python values and arrays.");
 
   m.def("analyze", [](const Platform& p, int failures, bool robust2, int tilt_samples, int tilt_grid, bool certify,
-                      const py::object& metrics) {
+                      const py::object& metrics, const py::object& failed) {
         ReportOptions o;
+        o.failed = to_indices(failed, static_cast<int>(p.rotors.size()), "failed");
         o.failures = failures;
         o.robust2 = robust2;
         o.tilt_samples = tilt_samples;
@@ -184,7 +185,7 @@ void bind_analysis(py::module_& m) {
         py::gil_scoped_release release;
         return analyze(p, o);
       }, py::arg("platform"), py::arg("failures") = 1, py::arg("robust2") = false, py::arg("tilt_samples") = 360,
-      py::arg("tilt_grid") = 72, py::arg("certify") = true, py::arg("metrics") = py::none(),
+      py::arg("tilt_grid") = 72, py::arg("certify") = true, py::arg("metrics") = py::none(), py::arg("failed") = py::none(),
       R"doc(The full static analysis of a platform (MODEL.md sections 2-5).
 
 failures     : list every failure set of size 1..failures (0, 1, 2)
@@ -192,7 +193,8 @@ robust2      : evaluate robust2 even when failures < 2
 tilt_samples : points of the tilt curve over psi in [-pi, pi)
 tilt_grid    : azimuth grid before refining tilt_max
 certify      : exact-LP hover inputs
-metrics      : names to evaluate (default: all); skips what they do not need)doc");
+metrics      : names to evaluate (default: all); skips what they do not need
+failed       : rotors (0-based) off for the whole analysis)doc");
 }
 
 }  // namespace gtmr_bindings

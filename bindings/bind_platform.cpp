@@ -158,6 +158,8 @@ Rz(gamma_i) Ry(beta) Rx((-1)^i alpha) e3, rotor 1 clockwise then alternating.
 mass None: from thrust_to_weight (m g = n c_f u_max / thrust_to_weight).)doc");
 
   m.def("validate", &validate, py::arg("platform"), "Raise ValueError naming the first invalid field.");
+  m.def("without_rotors", &without_rotors, py::arg("platform"), py::arg("removed"),
+        "The platform without the rotors in `removed` (0-based); mass, inertia, g kept.");
   m.def("rotated", &rotated, py::arg("platform"), py::arg("R"), "The platform with positions and axes rotated by R.");
   m.def("max_total_thrust", &max_total_thrust, py::arg("platform"), "sum_i c_f,i u_max,i [N].");
 

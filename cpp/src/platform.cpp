@@ -132,6 +132,20 @@ double max_total_thrust(const Platform& p) {
   return sum;
 }
 
+Platform without_rotors(const Platform& p, const std::vector<int>& removed) {
+  const int n = static_cast<int>(p.rotors.size());
+  std::vector<char> drop(p.rotors.size(), 0);
+  for (int i : removed) {
+    if (i < 0 || i >= n) fail("removed rotor", std::to_string(i), "a rotor index in 0.." + std::to_string(n - 1));
+    drop[static_cast<std::size_t>(i)] = 1;
+  }
+  Platform q = p;
+  q.rotors.clear();
+  for (std::size_t i = 0; i < p.rotors.size(); ++i)
+    if (!drop[i]) q.rotors.push_back(p.rotors[i]);
+  return q;
+}
+
 Platform rotated(const Platform& p, const Mat3& R) {
   Platform q = p;
   for (Rotor& r : q.rotors) {

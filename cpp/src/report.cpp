@@ -84,8 +84,10 @@ const MetricInfo& metric_info(const std::string& name) { return metric_entry(nam
 
 double metric_value(const Report& r, const std::string& name) { return metric_entry(name).get(r); }
 
-Report analyze(const Platform& p, const ReportOptions& o) {
-  validate(p);
+Report analyze(const Platform& platform, const ReportOptions& o) {
+  validate(platform);
+  const Platform p = o.failed.empty() ? platform : without_rotors(platform, o.failed);
+  if (p.rotors.empty()) throw std::invalid_argument("failed: every rotor is off; expected at least one working rotor");
   if (o.failures < 0 || o.failures > 2)
     throw std::invalid_argument("failures = " + std::to_string(o.failures) + ": expected 0, 1 or 2");
   if (o.tilt_samples < 0)

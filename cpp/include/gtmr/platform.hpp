@@ -61,6 +61,10 @@ Mat3X unit_axes(const Platform& platform);
 // Sum of the largest thrusts, sum_i c_f,i u_max,i [N].
 double max_total_thrust(const Platform& platform);
 
+// The platform with the rotors in `removed` (0-based) taken off; mass, inertia and g kept,
+// so the hover force is unchanged. Equivalent to forcing u_i = 0 for those rotors.
+Platform without_rotors(const Platform& platform, const std::vector<int>& removed);
+
 // The same platform seen in a frame rotated by R (positions and axes mapped by R).
 Platform rotated(const Platform& platform, const Mat3& R);
 

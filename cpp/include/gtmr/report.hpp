@@ -15,6 +15,9 @@
 namespace gtmr {
 
 struct ReportOptions {
+  // Rotors (0-based) off for the whole analysis: the report is that of the
+  // remaining platform (robust1 then means: robust to one more failure).
+  std::vector<int> failed;
   int failures = 1;          // list every failure set of size 1..failures (0, 1 or 2)
   bool robust2 = false;      // evaluate robust2 even when failures < 2
   int tilt_samples = 360;    // points of the tilt curve over psi in [-pi, pi); 0: none
