@@ -5,9 +5,9 @@ from __future__ import annotations
 import math
 
 import click
+import gtmr_core
 import numpy as np
 
-import gtmr_core
 from gtmr_cli.options import platform_options
 from gtmr_cli.platform_io import platform_from_options, platform_summary
 from gtmr_cli.report_format import cli_unit, dumps, fmt, matrix_lines, to_cli
@@ -44,7 +44,7 @@ def report_text(platform: gtmr_core.Platform, report: gtmr_core.Report, failures
     """A readable report in sections."""
     d = report.to_dict()
     alloc = gtmr_core.allocation(platform)
-    deg = lambda name: fmt(to_cli(name, d[name]), 6)  # noqa: E731
+    deg = lambda name: fmt(to_cli(name, d[name]), 6)
     out = []
     s = platform_summary(platform)
     out.append(f"Platform: {s['n']} rotors, mass {fmt(s['mass'])} kg, hover force f_h = {fmt(s['hover_force'])} N, "

@@ -4,7 +4,7 @@ naming the option, and the platform options shared by every command."""
 from __future__ import annotations
 
 import math
-from typing import Any, Callable, Optional
+from typing import Any, Callable
 
 import click
 
@@ -14,7 +14,7 @@ class CheckedFloat(click.ParamType):
 
     name = "float"
 
-    def __init__(self, lo: Optional[float] = None, hi: Optional[float] = None,
+    def __init__(self, lo: float | None = None, hi: float | None = None,
                  lo_open: bool = False, hi_open: bool = False, what: str = "a finite number"):
         self.lo, self.hi, self.lo_open, self.hi_open, self.what = lo, hi, lo_open, hi_open, what
 
@@ -26,7 +26,7 @@ class CheckedFloat(click.ParamType):
             parts.append(f"{'<' if self.hi_open else '<='} {self.hi:g}")
         return "a finite number" + (" " + " and ".join(parts) if parts else "")
 
-    def convert(self, value: Any, param: Optional[click.Parameter], ctx: Optional[click.Context]) -> float:
+    def convert(self, value: Any, param: click.Parameter | None, ctx: click.Context | None) -> float:
         if isinstance(value, float) and math.isfinite(value):
             x = value
         else:

@@ -18,11 +18,10 @@ from __future__ import annotations
 import math
 import sys
 from pathlib import Path
-from typing import Any, Optional
-
-import numpy as np
+from typing import Any
 
 import gtmr_core
+import numpy as np
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -103,13 +102,13 @@ def _spin(value: Any, where: str, path: Path) -> int:
     raise UserError(f"{path}: {where} = {value!r}: expected \"cw\", \"ccw\", +1 or -1")
 
 
-def _mass_args(mass: Optional[float], twr: Optional[float]) -> dict:
+def _mass_args(mass: float | None, twr: float | None) -> dict:
     if mass is not None:
         return {"mass": mass}
     return {"thrust_to_weight": twr if twr is not None else DEFAULT_TWR}
 
 
-def load_px4(doc: dict, path: Path, mass: Optional[float] = None, twr: Optional[float] = None,
+def load_px4(doc: dict, path: Path, mass: float | None = None, twr: float | None = None,
              u_max: float = 1.0) -> gtmr_core.Platform:
     """A platform from a parsed PX4 geometry file (FRD converted to z up)."""
     _unknown(set(doc), PX4_TOP_KEYS, "top level", path)
@@ -145,7 +144,7 @@ def load_px4(doc: dict, path: Path, mass: Optional[float] = None, twr: Optional[
         raise UserError(f"{path}: {e}") from None
 
 
-def load_own(doc: dict, path: Path, mass: Optional[float] = None, twr: Optional[float] = None) -> gtmr_core.Platform:
+def load_own(doc: dict, path: Path, mass: float | None = None, twr: float | None = None) -> gtmr_core.Platform:
     """A platform from a parsed gtmr TOML file."""
     _unknown(set(doc), OWN_TOP_KEYS, "top level", path)
     plat = doc.get("platform", {})
@@ -209,16 +208,16 @@ def load_own(doc: dict, path: Path, mass: Optional[float] = None, twr: Optional[
         raise UserError(f"{path}: {e}") from None
 
 
-def load_platform(path: str | Path, mass: Optional[float] = None, twr: Optional[float] = None) -> gtmr_core.Platform:
+def load_platform(path: str | Path, mass: float | None = None, twr: float | None = None) -> gtmr_core.Platform:
     """A platform from a gtmr or PX4 TOML file; --mass/--twr override the file."""
     p = Path(path)
     doc = read_toml(p)
     return load_px4(doc, p, mass, twr) if is_px4(doc) else load_own(doc, p, mass, twr)
 
 
-def platform_from_options(platform_file: Optional[str], rotors: Optional[int], alpha: float, beta: float,
-                          arm: float, cf: float, kappa: float, umax: float, twr: Optional[float],
-                          mass: Optional[float], g: float = DEFAULT_G) -> gtmr_core.Platform:
+def platform_from_options(platform_file: str | None, rotors: int | None, alpha: float, beta: float,
+                          arm: float, cf: float, kappa: float, umax: float, twr: float | None,
+                          mass: float | None, g: float = DEFAULT_G) -> gtmr_core.Platform:
     """The platform the shared options describe (angles in degrees)."""
     if twr is not None and mass is not None:
         raise UserError("--twr and --mass are mutually exclusive; give one of them")

@@ -6,12 +6,11 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
-from typing import Optional
 
 import click
+import gtmr_core
 import numpy as np
 
-import gtmr_core
 from gtmr_cli.atomic import atomic_path
 from gtmr_cli.errors import UserError
 from gtmr_cli.options import platform_options
@@ -77,7 +76,7 @@ def _draw_hover_sphere(ax, z0: gtmr_core.Polytope, fh: float) -> None:
 
 
 def draw_polytopes(ax, platform: gtmr_core.Platform, *, zonotope: bool = True, z0: bool = True,
-                   hover_plane: bool = False, hover_sphere: bool = False, title: Optional[str] = None) -> None:
+                   hover_plane: bool = False, hover_sphere: bool = False, title: str | None = None) -> None:
     """Draw the force zonotope and/or Z0 [N] on a 3-D axis, with optional hover plane and sphere cap."""
     zono = force_zonotope(platform)
     fh = platform.hover_force
@@ -110,7 +109,7 @@ def draw_polytopes(ax, platform: gtmr_core.Platform, *, zonotope: bool = True, z
 
 
 def plot_polytopes(platform: gtmr_core.Platform, path: str | Path, *, zonotope: bool = True, z0: bool = True,
-                   hover_plane: bool = False, hover_sphere: bool = False, title: Optional[str] = None) -> None:
+                   hover_plane: bool = False, hover_sphere: bool = False, title: str | None = None) -> None:
     """One 3-D panel (force zonotope and/or Z0, hover plane, sphere cap) saved to `path` (PNG/SVG/PDF)."""
     plt = _pyplot()
     fig = plt.figure(figsize=(5.5, 5))
@@ -128,9 +127,9 @@ def plot_polytope_panels(platform: gtmr_core.Platform, path: str | Path, title: 
     plt = _pyplot()
     fig = plt.figure(figsize=(15, 5))
     panels = [
-        dict(zonotope=True, z0=True, title="force zonotope F U and zero-moment set Z0"),
-        dict(zonotope=False, z0=True, hover_plane=True, title="Z0 and the hover plane f_z = f_h"),
-        dict(zonotope=False, z0=True, hover_sphere=True, title="Z0 and the hover sphere |f| = f_h"),
+        {"zonotope": True, "z0": True, "title": "force zonotope F U and zero-moment set Z0"},
+        {"zonotope": False, "z0": True, "hover_plane": True, "title": "Z0 and the hover plane f_z = f_h"},
+        {"zonotope": False, "z0": True, "hover_sphere": True, "title": "Z0 and the hover sphere |f| = f_h"},
     ]
     for k, kw in enumerate(panels):
         ax = fig.add_subplot(1, 3, k + 1, projection="3d")
@@ -144,7 +143,7 @@ def plot_polytope_panels(platform: gtmr_core.Platform, path: str | Path, title: 
     plt.close(fig)
 
 
-def plot_tilt_polar(platform: gtmr_core.Platform, path: str | Path, *, title: Optional[str] = None,
+def plot_tilt_polar(platform: gtmr_core.Platform, path: str | Path, *, title: str | None = None,
                     samples: int = 720) -> None:
     """The tilt curve delta_max(psi) [deg] as a polar plot, with tilt_max and tilt_omni marked."""
     plt = _pyplot()

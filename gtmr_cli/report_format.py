@@ -4,11 +4,11 @@ from __future__ import annotations
 
 import json
 import math
-from typing import Any, Iterable
-
-import numpy as np
+from collections.abc import Iterable
+from typing import Any
 
 import gtmr_core
+import numpy as np
 
 ANGLE_METRICS = {i.name for i in gtmr_core.metric_infos() if i.is_angle}
 
@@ -27,10 +27,10 @@ def to_cli(name: str, value: Any) -> Any:
         return bool(value)
     if isinstance(value, (int, np.integer)):
         return int(value)
-    v = float(value)
+    v = float(value) + 0.0  # no negative zero in output
     if math.isnan(v):
         return None
-    return math.degrees(v) if name in ANGLE_METRICS else v
+    return math.degrees(v) + 0.0 if name in ANGLE_METRICS else v
 
 
 def jsonable(obj: Any) -> Any:
@@ -63,7 +63,7 @@ def fmt(value: Any, digits: int = 6) -> str:
         return "yes" if value else "no"
     if isinstance(value, (int, np.integer)):
         return str(int(value))
-    v = float(value)
+    v = float(value) + 0.0
     if math.isnan(v):
         return "-"
     return f"{v:.{digits}g}"

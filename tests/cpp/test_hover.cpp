@@ -1,0 +1,91 @@
+#include <cmath>
+
+#include <catch2/catch.hpp>
+
+#include "gtmr/allocation.hpp"
+#include "gtmr/failure.hpp"
+#include "gtmr/hover.hpp"
+#include "gtmr/report.hpp"
+#include "gtmr/zero_moment.hpp"
+
+using namespace gtmr;
+
+namespace {
+Platform hexa(double a, double b, double kappa = 0.0, double arm = 1.0) {
+  GtmrSpec s;
+  s.alpha = a * M_PI / 180.0;
+  s.beta = b * M_PI / 180.0;
+  s.kappa = kappa;
+  s.arm_length = arm;
+  return make_gtmr(s);
+}
+double deg(double r) { return r * 180.0 / M_PI; }
+}  // namespace
+
+TEST_CASE("MODEL.md section 9: static metrics of the reference hexarotor") {
+  const Platform p = hexa(35, 10);
+  const Report r = analyze(p);
+  CHECK(r.hover_force == Approx(3.0));
+  CHECK(r.z0_volume == Approx(5.516206).margin(5e-7));
+  CHECK(r.max_force == Approx(4.840244).margin(5e-7));
+  CHECK(r.hover_volume == Approx(1.356533).margin(5e-7));
+  CHECK(r.cap_volume == Approx(1.5013).margin(5e-5));
+  CHECK(deg(r.tilt_max) == Approx(20.1349).margin(5e-5));
+  CHECK(deg(r.tilt_omni) == Approx(13.1431).margin(5e-5));
+  CHECK(deg(r.roll_max) == Approx(13.1431).margin(5e-5));
+  CHECK(deg(r.roll_min) == Approx(-19.5705).margin(5e-5));
+  CHECK(r.level_hover);
+  CHECK(r.hoverable);
+  CHECK(r.z0_volume / r.force_volume <= 1.0);
+}
+
+TEST_CASE("z0 share at alpha 34, beta 10") {
+  const Report r = analyze(hexa(34, 10), ReportOptions{{}, 0, false, 0, 72, false, {"z0_volume", "force_volume"}});
+  CHECK(std::round(1e4 * r.z0_volume / r.force_volume) == 6916);
+}
+
+TEST_CASE("level hover iff the tilt curve is defined") {
+  for (double a : {10.0, 35.0, 55.0, 60.0}) {
+    const Platform p = hexa(a, 10);
+    const Polytope z0 = zero_moment_polytope(p);
+    const bool level = level_hover(z0, hover_force(p));
+    CHECK(level == !std::isnan(tilt_limit(z0, hover_force(p), 0.3)));
+  }
+}
+
+TEST_CASE("planar hexarotor: hoverable, not after any single failure") {
+  const Platform p = hexa(0, 0, 0.016, 0.25);
+  CHECK(static_hover(p).hoverable);
+  for (int i = 0; i < 6; ++i) CHECK_FALSE(static_hover(p, {i}).hoverable);
+  CHECK_FALSE(robust_to_failures(p, 1));
+}
+
+TEST_CASE("tilted hexarotor with drag: robust to one failure") {
+  const Platform p = hexa(33, 2, 0.016, 0.25);
+  CHECK(robust_to_failures(p, 1));
+  const FailureCase c = analyze_failure(p, {2});
+  CHECK(c.rank_M == 3);
+  CHECK(c.hoverable);
+  CHECK(c.hover_margin > 0.0);
+}
+
+TEST_CASE("static hover margin is certified by the exact LP") {
+  const Platform p = hexa(35, 10);
+  const StaticHover s = static_hover(p, {}, true);
+  REQUIRE(s.certified);
+  CHECK(s.lp_margin == Approx(s.margin).margin(1e-9));
+  CHECK((moment_matrix(p) * s.input).norm() < 1e-9);
+}
+
+TEST_CASE("the high thrust-to-weight margin is limited by the smallest force") {
+  GtmrSpec s;
+  s.alpha = 0.6;
+  s.beta = 0.17;
+  s.thrust_to_weight = 10.0;
+  const Platform p = make_gtmr(s);
+  const StaticHover h = static_hover(p, {}, true);
+  REQUIRE(h.certified);
+  CHECK(h.lp_margin == Approx(h.margin).margin(1e-9));
+  // All rotors at the margin t give at least |F 1| t: so t <= f_h / |F 1|.
+  CHECK(h.margin <= hover_force(p) / (force_matrix(p) * VecX::Ones(6)).norm() + 1e-12);
+}

@@ -1,0 +1,139 @@
+"""The exact zero-moment polytope Z0 against brute force (numpy enumeration,
+scipy ConvexHull) and LP certificates (scipy linprog), on random platforms."""
+
+import gtmr_core
+import numpy as np
+import pytest
+from conftest import force_moment, gtmr, random_platform, z0_points_bruteforce
+from hypothesis import given
+from hypothesis import strategies as st
+from scipy.optimize import linprog
+from scipy.spatial import ConvexHull
+
+
+def extreme_points(pts: np.ndarray) -> tuple[int, np.ndarray, float]:
+    """Affine dimension, extreme points and volume of a point set, with scipy in its own dimension."""
+    c = pts.mean(axis=0)
+    _U, s, Vt = np.linalg.svd(pts - c)
+    scale = max(np.abs(pts).max(), 1e-300)
+    dim = int(np.sum(s > 1e-9 * scale))
+    if dim == 0:
+        return 0, pts[:1], 0.0
+    X = (pts - c) @ Vt[:dim].T
+    if dim == 1:
+        return 1, pts[[X[:, 0].argmin(), X[:, 0].argmax()]], 0.0
+    hull = ConvexHull(X)
+    return dim, pts[hull.vertices], hull.volume if dim == 3 else 0.0
+
+
+def lp_feasible_force(p, failed, f):
+    """Is there u in the box with M u = 0 and F u = f?"""
+    F, M = force_moment(p)
+    ub = p.u_max.copy()
+    ub[list(failed)] = 0.0
+    res = linprog(np.zeros(p.n), A_eq=np.vstack([M, F]), b_eq=np.r_[np.zeros(3), f],
+                  bounds=list(zip(np.zeros(p.n), ub)), method="highs")
+    return res.status == 0
+
+
+def lp_support(p, failed, a):
+    """max a . F u over the zero-moment slice."""
+    F, M = force_moment(p)
+    ub = p.u_max.copy()
+    ub[list(failed)] = 0.0
+    res = linprog(-(a @ F), A_eq=M, b_eq=np.zeros(3), bounds=list(zip(np.zeros(p.n), ub)), method="highs")
+    assert res.status == 0
+    return -res.fun
+
+
+@pytest.mark.parametrize("n", range(4, 11))
+@pytest.mark.parametrize("failures", [0, 1])
+def test_z0_matches_bruteforce_hull(rng, n, failures):
+    for _ in range(2 if n <= 8 else 1):
+        p = random_platform(rng, n)
+        failed = sorted(rng.choice(n, size=failures, replace=False).tolist())
+        z0 = gtmr_core.zero_moment_polytope(p, failed)
+        dim, hv, vol = extreme_points(z0_points_bruteforce(p, failed))
+        assert z0.dimension == dim
+        assert z0.volume == pytest.approx(vol, rel=1e-9, abs=1e-15)
+        # Same vertex set: every brute-force extreme point is a vertex of Z0 and vice versa.
+        d = np.linalg.norm(z0.vertices[:, None] - hv[None], axis=2)
+        assert d.min(axis=1).max() < 1e-9 and d.min(axis=0).max() < 1e-9
+
+
+@pytest.mark.parametrize("n", [4, 6, 7, 9])
+def test_z0_lp_certificates(rng, n):
+    """Inner: every vertex is a feasible zero-moment force. Outer: every facet supports Z0."""
+    p = random_platform(rng, n)
+    failed = [int(rng.integers(n))] if n > 6 else []
+    z0 = gtmr_core.zero_moment_polytope(p, failed)
+    for v in z0.vertices:
+        assert lp_feasible_force(p, failed, v)
+    for a, b in zip(z0.A, z0.b):
+        assert lp_support(p, failed, a) == pytest.approx(b, rel=1e-9, abs=1e-9)
+
+
+def test_z0_hrep_and_vrep_agree(rng):
+    p = random_platform(rng, 8)
+    z0 = gtmr_core.zero_moment_polytope(p)
+    assert z0.dimension == 3
+    s = z0.vertices @ z0.A.T - z0.b
+    assert s.max() < 1e-9
+    # Each vertex lies on at least three facets; each facet polygon lies on its plane.
+    assert ((np.abs(s) < 1e-9).sum(axis=1) >= 3).all()
+    for k, f in enumerate(z0.facets):
+        assert np.abs(z0.vertices[f] @ z0.A[k] - z0.b[k]).max() < 1e-9
+    np.testing.assert_allclose(np.linalg.norm(z0.A, axis=1), 1.0, atol=1e-12)
+    assert z0.contains(np.zeros(3))  # u = 0 always
+
+
+def test_z0_edges_form_a_polyhedron(rng):
+    z0 = gtmr_core.zero_moment_polytope(random_platform(rng, 9))
+    assert z0.dimension == 3
+    V, E, Fc = len(z0.vertices), len(z0.edges), len(z0.facets)
+    assert V - E + Fc == 2  # Euler
+
+
+@given(n=st.sampled_from([4, 6, 8]), alpha=st.floats(-85, 85), beta=st.floats(-85, 85), kappa=st.floats(0, 0.1))
+def test_z0_inside_force_zonotope_and_thesis_inside_z0(n, alpha, beta, kappa):
+    p = gtmr(n, alpha, beta, kappa=kappa)
+    z0 = gtmr_core.zero_moment_polytope(p)
+    zono = gtmr_core.zonotope3(gtmr_core.force_matrix(p) * p.u_max)
+    vz = gtmr_core.zonotope_volume(gtmr_core.force_matrix(p) * p.u_max)
+    assert z0.volume <= vz * (1 + 1e-12) + 1e-12
+    if zono.dimension == 3:
+        assert (z0.vertices @ zono.A.T - zono.b).max() <= 1e-9
+    th = gtmr_core.zero_moment_polytope_thesis(p)
+    assert th.dimension >= 0  # 1_n in Ker M for even n >= 4
+    assert th.volume <= z0.volume * (1 + 1e-9) + 1e-12
+    if z0.dimension >= 0:
+        assert (th.vertices @ z0.A.T - z0.b).max() <= 1e-9
+
+
+def test_thesis_approximation_needs_ones_in_kernel(rng):
+    th = gtmr_core.zero_moment_polytope_thesis(random_platform(rng, 6))
+    assert th.dimension == -1
+    assert np.isnan(gtmr_core.analyze(random_platform(rng, 6), metrics=["z0_volume_thesis"]).z0_volume_thesis)
+
+
+@pytest.mark.parametrize("case", ["planar", "alpha90", "coincident", "n1", "n2", "n3", "all_failed"])
+def test_degenerate_platforms_do_not_crash(case):
+    if case == "planar":
+        p, failed = gtmr(6, 0, 0), []
+    elif case == "alpha90":
+        p, failed = gtmr(6, 90, 0), []
+    elif case == "coincident":
+        p, failed = gtmr_core.Platform(np.zeros((4, 3)), np.tile([0, 0, 1.0], (4, 1)), [1, -1, 1, -1]), []
+    elif case == "all_failed":
+        p, failed = gtmr(4, 10, 10), [0, 1, 2, 3]
+    else:
+        p, failed = gtmr(int(case[1]), 20, 10), []
+    z0 = gtmr_core.zero_moment_polytope(p, failed)
+    assert z0.dimension <= 3 and z0.volume >= 0.0
+    assert z0.contains(np.zeros(3))
+    if case != "all_failed":
+        r = gtmr_core.analyze(p, failures=2)
+        d = r.to_dict()
+        for name in ("force_volume", "z0_volume", "hover_volume", "cap_volume", "max_force", "hover_margin"):
+            assert np.isfinite(d[name]), name
+        assert r.level_hover == (not np.isnan(r.tilt_max))
