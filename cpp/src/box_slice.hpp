@@ -1,8 +1,13 @@
 // Internal: the basic solutions of { u : lo <= u <= hi, M u = 0 }, basis by
 // basis. Shared by the zero-moment polytope (vertices) and the hover margin
 // (vertices as affine functions of a shrinking of the bounds).
+//
+// M has at most 3 rows (a moment matrix), so a basis has at most 3 inputs and
+// all per-basis matrices have small fixed maximum sizes: no heap allocation in
+// the enumeration loops.
 #pragma once
 
+#include <array>
 #include <cmath>
 #include <numeric>
 #include <stdexcept>
@@ -16,21 +21,28 @@
 
 namespace gtmr::detail {
 
+// Enumeration cost grows as C(free, rank) 2^(free - rank); beyond this many
+// nonbasic inputs it is refused.
+constexpr int kMaxNonbasic = 24;
+constexpr int kMaxFree = kMaxNonbasic + 3;
+
+using RowBlock = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 3, kMaxFree>;  // r x m
+using SmallSquare = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 3, 3>;
+using SmallVec = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 3, 1>;
+using FreeVec = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxFree, 1>;
+
 // The constraints restricted to the free inputs (lo < hi): N x = c with
 // orthonormal rows (N = V_r^T of the SVD), r = rank.
 struct SliceSystem {
   std::vector<int> free;  // input indices with lo < hi
   int rank = 0;
   bool empty = false;     // the fixed inputs alone violate M u = 0
-  MatX N;
-  VecX c;
+  RowBlock N;
+  SmallVec c;
 };
 
-// Enumeration cost grows as C(free, rank) 2^(free - rank); beyond this many
-// nonbasic inputs it is refused.
-constexpr int kMaxNonbasic = 24;
-
 inline SliceSystem slice_system(const MatX& M, const VecX& lo, const VecX& hi) {
+  if (M.rows() > 3) throw std::invalid_argument("slice_system: expected at most 3 constraint rows");
   SliceSystem s;
   const int n = static_cast<int>(M.cols());
   for (int i = 0; i < n; ++i)
@@ -41,35 +53,39 @@ inline SliceSystem slice_system(const MatX& M, const VecX& lo, const VecX& hi) {
   VecX fixed = lo;
   for (int i : s.free) fixed[i] = 0.0;
   const VecX rhs = -(M * fixed);
+  const double scale = std::max(1.0, M.cwiseAbs().maxCoeff() * hi.cwiseAbs().maxCoeff());
   if (nf == 0 || M.rows() == 0) {
-    s.N = MatX(0, nf);
-    s.c = VecX(0);
-    s.empty = M.rows() > 0 && rhs.size() > 0 && rhs.cwiseAbs().maxCoeff() > 1e-12 * std::max(1.0, M.cwiseAbs().maxCoeff() * hi.cwiseAbs().maxCoeff());
+    s.N.resize(0, nf);
+    s.c.resize(0);
+    s.empty = rhs.size() > 0 && rhs.cwiseAbs().maxCoeff() > 1e-12 * scale;
+    if (nf > kMaxFree) s.empty = true;
+    if (nf > kMaxNonbasic)
+      throw std::invalid_argument("zero-moment slice with " + std::to_string(nf) + " free rotors and rank 0: expected at most " +
+                                  std::to_string(kMaxNonbasic) + " free rotors beyond the rank");
     return s;
   }
-  const Eigen::JacobiSVD<MatX> svd(Mf, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  const VecX& sv = svd.singularValues();
-  if (sv[0] > 0.0)
-    for (Eigen::Index i = 0; i < sv.size(); ++i)
-      if (sv[i] > kRankTolerance * sv[0]) ++s.rank;
-  const VecX resid = svd.matrixU().rightCols(M.rows() - s.rank).transpose() * rhs;
-  const double scale = std::max(1.0, M.cwiseAbs().maxCoeff() * hi.cwiseAbs().maxCoeff());
-  s.empty = resid.size() > 0 && resid.cwiseAbs().maxCoeff() > 1e-12 * scale;
-  s.N = svd.matrixV().leftCols(s.rank).transpose();
-  s.c = (svd.matrixU().leftCols(s.rank).transpose() * rhs).cwiseQuotient(sv.head(s.rank));
+  const RowSpace rs = row_space(Mf);
+  s.rank = rs.rank;
   if (nf - s.rank > kMaxNonbasic)
     throw std::invalid_argument("zero-moment slice with " + std::to_string(nf) + " free rotors and rank " +
                                 std::to_string(s.rank) + ": expected at most " + std::to_string(kMaxNonbasic) +
                                 " free rotors beyond the rank");
+  // Constraints outside the row space must hold by themselves.
+  const VecX resid = rs.U.rightCols(M.rows() - s.rank).transpose() * rhs;
+  s.empty = resid.size() > 0 && resid.cwiseAbs().maxCoeff() > 1e-12 * scale;
+  s.N = rs.basis;
+  s.c = rs.from_rows * rhs;
   return s;
 }
 
 // One basis: x_B = x0 - K x_N in the free-input coordinates (basic and
 // nonbasic hold positions in SliceSystem::free).
 struct SliceBasis {
-  std::vector<int> basic, nonbasic;
-  MatX K;
-  VecX x0;
+  int r = 0, m = 0;
+  std::array<int, 3> basic{};
+  std::array<int, kMaxFree> nonbasic{};
+  RowBlock K;
+  SmallVec x0;
 };
 
 // Calls visit(basis) for every nonsingular basis of the system.
@@ -78,23 +94,34 @@ void for_each_basis(const SliceSystem& s, Visit&& visit) {
   if (s.empty) return;
   const int nf = static_cast<int>(s.free.size()), r = s.rank, m = nf - r;
   SliceBasis b;
-  b.basic.resize(static_cast<std::size_t>(r));
-  b.nonbasic.resize(static_cast<std::size_t>(m));
-  std::iota(b.basic.begin(), b.basic.end(), 0);
-  std::vector<char> is_basic(static_cast<std::size_t>(nf));
-  MatX NB(r, r), NN(r, m);
+  b.r = r;
+  b.m = m;
+  std::iota(b.basic.begin(), b.basic.begin() + r, 0);
+  SmallSquare NB(r, r);
+  RowBlock NN(r, m);
+  Eigen::PartialPivLU<SmallSquare> lu(r);
   while (true) {
-    std::fill(is_basic.begin(), is_basic.end(), 0);
+    std::array<char, kMaxFree> is_basic{};
     for (int j = 0; j < r; ++j) {
       NB.col(j) = s.N.col(b.basic[static_cast<std::size_t>(j)]);
       is_basic[static_cast<std::size_t>(b.basic[static_cast<std::size_t>(j)])] = 1;
     }
     for (int j = 0, k = 0; j < nf; ++j)
       if (!is_basic[static_cast<std::size_t>(j)]) b.nonbasic[static_cast<std::size_t>(k++)] = j;
+    // Rows of N are orthonormal, so |det N_B| <= 1 and regular bases are O(1).
     bool regular = true;
-    if (r > 0) {
-      const Eigen::PartialPivLU<MatX> lu(NB);
-      // Rows of N are orthonormal, so |det N_B| <= 1 and regular bases are O(1).
+    if (r == 3) {
+      const Mat3 B3 = NB;
+      const double det = B3.determinant();
+      regular = std::abs(det) > 1e-9;
+      if (regular) {
+        const Mat3 inv = B3.inverse();
+        for (int j = 0; j < m; ++j) NN.col(j) = s.N.col(b.nonbasic[static_cast<std::size_t>(j)]);
+        b.K.noalias() = inv * NN;
+        b.x0.noalias() = inv * s.c;
+      }
+    } else if (r > 0) {
+      lu.compute(NB);
       regular = std::abs(lu.determinant()) > 1e-9;
       if (regular) {
         for (int j = 0; j < m; ++j) NN.col(j) = s.N.col(b.nonbasic[static_cast<std::size_t>(j)]);
@@ -102,8 +129,8 @@ void for_each_basis(const SliceSystem& s, Visit&& visit) {
         b.x0 = lu.solve(s.c);
       }
     } else {
-      b.K = MatX(0, m);
-      b.x0 = VecX(0);
+      b.K.resize(0, m);
+      b.x0.resize(0);
     }
     if (regular) visit(static_cast<const SliceBasis&>(b));
     // Next r-subset in lexicographic order.

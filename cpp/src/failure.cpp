@@ -50,8 +50,16 @@ FailureCase analyze_failure(const Platform& p, const std::vector<int>& failed, i
 }
 
 bool robust_to_failures(const Platform& p, int k) {
-  for (const auto& s : failure_sets(static_cast<int>(p.rotors.size()), k))
-    if (!static_hover(p, s, false).hoverable) return false;
+  validate(p);
+  const Mat3X F = force_matrix(p), M = moment_matrix(p);
+  const double fh = hover_force(p);
+  VecX lo, umax;
+  input_bounds(p, {}, lo, umax);
+  for (const auto& s : failure_sets(static_cast<int>(p.rotors.size()), k)) {
+    VecX bounds = umax;
+    for (int i : s) bounds[i] = 0.0;
+    if (!detail::static_hover(F, M, bounds, fh).hoverable) return false;
+  }
   return true;
 }
 

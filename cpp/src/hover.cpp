@@ -91,10 +91,15 @@ bool level_hover(const Polytope& z0, double fh) {
 
 StaticHover static_hover(const Platform& p, const std::vector<int>& failed, bool certify) {
   validate(p);
-  const int n = static_cast<int>(p.rotors.size());
   VecX lo, umax;
   input_bounds(p, failed, lo, umax);
-  const Mat3X F = force_matrix(p), M = moment_matrix(p);
+  StaticHover out = detail::static_hover(force_matrix(p), moment_matrix(p), umax, hover_force(p));
+  if (certify) out.certified = hover_lp(p, failed, hover_force(p) * out.direction, out.lp_margin, out.input);
+  return out;
+}
+
+StaticHover detail::static_hover(const Mat3X& F, const Mat3X& M, const VecX& umax, double fh) {
+  const int n = static_cast<int>(umax.size());
   std::vector<char> working(static_cast<std::size_t>(n));
   double umax_max = 0.0, t_hi = kInf;
   int n_working = 0;
@@ -107,65 +112,74 @@ StaticHover static_hover(const Platform& p, const std::vector<int>& failed, bool
     }
   }
   StaticHover out;
-  const double fh = hover_force(p);
   if (n_working == 0) {
     out.margin = -0.0;
     return out;
   }
-  MatX Mw(3, n_working);
-  for (int i = 0, k = 0; i < n; ++i)
-    if (working[static_cast<std::size_t>(i)]) Mw.col(k++) = M.col(i);
-  out.rank_M = numerical_rank(Mw);
   const double t_lo = -umax_max;
 
   // Farthest-force limit: sup t with max |F u| over the shrunk slice >= f_h.
+  // The free inputs of the slice are the working rotors: its rank is rank M over them.
   const detail::SliceSystem sys = detail::slice_system(M, VecX::Zero(n), umax);
+  out.rank_M = sys.rank;
   double best = -kInf;
+  bool best_at_end = false;  // the best t is the end of a vertex's range with |F u| > f_h there
   Vec3 best_dir = Vec3::UnitZ();
+  using Forces = Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, detail::kMaxFree>;
+  Forces G;
+  detail::FreeVec c0, c1;
+  detail::SmallVec a0, a1;
   detail::for_each_basis(sys, [&](const detail::SliceBasis& b) {
-    const int r = static_cast<int>(b.basic.size()), m = static_cast<int>(b.nonbasic.size());
-    auto input = [&](const std::vector<int>& set, int j) { return sys.free[static_cast<std::size_t>(set[static_cast<std::size_t>(j)])]; };
-    Mat3X FB(3, r), FN(3, m);
-    for (int j = 0; j < r; ++j) FB.col(j) = F.col(input(b.basic, j));
-    for (int j = 0; j < m; ++j) FN.col(j) = F.col(input(b.nonbasic, j));
-    const Mat3X G = FN - FB * b.K;
+    const int r = b.r, m = b.m;
+    auto basic = [&](int j) { return sys.free[static_cast<std::size_t>(b.basic[static_cast<std::size_t>(j)])]; };
+    auto nonbasic = [&](int j) { return sys.free[static_cast<std::size_t>(b.nonbasic[static_cast<std::size_t>(j)])]; };
+    Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, 3> FB(3, r);
+    for (int j = 0; j < r; ++j) FB.col(j) = F.col(basic(j));
+    G.resize(3, m);
+    for (int j = 0; j < m; ++j) G.col(j) = F.col(nonbasic(j));
+    G.noalias() -= FB * b.K;
     // Nonbasic inputs: u_N(t) = c0 + t c1 (at the lower bound: t; upper: u_max - t).
-    VecX c0 = VecX::Zero(m), c1 = VecX::Ones(m);
-    VecX a0 = b.x0, a1 = -(b.K * c1);  // u_B(t) = a0 + t a1
-    Vec3 f0 = FB * b.x0, f1 = G * c1;    // F u(t) = f0 + t f1
+    c0.setZero(m);
+    c1.setOnes(m);
+    a0 = b.x0;               // u_B(t) = a0 + t a1
+    a1 = -(b.K * c1);
+    Vec3 f0 = FB * b.x0, f1 = G * c1;  // F u(t) = f0 + t f1
     const unsigned long count = 1ul << m;
     for (unsigned long pattern = 0; pattern < count; ++pattern) {
       if (pattern > 0) {
         const int j = __builtin_ctzl(pattern);
-        const double um = umax[input(b.nonbasic, j)];
+        const double um = umax[nonbasic(j)];
         const double dc0 = c0[j] == 0.0 ? um : -um, dc1 = c1[j] > 0.0 ? -2.0 : 2.0;
         c0[j] += dc0;
         c1[j] += dc1;
-        a0 -= b.K.col(j) * dc0;
-        a1 -= b.K.col(j) * dc1;
-        f0 += G.col(j) * dc0;
-        f1 += G.col(j) * dc1;
+        a0.noalias() -= b.K.col(j) * dc0;
+        a1.noalias() -= b.K.col(j) * dc1;
+        f0.noalias() += G.col(j) * dc0;
+        f1.noalias() += G.col(j) * dc1;
       }
       // Where is the basic solution inside the shrunk bounds?
       double lo_t = t_lo, hi_t = t_hi;
       for (int j = 0; j < r && lo_t <= hi_t; ++j) {
-        const double ub = umax[input(b.basic, j)];
+        const double ub = umax[basic(j)];
         // t <= a0 + t a1  and  a0 + t a1 <= u_max - t
         const double k1 = 1.0 - a1[j], r1 = a0[j];
         const double k2 = 1.0 + a1[j], r2 = ub - a0[j];
-        for (auto [kk, rr] : {std::pair<double, double>{k1, r1}, {k2, r2}}) {
-          if (kk > 0.0) hi_t = std::min(hi_t, rr / kk);
-          else if (kk < 0.0) lo_t = std::max(lo_t, rr / kk);
-          else if (rr < 0.0) hi_t = -kInf;
-        }
+        if (k1 > 0.0) hi_t = std::min(hi_t, r1 / k1);
+        else if (k1 < 0.0) lo_t = std::max(lo_t, r1 / k1);
+        else if (r1 < 0.0) hi_t = -kInf;
+        if (k2 > 0.0) hi_t = std::min(hi_t, r2 / k2);
+        else if (k2 < 0.0) lo_t = std::max(lo_t, r2 / k2);
+        else if (r2 < 0.0) hi_t = -kInf;
       }
       if (lo_t > hi_t || hi_t <= best) continue;
       // Largest t in [lo_t, hi_t] with |f0 + t f1| >= f_h.
       const double A = f1.squaredNorm(), B = 2.0 * f0.dot(f1), C = f0.squaredNorm() - fh * fh;
-      auto q = [&](double t) { return (A * t + B) * t + C; };
+      const double q_end = (A * hi_t + B) * hi_t + C;
       double t_star;
-      if (q(hi_t) >= 0.0) {
+      bool at_end = false;
+      if (q_end >= 0.0) {
         t_star = hi_t;
+        at_end = q_end > 1e-12 * fh * fh;
       } else if (A > 0.0) {
         const double disc = std::max(B * B - 4.0 * A * C, 0.0);
         t_star = B > 0.0 ? (-B - std::sqrt(disc)) / (2.0 * A) : 2.0 * C / (-B + std::sqrt(disc));
@@ -178,16 +192,21 @@ StaticHover static_hover(const Platform& p, const std::vector<int>& failed, bool
       }
       if (t_star > best) {
         best = t_star;
+        best_at_end = at_end;
         const Vec3 f = f0 + t_star * f1;
         if (f.norm() > 0.0) best_dir = f.normalized();
       }
     }
   });
   double margin = std::isfinite(best) ? best : t_lo;
+  // Snap rounding noise around a margin of exactly zero (degenerate slices).
+  if (std::abs(margin) <= kGeometryTolerance * umax_max) margin = 0.0;
   Vec3 dir = best_dir;
 
-  // Nearest-force limit: min |F u| over the shrunk slice <= f_h (binds at high thrust-to-weight).
-  if (margin > 0.0) {
+  // Nearest-force limit: min |F u| over the shrunk slice <= f_h. Where the
+  // farthest force equals f_h at the margin this holds by itself; it can only
+  // bind where the slice ends with every force above f_h (high thrust-to-weight).
+  if (margin > 0.0 && best_at_end) {
     Vec3 nearest;
     if (origin_distance(shrunk_zero_moment(F, M, umax, working, margin), nearest) > fh) {
       double a = 0.0, bnd = margin;
@@ -201,12 +220,9 @@ StaticHover static_hover(const Platform& p, const std::vector<int>& failed, bool
       if (nearest.norm() > 0.0) dir = nearest.normalized();
     }
   }
-  // Snap rounding noise around a margin of exactly zero (degenerate slices).
-  if (std::abs(margin) <= kGeometryTolerance * umax_max) margin = 0.0;
   out.margin = margin;
   out.direction = dir;
   out.hoverable = out.rank_M == 3 && margin > kGeometryTolerance * umax_max;
-  if (certify) out.certified = hover_lp(p, failed, fh * dir, out.lp_margin, out.input);
   return out;
 }
 
@@ -269,11 +285,10 @@ double cap_volume(const Polytope& z0, double fh) {
 namespace {
 
 // The facets that the sphere of radius f_h can cross, in the form used by the
-// tilt computations: a . d > beta is a violation (beta = b / f_h).
+// tilt computations (structure of arrays): a . d > beta is a violation, beta = b / f_h.
 struct TiltFacets {
   bool level = false;
-  std::vector<Vec3> a;
-  std::vector<double> beta;
+  std::vector<double> ax, ay, az, beta;
 };
 
 TiltFacets tilt_facets(const Polytope& z0, double fh) {
@@ -283,16 +298,18 @@ TiltFacets tilt_facets(const Polytope& z0, double fh) {
   for (Eigen::Index k = 0; k < z0.A.rows(); ++k) {
     const double beta = z0.b[k] / fh;
     if (beta >= 1.0) continue;  // never reached: a . d <= 1
-    const Vec3 a = z0.A.row(k).transpose();
-    t.a.push_back(a);
-    t.beta.push_back(std::max(beta, a.z()));  // level hover holds: absorb rounding at delta = 0
+    t.ax.push_back(z0.A(k, 0));
+    t.ay.push_back(z0.A(k, 1));
+    t.az.push_back(z0.A(k, 2));
+    t.beta.push_back(std::max(beta, z0.A(k, 2)));  // level hover holds: absorb rounding at delta = 0
   }
   return t;
 }
 
 // Smallest tau = tan(delta / 2) >= 0 where s sin(delta) + q cos(delta) > beta,
-// given q <= beta; +inf when never.
-double entry_tau(double s, double q, double beta) {
+// given q <= beta; +inf when never. (With tau, the condition is the quadratic
+// -(beta + q) tau^2 + 2 s tau + (q - beta) > 0.)
+inline double entry_tau(double s, double q, double beta) {
   const double a2 = -(beta + q), a1 = 2.0 * s, a0 = q - beta;
   const double D = a1 * a1 - 4.0 * a2 * a0;
   if (a2 > 0.0) return a1 >= 0.0 ? -2.0 * a0 / (a1 + std::sqrt(D)) : (-a1 + std::sqrt(D)) / (2.0 * a2);
@@ -304,8 +321,8 @@ double tilt_at(const TiltFacets& t, double psi) {
   if (!t.level) return kNaN;
   const double c = std::cos(psi), sn = std::sin(psi);
   double tau = kInf;
-  for (std::size_t k = 0; k < t.a.size(); ++k)
-    tau = std::min(tau, entry_tau(t.a[k].x() * c + t.a[k].y() * sn, t.a[k].z(), t.beta[k]));
+  const std::size_t m = t.beta.size();
+  for (std::size_t k = 0; k < m; ++k) tau = std::min(tau, entry_tau(t.ax[k] * c + t.ay[k] * sn, t.az[k], t.beta[k]));
   return std::isinf(tau) ? M_PI : 2.0 * std::atan(tau);
 }
 
@@ -327,13 +344,13 @@ TiltLimits tilt_limits(const Polytope& z0, double fh, int grid) {
   // Omnidirectional tilt: angular distance from e3 to the nearest cap {d : a . d > beta}.
   L.tilt_omni = M_PI;
   L.tilt_omni_azimuth = 0.0;
-  for (std::size_t k = 0; k < t.a.size(); ++k) {
-    const double theta = std::acos(std::clamp(t.a[k].z(), -1.0, 1.0));
+  for (std::size_t k = 0; k < t.beta.size(); ++k) {
+    const double theta = std::acos(std::clamp(t.az[k], -1.0, 1.0));
     const double width = std::acos(std::clamp(t.beta[k], -1.0, 1.0));
     const double entry = std::max(theta - width, 0.0);
     if (entry < L.tilt_omni) {
       L.tilt_omni = entry;
-      L.tilt_omni_azimuth = std::atan2(t.a[k].y(), t.a[k].x());
+      L.tilt_omni_azimuth = std::atan2(t.ay[k], t.ax[k]);
     }
   }
   // Maximum: kinks (the sphere meets an edge), then a grid refined by golden section.
@@ -361,10 +378,12 @@ TiltLimits tilt_limits(const Polytope& z0, double fh, int grid) {
     const double psi = -M_PI + j * step;
     samples.push_back({try_psi(psi), psi});
   }
-  std::partial_sort(samples.begin(), samples.begin() + 3, samples.end(),
+  // Between kinks the curve is the entry curve of one cap, smooth with its maxima at
+  // the ends; the refinement catches the rest (grazing ends, caps over the south pole).
+  std::partial_sort(samples.begin(), samples.begin() + 2, samples.end(),
                     [](const auto& x, const auto& y) { return x.first > y.first; });
   const double g = 0.5 * (std::sqrt(5.0) - 1.0);
-  for (int k = 0; k < 3; ++k) {
+  for (int k = 0; k < 2; ++k) {
     double a = samples[static_cast<std::size_t>(k)].second - step, b = samples[static_cast<std::size_t>(k)].second + step;
     double x1 = b - g * (b - a), x2 = a + g * (b - a);
     double f1 = try_psi(x1), f2 = try_psi(x2);

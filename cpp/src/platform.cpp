@@ -57,29 +57,33 @@ void validate(const Platform& p) {
   if (p.rotors.empty()) fail("n", "0", "at least 1 rotor");
   for (std::size_t k = 0; k < p.rotors.size(); ++k) {
     const Rotor& r = p.rotors[k];
-    const std::string tag = "rotor " + std::to_string(k + 1) + " ";
+    // Names are built only on failure: validation runs on every call of the hot paths.
+    auto name = [k](const std::string& field) { return "rotor " + std::to_string(k + 1) + " " + field; };
     for (int j = 0; j < 3; ++j) {
-      require_finite(r.position[j], tag + "position[" + std::to_string(j) + "]");
-      require_finite(r.axis[j], tag + "axis[" + std::to_string(j) + "]");
+      if (!std::isfinite(r.position[j])) require_finite(r.position[j], name("position[" + std::to_string(j) + "]"));
+      if (!std::isfinite(r.axis[j])) require_finite(r.axis[j], name("axis[" + std::to_string(j) + "]"));
     }
-    if (!(r.axis.norm() > 0.0)) fail(tag + "axis", "[0, 0, 0]", "a non-zero vector");
-    if (r.spin != 1 && r.spin != -1) fail(tag + "spin", std::to_string(r.spin), "+1 (clockwise) or -1 (counter-clockwise)");
-    require_positive(r.c_f, tag + "c_f");
-    require_finite(r.kappa, tag + "kappa");
-    if (r.kappa < 0.0) fail(tag + "kappa", fmt(r.kappa), "kappa >= 0");
-    require_positive(r.u_max, tag + "u_max");
+    if (!(r.axis.norm() > 0.0)) fail(name("axis"), "[0, 0, 0]", "a non-zero vector");
+    if (r.spin != 1 && r.spin != -1) fail(name("spin"), std::to_string(r.spin), "+1 (clockwise) or -1 (counter-clockwise)");
+    if (!(std::isfinite(r.c_f) && r.c_f > 0.0)) require_positive(r.c_f, name("c_f"));
+    if (!std::isfinite(r.kappa)) require_finite(r.kappa, name("kappa"));
+    if (r.kappa < 0.0) fail(name("kappa"), fmt(r.kappa), "kappa >= 0");
+    if (!(std::isfinite(r.u_max) && r.u_max > 0.0)) require_positive(r.u_max, name("u_max"));
   }
   require_positive(p.mass, "mass");
   require_positive(p.g, "g");
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j) require_finite(p.inertia(i, j), "inertia[" + std::to_string(i) + "][" + std::to_string(j) + "]");
+  if (!p.inertia.allFinite())
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) require_finite(p.inertia(i, j), "inertia[" + std::to_string(i) + "][" + std::to_string(j) + "]");
   const double scale = p.inertia.cwiseAbs().maxCoeff();
   if (!((p.inertia - p.inertia.transpose()).cwiseAbs().maxCoeff() <= 1e-12 * scale))
     fail("inertia", "a non-symmetric matrix", "a symmetric positive definite 3x3 matrix");
-  const Eigen::SelfAdjointEigenSolver<Mat3> eig(p.inertia, Eigen::EigenvaluesOnly);
-  if (!(eig.eigenvalues().minCoeff() > 0.0))
+  // Positive definite: Cholesky succeeds (cheaper than eigenvalues on the hot path).
+  if (Eigen::LLT<Mat3>(p.inertia).info() != Eigen::Success) {
+    const Eigen::SelfAdjointEigenSolver<Mat3> eig(p.inertia, Eigen::EigenvaluesOnly);
     fail("inertia", "a matrix with smallest eigenvalue " + fmt(eig.eigenvalues().minCoeff()),
          "a symmetric positive definite 3x3 matrix");
+  }
 }
 
 Platform make_gtmr(const GtmrSpec& s) {

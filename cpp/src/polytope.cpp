@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <map>
 #include <numeric>
 
 #include <CGAL/Convex_hull_traits_adapter_2.h>
@@ -129,6 +128,9 @@ std::vector<int> drop_collinear(std::vector<int> loop, const std::vector<Vec3>& 
 
 void finish_edges(Polytope& poly) {
   std::vector<std::array<int, 2>> edges;
+  std::size_t count = 0;
+  for (const auto& f : poly.facets) count += f.size();
+  edges.reserve(count);
   for (const auto& f : poly.facets)
     for (std::size_t k = 0; k < f.size(); ++k) {
       int a = f[k], b = f[(k + 1) % f.size()];
@@ -241,28 +243,34 @@ Polytope solid_polytope(const std::vector<Vec3>& P, const Frame& frame) {
     tris.push_back({v, n, n.dot(a), 0.5 * twice_area});
   }
 
-  // Merge adjacent hull triangles that are coplanar within the tolerance.
+  // Merge adjacent hull triangles that are coplanar within the tolerance. The
+  // hull is a closed triangulated surface: every directed edge occurs once, and
+  // its reverse belongs to the neighbouring triangle.
   const double plane_tol = kGeometryTolerance * frame.diameter;
-  std::map<std::pair<int, int>, int> edge_owner;  // directed edge -> triangle
+  struct Edge { int a, b, tri; };
+  std::vector<Edge> edges;
+  edges.reserve(3 * tris.size());
   for (std::size_t k = 0; k < tris.size(); ++k)
     for (int j = 0; j < 3; ++j)
-      edge_owner[{tris[k].v[static_cast<std::size_t>(j)], tris[k].v[static_cast<std::size_t>((j + 1) % 3)]}] = static_cast<int>(k);
+      edges.push_back({tris[k].v[static_cast<std::size_t>(j)], tris[k].v[static_cast<std::size_t>((j + 1) % 3)], static_cast<int>(k)});
+  std::sort(edges.begin(), edges.end(), [](const Edge& x, const Edge& y) { return x.a != y.a ? x.a < y.a : x.b < y.b; });
+  auto neighbour = [&](int a, int b) {  // the triangle holding the directed edge a -> b
+    const auto it = std::lower_bound(edges.begin(), edges.end(), Edge{a, b, 0},
+                                     [](const Edge& x, const Edge& y) { return x.a != y.a ? x.a < y.a : x.b < y.b; });
+    return (it != edges.end() && it->a == a && it->b == b) ? it->tri : -1;
+  };
   std::vector<int> parent(tris.size());
   std::iota(parent.begin(), parent.end(), 0);
-  for (std::size_t k = 0; k < tris.size(); ++k)
-    for (int j = 0; j < 3; ++j) {
-      const int a = tris[k].v[static_cast<std::size_t>(j)], b = tris[k].v[static_cast<std::size_t>((j + 1) % 3)];
-      const auto it = edge_owner.find({b, a});
-      if (it == edge_owner.end() || it->second < static_cast<int>(k)) continue;
-      const Tri& o = tris[static_cast<std::size_t>(it->second)];
-      bool coplanar = tris[k].n.dot(o.n) > 0.0;
-      for (int q : o.v) coplanar = coplanar && std::abs(tris[k].n.dot(P[static_cast<std::size_t>(q)]) - tris[k].b) <= plane_tol;
-      for (int q : tris[k].v) coplanar = coplanar && std::abs(o.n.dot(P[static_cast<std::size_t>(q)]) - o.b) <= plane_tol;
-      if (coplanar) parent[static_cast<std::size_t>(find_root(parent, static_cast<int>(k)))] = find_root(parent, it->second);
-    }
-
-  std::map<int, std::vector<int>> groups;
-  for (std::size_t k = 0; k < tris.size(); ++k) groups[find_root(parent, static_cast<int>(k))].push_back(static_cast<int>(k));
+  for (const Edge& e : edges) {
+    const int o = neighbour(e.b, e.a);
+    if (o < e.tri) continue;  // each pair once
+    const Tri& t1 = tris[static_cast<std::size_t>(e.tri)];
+    const Tri& t2 = tris[static_cast<std::size_t>(o)];
+    bool coplanar = t1.n.dot(t2.n) > 0.0;
+    for (int q : t2.v) coplanar = coplanar && std::abs(t1.n.dot(P[static_cast<std::size_t>(q)]) - t1.b) <= plane_tol;
+    for (int q : t1.v) coplanar = coplanar && std::abs(t2.n.dot(P[static_cast<std::size_t>(q)]) - t2.b) <= plane_tol;
+    if (coplanar) parent[static_cast<std::size_t>(find_root(parent, e.tri))] = find_root(parent, o);
+  }
 
   Polytope poly;
   poly.dimension = 3;
@@ -270,54 +278,55 @@ Polytope solid_polytope(const std::vector<Vec3>& P, const Frame& frame) {
   std::vector<Vec3> normals;
   std::vector<double> offsets;
   std::vector<std::vector<int>> loops;
-  for (const auto& [root, members] : groups) {
+  std::vector<int> root(tris.size());
+  for (std::size_t k = 0; k < tris.size(); ++k) root[k] = find_root(parent, static_cast<int>(k));
+  std::vector<std::pair<int, int>> boundary;  // directed boundary edges of one facet
+  for (std::size_t g = 0; g < tris.size(); ++g) {
+    if (root[g] != static_cast<int>(g)) continue;
     Vec3 n = Vec3::Zero();
-    std::map<int, int> next;  // boundary: directed edges whose reverse is not in the group
-    std::map<std::pair<int, int>, bool> in_group;
-    for (int k : members)
-      for (int j = 0; j < 3; ++j)
-        in_group[{tris[static_cast<std::size_t>(k)].v[static_cast<std::size_t>(j)], tris[static_cast<std::size_t>(k)].v[static_cast<std::size_t>((j + 1) % 3)]}] = true;
-    for (int k : members) {
-      const Tri& tr = tris[static_cast<std::size_t>(k)];
+    double b = -std::numeric_limits<double>::infinity();
+    boundary.clear();
+    for (std::size_t k = 0; k < tris.size(); ++k) {
+      if (root[k] != static_cast<int>(g)) continue;
+      const Tri& tr = tris[k];
       n += tr.area * tr.n;
       for (int j = 0; j < 3; ++j) {
-        const int a = tr.v[static_cast<std::size_t>(j)], b = tr.v[static_cast<std::size_t>((j + 1) % 3)];
-        if (!in_group.count({b, a})) next[a] = b;
+        const int a = tr.v[static_cast<std::size_t>(j)], c = tr.v[static_cast<std::size_t>((j + 1) % 3)];
+        const int o = neighbour(c, a);
+        if (o < 0 || root[static_cast<std::size_t>(o)] != static_cast<int>(g)) boundary.push_back({a, c});
       }
     }
     n.normalize();
+    for (std::size_t k = 0; k < tris.size(); ++k)
+      if (root[k] == static_cast<int>(g))
+        for (int q : tris[k].v) b = std::max(b, n.dot(P[static_cast<std::size_t>(q)]));
+    // Chain the boundary edges into the facet polygon.
     std::vector<int> loop;
-    if (next.empty()) continue;
-    const int start = next.begin()->first;
-    int cur = start;
-    do {
+    int cur = boundary.front().first;
+    for (std::size_t step = 0; step < boundary.size(); ++step) {
       loop.push_back(cur);
-      const auto it = next.find(cur);
-      if (it == next.end()) break;
+      const auto it = std::find_if(boundary.begin(), boundary.end(), [cur](const auto& e) { return e.first == cur; });
+      if (it == boundary.end()) break;
       cur = it->second;
-    } while (cur != start && loop.size() <= next.size());
-    loop = drop_collinear(loop, P);
-    double b = -std::numeric_limits<double>::infinity();
-    for (int k : members)
-      for (int q : tris[static_cast<std::size_t>(k)].v) b = std::max(b, n.dot(P[static_cast<std::size_t>(q)]));
+      if (cur == loop.front()) break;
+    }
     normals.push_back(n);
     offsets.push_back(b);
-    loops.push_back(loop);
+    loops.push_back(drop_collinear(std::move(loop), P));
   }
   // Corners: vertices that survive in some facet loop.
-  std::map<int, int> corner;
+  std::vector<int> corner(P.size(), -1);
   std::vector<Vec3> V;
-  for (auto& loop : loops) {
+  for (auto& loop : loops)
     for (int& i : loop) {
-      auto it = corner.find(i);
-      if (it == corner.end()) {
-        it = corner.emplace(i, static_cast<int>(V.size())).first;
+      int& c = corner[static_cast<std::size_t>(i)];
+      if (c < 0) {
+        c = static_cast<int>(V.size());
         V.push_back(P[static_cast<std::size_t>(i)]);
       }
-      i = it->second;
+      i = c;
     }
-  }
-  poly.facets = loops;
+  poly.facets = std::move(loops);
   set_vertices(poly, V);
   set_hrep(poly, normals, offsets);
   finish_edges(poly);

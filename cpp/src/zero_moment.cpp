@@ -17,35 +17,35 @@ void for_each_slice_vertex(const MatX& M, const VecX& lo, const VecX& hi,
   for (int i : sys.free) width = std::max(width, hi[i] - lo[i]);
   const double tol = 1e-12 * width;
   VecX u = lo;
+  detail::FreeVec uN, step;
+  detail::SmallVec uB;
   detail::for_each_basis(sys, [&](const detail::SliceBasis& b) {
-    const int r = static_cast<int>(b.basic.size()), m = static_cast<int>(b.nonbasic.size());
-    auto input = [&](const std::vector<int>& set, int j) { return sys.free[static_cast<std::size_t>(set[static_cast<std::size_t>(j)])]; };
+    const int r = b.r, m = b.m;
+    auto basic = [&](int j) { return sys.free[static_cast<std::size_t>(b.basic[static_cast<std::size_t>(j)])]; };
+    auto nonbasic = [&](int j) { return sys.free[static_cast<std::size_t>(b.nonbasic[static_cast<std::size_t>(j)])]; };
     // Gray code over the bound patterns of the nonbasic inputs.
-    VecX uN(m);
-    for (int j = 0; j < m; ++j) uN[j] = lo[input(b.nonbasic, j)];
-    VecX uB = b.x0 - b.K * uN;
+    uN.resize(m);
+    step.resize(m);
+    for (int j = 0; j < m; ++j) {
+      uN[j] = lo[nonbasic(j)];
+      step[j] = hi[nonbasic(j)] - lo[nonbasic(j)];
+    }
+    uB = b.x0 - b.K * uN;
     const unsigned long count = 1ul << m;
     for (unsigned long p = 0; p < count; ++p) {
       if (p > 0) {
         const int j = __builtin_ctzl(p);
-        const int i = input(b.nonbasic, j);
-        const double delta = (uN[j] == lo[i]) ? hi[i] - lo[i] : lo[i] - hi[i];
+        const double delta = (uN[j] == lo[nonbasic(j)]) ? step[j] : -step[j];
         uN[j] += delta;
-        uB -= b.K.col(j) * delta;
+        uB.noalias() -= b.K.col(j) * delta;
       }
       bool ok = true;
-      for (int j = 0; j < r && ok; ++j) {
-        const int i = input(b.basic, j);
-        ok = uB[j] >= lo[i] - tol && uB[j] <= hi[i] + tol;
-      }
+      for (int j = 0; j < r && ok; ++j) ok = uB[j] >= lo[basic(j)] - tol && uB[j] <= hi[basic(j)] + tol;
       if (!ok) continue;
       // Recompute the vertex directly: no drift from the incremental updates.
-      for (int j = 0; j < m; ++j) u[input(b.nonbasic, j)] = uN[j];
-      const VecX exact = b.x0 - b.K * uN;
-      for (int j = 0; j < r; ++j) {
-        const int i = input(b.basic, j);
-        u[i] = std::min(std::max(exact[j], lo[i]), hi[i]);
-      }
+      for (int j = 0; j < m; ++j) u[nonbasic(j)] = uN[j];
+      const detail::SmallVec exact = b.x0 - b.K * uN;
+      for (int j = 0; j < r; ++j) u[basic(j)] = std::min(std::max(exact[j], lo[basic(j)]), hi[basic(j)]);
       visit(u);
     }
   });

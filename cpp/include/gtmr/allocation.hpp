@@ -20,6 +20,20 @@ Mat3X moment_matrix(const Platform& platform);
 Mat6X wrench_matrix(const Platform& platform);
 
 int numerical_rank(const MatX& A, double rel_tol = kRankTolerance);
+
+// Rank-revealing factorisation of a matrix A with at most 6 rows (F, M, W and
+// their column subsets): the eigenvectors U of A A^T give U^T A with orthogonal
+// rows whose norms are the singular values. Computing the norms from U^T A
+// (not from the eigenvalues of A A^T) keeps them accurate to eps times the
+// largest, as the rank tolerance needs, at a fraction of an SVD's cost.
+struct RowSpace {
+  int rank = 0;
+  VecX singular_values;  // descending, one per row of A
+  MatX U;                // rows(A) x rows(A) orthogonal, columns ordered like singular_values
+  MatX basis;            // rank x n, orthonormal rows spanning Im A^T
+  MatX from_rows;        // rank x rows(A): basis = from_rows A, so A x = y gives basis x = from_rows y
+};
+RowSpace row_space(const MatX& A, double rel_tol = kRankTolerance);
 // Orthonormal basis (columns) of Ker A.
 MatX kernel_basis(const MatX& A, double rel_tol = kRankTolerance);
 // Orthonormal basis (columns) of Im A^T, the orthogonal complement of Ker A.

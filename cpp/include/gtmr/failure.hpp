@@ -23,7 +23,7 @@ struct FailureCase {
 std::vector<std::vector<int>> failure_sets(int n, int k);
 
 // Ranks, hoverability and margin, Z0 and tilt limits with the rotors in `failed` off.
-FailureCase analyze_failure(const Platform& platform, const std::vector<int>& failed, int tilt_grid = 72);
+FailureCase analyze_failure(const Platform& platform, const std::vector<int>& failed, int tilt_grid = 36);
 
 // True when the platform stays statically hoverable for every failure set of size k.
 bool robust_to_failures(const Platform& platform, int k);

@@ -39,6 +39,12 @@ struct StaticHover {
 
 StaticHover static_hover(const Platform& platform, const std::vector<int>& failed = {}, bool certify = false);
 
+namespace detail {
+// The same from the allocation matrices and bounds (u_max,i = 0 for failed
+// rotors), so that loops over failure sets build F and M once.
+StaticHover static_hover(const Mat3X& F, const Mat3X& M, const VecX& u_max, double hover_force);
+}  // namespace detail
+
 // Exact LP (CGAL, exact arithmetic): max t s.t. M u = 0, F u = force,
 // t <= u_i <= u_max,i - t for working rotors, u_i = 0 for failed ones.
 // Returns false when infeasible for every t >= -max u_max.
@@ -68,6 +74,6 @@ struct TiltLimits {
 // off by a facet); tilt_max from the kinks of the curve (sphere-edge
 // intersections) and a grid of `grid` azimuths, refined by golden section to
 // 1e-9 rad. All NaN without level hover.
-TiltLimits tilt_limits(const Polytope& z0, double hover_force, int grid = 72);
+TiltLimits tilt_limits(const Polytope& z0, double hover_force, int grid = 36);
 
 }  // namespace gtmr
