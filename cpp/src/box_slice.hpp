@@ -115,10 +115,15 @@ void for_each_basis(const SliceSystem& s, Visit&& visit) {
       const double det = B3.determinant();
       regular = std::abs(det) > 1e-9;
       if (regular) {
+        // Fixed-size 3x3 products column by column (a dynamic product has a large setup cost).
         const Mat3 inv = B3.inverse();
-        for (int j = 0; j < m; ++j) NN.col(j) = s.N.col(b.nonbasic[static_cast<std::size_t>(j)]);
-        b.K.noalias() = inv * NN;
-        b.x0.noalias() = inv * s.c;
+        b.K.resize(3, m);
+        for (int j = 0; j < m; ++j) {
+          const Vec3 col = s.N.col(b.nonbasic[static_cast<std::size_t>(j)]);
+          b.K.col(j) = inv * col;
+        }
+        const Vec3 c3 = s.c;
+        b.x0 = inv * c3;
       }
     } else if (r > 0) {
       lu.compute(NB);

@@ -341,7 +341,7 @@ Polytope convex_hull(const Mat3X& points) {
   for (Eigen::Index i = 0; i < points.cols(); ++i)
     if (!points.col(i).allFinite()) throw std::invalid_argument("convex_hull: points contain NaN or infinity; expected finite coordinates");
   double magnitude = points.cwiseAbs().maxCoeff();
-  const std::vector<Vec3> P = unique_points(points, 1e-14 * magnitude);
+  const std::vector<Vec3> P = unique_points(points, kGeometryTolerance * magnitude);
   const Frame f = affine_frame(P);
   return f.dim == 3 ? solid_polytope(P, f) : flat_polytope(P, f);
 }

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numeric>
 
 #include "box_slice.hpp"
@@ -17,35 +18,45 @@ void for_each_slice_vertex(const MatX& M, const VecX& lo, const VecX& hi,
   for (int i : sys.free) width = std::max(width, hi[i] - lo[i]);
   const double tol = 1e-12 * width;
   VecX u = lo;
-  detail::FreeVec uN, step;
-  detail::SmallVec uB;
   detail::for_each_basis(sys, [&](const detail::SliceBasis& b) {
     const int r = b.r, m = b.m;
-    auto basic = [&](int j) { return sys.free[static_cast<std::size_t>(b.basic[static_cast<std::size_t>(j)])]; };
-    auto nonbasic = [&](int j) { return sys.free[static_cast<std::size_t>(b.nonbasic[static_cast<std::size_t>(j)])]; };
-    // Gray code over the bound patterns of the nonbasic inputs.
-    uN.resize(m);
-    step.resize(m);
-    for (int j = 0; j < m; ++j) {
-      uN[j] = lo[nonbasic(j)];
-      step[j] = hi[nonbasic(j)] - lo[nonbasic(j)];
+    // Plain arrays in the loop over bound patterns: it runs 2^m times per basis.
+    int bi[3], ni[detail::kMaxFree];
+    double blo[3], bhi[3], uB[3], K[detail::kMaxFree][3], uN[detail::kMaxFree], step[detail::kMaxFree];
+    for (int j = 0; j < r; ++j) {
+      bi[j] = sys.free[static_cast<std::size_t>(b.basic[static_cast<std::size_t>(j)])];
+      blo[j] = lo[bi[j]] - tol;
+      bhi[j] = hi[bi[j]] + tol;
+      uB[j] = b.x0[j];
     }
-    uB = b.x0 - b.K * uN;
+    for (int k = 0; k < m; ++k) {
+      ni[k] = sys.free[static_cast<std::size_t>(b.nonbasic[static_cast<std::size_t>(k)])];
+      uN[k] = lo[ni[k]];
+      step[k] = hi[ni[k]] - lo[ni[k]];
+      for (int j = 0; j < r; ++j) {
+        K[k][j] = b.K(j, k);
+        uB[j] -= K[k][j] * uN[k];
+      }
+    }
+    // Gray code: one nonbasic input flips between its bounds per step.
     const unsigned long count = 1ul << m;
     for (unsigned long p = 0; p < count; ++p) {
       if (p > 0) {
-        const int j = __builtin_ctzl(p);
-        const double delta = (uN[j] == lo[nonbasic(j)]) ? step[j] : -step[j];
-        uN[j] += delta;
-        uB.noalias() -= b.K.col(j) * delta;
+        const int k = __builtin_ctzl(p);
+        const double delta = (uN[k] == lo[ni[k]]) ? step[k] : -step[k];
+        uN[k] += delta;
+        for (int j = 0; j < r; ++j) uB[j] -= K[k][j] * delta;
       }
       bool ok = true;
-      for (int j = 0; j < r && ok; ++j) ok = uB[j] >= lo[basic(j)] - tol && uB[j] <= hi[basic(j)] + tol;
+      for (int j = 0; j < r; ++j) ok = ok && uB[j] >= blo[j] && uB[j] <= bhi[j];
       if (!ok) continue;
       // Recompute the vertex directly: no drift from the incremental updates.
-      for (int j = 0; j < m; ++j) u[nonbasic(j)] = uN[j];
-      const detail::SmallVec exact = b.x0 - b.K * uN;
-      for (int j = 0; j < r; ++j) u[basic(j)] = std::min(std::max(exact[j], lo[basic(j)]), hi[basic(j)]);
+      for (int k = 0; k < m; ++k) u[ni[k]] = uN[k];
+      for (int j = 0; j < r; ++j) {
+        double x = b.x0[j];
+        for (int k = 0; k < m; ++k) x -= K[k][j] * uN[k];
+        u[bi[j]] = std::min(std::max(x, lo[bi[j]]), hi[bi[j]]);
+      }
       visit(u);
     }
   });
@@ -81,7 +92,140 @@ Mat3X zero_moment_points(const Platform& p, const std::vector<int>& failed) {
   return out;
 }
 
+namespace {
+
+// Z0 when the zero-moment slice is 3-dimensional and F maps it one-to-one
+// (n - rank M = 3 working inputs beyond the rank, the common hexarotor case).
+// Then Z0 = F S is an affine image of the slice S: the vertices of Z0 are the
+// images of the vertices of S, and its facets the images of the facets of S,
+// which are the faces u_i = lo_i or u_i = hi_i of the box that meet S in a
+// polygon. The incidences come from the enumeration itself, so no hull is
+// needed. Returns false when the case does not apply.
+bool solid_slice_image(const Mat3X& F, const Mat3X& M, const VecX& lo, const VecX& hi, Polytope& out) {
+  const detail::SliceSystem sys = detail::slice_system(M, lo, hi);
+  const int nf = static_cast<int>(sys.free.size());
+  if (sys.empty || nf - sys.rank != 3) return false;
+  // Kernel of the free constraints, and F on it.
+  MatX K(nf, 3);
+  if (sys.rank > 0) {
+    const Eigen::HouseholderQR<MatX> qr(MatX(sys.N.transpose()));
+    K = (qr.householderQ() * MatX::Identity(nf, nf)).rightCols(3);
+  } else {
+    K = MatX::Identity(nf, 3);
+  }
+  Mat3X Ffree(3, nf);
+  for (int j = 0; j < nf; ++j) Ffree.col(j) = F.col(sys.free[static_cast<std::size_t>(j)]);
+  const Mat3 Fk = Ffree * K;
+  const double fscale = Ffree.cwiseAbs().maxCoeff();
+  if (!(std::abs(Fk.determinant()) > 1e-9 * fscale * fscale * fscale)) return false;
+
+  // Vertices of the slice, deduplicated in input space.
+  double width = 0.0;
+  for (int i : sys.free) width = std::max(width, hi[i] - lo[i]);
+  const double tol = 1e-10 * width;
+  std::vector<VecX> verts;
+  verts.reserve(32);
+  for_each_slice_vertex(M, lo, hi, [&](const VecX& u) {
+    for (const VecX& v : verts)
+      if ((v - u).cwiseAbs().maxCoeff() <= tol) return;
+    verts.push_back(u);
+  });
+  const int V = static_cast<int>(verts.size());
+  if (V < 4) return false;
+  std::vector<Vec3> f(static_cast<std::size_t>(V));
+  for (int k = 0; k < V; ++k) f[static_cast<std::size_t>(k)] = F * verts[static_cast<std::size_t>(k)];
+
+  // u_i varies along g_i . f on the slice (u = u0 + K Fk^-1 (f - f0)): the normals.
+  const MatX G = K * Fk.inverse();  // nf x 3
+  std::vector<Vec3> normals;
+  std::vector<double> offsets;
+  std::vector<std::vector<int>> facets;
+  double volume = 0.0;
+  for (int j = 0; j < nf; ++j) {
+    const int i = sys.free[static_cast<std::size_t>(j)];
+    for (int side : {-1, 1}) {
+      const double bound = side < 0 ? lo[i] : hi[i];
+      std::vector<int> on;
+      for (int k = 0; k < V; ++k)
+        if (std::abs(verts[static_cast<std::size_t>(k)][i] - bound) <= tol) on.push_back(k);
+      if (on.size() < 3) continue;
+      Vec3 a = side * G.row(j).transpose();
+      if (!(a.norm() > 0.0)) continue;
+      a.normalize();
+      // Order the facet's vertices counter-clockwise about the outward normal.
+      Vec3 c = Vec3::Zero();
+      for (int k : on) c += f[static_cast<std::size_t>(k)];
+      c /= static_cast<double>(on.size());
+      const Vec3 e1 = a.unitOrthogonal(), e2 = a.cross(e1);
+      std::vector<std::pair<double, int>> by_angle;
+      for (int k : on) {
+        const Vec3 d = f[static_cast<std::size_t>(k)] - c;
+        by_angle.push_back({std::atan2(d.dot(e2), d.dot(e1)), k});
+      }
+      std::sort(by_angle.begin(), by_angle.end());
+      for (std::size_t q = 0; q < on.size(); ++q) on[q] = by_angle[q].second;
+      std::vector<Vec3> poly;
+      double b = -std::numeric_limits<double>::infinity();
+      for (int k : on) {
+        poly.push_back(f[static_cast<std::size_t>(k)]);
+        b = std::max(b, a.dot(f[static_cast<std::size_t>(k)]));
+      }
+      const double area = polygon_area(poly, a);
+      if (!(area > 1e-12 * fscale * fscale * width * width)) continue;  // the box face only touches the slice
+      bool duplicate = false;  // two box faces on the same facet (degenerate slices)
+      for (std::size_t q = 0; q < normals.size() && !duplicate; ++q)
+        duplicate = normals[q].dot(a) > 1.0 - 1e-12 && std::abs(offsets[q] - b) <= 1e-10 * fscale * width;
+      if (duplicate) continue;
+      normals.push_back(a);
+      offsets.push_back(b);
+      facets.push_back(on);
+      volume += b * area / 3.0;  // cones from the origin
+    }
+  }
+  // Vertices and edges in the numbering of the polytope.
+  std::vector<int> index(static_cast<std::size_t>(V), -1);
+  std::vector<Vec3> corners;
+  for (auto& facet : facets)
+    for (int& k : facet) {
+      if (index[static_cast<std::size_t>(k)] < 0) {
+        index[static_cast<std::size_t>(k)] = static_cast<int>(corners.size());
+        corners.push_back(f[static_cast<std::size_t>(k)]);
+      }
+      k = index[static_cast<std::size_t>(k)];
+    }
+  if (static_cast<int>(corners.size()) != V || facets.size() < 4) return false;  // inconsistent: use the hull
+  out = Polytope{};
+  out.dimension = 3;
+  out.volume = std::abs(volume);
+  out.vertices.resize(3, V);
+  for (int k = 0; k < V; ++k) out.vertices.col(k) = corners[static_cast<std::size_t>(k)];
+  out.A.resize(static_cast<Eigen::Index>(normals.size()), 3);
+  out.b.resize(static_cast<Eigen::Index>(normals.size()));
+  for (std::size_t q = 0; q < normals.size(); ++q) {
+    out.A.row(static_cast<Eigen::Index>(q)) = normals[q].transpose();
+    out.b[static_cast<Eigen::Index>(q)] = offsets[q];
+  }
+  out.facets = std::move(facets);
+  for (const auto& facet : out.facets)
+    for (std::size_t k = 0; k < facet.size(); ++k) {
+      const int a = facet[k], b = facet[(k + 1) % facet.size()];
+      out.edges.push_back({std::min(a, b), std::max(a, b)});
+    }
+  std::sort(out.edges.begin(), out.edges.end());
+  out.edges.erase(std::unique(out.edges.begin(), out.edges.end()), out.edges.end());
+  // Euler's formula guards the incidences; otherwise fall back to the hull.
+  return V - static_cast<int>(out.edges.size()) + static_cast<int>(out.facets.size()) == 2;
+}
+
+}  // namespace
+
 Polytope zero_moment_polytope(const Platform& p, const std::vector<int>& failed) {
+  validate(p);
+  VecX lo, hi;
+  input_bounds(p, failed, lo, hi);
+  const Mat3X F = force_matrix(p), M = moment_matrix(p);
+  Polytope z0;
+  if (numerical_rank(M * hi.asDiagonal()) > 0 && solid_slice_image(F, M, lo, hi, z0)) return z0;
   return convex_hull(zero_moment_points(p, failed));
 }
 

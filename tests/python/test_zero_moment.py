@@ -137,3 +137,23 @@ def test_degenerate_platforms_do_not_crash(case):
         for name in ("force_volume", "z0_volume", "hover_volume", "cap_volume", "max_force", "hover_margin"):
             assert np.isfinite(d[name]), name
         assert r.level_hover == (not np.isnan(r.tilt_max))
+
+
+def test_slice_image_fast_path_equals_the_hull(rng):
+    """Where the slice is 3-dimensional, Z0 is built from the enumeration's incidences;
+    it must agree with CGAL's hull of the same points (vertices, facets, volume)."""
+    checked = 0
+    for _ in range(120):
+        n = int(rng.integers(6, 9))
+        p = random_platform(rng, n)
+        failed = sorted(rng.choice(n, size=int(rng.integers(0, 3)), replace=False).tolist())
+        a = gtmr_core.zero_moment_polytope(p, failed)
+        b = gtmr_core.convex_hull(gtmr_core.zero_moment_points(p, failed))
+        assert a.dimension == b.dimension
+        assert a.volume == pytest.approx(b.volume, rel=1e-10, abs=1e-14)
+        assert len(a.vertices) == len(b.vertices) and len(a.facets) == len(b.facets)
+        if a.dimension == 3:
+            d = np.linalg.norm(a.vertices[:, None] - b.vertices[None], axis=2)
+            assert d.min(axis=1).max() < 1e-9
+            checked += 1
+    assert checked > 50
