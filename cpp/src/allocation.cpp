@@ -41,63 +41,41 @@ RowSpace row_space(const MatX& A, double rel_tol) {
   const Eigen::Index k = A.rows(), n = A.cols();
   if (k > 6) throw std::invalid_argument("row_space: " + std::to_string(k) + " rows; expected at most 6");
   using Small = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 6, 6>;
-  using Rows = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor, 6, Eigen::Dynamic>;
   RowSpace rs;
   rs.singular_values = VecX::Zero(k);
   rs.U = MatX::Identity(k, k);
-  if (k == 0 || n == 0) {
-    rs.basis.resize(0, n);
-    rs.from_rows.resize(0, k);
-    return rs;
-  }
-  const Small G = A * A.transpose();
-  const Eigen::SelfAdjointEigenSolver<Small> eig(G);
-  Small Ut = eig.eigenvectors().transpose();  // rows: eigenvectors, ascending eigenvalues
-  Rows B = Ut * A;                            // orthogonal rows, norms = singular values
-  // Order by the row norms, descending.
-  std::array<Eigen::Index, 6> order{};
-  std::array<double, 6> norms{};
-  for (Eigen::Index i = 0; i < k; ++i) {
-    order[static_cast<std::size_t>(i)] = i;
-    norms[static_cast<std::size_t>(i)] = B.row(i).norm();
-  }
-  for (Eigen::Index i = 1; i < k; ++i)  // insertion sort of at most 6 entries
-    for (Eigen::Index j = i; j > 0 && norms[static_cast<std::size_t>(order[static_cast<std::size_t>(j)])] >
-                                          norms[static_cast<std::size_t>(order[static_cast<std::size_t>(j - 1)])]; --j)
-      std::swap(order[static_cast<std::size_t>(j)], order[static_cast<std::size_t>(j - 1)]);
-  for (Eigen::Index i = 0; i < k; ++i) {
-    const Eigen::Index o = order[static_cast<std::size_t>(i)];
-    rs.singular_values[i] = norms[static_cast<std::size_t>(o)];
-    rs.U.col(i) = Ut.row(o).transpose();
+  rs.basis.resize(0, n);
+  rs.from_rows.resize(0, k);
+  if (k == 0 || n == 0) return rs;
+  // A QR factorisation reduces A to a small square factor R with the same
+  // singular values; the SVD of R is a fixed-size (at most 6 x 6) Jacobi SVD.
+  MatX V;  // right singular vectors, n x min(k, n)
+  if (n >= k) {
+    const Eigen::HouseholderQR<MatX> qr(A.transpose());  // A^T = Q R, R k x k
+    const Small Rt = qr.matrixQR().topRows(k).template triangularView<Eigen::Upper>().toDenseMatrix().transpose();
+    const Eigen::JacobiSVD<Small> svd(Rt, Eigen::ComputeFullU | Eigen::ComputeFullV);  // R^T = Us S Vs^T
+    rs.singular_values = svd.singularValues();
+    rs.U = svd.matrixU();
+    V = (qr.householderQ() * MatX::Identity(n, k)) * svd.matrixV();
+  } else {
+    const Eigen::HouseholderQR<MatX> qr(A);  // A = Q R, R n x n
+    const Small R = qr.matrixQR().topRows(n).template triangularView<Eigen::Upper>().toDenseMatrix();
+    const Eigen::JacobiSVD<Small> svd(R, Eigen::ComputeFullU | Eigen::ComputeFullV);
+    rs.singular_values.head(n) = svd.singularValues();
+    MatX blocks = MatX::Identity(k, k);
+    blocks.topLeftCorner(n, n) = svd.matrixU();
+    rs.U = qr.householderQ() * blocks;
+    V = svd.matrixV();
   }
   const double smax = rs.singular_values[0];
   int r = 0;
   if (smax > 0.0)
-    for (Eigen::Index i = 0; i < k; ++i)
+    for (Eigen::Index i = 0; i < rs.singular_values.size(); ++i)
       if (rs.singular_values[i] > rel_tol * smax) ++r;
   rs.rank = r;
-  // Orthonormalise the leading rows of U^T A (modified Gram-Schmidt, twice),
-  // carrying the same row operations on U^T so that basis = from_rows A.
-  Rows Q(r, n);
-  Small L(r, k);
-  for (int i = 0; i < r; ++i) {
-    const Eigen::Index o = order[static_cast<std::size_t>(i)];
-    Q.row(i) = B.row(o);
-    L.row(i) = Ut.row(o);
-  }
-  for (int pass = 0; pass < 2; ++pass)
-    for (int i = 0; i < r; ++i) {
-      for (int j = 0; j < i; ++j) {
-        const double d = Q.row(i).dot(Q.row(j));
-        Q.row(i) -= d * Q.row(j);
-        L.row(i) -= d * L.row(j);
-      }
-      const double nrm = Q.row(i).norm();
-      Q.row(i) /= nrm;
-      L.row(i) /= nrm;
-    }
-  rs.basis = Q;
-  rs.from_rows = L;
+  rs.basis = V.leftCols(r).transpose();
+  // basis = S_r^-1 U_r^T A
+  rs.from_rows = rs.singular_values.head(r).cwiseInverse().asDiagonal() * rs.U.leftCols(r).transpose();
   return rs;
 }
 

@@ -26,6 +26,8 @@ using Triangulation = CGAL::Triangulation_3<K, Tds>;
 using Vec2 = Eigen::Vector2d;
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+// Hull triangles with area below this fraction of their longest edge squared are slivers.
+constexpr double kSliverQuality = 1e-8;
 
 // Points closer than tol (per coordinate) merge, first one kept.
 std::vector<Vec3> unique_points(const Mat3X& pts, double tol) {
@@ -226,7 +228,7 @@ Polytope solid_polytope(const std::vector<Vec3>& P, const Frame& frame) {
     inside += P[static_cast<std::size_t>(v->info().id)];
   inside /= count;
 
-  struct Tri { std::array<int, 3> v; Vec3 n; double b; double area; };
+  struct Tri { std::array<int, 3> v; Vec3 n; double b; double area; bool sliver; };
   std::vector<Tri> tris;
   tris.reserve(cells.size());
   double volume = 0.0;
@@ -239,8 +241,11 @@ Polytope solid_polytope(const std::vector<Vec3>& P, const Frame& frame) {
     if (n.dot(a - inside) < 0.0) { std::swap(v[1], v[2]); n = -n; }
     const double twice_area = n.norm();
     volume += n.dot(a - inside) / 6.0;
-    n /= twice_area;
-    tris.push_back({v, n, n.dot(a), 0.5 * twice_area});
+    const double longest = std::max({(b - a).squaredNorm(), (cc - b).squaredNorm(), (a - cc).squaredNorm()});
+    // A sliver's normal is dominated by rounding: it must not decide a facet plane.
+    const bool sliver = !(twice_area > kSliverQuality * longest);
+    if (twice_area > 0.0) n /= twice_area;
+    tris.push_back({v, n, n.dot(a), 0.5 * twice_area, sliver});
   }
 
   // Merge adjacent hull triangles that are coplanar within the tolerance. The
@@ -253,23 +258,50 @@ Polytope solid_polytope(const std::vector<Vec3>& P, const Frame& frame) {
   for (std::size_t k = 0; k < tris.size(); ++k)
     for (int j = 0; j < 3; ++j)
       edges.push_back({tris[k].v[static_cast<std::size_t>(j)], tris[k].v[static_cast<std::size_t>((j + 1) % 3)], static_cast<int>(k)});
-  std::sort(edges.begin(), edges.end(), [](const Edge& x, const Edge& y) { return x.a != y.a ? x.a < y.a : x.b < y.b; });
+  auto edge_less = [](const Edge& x, const Edge& y) { return x.a != y.a ? x.a < y.a : x.b < y.b; };
+  std::sort(edges.begin(), edges.end(), edge_less);
   auto neighbour = [&](int a, int b) {  // the triangle holding the directed edge a -> b
-    const auto it = std::lower_bound(edges.begin(), edges.end(), Edge{a, b, 0},
-                                     [](const Edge& x, const Edge& y) { return x.a != y.a ? x.a < y.a : x.b < y.b; });
+    const auto it = std::lower_bound(edges.begin(), edges.end(), Edge{a, b, 0}, edge_less);
     return (it != edges.end() && it->a == a && it->b == b) ? it->tri : -1;
+  };
+  auto within = [&](const Vec3& n, double b, const std::array<int, 3>& v) {
+    for (int q : v)
+      if (!(std::abs(n.dot(P[static_cast<std::size_t>(q)]) - b) <= plane_tol)) return false;
+    return true;
   };
   std::vector<int> parent(tris.size());
   std::iota(parent.begin(), parent.end(), 0);
+  // 1. Well-shaped triangles whose planes agree both ways.
   for (const Edge& e : edges) {
     const int o = neighbour(e.b, e.a);
     if (o < e.tri) continue;  // each pair once
     const Tri& t1 = tris[static_cast<std::size_t>(e.tri)];
     const Tri& t2 = tris[static_cast<std::size_t>(o)];
-    bool coplanar = t1.n.dot(t2.n) > 0.0;
-    for (int q : t2.v) coplanar = coplanar && std::abs(t1.n.dot(P[static_cast<std::size_t>(q)]) - t1.b) <= plane_tol;
-    for (int q : t1.v) coplanar = coplanar && std::abs(t2.n.dot(P[static_cast<std::size_t>(q)]) - t2.b) <= plane_tol;
-    if (coplanar) parent[static_cast<std::size_t>(find_root(parent, e.tri))] = find_root(parent, o);
+    if (t1.sliver || t2.sliver) continue;
+    if (t1.n.dot(t2.n) > 0.0 && within(t1.n, t1.b, t2.v) && within(t2.n, t2.b, t1.v))
+      parent[static_cast<std::size_t>(find_root(parent, e.tri))] = find_root(parent, o);
+  }
+  // 2. Slivers join an adjacent facet whose plane holds all their vertices;
+  //    repeated so that chains of slivers resolve from their well-shaped ends.
+  std::vector<char> placed(tris.size());
+  for (std::size_t k = 0; k < tris.size(); ++k) placed[k] = !tris[k].sliver;
+  for (bool progress = true; progress;) {
+    progress = false;
+    for (std::size_t k = 0; k < tris.size(); ++k) {
+      if (placed[k]) continue;
+      for (int j = 0; j < 3 && !placed[k]; ++j) {
+        const int o = neighbour(tris[k].v[static_cast<std::size_t>((j + 1) % 3)], tris[k].v[static_cast<std::size_t>(j)]);
+        if (o < 0 || !placed[static_cast<std::size_t>(o)]) continue;
+        const Tri& ref = tris[static_cast<std::size_t>(find_root(parent, o))];
+        const Tri& nb = tris[static_cast<std::size_t>(o)];
+        const Tri& plane = ref.sliver ? nb : ref;
+        if (within(plane.n, plane.b, tris[k].v)) {
+          parent[k] = find_root(parent, o);
+          placed[k] = 1;
+          progress = true;
+        }
+      }
+    }
   }
 
   Polytope poly;
@@ -280,39 +312,39 @@ Polytope solid_polytope(const std::vector<Vec3>& P, const Frame& frame) {
   std::vector<std::vector<int>> loops;
   std::vector<int> root(tris.size());
   for (std::size_t k = 0; k < tris.size(); ++k) root[k] = find_root(parent, static_cast<int>(k));
-  std::vector<std::pair<int, int>> boundary;  // directed boundary edges of one facet
+  std::vector<int> members;
   for (std::size_t g = 0; g < tris.size(); ++g) {
     if (root[g] != static_cast<int>(g)) continue;
+    // Plane: area-weighted normal of the well-shaped members (a lone sliver: its own).
     Vec3 n = Vec3::Zero();
-    double b = -std::numeric_limits<double>::infinity();
-    boundary.clear();
+    members.clear();
     for (std::size_t k = 0; k < tris.size(); ++k) {
       if (root[k] != static_cast<int>(g)) continue;
-      const Tri& tr = tris[k];
-      n += tr.area * tr.n;
-      for (int j = 0; j < 3; ++j) {
-        const int a = tr.v[static_cast<std::size_t>(j)], c = tr.v[static_cast<std::size_t>((j + 1) % 3)];
-        const int o = neighbour(c, a);
-        if (o < 0 || root[static_cast<std::size_t>(o)] != static_cast<int>(g)) boundary.push_back({a, c});
-      }
+      if (!tris[k].sliver) n += tris[k].area * tris[k].n;
+      for (int q : tris[k].v) members.push_back(q);
     }
+    if (!(n.norm() > 0.0)) continue;  // only slivers left over: no facet of its own
     n.normalize();
-    for (std::size_t k = 0; k < tris.size(); ++k)
-      if (root[k] == static_cast<int>(g))
-        for (int q : tris[k].v) b = std::max(b, n.dot(P[static_cast<std::size_t>(q)]));
-    // Chain the boundary edges into the facet polygon.
+    std::sort(members.begin(), members.end());
+    members.erase(std::unique(members.begin(), members.end()), members.end());
+    double b = -std::numeric_limits<double>::infinity();
+    for (int q : members) b = std::max(b, n.dot(P[static_cast<std::size_t>(q)]));
+    // The facet polygon: the 2-D hull of its vertices in the plane (robust to
+    // pinched boundaries of sliver-laden groups), counter-clockwise about n.
+    const Vec3 e1 = n.unitOrthogonal(), e2 = n.cross(e1);
+    std::vector<K::Point_2> pts2;
+    for (int q : members) pts2.emplace_back(e1.dot(P[static_cast<std::size_t>(q)]), e2.dot(P[static_cast<std::size_t>(q)]));
+    std::vector<std::size_t> idx(members.size()), hull2;
+    std::iota(idx.begin(), idx.end(), 0);
+    using Traits2 = CGAL::Convex_hull_traits_adapter_2<K, CGAL::Pointer_property_map<K::Point_2>::type>;
+    CGAL::convex_hull_2(idx.begin(), idx.end(), std::back_inserter(hull2), Traits2(CGAL::make_property_map(pts2)));
     std::vector<int> loop;
-    int cur = boundary.front().first;
-    for (std::size_t step = 0; step < boundary.size(); ++step) {
-      loop.push_back(cur);
-      const auto it = std::find_if(boundary.begin(), boundary.end(), [cur](const auto& e) { return e.first == cur; });
-      if (it == boundary.end()) break;
-      cur = it->second;
-      if (cur == loop.front()) break;
-    }
+    for (std::size_t h : hull2) loop.push_back(members[h]);
+    loop = drop_collinear(std::move(loop), P);
+    if (loop.size() < 3) continue;
     normals.push_back(n);
     offsets.push_back(b);
-    loops.push_back(drop_collinear(std::move(loop), P));
+    loops.push_back(std::move(loop));
   }
   // Corners: vertices that survive in some facet loop.
   std::vector<int> corner(P.size(), -1);

@@ -21,14 +21,13 @@ Mat6X wrench_matrix(const Platform& platform);
 
 int numerical_rank(const MatX& A, double rel_tol = kRankTolerance);
 
-// Rank-revealing factorisation of a matrix A with at most 6 rows (F, M, W and
-// their column subsets): the eigenvectors U of A A^T give U^T A with orthogonal
-// rows whose norms are the singular values. Computing the norms from U^T A
-// (not from the eigenvalues of A A^T) keeps them accurate to eps times the
-// largest, as the rank tolerance needs, at a fraction of an SVD's cost.
+// Rank-revealing SVD of a matrix A with at most 6 rows (F, M, W and their
+// column subsets): a Householder QR reduces A to a square factor of at most
+// 6 x 6, whose fixed-size Jacobi SVD gives the singular values (to eps times the
+// largest, as the rank tolerance needs) at a fraction of a dynamic SVD's cost.
 struct RowSpace {
   int rank = 0;
-  VecX singular_values;  // descending, one per row of A
+  VecX singular_values;  // descending, one per row of A (zeros beyond the columns)
   MatX U;                // rows(A) x rows(A) orthogonal, columns ordered like singular_values
   MatX basis;            // rank x n, orthonormal rows spanning Im A^T
   MatX from_rows;        // rank x rows(A): basis = from_rows A, so A x = y gives basis x = from_rows y
