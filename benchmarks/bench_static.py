@@ -21,11 +21,10 @@ import math
 import statistics
 import time
 
+import gtmr_core
 import numpy as np
 from scipy.optimize import linprog
 from scipy.spatial import ConvexHull, HalfspaceIntersection
-
-import gtmr_core
 
 CONFIGS = [(a, b) for a in (15.0, 25.0, 35.0, 45.0) for b in (-20.0, 2.0, 10.0, 30.0)]
 

@@ -6,10 +6,9 @@ from __future__ import annotations
 
 import math
 
+import gtmr_core
 import numpy as np
 from hypothesis import strategies as st
-
-import gtmr_core
 
 KINDS = ("gtmr", "gtmr_extreme", "random", "parallel", "coincident", "in_plane", "mixed")
 SCALES = (1e-4, 1e-2, 1.0, 1e2, 1e4)

@@ -4,13 +4,12 @@ benchmarks/fuzz_long.py). Set GTMR_FUZZ_EXAMPLES to change the budget."""
 import math
 import os
 
+import gtmr_core
 import numpy as np
 import pytest
+from fuzz_platforms import check_platform, check_relabel_and_rotation, platform_cases
 from hypothesis import given, settings
 from hypothesis import strategies as st
-
-import gtmr_core
-from fuzz_platforms import check_platform, check_relabel_and_rotation, platform_cases
 
 EXAMPLES = int(os.environ.get("GTMR_FUZZ_EXAMPLES", "1500"))
 
@@ -29,22 +28,22 @@ def test_relabelling_and_yaw_invariance(case, seed):
 
 
 BAD_ARRAYS = [
-    dict(positions=[[0, 0, math.nan]], axes=[[0, 0, 1]], spins=[1]),
-    dict(positions=[[0, 0, 0]], axes=[[0, 0, 0]], spins=[1]),
-    dict(positions=[[0, 0, 0]], axes=[[0, 0, math.inf]], spins=[1]),
-    dict(positions=[[0, 0, 0]], axes=[[0, 0, 1]], spins=[0]),
-    dict(positions=[[0, 0, 0]], axes=[[0, 0, 1]], spins=[1], u_max=0.0),
-    dict(positions=[[0, 0, 0]], axes=[[0, 0, 1]], spins=[1], c_f=-1.0),
-    dict(positions=[[0, 0, 0]], axes=[[0, 0, 1]], spins=[1], kappa=-0.1),
-    dict(positions=[[0, 0, 0]], axes=[[0, 0, 1]], spins=[1], mass=0.0),
-    dict(positions=[[0, 0, 0]], axes=[[0, 0, 1]], spins=[1], mass=math.nan),
-    dict(positions=[[0, 0, 0]], axes=[[0, 0, 1]], spins=[1], g=-9.81),
-    dict(positions=[[0, 0, 0]], axes=[[0, 0, 1]], spins=[1], inertia=[[1, 0, 0], [0, 1, 0], [0, 0, -1]]),
-    dict(positions=[[0, 0, 0]], axes=[[0, 0, 1]], spins=[1], inertia=[[1, 1, 0], [0, 1, 0], [0, 0, 1]]),
-    dict(positions=[[0, 0, 0]], axes=[[0, 0, 1]], spins=[1], thrust_to_weight=0.0),
-    dict(positions=np.zeros((0, 3)), axes=np.zeros((0, 3)), spins=[]),
-    dict(positions=[[0, 0]], axes=[[0, 0, 1]], spins=[1]),
-    dict(positions="abc", axes=[[0, 0, 1]], spins=[1]),
+    {"positions": [[0, 0, math.nan]], "axes": [[0, 0, 1]], "spins": [1]},
+    {"positions": [[0, 0, 0]], "axes": [[0, 0, 0]], "spins": [1]},
+    {"positions": [[0, 0, 0]], "axes": [[0, 0, math.inf]], "spins": [1]},
+    {"positions": [[0, 0, 0]], "axes": [[0, 0, 1]], "spins": [0]},
+    {"positions": [[0, 0, 0]], "axes": [[0, 0, 1]], "spins": [1], "u_max": 0.0},
+    {"positions": [[0, 0, 0]], "axes": [[0, 0, 1]], "spins": [1], "c_f": -1.0},
+    {"positions": [[0, 0, 0]], "axes": [[0, 0, 1]], "spins": [1], "kappa": -0.1},
+    {"positions": [[0, 0, 0]], "axes": [[0, 0, 1]], "spins": [1], "mass": 0.0},
+    {"positions": [[0, 0, 0]], "axes": [[0, 0, 1]], "spins": [1], "mass": math.nan},
+    {"positions": [[0, 0, 0]], "axes": [[0, 0, 1]], "spins": [1], "g": -9.81},
+    {"positions": [[0, 0, 0]], "axes": [[0, 0, 1]], "spins": [1], "inertia": [[1, 0, 0], [0, 1, 0], [0, 0, -1]]},
+    {"positions": [[0, 0, 0]], "axes": [[0, 0, 1]], "spins": [1], "inertia": [[1, 1, 0], [0, 1, 0], [0, 0, 1]]},
+    {"positions": [[0, 0, 0]], "axes": [[0, 0, 1]], "spins": [1], "thrust_to_weight": 0.0},
+    {"positions": np.zeros((0, 3)), "axes": np.zeros((0, 3)), "spins": []},
+    {"positions": [[0, 0]], "axes": [[0, 0, 1]], "spins": [1]},
+    {"positions": "abc", "axes": [[0, 0, 1]], "spins": [1]},
 ]
 
 
