@@ -119,18 +119,19 @@ void bind_analysis(py::module_& m) {
         const auto f = to_indices(failed, static_cast<int>(p.rotors.size()), "failed");
         py::gil_scoped_release release;
         return analyze_failure(p, f, grid);
-      }, py::arg("platform"), py::arg("failed"), py::arg("tilt_grid") = 36);
+      }, py::arg("platform"), py::arg("failed"), py::arg("tilt_grid") = 36,
+      "Ranks, hoverability and margin, Z0 and tilt limits with the rotors in `failed` (0-based) off.");
   m.def("robust_to_failures", &robust_to_failures, py::arg("platform"), py::arg("k"),
         "Statically hoverable after every failure set of size k.");
 
-  py::class_<MetricInfo>(m, "MetricInfo")
+  py::class_<MetricInfo>(m, "MetricInfo", "Name, SI unit, description and angle flag of a metric (MODEL.md section 10).")
       .def_readonly("name", &MetricInfo::name)
       .def_readonly("unit", &MetricInfo::unit)
       .def_readonly("description", &MetricInfo::description)
       .def_readonly("is_angle", &MetricInfo::is_angle)
       .def("__repr__", [](const MetricInfo& i) { return "MetricInfo(" + i.name + " [" + i.unit + "])"; });
   m.def("metric_infos", &metric_infos, "The metrics of MODEL.md section 10, in order.");
-  m.def("metric_info", &metric_info, py::arg("name"));
+  m.def("metric_info", &metric_info, py::arg("name"), "The MetricInfo of a metric name; ValueError lists the known names.");
   {
     py::list names;
     for (const MetricInfo& i : metric_infos()) names.append(i.name);

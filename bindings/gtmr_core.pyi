@@ -1,0 +1,686 @@
+"""
+gtmr_core - exact static analysis of multirotors with tilted propellers.
+
+Platforms, allocation matrices, force/moment/wrench zonotopes, the zero-moment
+force polytope, hover and tilt limits, rotor failures and design-space sweeps.
+SI units and radians throughout; invalid input raises ValueError.
+"""
+from __future__ import annotations
+import collections.abc
+import numpy
+import numpy.typing
+import typing
+__all__: list[str] = ['Allocation', 'FailureCase', 'GEOMETRY_TOLERANCE', 'METRICS', 'MetricInfo', 'Platform', 'Polytope', 'RANK_TOLERANCE', 'Report', 'StaticHover', 'TiltLimits', 'Zonotope3', 'allocation', 'analyze', 'analyze_failure', 'ball_intersection_volume', 'cap_volume', 'clip', 'clipped_volume', 'convex_hull', 'echelon_kernel_basis', 'failure_sets', 'force_matrix', 'hover_force', 'hover_lp', 'hover_volume', 'kernel_basis', 'level_hover', 'make_gtmr', 'max_total_thrust', 'metric_info', 'metric_infos', 'moment_matrix', 'numerical_rank', 'radial_function', 'robust_to_failures', 'rot_x', 'rot_y', 'rot_z', 'rotated', 'row_space_basis', 'static_hover', 'tilt_curve', 'tilt_limit', 'tilt_limits', 'validate', 'without_rotors', 'wrench_matrix', 'zero_moment_points', 'zero_moment_polytope', 'zero_moment_polytope_thesis', 'zonotope3', 'zonotope_volume']
+class Platform:
+    """
+    A rigid body with n rotors (MODEL.md section 1), body frame z up.
+    
+    Platform(positions, axes, spins, c_f=1.0, kappa=0.0, u_max=1.0, mass=None,
+             thrust_to_weight=2.0, inertia=None, g=9.81)
+    
+    positions : (n, 3) rotor positions [m]
+    axes      : (n, 3) thrust directions (normalised on use)
+    spins     : (n,) +1 clockwise, -1 counter-clockwise, seen from above along the axis
+    c_f       : thrust coefficient [N per unit input], scalar or (n,)
+    kappa     : drag coefficient magnitude [N m per unit input], scalar or (n,)
+    u_max     : input upper bound [unit input], scalar or (n,)
+    mass      : [kg]; None: m g = sum(c_f u_max) / thrust_to_weight
+    inertia   : (3, 3) or its diagonal (3,) [kg m^2]; None: diag(0.029, 0.029, 0.055)
+    g         : [m/s^2]
+    """
+    def __init__(self, positions: typing.Any, axes: typing.Any, spins: typing.Any, c_f: typing.Any = 1.0, kappa: typing.Any = 0.0, u_max: typing.Any = 1.0, mass: typing.Any = None, thrust_to_weight: typing.SupportsFloat | typing.SupportsIndex = 2.0, inertia: typing.Any = None, g: typing.SupportsFloat | typing.SupportsIndex = 9.81) -> None:
+        ...
+    def __repr__(self) -> str:
+        ...
+    @property
+    def axes(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 3]"]:
+        """
+        (n, 3) unit thrust axes.
+        """
+    @property
+    def c_f(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        Thrust coefficients.
+        """
+    @property
+    def g(self) -> float:
+        """
+        Gravity [m/s^2].
+        """
+    @property
+    def hover_force(self) -> float:
+        """
+        m g [N].
+        """
+    @property
+    def inertia(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 3]"]:
+        """
+        Inertia [kg m^2].
+        """
+    @property
+    def kappa(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        Drag coefficients.
+        """
+    @property
+    def mass(self) -> float:
+        """
+        Mass [kg].
+        """
+    @property
+    def max_total_thrust(self) -> float:
+        """
+        sum_i c_f,i u_max,i [N].
+        """
+    @property
+    def n(self) -> int:
+        """
+        Rotor count.
+        """
+    @property
+    def positions(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 3]"]:
+        """
+        (n, 3) rotor positions [m].
+        """
+    @property
+    def spins(self) -> list[int]:
+        """
+        Spin directions, +1 clockwise, -1 counter-clockwise.
+        """
+    @property
+    def u_max(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        Input upper bounds.
+        """
+class Allocation:
+    """
+    F, M, W, ranks and the decoupling T = [A | B] (MODEL.md section 2).
+    """
+    @property
+    def A(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        """
+        (n, rank M) orthonormal basis of Im M^T.
+        """
+    @property
+    def B(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        """
+        (n, n - rank M) orthonormal basis of Ker M.
+        """
+    @property
+    def F(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, n]"]:
+        """
+        (3, n) force matrix.
+        """
+    @property
+    def M(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, n]"]:
+        """
+        (3, n) moment matrix.
+        """
+    @property
+    def T(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        """
+        (n, n) [A | B], orthogonal.
+        """
+    @property
+    def W(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[6, n]"]:
+        """
+        (6, n) wrench matrix [F; M].
+        """
+    @property
+    def fully_actuated(self) -> bool:
+        """
+        rank W = 6.
+        """
+    @property
+    def rank_F(self) -> int:
+        ...
+    @property
+    def rank_M(self) -> int:
+        ...
+    @property
+    def rank_W(self) -> int:
+        ...
+class Zonotope3:
+    """
+    A 3-D zonotope in closed form.
+    """
+    @property
+    def A(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 3]"]:
+        """
+        (m, 3) unit facet normals.
+        """
+    @property
+    def b(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        (m,) offsets: A f <= b.
+        """
+    @property
+    def dimension(self) -> int:
+        """
+        Affine dimension 0..3.
+        """
+    @property
+    def facets(self) -> list[list[int]]:
+        """
+        Vertex indices of each facet, counter-clockwise from outside.
+        """
+    @property
+    def vertices(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 3]"]:
+        """
+        (V, 3) vertices.
+        """
+class Polytope:
+    """
+    A convex 3-D polytope in V- and H-representation (the set {f : A f <= b}).
+    
+    vertices : (V, 3) corners
+    A, b     : (m, 3) unit facet normals and (m,) offsets
+    facets   : vertex indices of each facet, counter-clockwise seen from outside
+    edges    : (E, 2) vertex index pairs
+    volume   : exact volume (0 for flat sets)
+    dimension: affine dimension 0..3, -1 when empty
+    """
+    def __repr__(self) -> str:
+        ...
+    def contains(self, x: typing.Any, tol: typing.SupportsFloat | typing.SupportsIndex = 1e-09) -> bool:
+        """
+        Whether A x <= b + tol.
+        """
+    @property
+    def A(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 3]"]:
+        ...
+    @property
+    def b(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        ...
+    @property
+    def dimension(self) -> int:
+        ...
+    @property
+    def edges(self) -> list[typing.Annotated[list[int], "FixedSize(2)"]]:
+        ...
+    @property
+    def facets(self) -> list[list[int]]:
+        ...
+    @property
+    def vertices(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 3]"]:
+        ...
+    @property
+    def volume(self) -> float:
+        ...
+class StaticHover:
+    """
+    Static hoverability and its margin (MODEL.md section 4).
+    """
+    @property
+    def certified(self) -> bool:
+        ...
+    @property
+    def direction(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        """
+        body direction of the hover force at the margin
+        """
+    @property
+    def hoverable(self) -> bool:
+        ...
+    @property
+    def input(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        input at the margin from the exact LP (certify=True)
+        """
+    @property
+    def lp_margin(self) -> float:
+        """
+        the LP's optimum at `direction` (certify=True)
+        """
+    @property
+    def margin(self) -> float:
+        """
+        largest t with t <= u_i <= u_max - t feasible [unit input]
+        """
+    @property
+    def rank_M(self) -> int:
+        """
+        rank of M over the working rotors
+        """
+class TiltLimits:
+    """
+    Extremes of the tilt curve and roll/pitch ranges [rad].
+    """
+    @property
+    def pitch_max(self) -> float:
+        ...
+    @property
+    def pitch_min(self) -> float:
+        ...
+    @property
+    def roll_max(self) -> float:
+        ...
+    @property
+    def roll_min(self) -> float:
+        ...
+    @property
+    def tilt_max(self) -> float:
+        ...
+    @property
+    def tilt_max_azimuth(self) -> float:
+        ...
+    @property
+    def tilt_omni(self) -> float:
+        ...
+    @property
+    def tilt_omni_azimuth(self) -> float:
+        ...
+class FailureCase:
+    """
+    Analysis with the rotors in `failed` (0-based) off.
+    """
+    def to_dict(self) -> dict:
+        ...
+    @property
+    def failed(self) -> list[int]:
+        ...
+    @property
+    def hover_margin(self) -> float:
+        ...
+    @property
+    def hoverable(self) -> bool:
+        ...
+    @property
+    def level_hover(self) -> bool:
+        ...
+    @property
+    def max_force(self) -> float:
+        ...
+    @property
+    def rank_F(self) -> int:
+        ...
+    @property
+    def rank_M(self) -> int:
+        ...
+    @property
+    def rank_W(self) -> int:
+        ...
+    @property
+    def tilt_max(self) -> float:
+        ...
+    @property
+    def tilt_omni(self) -> float:
+        ...
+    @property
+    def z0_volume(self) -> float:
+        ...
+class MetricInfo:
+    """
+    Name, SI unit, description and angle flag of a metric (MODEL.md section 10).
+    """
+    def __repr__(self) -> str:
+        ...
+    @property
+    def description(self) -> str:
+        ...
+    @property
+    def is_angle(self) -> bool:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def unit(self) -> str:
+        ...
+class Report:
+    """
+    Every metric of MODEL.md section 10 (SI units, radians).
+    """
+    def metric(self, name: str) -> float:
+        """
+        A metric as a float (flags 0/1, NaN when not evaluated).
+        """
+    def to_dict(self) -> dict:
+        """
+        Metrics (SI, radians) and details as plain Python values and arrays.
+        """
+    @property
+    def cap_volume(self) -> typing.Any:
+        """
+        vol(Z0 outside the ball of radius f_h) [N^3]
+        """
+    @property
+    def failures(self) -> list[FailureCase]:
+        ...
+    @property
+    def force_volume(self) -> typing.Any:
+        """
+        volume of the force zonotope F U [N^3]
+        """
+    @property
+    def force_zonotope(self) -> Zonotope3:
+        ...
+    @property
+    def fully_actuated(self) -> typing.Any:
+        """
+        rank W = 6 (1 yes, 0 no) [1]
+        """
+    @property
+    def hover_direction(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        ...
+    @property
+    def hover_force(self) -> float:
+        """
+        m g [N]
+        """
+    @property
+    def hover_input(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        ...
+    @property
+    def hover_margin(self) -> typing.Any:
+        """
+        largest t with t <= u_i <= u_max - t at a zero-moment hover at some attitude [unit input]
+        """
+    @property
+    def hover_volume(self) -> typing.Any:
+        """
+        vol(Z0 with f_z >= f_h) [N^3]
+        """
+    @property
+    def hoverable(self) -> typing.Any:
+        """
+        statically hoverable (rank M = 3 and positive margin; 1 yes, 0 no) [1]
+        """
+    @property
+    def level_hover(self) -> typing.Any:
+        """
+        f_h e3 in Z0: level hover possible (1 yes, 0 no) [1]
+        """
+    @property
+    def level_input(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        ...
+    @property
+    def max_force(self) -> typing.Any:
+        """
+        largest zero-moment force max |f| over Z0 [N]
+        """
+    @property
+    def moment_volume(self) -> typing.Any:
+        """
+        volume of the moment zonotope M U [N^3 m^3]
+        """
+    @property
+    def pitch_max(self) -> typing.Any:
+        """
+        largest hover pitch reachable from level hover [rad]
+        """
+    @property
+    def pitch_min(self) -> typing.Any:
+        """
+        most negative hover pitch reachable from level hover [rad]
+        """
+    @property
+    def rank_F(self) -> typing.Any:
+        """
+        rank of the force matrix F [1]
+        """
+    @property
+    def rank_M(self) -> typing.Any:
+        """
+        rank of the moment matrix M [1]
+        """
+    @property
+    def rank_W(self) -> typing.Any:
+        """
+        rank of the wrench matrix W = [F; M] [1]
+        """
+    @property
+    def robust1(self) -> typing.Any:
+        """
+        statically hoverable after any single rotor failure (1 yes, 0 no) [1]
+        """
+    @property
+    def robust2(self) -> typing.Any:
+        """
+        statically hoverable after any two rotor failures (1 yes, 0 no) [1]
+        """
+    @property
+    def roll_max(self) -> typing.Any:
+        """
+        largest hover roll reachable from level hover [rad]
+        """
+    @property
+    def roll_min(self) -> typing.Any:
+        """
+        most negative hover roll reachable from level hover [rad]
+        """
+    @property
+    def tilt_delta(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        delta_max at tilt_psi [rad]
+        """
+    @property
+    def tilt_max(self) -> typing.Any:
+        """
+        largest hover tilt over all azimuths [rad]
+        """
+    @property
+    def tilt_max_azimuth(self) -> float:
+        """
+        [rad]
+        """
+    @property
+    def tilt_omni(self) -> typing.Any:
+        """
+        hover tilt reachable toward every azimuth [rad]
+        """
+    @property
+    def tilt_omni_azimuth(self) -> float:
+        """
+        [rad]
+        """
+    @property
+    def tilt_psi(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        azimuths of the tilt curve [rad]
+        """
+    @property
+    def wrench_volume(self) -> typing.Any:
+        """
+        6-D volume of the wrench zonotope W U [N^6 m^3]
+        """
+    @property
+    def z0(self) -> Polytope:
+        ...
+    @property
+    def z0_thesis(self) -> Polytope:
+        ...
+    @property
+    def z0_vertices(self) -> typing.Any:
+        """
+        number of vertices of Z0 [1]
+        """
+    @property
+    def z0_volume(self) -> typing.Any:
+        """
+        volume of the zero-moment force polytope Z0 (exact) [N^3]
+        """
+    @property
+    def z0_volume_thesis(self) -> typing.Any:
+        """
+        volume of the thesis's inner approximation of Z0 (3.6)-(3.8) [N^3]
+        """
+def allocation(platform: Platform) -> Allocation:
+    """
+    Allocation matrices, ranks and decoupling of a platform.
+    """
+def analyze(platform: Platform, failures: typing.SupportsInt | typing.SupportsIndex = 1, robust2: bool = False, tilt_samples: typing.SupportsInt | typing.SupportsIndex = 360, tilt_grid: typing.SupportsInt | typing.SupportsIndex = 36, certify: bool = True, metrics: typing.Any = None, failed: typing.Any = None) -> Report:
+    """
+    The full static analysis of a platform (MODEL.md sections 2-5).
+    
+    failures     : list every failure set of size 1..failures (0, 1, 2)
+    robust2      : evaluate robust2 even when failures < 2
+    tilt_samples : points of the tilt curve over psi in [-pi, pi)
+    tilt_grid    : azimuth grid before refining tilt_max
+    certify      : exact-LP hover inputs
+    metrics      : names to evaluate (default: all); skips what they do not need
+    failed       : rotors (0-based) off for the whole analysis
+    """
+def analyze_failure(platform: Platform, failed: typing.Any, tilt_grid: typing.SupportsInt | typing.SupportsIndex = 36) -> FailureCase:
+    """
+    Ranks, hoverability and margin, Z0 and tilt limits with the rotors in `failed` (0-based) off.
+    """
+def ball_intersection_volume(polytope: Polytope, radius: typing.SupportsFloat | typing.SupportsIndex) -> float:
+    """
+    Exact vol(P intersected with the ball of the given radius about the origin).
+    """
+def cap_volume(z0: Polytope, hover_force: typing.SupportsFloat | typing.SupportsIndex) -> float:
+    """
+    vol(Z0 outside Ball(f_h)) [N^3].
+    """
+def clip(polytope: Polytope, a: typing.Any, b: typing.SupportsFloat | typing.SupportsIndex) -> Polytope:
+    """
+    The polytope intersected with {x : a . x <= b}.
+    """
+def clipped_volume(polytope: Polytope, a: typing.Any, b: typing.SupportsFloat | typing.SupportsIndex) -> float:
+    """
+    vol(P intersected with {x : a . x <= b}).
+    """
+def convex_hull(points: typing.Any) -> Polytope:
+    """
+    Convex hull of (N, 3) points with CGAL's exact predicates; flat inputs give flat polytopes.
+    """
+def echelon_kernel_basis(A: typing.Any, rel_tol: typing.SupportsFloat | typing.SupportsIndex = 1e-10) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+    """
+    Kernel basis in SageMath's echelon form (first rows the identity), thesis (3.6).
+    """
+def failure_sets(n: typing.SupportsInt | typing.SupportsIndex, k: typing.SupportsInt | typing.SupportsIndex) -> list[list[int]]:
+    """
+    All k-subsets of range(n).
+    """
+def force_matrix(platform: Platform) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, n]"]:
+    """
+    F (3, n): column i = c_f,i z_i (2.23).
+    """
+def hover_force(platform: Platform) -> float:
+    """
+    f_h = m g [N].
+    """
+def hover_lp(platform: Platform, failed: typing.Any, force: typing.Any) -> tuple:
+    """
+    Exact LP: max t s.t. M u = 0, F u = force, t <= u_i <= u_max,i - t. Returns (t, u) or (None, None).
+    """
+def hover_volume(z0: Polytope, hover_force: typing.SupportsFloat | typing.SupportsIndex) -> float:
+    """
+    vol(Z0 with f_z >= f_h) [N^3].
+    """
+def kernel_basis(A: typing.Any, rel_tol: typing.SupportsFloat | typing.SupportsIndex = 1e-10) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+    """
+    Orthonormal basis of Ker A (columns).
+    """
+def level_hover(z0: Polytope, hover_force: typing.SupportsFloat | typing.SupportsIndex) -> bool:
+    """
+    Whether f_h e3 lies in Z0.
+    """
+def make_gtmr(n: typing.SupportsInt | typing.SupportsIndex, alpha: typing.SupportsFloat | typing.SupportsIndex, beta: typing.SupportsFloat | typing.SupportsIndex, arm_length: typing.SupportsFloat | typing.SupportsIndex = 1.0, c_f: typing.SupportsFloat | typing.SupportsIndex = 1.0, kappa: typing.SupportsFloat | typing.SupportsIndex = 0.0, u_max: typing.SupportsFloat | typing.SupportsIndex = 1.0, mass: typing.Any = None, thrust_to_weight: typing.SupportsFloat | typing.SupportsIndex = 2.0, inertia: typing.Any = None, g: typing.SupportsFloat | typing.SupportsIndex = 9.81) -> Platform:
+    """
+    The generically tilted star-shaped multirotor (thesis (2.17)-(2.20)).
+    
+    alpha, beta in radians; rotor i (1-based) at Rz(gamma_i) l e1 with axis
+    Rz(gamma_i) Ry(beta) Rx((-1)^i alpha) e3, rotor 1 clockwise then alternating.
+    mass None: from thrust_to_weight (m g = n c_f u_max / thrust_to_weight).
+    """
+def max_total_thrust(platform: Platform) -> float:
+    """
+    sum_i c_f,i u_max,i [N].
+    """
+def metric_info(name: str) -> MetricInfo:
+    """
+    The MetricInfo of a metric name; ValueError lists the known names.
+    """
+def metric_infos() -> list[MetricInfo]:
+    """
+    The metrics of MODEL.md section 10, in order.
+    """
+def moment_matrix(platform: Platform) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, n]"]:
+    """
+    M (3, n): column i = c_f,i p_i x z_i + s_i kappa_i z_i.
+    """
+def numerical_rank(A: typing.Any, rel_tol: typing.SupportsFloat | typing.SupportsIndex = 1e-10) -> int:
+    """
+    Singular values above rel_tol times the largest one.
+    """
+def radial_function(polytope: Polytope, direction: typing.Any) -> float:
+    """
+    max {s >= 0 : s d in P}; NaN when the origin is outside P.
+    """
+def robust_to_failures(platform: Platform, k: typing.SupportsInt | typing.SupportsIndex) -> bool:
+    """
+    Statically hoverable after every failure set of size k.
+    """
+def rot_x(angle: typing.SupportsFloat | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 3]"]:
+    """
+    Rotation about x by `angle` [rad], thesis (2.1).
+    """
+def rot_y(angle: typing.SupportsFloat | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 3]"]:
+    """
+    Rotation about y by `angle` [rad], thesis (2.2).
+    """
+def rot_z(angle: typing.SupportsFloat | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 3]"]:
+    """
+    Rotation about z by `angle` [rad], thesis (2.3).
+    """
+def rotated(platform: Platform, R: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 3]"]) -> Platform:
+    """
+    The platform with positions and axes rotated by R.
+    """
+def row_space_basis(A: typing.Any, rel_tol: typing.SupportsFloat | typing.SupportsIndex = 1e-10) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+    """
+    Orthonormal basis of Im A^T (columns).
+    """
+def static_hover(platform: Platform, failed: typing.Any = None, certify: bool = False) -> StaticHover:
+    """
+    Static hoverability, exact margin and (certify=True) an LP-certified hover input.
+    """
+def tilt_curve(z0: Polytope, hover_force: typing.SupportsFloat | typing.SupportsIndex, psi: typing.Any) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+    """
+    delta_max at every azimuth of `psi` [rad].
+    """
+def tilt_limit(z0: Polytope, hover_force: typing.SupportsFloat | typing.SupportsIndex, psi: typing.SupportsFloat | typing.SupportsIndex) -> float:
+    """
+    delta_max(psi) [rad]; NaN without level hover, pi when the whole meridian is feasible.
+    """
+def tilt_limits(z0: Polytope, hover_force: typing.SupportsFloat | typing.SupportsIndex, grid: typing.SupportsInt | typing.SupportsIndex = 36) -> TiltLimits:
+    """
+    tilt_max (refined to 1e-9 rad), tilt_omni (closed form), roll and pitch ranges.
+    """
+def validate(platform: Platform) -> None:
+    """
+    Raise ValueError naming the first invalid field.
+    """
+def without_rotors(platform: Platform, removed: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex]) -> Platform:
+    """
+    The platform without the rotors in `removed` (0-based); mass, inertia, g kept.
+    """
+def wrench_matrix(platform: Platform) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[6, n]"]:
+    """
+    W = [F; M] (6, n).
+    """
+def zero_moment_points(platform: Platform, failed: typing.Any = None) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 3]"]:
+    """
+    (V, 3) forces F u at the vertices of the zero-moment input slice (with repeats).
+    """
+def zero_moment_polytope(platform: Platform, failed: typing.Any = None) -> Polytope:
+    """
+    Z0 = {F u : 0 <= u <= u_max, M u = 0}, exact; `failed` rotors (0-based) have u_i = 0.
+    """
+def zero_moment_polytope_thesis(platform: Platform) -> Polytope:
+    """
+    The thesis's inner approximation of Z0 (3.6)-(3.8); empty when 1_n is not in Ker M.
+    """
+def zonotope3(generators: typing.Any) -> Zonotope3:
+    """
+    Vertices and facets of {G x : 0 <= x <= 1}, G of shape (3, n).
+    """
+def zonotope_volume(generators: typing.Any) -> float:
+    """
+    Exact volume of {G x : 0 <= x <= 1} for G of shape (d, n): sum over d-subsets of |det|.
+    """
+GEOMETRY_TOLERANCE: float = 1e-10
+METRICS: tuple = ('rank_F', 'rank_M', 'rank_W', 'fully_actuated', 'force_volume', 'moment_volume', 'wrench_volume', 'z0_volume', 'z0_volume_thesis', 'z0_vertices', 'level_hover', 'hoverable', 'hover_margin', 'max_force', 'hover_volume', 'cap_volume', 'tilt_max', 'tilt_omni', 'roll_min', 'roll_max', 'pitch_min', 'pitch_max', 'robust1', 'robust2')
+RANK_TOLERANCE: float = 1e-10
