@@ -6,12 +6,19 @@ project(gtmr VERSION 0.1.0 LANGUAGES CXX)
 option(GTMR_BUILD_PYTHON "Build the pybind11 module gtmr_core" OFF)
 option(GTMR_BUILD_TESTS "Build the C++ unit tests (ctest)" OFF)
 option(GTMR_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(GTMR_BUILD_FUZZ "Build the libFuzzer target tests/fuzz (needs clang)" OFF)
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+if(GTMR_BUILD_FUZZ)
+  # Coverage instrumentation for libFuzzer in every target, sanitizers on.
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
 endif()
 
 if(GTMR_SANITIZE)
@@ -35,4 +42,8 @@ endif()
 if(GTMR_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests/cpp)
+endif()
+
+if(GTMR_BUILD_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()

@@ -29,6 +29,32 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 // Hull triangles with area below this fraction of their longest edge squared are slivers.
 constexpr double kSliverQuality = 1e-8;
 
+// (b - a) x (c - a) in double-double arithmetic (error-free sums and FMA
+// products), rounded once: accurate to the last bit even for the thinnest
+// triangles, so that facet planes are those of the exact input points.
+Vec3 accurate_cross(const Vec3& a, const Vec3& b, const Vec3& c) {
+  struct DD { double hi, lo; };
+  auto two_sum = [](double x, double y) {
+    const double s = x + y, bb = s - x;
+    return DD{s, (x - (s - bb)) + (y - bb)};
+  };
+  auto mul = [](const DD& x, const DD& y) {
+    const double p = x.hi * y.hi;
+    return DD{p, std::fma(x.hi, y.hi, -p) + x.hi * y.lo + x.lo * y.hi};
+  };
+  auto minus = [&](const DD& x, const DD& y) {  // x - y rounded to double
+    const DD s = two_sum(x.hi, -y.hi);
+    return s.hi + (s.lo + (x.lo - y.lo));
+  };
+  DD d1[3], d2[3];
+  for (int i = 0; i < 3; ++i) {
+    d1[i] = two_sum(b[i], -a[i]);
+    d2[i] = two_sum(c[i], -a[i]);
+  }
+  return Vec3(minus(mul(d1[1], d2[2]), mul(d1[2], d2[1])), minus(mul(d1[2], d2[0]), mul(d1[0], d2[2])),
+              minus(mul(d1[0], d2[1]), mul(d1[1], d2[0])));
+}
+
 // Points closer than tol (per coordinate) merge, first one kept.
 std::vector<Vec3> unique_points(const Mat3X& pts, double tol) {
   std::vector<int> order(static_cast<std::size_t>(pts.cols()));
@@ -84,7 +110,7 @@ Frame affine_frame(const std::vector<Vec3>& P) {
   f.n = f.u.unitOrthogonal();
   f.v = f.n.cross(f.u);
   if (!(d2 > kGeometryTolerance * d1)) { f.dim = 1; return f; }
-  f.n = f.u.cross(P[i2] - P[0]).normalized();
+  f.n = accurate_cross(P[0], P[i1], P[i2]).normalized();
   f.v = f.n.cross(f.u);
   double d3 = 0.0;
   for (const Vec3& p : P) d3 = std::max(d3, std::abs(f.n.dot(p - P[0])));
@@ -167,8 +193,14 @@ Polytope flat_polytope(const std::vector<Vec3>& P, const Frame& f) {
     }
     set_vertices(poly, {P[lo], P[hi]});
     both(f.u, f.u.dot(P[hi]), -f.u.dot(P[lo]));
-    both(f.v, f.v.dot(f.origin), -f.v.dot(f.origin));
-    both(f.n, f.n.dot(f.origin), -f.n.dot(f.origin));
+    for (const Vec3& w : {f.v, f.n}) {  // the thin box around the (straight within tolerance) points
+      double lo_w = std::numeric_limits<double>::infinity(), hi_w = -lo_w;
+      for (const Vec3& p : P) {
+        lo_w = std::min(lo_w, w.dot(p));
+        hi_w = std::max(hi_w, w.dot(p));
+      }
+      both(w, hi_w, -lo_w);
+    }
     poly.facets.push_back({0, 1});
   } else {
     std::vector<K::Point_2> pts2;
@@ -186,11 +218,20 @@ Polytope flat_polytope(const std::vector<Vec3>& P, const Frame& f) {
       V.push_back(P[static_cast<std::size_t>(i)]);
     }
     set_vertices(poly, V);
-    both(f.n, f.n.dot(f.origin), -f.n.dot(f.origin));
-    for (std::size_t k = 0; k < V.size(); ++k) {
-      const Vec3 e = (V[(k + 1) % V.size()] - V[k]).cross(f.n).normalized();
+    double lo_n = std::numeric_limits<double>::infinity(), hi_n = -lo_n;
+    for (const Vec3& p : P) {
+      lo_n = std::min(lo_n, f.n.dot(p));
+      hi_n = std::max(hi_n, f.n.dot(p));
+    }
+    both(f.n, hi_n, -lo_n);  // the slab of the (flat within tolerance) points
+    // In-plane edge normals from the same plane coordinates the 2-D hull's exact
+    // predicates saw, so that the H-representation agrees with the polygon.
+    for (std::size_t k = 0; k < loop.size(); ++k) {
+      const K::Point_2& a = pts2[static_cast<std::size_t>(loop[k])];
+      const K::Point_2& b = pts2[static_cast<std::size_t>(loop[(k + 1) % loop.size()])];
+      const Vec3 e = ((b.y() - a.y()) * f.u - (b.x() - a.x()) * f.v).normalized();
       normals.push_back(e);
-      offsets.push_back(e.dot(V[k]));
+      offsets.push_back(std::max(e.dot(V[k]), e.dot(V[(k + 1) % V.size()])));
     }
     poly.facets.push_back(polygon);
   }
@@ -237,7 +278,7 @@ Polytope solid_polytope(const std::vector<Vec3>& P, const Frame& frame) {
     std::array<int, 3> v;
     for (int j = 0; j < 3; ++j) v[static_cast<std::size_t>(j)] = c->vertex((inf + 1 + j) % 4)->info().id;
     const Vec3 &a = P[static_cast<std::size_t>(v[0])], &b = P[static_cast<std::size_t>(v[1])], &cc = P[static_cast<std::size_t>(v[2])];
-    Vec3 n = (b - a).cross(cc - a);
+    Vec3 n = accurate_cross(a, b, cc);
     if (n.dot(a - inside) < 0.0) { std::swap(v[1], v[2]); n = -n; }
     const double twice_area = n.norm();
     volume += n.dot(a - inside) / 6.0;
@@ -315,15 +356,19 @@ Polytope solid_polytope(const std::vector<Vec3>& P, const Frame& frame) {
   std::vector<int> members;
   for (std::size_t g = 0; g < tris.size(); ++g) {
     if (root[g] != static_cast<int>(g)) continue;
-    // Plane: area-weighted normal of the well-shaped members (a lone sliver: its own).
-    Vec3 n = Vec3::Zero();
+    // Plane: area-weighted normal of the well-shaped members; a group of slivers
+    // only (a thin strip of the hull) takes its largest sliver's plane.
+    Vec3 n = Vec3::Zero(), strip = Vec3::Zero();
+    double strip_area = -1.0;
     members.clear();
     for (std::size_t k = 0; k < tris.size(); ++k) {
       if (root[k] != static_cast<int>(g)) continue;
       if (!tris[k].sliver) n += tris[k].area * tris[k].n;
+      else if (tris[k].area > strip_area) { strip_area = tris[k].area; strip = tris[k].n; }
       for (int q : tris[k].v) members.push_back(q);
     }
-    if (!(n.norm() > 0.0)) continue;  // only slivers left over: no facet of its own
+    if (!(n.norm() > 0.0)) n = strip;
+    if (!(n.norm() > 0.0)) continue;
     n.normalize();
     std::sort(members.begin(), members.end());
     members.erase(std::unique(members.begin(), members.end()), members.end());
