@@ -371,6 +371,24 @@ TiltLimits tilt_limits(const Polytope& z0, double fh, int grid) {
       if (std::hypot(x.x(), x.y()) > 0.0) try_psi(std::atan2(x.y(), x.x()));
     }
   }
+  // The other local maxima of delta_max(psi) (MODEL.md section 4: the curve is the
+  // first entry into the caps {d : a . d > beta}): between kinks it follows one
+  // cap's near boundary, which only rises toward the meridians tangent to the cap
+  // (where the curve jumps up to the next cap: evaluate just past the tangency) or,
+  // for a cap over the south pole, peaks on the meridian opposite its centre.
+  for (std::size_t k = 0; k < t.beta.size(); ++k) {
+    const double ah = std::hypot(t.ax[k], t.ay[k]);
+    if (!(ah > 0.0)) continue;
+    const double psi_a = std::atan2(t.ay[k], t.ax[k]);
+    if (-t.az[k] > t.beta[k]) try_psi(psi_a + M_PI);
+    const double sw = std::sqrt(std::max(0.0, 1.0 - t.beta[k] * t.beta[k]));
+    if (sw > ah) continue;
+    for (double sgn : {1.0, -1.0}) {
+      const double g0 = std::asin(sgn * sw / ah);
+      for (double psi : {psi_a - g0, psi_a - (M_PI - g0)})
+        for (double eps : {-1e-9, 1e-9}) try_psi(psi + eps);
+    }
+  }
   grid = std::max(grid, 8);
   const double step = 2.0 * M_PI / grid;
   std::vector<std::pair<double, double>> samples;
@@ -378,8 +396,7 @@ TiltLimits tilt_limits(const Polytope& z0, double fh, int grid) {
     const double psi = -M_PI + j * step;
     samples.push_back({try_psi(psi), psi});
   }
-  // Between kinks the curve is the entry curve of one cap, smooth with its maxima at
-  // the ends; the refinement catches the rest (grazing ends, caps over the south pole).
+  // A grid refined by golden section: a safety net under the candidates above.
   std::partial_sort(samples.begin(), samples.begin() + 2, samples.end(),
                     [](const auto& x, const auto& y) { return x.first > y.first; });
   const double g = 0.5 * (std::sqrt(5.0) - 1.0);

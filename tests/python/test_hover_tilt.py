@@ -255,3 +255,22 @@ def test_level_hover_matches_lp(rng):
         z0 = gtmr_core.zero_moment_polytope(p)
         lp = lp_margin(p, [], np.array([0, 0, p.hover_force]))
         assert gtmr_core.level_hover(z0, p.hover_force) == (lp >= -1e-9)
+
+
+@pytest.mark.parametrize("seed", range(12))
+def test_tilt_max_is_exact_on_random_platforms(seed):
+    """The exact candidates find the maximum even with the coarsest safety grid."""
+    rng = np.random.default_rng(seed)
+    p0 = random_platform(rng, int(rng.integers(6, 11)))
+    p = gtmr_core.Platform(p0.positions, p0.axes, p0.spins, c_f=p0.c_f, kappa=p0.kappa, u_max=p0.u_max,
+                           thrust_to_weight=float(rng.choice([1.5, 3.0, 10.0])))
+    z0 = gtmr_core.zero_moment_polytope(p)
+    fh = p.hover_force
+    if not gtmr_core.level_hover(z0, fh):
+        return
+    dense = gtmr_core.tilt_curve(z0, fh, np.linspace(-math.pi, math.pi, 100001))
+    for grid in (8, 36):
+        lim = gtmr_core.tilt_limits(z0, fh, grid)
+        assert lim.tilt_max >= dense.max() - 1e-12
+        assert lim.tilt_max <= dense.max() + 1e-4
+        assert lim.tilt_omni <= dense.min() + 1e-12

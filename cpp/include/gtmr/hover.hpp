@@ -71,9 +71,11 @@ struct TiltLimits {
 };
 
 // tilt_omni in closed form (distance from e3 to the nearest spherical cap cut
-// off by a facet); tilt_max from the kinks of the curve (sphere-edge
-// intersections) and a grid of `grid` azimuths, refined by golden section to
-// 1e-9 rad. All NaN without level hover.
+// off by a facet); tilt_max over the exact candidates - the kinks of the curve
+// (sphere-edge intersections), the meridians tangent to a cap (the curve jumps
+// there) and the meridians opposite caps over the south pole (smooth maxima) -
+// and a grid of `grid` azimuths refined by golden section to 1e-9 rad as a
+// safety net. All NaN without level hover.
 TiltLimits tilt_limits(const Polytope& z0, double hover_force, int grid = 36);
 
 }  // namespace gtmr
