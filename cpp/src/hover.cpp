@@ -23,14 +23,6 @@ double polytope_scale(const Polytope& p) {
   return p.vertices.cols() > 0 ? std::max(p.vertices.cwiseAbs().maxCoeff(), 1e-300) : 1e-300;
 }
 
-// Distance from the origin to the segment [a, b].
-double segment_distance(const Vec3& a, const Vec3& b) {
-  const Vec3 e = b - a;
-  const double L2 = e.squaredNorm();
-  const double s = L2 > 0.0 ? std::clamp(-a.dot(e) / L2, 0.0, 1.0) : 0.0;
-  return (a + s * e).norm();
-}
-
 // Distance from the origin to a convex polytope, and the nearest point's direction.
 double origin_distance(const Polytope& p, Vec3& nearest) {
   if (p.dimension < 0) return kInf;
@@ -63,7 +55,6 @@ double origin_distance(const Polytope& p, Vec3& nearest) {
     }
     if (inside) consider(foot);
   }
-  (void)segment_distance;
   return best;
 }
 
