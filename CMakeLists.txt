@@ -5,6 +5,7 @@ project(gtmr VERSION 0.1.0 LANGUAGES CXX)
 # a plain CMake build gives the C++ library and, with GTMR_BUILD_TESTS, its tests.
 option(GTMR_BUILD_PYTHON "Build the pybind11 module gtmr_core" OFF)
 option(GTMR_BUILD_TESTS "Build the C++ unit tests (ctest)" OFF)
+option(GTMR_BUILD_NMPC "Build the NMPC simulation (needs the Python package casadi at build time)" ON)
 option(GTMR_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 
 set(CMAKE_CXX_STANDARD 17)

@@ -11,5 +11,12 @@ pybind11_add_module(gtmr_core
 target_link_libraries(gtmr_core PRIVATE gtmr)
 target_compile_options(gtmr_core PRIVATE -Wall -Wextra)
 
+if(TARGET gtmr_nmpc)  # NMPC: HPIPM/BLASFEO from the installed casadi package, next to gtmr_core
+  target_sources(gtmr_core PRIVATE bind_nmpc.cpp)
+  target_link_libraries(gtmr_core PRIVATE gtmr_nmpc)
+  target_compile_definitions(gtmr_core PRIVATE GTMR_WITH_NMPC)
+  set_target_properties(gtmr_core PROPERTIES INSTALL_RPATH "$ORIGIN/casadi" BUILD_RPATH "${GTMR_CASADI_DIR}")
+endif()
+
 install(TARGETS gtmr_core DESTINATION .)
 install(FILES gtmr_core.pyi DESTINATION .)

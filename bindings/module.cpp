@@ -11,4 +11,7 @@ PYBIND11_MODULE(gtmr_core, m) {
   gtmr_bindings::bind_platform(m);
   gtmr_bindings::bind_geometry(m);
   gtmr_bindings::bind_analysis(m);
+#ifdef GTMR_WITH_NMPC
+  gtmr_bindings::bind_nmpc(m);
+#endif
 }

@@ -7,9 +7,14 @@ add_library(gtmr STATIC
   src/hover.cpp
   src/failure.cpp
   src/report.cpp
+  src/dynamics.cpp
 )
 target_include_directories(gtmr PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(gtmr PUBLIC Eigen3::Eigen CGAL::CGAL Threads::Threads)
 target_compile_options(gtmr PRIVATE -Wall -Wextra)
 add_library(gtmr::gtmr ALIAS gtmr)
+
+if(GTMR_BUILD_NMPC)
+  add_subdirectory(nmpc)  # target gtmr_nmpc: generated model + HPIPM solver
+endif()

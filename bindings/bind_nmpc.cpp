@@ -1,0 +1,304 @@
+// Rigid-body dynamics, the NMPC solver and the closed-loop simulation
+// (dynamics.hpp, nmpc.hpp). SI units and radians; the simulation releases the GIL.
+#include <string>
+
+#include <pybind11/eigen.h>
+#include <pybind11/stl.h>
+
+#include "bindings.hpp"
+#include "convert.hpp"
+#include "gtmr/dynamics.hpp"
+#include "gtmr/nmpc.hpp"
+
+namespace py = pybind11;
+using namespace gtmr;
+
+namespace gtmr_bindings {
+
+namespace {
+
+template <int N>
+Eigen::Matrix<double, N, 1> fixed(const py::handle& obj, const std::string& name) {
+  const VecX v = to_vector(obj, N, name);
+  if (v.size() != N) throw py::value_error(name + ": expected an array of length " + std::to_string(N));
+  return v;
+}
+
+Vec6 disturbance_or_zero(const py::object& d) { return d.is_none() ? Vec6::Zero() : fixed<6>(d, "disturbance"); }
+
+// Keyword construction through the validated property setters; unknown names are errors.
+template <class T>
+T from_kwargs(const py::kwargs& kw, const char* type_name) {
+  py::object obj = py::cast(T{});
+  for (auto item : kw) {
+    const std::string key = py::str(item.first);
+    if (key.empty() || key[0] == '_' || !py::hasattr(obj, key.c_str()) || key == "to_dict")
+      throw py::value_error(std::string(type_name) + ": unknown option '" + key + "'");
+    obj.attr(key.c_str()) = item.second;
+  }
+  return obj.cast<T>();
+}
+
+py::dict summary_dict(const SimulationSummary& s) {
+  py::dict d;
+  d["steps"] = s.steps;
+  d["failed"] = s.failed;
+  d["failure_status"] = s.failure_status;
+  d["failure_status_name"] = qp_status_name(s.failure_status);
+  d["failure_time"] = s.failure_time;
+  d["message"] = s.message;
+  d["final_position_error"] = s.final_position_error;
+  d["final_attitude_error"] = s.final_attitude_error;
+  d["reached"] = s.reached;
+  d["saturation_fraction"] = s.saturation_fraction;
+  d["peak_moment"] = s.peak_moment;
+  d["peak_zero_moment_residual"] = s.peak_zero_moment_residual;
+  d["solve_time_median"] = s.solve_time_median;
+  d["solve_time_p99"] = s.solve_time_p99;
+  d["solve_time_max"] = s.solve_time_max;
+  return d;
+}
+
+py::dict nmpc_dict(const NmpcOptions& o) {
+  py::dict d;
+  d["model"] = o.model;
+  d["horizon"] = o.horizon;
+  d["dt"] = o.dt;
+  d["sqp_iterations"] = o.sqp_iterations;
+  d["state_weight"] = VecX(o.state_weight);
+  d["terminal_weight"] = VecX(o.terminal_weight);
+  d["input_weight"] = o.input_weight;
+  d["zero_moment_tolerance"] = o.zero_moment_tolerance;
+  d["soft_constraints"] = o.soft_constraints;
+  d["slack_linear"] = o.slack_linear;
+  d["slack_quadratic"] = o.slack_quadratic;
+  d["terminal_constraint"] = o.terminal_constraint;
+  d["qp_max_iterations"] = o.qp_max_iterations;
+  d["qp_tolerance"] = o.qp_tolerance;
+  d["qp_accept_residual"] = o.qp_accept_residual;
+  d["qp_warm_start"] = o.qp_warm_start;
+  return d;
+}
+
+}  // namespace
+
+void bind_nmpc(py::module_& m) {
+  // --- dynamics.hpp -------------------------------------------------------------------------
+  m.attr("STATE_NAMES") = py::make_tuple("x", "y", "z", "phi", "theta", "psi", "vx", "vy", "vz", "wx", "wy", "wz");
+  m.def("euler_rotation", [](const py::object& eta) { return euler_rotation(fixed<3>(eta, "eta")); }, py::arg("eta"),
+        "R = Rz(psi) Ry(theta) Rx(phi) for eta = [phi, theta, psi] [rad] (body to world).");
+  m.def("euler_rate_matrix", [](const py::object& eta) { return euler_rate_matrix(fixed<3>(eta, "eta")); },
+        py::arg("eta"), "W(eta) of thesis (2.38): omega = W(eta) eta_dot.");
+  m.def("euler_rates", [](const py::object& eta, const py::object& w) {
+        return Vec3(euler_rates(fixed<3>(eta, "eta"), fixed<3>(w, "omega")));
+      }, py::arg("eta"), py::arg("omega"), "eta_dot = W(eta)^-1 omega [rad/s].");
+  m.def("attitude_error", [](const py::object& a, const py::object& b) {
+        return attitude_error(fixed<3>(a, "eta_a"), fixed<3>(b, "eta_b"));
+      }, py::arg("eta_a"), py::arg("eta_b"), "Rotation angle [rad] between two attitudes (geodesic on SO(3)).");
+  m.def("state_derivative", [](const Platform& p, const py::object& x, const py::object& w, const py::object& d) {
+        return State(state_derivative(fixed<12>(x, "x"), fixed<6>(w, "wrench"), body_of(p), disturbance_or_zero(d)));
+      }, py::arg("platform"), py::arg("x"), py::arg("wrench"), py::arg("disturbance") = py::none(),
+      R"doc(x_dot of MODEL.md section 6 (the C++ plant model).
+
+x = [p (m), eta (rad), v (m/s), omega (rad/s, body)]; wrench = [f (N), tau (N m)] in the
+body frame; disturbance = [f_ext (N, world), tau_ext (N m, body)]. Mass, inertia and g
+come from the platform.)doc");
+  m.def("rk4_step", [](const Platform& p, const py::object& x, const py::object& w, double dt, const py::object& d) {
+        return State(rk4_step(fixed<12>(x, "x"), fixed<6>(w, "wrench"), body_of(p), dt, disturbance_or_zero(d)));
+      }, py::arg("platform"), py::arg("x"), py::arg("wrench"), py::arg("dt"), py::arg("disturbance") = py::none(),
+      "One explicit RK4 step of length dt [s] of the C++ plant model, wrench and disturbance held.");
+
+  // --- nmpc.hpp: generated model -----------------------------------------------------------
+  m.def("generated_model_step", [](const Platform& p, const py::object& x, const py::object& w, double dt,
+                                   const py::object& d) {
+        require_positive(dt, "dt");
+        const ModelStep s = generated_model_step(fixed<12>(x, "x"), fixed<6>(w, "wrench"), body_of(p), dt,
+                                                 disturbance_or_zero(d));
+        return py::make_tuple(State(s.x_next), Mat12(s.A), Eigen::Matrix<double, 12, 6>(s.B));
+      }, py::arg("platform"), py::arg("x"), py::arg("wrench"), py::arg("dt"), py::arg("disturbance") = py::none(),
+      R"doc(The CasADi-generated RK4 step used by the NMPC: (x_next, A = dx+/dx (12x12), B = dx+/dwrench (12x6)).)doc");
+  m.def("generated_state_derivative", [](const Platform& p, const py::object& x, const py::object& w,
+                                         const py::object& d) {
+        return State(generated_state_derivative(fixed<12>(x, "x"), fixed<6>(w, "wrench"), body_of(p),
+                                                disturbance_or_zero(d)));
+      }, py::arg("platform"), py::arg("x"), py::arg("wrench"), py::arg("disturbance") = py::none(),
+      "x_dot from the CasADi-generated model.");
+  m.def("qp_status_name", &qp_status_name, py::arg("status"),
+        "HPIPM status name: success, max_iter, min_step, nan_sol, incons_eq.");
+
+  // --- NmpcOptions ---------------------------------------------------------------------------
+  py::class_<NmpcOptions>(m, "NmpcOptions", R"doc(
+Options of the NMPC (MODEL.md section 7). NmpcOptions(**fields); every field is an attribute.
+
+model                 1 (input u, hard 0 <= u <= u_max, soft |A^T u| <= eps) or
+                      2 (u = B u~_B: zero moment by construction, soft 0 <= u <= u_max)
+horizon               N shooting intervals
+dt                    interval length = control period [s]
+sqp_iterations        Gauss-Newton SQP iterations per control step (1 = real-time iteration)
+state_weight          (12,) weights on [p (1/m^2), eta (1/rad^2), v (s^2/m^2), eta_dot (s^2/rad^2)]
+terminal_weight       (12,) the same for the terminal stage
+input_weight          weight on u - u_hover, every rotor
+zero_moment_tolerance eps of Model 1 [unit input]
+soft_constraints      False: the soft constraints become hard
+slack_linear, slack_quadratic   slack penalty z s + Z/2 s^2
+terminal_constraint   hard x_N = [p_ref, eta_ref, 0, 0]
+qp_max_iterations, qp_tolerance, qp_accept_residual, qp_warm_start   HPIPM settings
+)doc")
+      .def(py::init([](const py::kwargs& kw) { return from_kwargs<NmpcOptions>(kw, "NmpcOptions"); }))
+      .def_property("model", [](const NmpcOptions& o) { return o.model; }, [](NmpcOptions& o, int v) {
+        if (v != 1 && v != 2) throw py::value_error("model = " + std::to_string(v) + ": expected 1 or 2");
+        o.model = v;
+      })
+      .def_property("horizon", [](const NmpcOptions& o) { return o.horizon; }, [](NmpcOptions& o, int v) {
+        if (v < 1) throw py::value_error("horizon = " + std::to_string(v) + ": expected an integer >= 1");
+        o.horizon = v;
+      })
+      .def_property("dt", [](const NmpcOptions& o) { return o.dt; }, [](NmpcOptions& o, double v) {
+        require_positive(v, "dt");
+        o.dt = v;
+      })
+      .def_readwrite("sqp_iterations", &NmpcOptions::sqp_iterations)
+      .def_property("state_weight", [](const NmpcOptions& o) { return VecX(o.state_weight); },
+                    [](NmpcOptions& o, const py::object& v) { o.state_weight = fixed<12>(v, "state_weight"); })
+      .def_property("terminal_weight", [](const NmpcOptions& o) { return VecX(o.terminal_weight); },
+                    [](NmpcOptions& o, const py::object& v) { o.terminal_weight = fixed<12>(v, "terminal_weight"); })
+      .def_readwrite("input_weight", &NmpcOptions::input_weight)
+      .def_readwrite("zero_moment_tolerance", &NmpcOptions::zero_moment_tolerance)
+      .def_readwrite("soft_constraints", &NmpcOptions::soft_constraints)
+      .def_readwrite("slack_linear", &NmpcOptions::slack_linear)
+      .def_readwrite("slack_quadratic", &NmpcOptions::slack_quadratic)
+      .def_readwrite("terminal_constraint", &NmpcOptions::terminal_constraint)
+      .def_readwrite("qp_max_iterations", &NmpcOptions::qp_max_iterations)
+      .def_readwrite("qp_tolerance", &NmpcOptions::qp_tolerance)
+      .def_readwrite("qp_accept_residual", &NmpcOptions::qp_accept_residual)
+      .def_readwrite("qp_warm_start", &NmpcOptions::qp_warm_start)
+      .def("validate", [](const NmpcOptions& o) { validate(o); }, "Raise ValueError naming the first invalid field.")
+      .def("to_dict", &nmpc_dict)
+      .def("__repr__", [](const NmpcOptions& o) { return "NmpcOptions(" + py::repr(nmpc_dict(o)).cast<std::string>() + ")"; });
+
+  py::class_<StepReport>(m, "StepReport", "Outcome of one NMPC step: HPIPM status, QP iterations, residual, ok.")
+      .def_readonly("status", &StepReport::status)
+      .def_readonly("qp_iterations", &StepReport::qp_iterations)
+      .def_readonly("qp_residual", &StepReport::qp_residual)
+      .def_readonly("ok", &StepReport::ok)
+      .def_property_readonly("status_name", [](const StepReport& r) { return qp_status_name(r.status); })
+      .def("__repr__", [](const StepReport& r) {
+        return "StepReport(status=" + qp_status_name(r.status) + ", qp_iterations=" + std::to_string(r.qp_iterations) +
+               ", ok=" + (r.ok ? "True" : "False") + ")";
+      });
+
+  py::class_<NmpcSolver>(m, "NmpcSolver", R"doc(
+The multiple-shooting Gauss-Newton NMPC with HPIPM (MODEL.md section 7).
+
+NmpcSolver(platform, options=NmpcOptions(), failed=())  -- failed: 0-based rotor indices
+removed from the controller's model. Real-time iteration: prepare(), feedback(x0), shift();
+solve(x0, iterations) runs full SQP iterations.)doc")
+      .def(py::init([](const Platform& p, const NmpcOptions& o, const py::object& failed) {
+             return NmpcSolver(p, o, to_indices(failed, static_cast<int>(p.rotors.size()), "failed"));
+           }), py::arg("platform"), py::arg("options") = NmpcOptions(), py::arg("failed") = py::tuple())
+      .def_property_readonly("options", &NmpcSolver::options)
+      .def_property_readonly("rotor_count", &NmpcSolver::rotor_count)
+      .def_property_readonly("input_size", &NmpcSolver::input_size, "Decision inputs per stage.")
+      .def("set_reference", [](NmpcSolver& s, const py::object& p, const py::object& a) {
+             s.set_reference(fixed<3>(p, "position"), fixed<3>(a, "attitude"));
+           }, py::arg("position"), py::arg("attitude"), "Position [m] and attitude eta [rad] to hold.")
+      .def("hover_input", &NmpcSolver::hover_input, "Least-norm input holding the reference attitude in hover (n,).")
+      .def("zero_moment_basis", &NmpcSolver::zero_moment_basis, "Model 1's A (n x rank M).")
+      .def("initialize", [](NmpcSolver& s, const py::object& x) { s.initialize(fixed<12>(x, "x0")); }, py::arg("x0"),
+           "Initial guess: x0 at every stage, the hover input at every stage.")
+      .def("prepare", &NmpcSolver::prepare, py::call_guard<py::gil_scoped_release>(),
+           "Linearise at the current guess (before the state is measured).")
+      .def("feedback", [](NmpcSolver& s, const py::object& x) {
+             const State x0 = fixed<12>(x, "x0");
+             py::gil_scoped_release release;
+             return s.feedback(x0);
+           }, py::arg("x0"), "Solve the QP for the measured state x0 and update the guess.")
+      .def("shift", &NmpcSolver::shift, "Shift the guess one interval ahead.")
+      .def("solve", [](NmpcSolver& s, const py::object& x, int iterations) {
+             const State x0 = fixed<12>(x, "x0");
+             py::gil_scoped_release release;
+             return s.solve(x0, iterations);
+           }, py::arg("x0"), py::arg("iterations") = 1, "Full SQP iterations (prepare + feedback) for x0.")
+      .def("input", &NmpcSolver::input, "First input of the guess (n rotors).")
+      .def("state_trajectory", &NmpcSolver::state_trajectory, "(N+1, 12) predicted states.")
+      .def("input_trajectory", &NmpcSolver::input_trajectory, "(N, n) predicted rotor inputs.")
+      .def("objective", &NmpcSolver::objective, "Objective of the current guess, slack penalties included.");
+
+  // --- Simulation ------------------------------------------------------------------------------
+  py::class_<SimulationOptions>(m, "SimulationOptions", R"doc(
+Closed-loop simulation options. SimulationOptions(**fields).
+
+nmpc                NmpcOptions
+position_reference  (3,) [m];  attitude_reference (3,) eta_ref [rad]
+initial_state       (12,) [p, eta, v, omega]
+duration [s], plant_substeps (plant RK4 steps per control interval)
+force_noise [N], torque_noise [N m]: std of the Gaussian disturbances drawn every control step; seed
+failed_rotor (0-based, -1 none), failure_time [s], failure_known (the controller is told)
+position_tolerance [m], attitude_tolerance [rad], settle_time [s]: "reference reached"
+)doc")
+      .def(py::init([](const py::kwargs& kw) { return from_kwargs<SimulationOptions>(kw, "SimulationOptions"); }))
+      .def_readwrite("nmpc", &SimulationOptions::nmpc)
+      .def_property("position_reference", [](const SimulationOptions& o) { return Vec3(o.position_reference); },
+                    [](SimulationOptions& o, const py::object& v) { o.position_reference = fixed<3>(v, "position_reference"); })
+      .def_property("attitude_reference", [](const SimulationOptions& o) { return Vec3(o.attitude_reference); },
+                    [](SimulationOptions& o, const py::object& v) { o.attitude_reference = fixed<3>(v, "attitude_reference"); })
+      .def_property("initial_state", [](const SimulationOptions& o) { return State(o.initial_state); },
+                    [](SimulationOptions& o, const py::object& v) { o.initial_state = fixed<12>(v, "initial_state"); })
+      .def_readwrite("duration", &SimulationOptions::duration)
+      .def_readwrite("plant_substeps", &SimulationOptions::plant_substeps)
+      .def_readwrite("force_noise", &SimulationOptions::force_noise)
+      .def_readwrite("torque_noise", &SimulationOptions::torque_noise)
+      .def_readwrite("seed", &SimulationOptions::seed)
+      .def_readwrite("failed_rotor", &SimulationOptions::failed_rotor)
+      .def_readwrite("failure_time", &SimulationOptions::failure_time)
+      .def_readwrite("failure_known", &SimulationOptions::failure_known)
+      .def_readwrite("position_tolerance", &SimulationOptions::position_tolerance)
+      .def_readwrite("attitude_tolerance", &SimulationOptions::attitude_tolerance)
+      .def_readwrite("settle_time", &SimulationOptions::settle_time)
+      .def("validate", [](const SimulationOptions& o, const Platform& p) { validate(o, p); }, py::arg("platform"));
+
+  py::class_<SimulationSummary>(m, "SimulationSummary", "Summary of a closed-loop run (SI units, radians, seconds).")
+      .def_readonly("steps", &SimulationSummary::steps)
+      .def_readonly("failed", &SimulationSummary::failed)
+      .def_readonly("failure_status", &SimulationSummary::failure_status, "HPIPM status of the failed step.")
+      .def_readonly("failure_time", &SimulationSummary::failure_time)
+      .def_readonly("message", &SimulationSummary::message)
+      .def_readonly("final_position_error", &SimulationSummary::final_position_error, "[m]")
+      .def_readonly("final_attitude_error", &SimulationSummary::final_attitude_error, "[rad]")
+      .def_readonly("reached", &SimulationSummary::reached)
+      .def_readonly("saturation_fraction", &SimulationSummary::saturation_fraction)
+      .def_readonly("peak_moment", &SimulationSummary::peak_moment, "max |M u| [N m]")
+      .def_readonly("peak_zero_moment_residual", &SimulationSummary::peak_zero_moment_residual, "max |A^T u|_inf")
+      .def_readonly("solve_time_median", &SimulationSummary::solve_time_median, "[s]")
+      .def_readonly("solve_time_p99", &SimulationSummary::solve_time_p99, "[s]")
+      .def_readonly("solve_time_max", &SimulationSummary::solve_time_max, "[s]")
+      .def("to_dict", &summary_dict);
+
+  py::class_<SimulationResult>(m, "SimulationResult", R"doc(
+Time series of a closed-loop run, one row per control step k (time k dt): the measured
+state, the applied rotor inputs over [k dt, (k+1) dt), their body wrench, |M u|, the solver
+time [s], HPIPM status and QP iterations. A failed step's row holds its state and status
+and the last applied input; the run stops there. No value is ever NaN.)doc")
+      .def_readonly("time", &SimulationResult::time)
+      .def_readonly("states", &SimulationResult::states)
+      .def_readonly("inputs", &SimulationResult::inputs)
+      .def_readonly("wrench", &SimulationResult::wrench)
+      .def_readonly("moment_norm", &SimulationResult::moment_norm)
+      .def_readonly("solve_time", &SimulationResult::solve_time)
+      .def_readonly("status", &SimulationResult::status)
+      .def_readonly("qp_iterations", &SimulationResult::qp_iterations)
+      .def_readonly("final_state", &SimulationResult::final_state)
+      .def_readonly("hover_input", &SimulationResult::hover_input)
+      .def_readonly("summary", &SimulationResult::summary);
+
+  m.def("simulate", [](const Platform& p, const SimulationOptions& o) {
+        py::gil_scoped_release release;
+        return simulate(p, o);
+      }, py::arg("platform"), py::arg("options") = SimulationOptions(),
+      R"doc(Fly the platform with the NMPC in closed loop (RK4 plant, saturation, noise, rotor failure).
+
+Raises ValueError on invalid options; solver failures are reported in result.summary
+(failed, failure_status = HPIPM's status, message). The GIL is released while it runs.)doc");
+}
+
+}  // namespace gtmr_bindings

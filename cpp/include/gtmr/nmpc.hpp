@@ -1,0 +1,190 @@
+// Nonlinear MPC of MODEL.md section 7 (thesis 4.1) and the closed-loop simulation.
+//
+// Multiple shooting over N stages of length dt with the CasADi-generated RK4 model
+// and its sensitivities (cpp/nmpc/generate_model.py), a Gauss-Newton Hessian of the
+// least-squares cost
+//
+//     h(x, u)  = [p - p_ref, eta - eta_ref, v, eta_dot, u - u_hover]   (stages 0..N-1)
+//     h_N(x)   = [p - p_ref, eta - eta_ref, v, eta_dot]                (terminal)
+//
+// and a real-time iteration: prepare() linearises around the shifted guess before
+// the state is measured, feedback(x0) solves one structured QP with HPIPM's OCP-QP
+// interior-point solver. Both constraint models of thesis Table 4.1:
+//
+//   Model 1: input u, hard 0 <= u <= u_max, soft |A^T u| <= eps componentwise
+//            (A: the orthonormal basis of Im M^T returned by allocation()).
+//   Model 2: u = B v (u~_A = 0, u~_B = v), so M u = 0 by construction; soft 0 <= B v <= u_max.
+//
+// Soft constraints are HPIPM slacks with the penalty slack_linear * s + slack_quadratic/2 * s^2.
+// Rotors listed as failed are removed from the controller's model.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "gtmr/dynamics.hpp"
+#include "gtmr/platform.hpp"
+#include "gtmr/types.hpp"
+
+namespace gtmr {
+
+using Vec12 = Eigen::Matrix<double, 12, 1>;
+using Mat12 = Eigen::Matrix<double, 12, 12>;
+
+// HPIPM's status codes (hpipm_common.h), reported per step.
+enum QpStatus : int { kQpSuccess = 0, kQpMaxIter = 1, kQpMinStep = 2, kQpNanSolution = 3, kQpInconsistentEq = 4 };
+// "success", "max_iter", "min_step", "nan_sol", "incons_eq" (or "unknown").
+std::string qp_status_name(int status);
+
+// Default diagonal weights on [p (3), eta (3), v (3), eta_dot (3)].
+Vec12 default_state_weight();
+Vec12 default_terminal_weight();
+
+struct NmpcOptions {
+  int model = 1;                 // 1 or 2 (thesis Table 4.1)
+  int horizon = 20;              // N, shooting intervals
+  double dt = 0.02;              // [s], interval length = control period
+  int sqp_iterations = 1;        // Gauss-Newton SQP iterations per control step (1 = real-time iteration)
+  Vec12 state_weight = default_state_weight();
+  Vec12 terminal_weight = default_terminal_weight();
+  double input_weight = 0.5;     // on u - u_hover, every rotor [1/unit input^2]
+  double zero_moment_tolerance = 0.1;  // eps of Model 1 [unit input]
+  bool soft_constraints = true;  // false: the soft constraints become hard (no slacks)
+  double slack_linear = 1000.0;  // exact-penalty weight of the slacks
+  double slack_quadratic = 100.0;
+  bool terminal_constraint = false;  // hard x_N = [p_ref, eta_ref, 0, 0]
+  int qp_max_iterations = 50;    // HPIPM interior-point iterations
+  double qp_tolerance = 1e-6;    // HPIPM residual and complementarity tolerance
+  // A QP that stops at the iteration limit or the minimum step is still used when its
+  // residuals are below this value; otherwise the step fails.
+  double qp_accept_residual = 1e-4;
+  bool qp_warm_start = true;     // start HPIPM from the previous step's multipliers
+};
+
+// Throws std::invalid_argument naming the first invalid field and its accepted range.
+void validate(const NmpcOptions& options);
+
+struct StepReport {
+  int status = kQpSuccess;  // HPIPM status of the last QP
+  int qp_iterations = 0;    // summed over the SQP iterations
+  double qp_residual = 0.0; // largest HPIPM residual of the last QP
+  bool ok = true;           // the step produced a usable, finite input
+};
+
+// The OCP solver for one platform, options and set of failed rotors (0-based).
+class NmpcSolver {
+ public:
+  NmpcSolver(const Platform& platform, const NmpcOptions& options, const std::vector<int>& failed = {});
+  ~NmpcSolver();
+  NmpcSolver(NmpcSolver&&) noexcept;
+  NmpcSolver& operator=(NmpcSolver&&) noexcept;
+  NmpcSolver(const NmpcSolver&) = delete;
+  NmpcSolver& operator=(const NmpcSolver&) = delete;
+
+  const NmpcOptions& options() const;
+  int rotor_count() const;  // n of the platform
+  int input_size() const;   // decision inputs per stage (working rotors, or dim Ker M for Model 2)
+
+  // Position [m] and attitude eta [rad] to hold; recomputes the hover input.
+  void set_reference(const Vec3& position, const Vec3& attitude);
+  // The input (n rotors, 0 at failed rotors) that holds the reference attitude in
+  // hover: the least-norm u with F u = m g R_ref^T e3, M u = 0.
+  VecX hover_input() const;
+  // Model 1's zero-moment basis A (n x rank M, zero rows at failed rotors).
+  MatX zero_moment_basis() const;
+
+  // Initial guess: the state x0 at every stage, the hover input at every stage.
+  void initialize(const State& x0);
+  // Real-time iteration. prepare() linearises at the current guess; feedback(x0)
+  // solves the QP for the measured state and updates the guess (unchanged on failure);
+  // shift() moves the guess one interval ahead for the next sample.
+  void prepare();
+  StepReport feedback(const State& x0);
+  void shift();
+  // `iterations` full SQP iterations (prepare + feedback) for the state x0.
+  StepReport solve(const State& x0, int iterations);
+
+  VecX input() const;             // first input of the guess, n rotors
+  MatX state_trajectory() const;  // (N+1) x 12
+  MatX input_trajectory() const;  // N x n
+  // The optimal-control objective of the current guess (with slack penalties).
+  double objective() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+// One step of the generated model for tests: x+ = Phi(x, w, q) and its Jacobians.
+struct ModelStep {
+  State x_next;
+  Mat12 A;                               // d x+ / d x
+  Eigen::Matrix<double, 12, 6> B;        // d x+ / d w
+};
+ModelStep generated_model_step(const State& x, const Vec6& wrench, const Body& body, double dt,
+                               const Vec6& disturbance = Vec6::Zero());
+State generated_state_derivative(const State& x, const Vec6& wrench, const Body& body,
+                                 const Vec6& disturbance = Vec6::Zero());
+
+struct SimulationOptions {
+  NmpcOptions nmpc;
+  Vec3 position_reference = Vec3::Zero();  // [m]
+  Vec3 attitude_reference = Vec3::Zero();  // eta_ref [rad]
+  State initial_state = State::Zero();     // rest at the origin, level
+  double duration = 5.0;                   // [s]
+  int plant_substeps = 4;                  // plant RK4 steps per control interval
+  double force_noise = 0.0;                // std of each world-frame force component [N]
+  double torque_noise = 0.0;               // std of each body-frame torque component [N m]
+  std::uint64_t seed = 0;
+  int failed_rotor = -1;                   // 0-based; -1 = none
+  double failure_time = 0.0;               // [s]
+  bool failure_known = false;              // the controller learns of the failure at failure_time
+  double position_tolerance = 0.05;        // [m], "reference reached"
+  double attitude_tolerance = 0.034906585039886591;  // [rad] (2 deg)
+  double settle_time = 0.5;                // [s] the errors must stay within tolerance over the end
+};
+
+void validate(const SimulationOptions& options, const Platform& platform);
+
+struct SimulationSummary {
+  int steps = 0;
+  bool failed = false;
+  int failure_status = kQpSuccess;  // HPIPM status of the failed step
+  double failure_time = 0.0;        // [s]
+  std::string message;              // empty, or why the run stopped
+  double final_position_error = 0.0;  // |p - p_ref| at the end [m]
+  double final_attitude_error = 0.0;  // attitude_error(eta, eta_ref) at the end [rad]
+  bool reached = false;             // within tolerance over the last settle_time and not failed
+  double saturation_fraction = 0.0; // share of steps with a working rotor at 0 or u_max
+  double peak_moment = 0.0;         // max |M u| over the applied inputs [N m]
+  double peak_zero_moment_residual = 0.0;  // max |A^T u|_inf over the applied inputs
+  double solve_time_median = 0.0;   // [s] prepare + feedback per step
+  double solve_time_p99 = 0.0;      // [s]
+  double solve_time_max = 0.0;      // [s]
+};
+
+// Time series, one row per control step k (time k dt): the measured state, the input the
+// rotors produced over [k dt, (k+1) dt) (after saturation and failures), its body wrench,
+// |M u|, the solver time and HPIPM status. When a step fails, its row holds the state, the
+// status and the last applied input, and the run stops there; nothing is ever NaN.
+struct SimulationResult {
+  VecX time;                  // [s]
+  MatX states;                // K x 12
+  MatX inputs;                // K x n
+  MatX wrench;                // K x 6, body frame [N, N m]
+  VecX moment_norm;           // K, |M u| [N m]
+  VecX solve_time;            // K, [s]
+  Eigen::VectorXi status;     // K, HPIPM status
+  Eigen::VectorXi qp_iterations;  // K
+  State final_state;          // after the last step
+  VecX hover_input;           // n, for the reference at the start
+  SimulationSummary summary;
+};
+
+// Fly the platform from options.initial_state to the reference. Throws
+// std::invalid_argument on invalid options; solver failures are reported in the summary.
+SimulationResult simulate(const Platform& platform, const SimulationOptions& options);
+
+}  // namespace gtmr

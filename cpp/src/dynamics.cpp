@@ -1,0 +1,133 @@
+#include "gtmr/dynamics.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+#include "gtmr/allocation.hpp"
+
+namespace gtmr {
+
+Body body_of(const Platform& p) {
+  Body b;
+  b.mass = p.mass;
+  b.inertia = p.inertia;
+  b.g = p.g;
+  return b;
+}
+
+Mat3 euler_rotation(const Vec3& eta) { return rot_z(eta[2]) * rot_y(eta[1]) * rot_x(eta[0]); }
+
+Mat3 euler_rate_matrix(const Vec3& eta) {
+  const double cx = std::cos(eta[0]), sx = std::sin(eta[0]);
+  const double cy = std::cos(eta[1]), sy = std::sin(eta[1]);
+  Mat3 W;
+  W << 1, 0, -sy,
+       0, cx, cy * sx,
+       0, -sx, cy * cx;
+  return W;
+}
+
+Vec3 euler_rates(const Vec3& eta, const Vec3& omega) {
+  // Closed-form inverse of (2.38).
+  const double cx = std::cos(eta[0]), sx = std::sin(eta[0]);
+  const double cy = std::cos(eta[1]), ty = std::tan(eta[1]);
+  Mat3 Winv;
+  Winv << 1, sx * ty, cx * ty,
+          0, cx, -sx,
+          0, sx / cy, cx / cy;
+  return Winv * omega;
+}
+
+State state_derivative(const State& x, const Vec6& w, const Body& body, const Vec6& d) {
+  const Vec3 eta = x.segment<3>(3), v = x.segment<3>(6), omega = x.segment<3>(9);
+  State xd;
+  xd.segment<3>(0) = v;
+  xd.segment<3>(3) = euler_rates(eta, omega);
+  xd.segment<3>(6) = -body.g * Vec3::UnitZ() + (euler_rotation(eta) * w.head<3>() + d.head<3>()) / body.mass;
+  xd.segment<3>(9) = body.inertia.ldlt().solve(-omega.cross(body.inertia * omega) + w.tail<3>() + d.tail<3>());
+  return xd;
+}
+
+State rk4_step(const State& x, const Vec6& w, const Body& body, double dt, const Vec6& d) {
+  const State k1 = state_derivative(x, w, body, d);
+  const State k2 = state_derivative(x + 0.5 * dt * k1, w, body, d);
+  const State k3 = state_derivative(x + 0.5 * dt * k2, w, body, d);
+  const State k4 = state_derivative(x + dt * k3, w, body, d);
+  return x + dt / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+}
+
+State rest_state(const Vec3& position, const Vec3& eta) {
+  State x = State::Zero();
+  x.segment<3>(0) = position;
+  x.segment<3>(3) = eta;
+  return x;
+}
+
+double attitude_error(const Vec3& a, const Vec3& b) {
+  const Mat3 E = euler_rotation(a).transpose() * euler_rotation(b);
+  const double c = std::clamp(0.5 * (E.trace() - 1.0), -1.0, 1.0);
+  // acos loses accuracy near 0; use the skew part there.
+  const Vec3 s(E(2, 1) - E(1, 2), E(0, 2) - E(2, 0), E(1, 0) - E(0, 1));
+  return std::atan2(0.5 * s.norm(), c);
+}
+
+Plant make_plant(const Platform& platform) {
+  validate(platform);
+  Plant p;
+  p.body = body_of(platform);
+  p.W = wrench_matrix(platform);
+  p.u_max.resize(static_cast<Eigen::Index>(platform.rotors.size()));
+  for (std::size_t i = 0; i < platform.rotors.size(); ++i) p.u_max[static_cast<Eigen::Index>(i)] = platform.rotors[i].u_max;
+  p.failed.assign(platform.rotors.size(), false);
+  return p;
+}
+
+namespace {
+void require_size(const VecX& u, const Plant& p) {
+  if (u.size() != p.W.cols()) {
+    std::ostringstream os;
+    os << "input size = " << u.size() << ": expected " << p.W.cols() << " (one per rotor)";
+    throw std::invalid_argument(os.str());
+  }
+}
+}  // namespace
+
+VecX saturate(const Plant& p, const VecX& u) {
+  require_size(u, p);
+  VecX s(u.size());
+  for (Eigen::Index i = 0; i < u.size(); ++i) {
+    const bool dead = p.failed[static_cast<std::size_t>(i)];
+    // NaN commands become 0, like a dead rotor, so that the plant never sees NaN.
+    s[i] = (dead || !std::isfinite(u[i])) ? 0.0 : std::clamp(u[i], 0.0, p.u_max[i]);
+  }
+  return s;
+}
+
+State plant_step(const Plant& p, const State& x, const VecX& u, double dt, int substeps, const Vec6& d) {
+  require_size(u, p);
+  if (!(dt > 0.0) || !std::isfinite(dt)) throw std::invalid_argument("dt = " + std::to_string(dt) + ": expected a number > 0");
+  if (substeps < 1) throw std::invalid_argument("substeps = " + std::to_string(substeps) + ": expected an integer >= 1");
+  const Vec6 w = p.W * u;
+  const double h = dt / substeps;
+  State y = x;
+  for (int i = 0; i < substeps; ++i) y = rk4_step(y, w, p.body, h, d);
+  return y;
+}
+
+DisturbanceGenerator::DisturbanceGenerator(double force_std, double torque_std, std::uint64_t seed)
+    : force_std_(force_std), torque_std_(torque_std), rng_(seed) {
+  if (!(force_std >= 0.0) || !std::isfinite(force_std))
+    throw std::invalid_argument("force_std = " + std::to_string(force_std) + ": expected a finite number >= 0");
+  if (!(torque_std >= 0.0) || !std::isfinite(torque_std))
+    throw std::invalid_argument("torque_std = " + std::to_string(torque_std) + ": expected a finite number >= 0");
+}
+
+Vec6 DisturbanceGenerator::next() {
+  Vec6 d;
+  for (int i = 0; i < 6; ++i) d[i] = (i < 3 ? force_std_ : torque_std_) * normal_(rng_);
+  return d;
+}
+
+}  // namespace gtmr

@@ -1,0 +1,641 @@
+#include "gtmr/nmpc.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+#include "generated_model.hpp"
+#include "gtmr/allocation.hpp"
+#include "nmpc_qp.hpp"
+
+namespace gtmr {
+
+using namespace nmpc_detail;
+
+namespace {
+
+std::string num(double v) {
+  std::ostringstream os;
+  os.precision(12);
+  os << v;
+  return os.str();
+}
+
+[[noreturn]] void bad(const std::string& name, const std::string& value, const std::string& range) {
+  throw std::invalid_argument(name + " = " + value + ": expected " + range);
+}
+
+void require_nonnegative(double v, const std::string& name) {
+  if (!std::isfinite(v) || v < 0.0) bad(name, num(v), "a finite number >= 0");
+}
+
+void require_positive_finite(double v, const std::string& name) {
+  if (!std::isfinite(v) || !(v > 0.0)) bad(name, num(v), "a finite number > 0");
+}
+
+const char* const kStateNames[12] = {"x", "y", "z", "phi", "theta", "psi", "vx", "vy", "vz", "wx", "wy", "wz"};
+const char* const kWeightNames[12] = {"x", "y", "z", "phi", "theta", "psi", "vx", "vy", "vz",
+                                      "phi_dot", "theta_dot", "psi_dot"};
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+}  // namespace
+
+std::string qp_status_name(int s) {
+  switch (s) {
+    case kQpSuccess: return "success";
+    case kQpMaxIter: return "max_iter";
+    case kQpMinStep: return "min_step";
+    case kQpNanSolution: return "nan_sol";
+    case kQpInconsistentEq: return "incons_eq";
+    default: return "unknown";
+  }
+}
+
+Vec12 default_state_weight() {
+  Vec12 w;
+  w << 20, 20, 40,    // position [1/m^2]
+       20, 20, 20,    // Euler angles [1/rad^2]
+       2, 2, 2,       // velocity [s^2/m^2]
+       0.5, 0.5, 0.5; // Euler-angle rates [s^2/rad^2]
+  return w;
+}
+
+Vec12 default_terminal_weight() { return 10.0 * default_state_weight(); }
+
+void validate(const NmpcOptions& o) {
+  if (o.model != 1 && o.model != 2) bad("model", std::to_string(o.model), "1 (input u) or 2 (u = T u~, u~_A = 0)");
+  if (o.horizon < 1 || o.horizon > 10000) bad("horizon", std::to_string(o.horizon), "an integer in 1..10000");
+  if (!std::isfinite(o.dt) || !(o.dt > 0.0) || o.dt > 10.0) bad("dt", num(o.dt), "a number in (0, 10] s");
+  if (o.sqp_iterations < 1 || o.sqp_iterations > 1000)
+    bad("sqp_iterations", std::to_string(o.sqp_iterations), "an integer in 1..1000");
+  for (int i = 0; i < 12; ++i) {
+    require_nonnegative(o.state_weight[i], std::string("state_weight[") + kWeightNames[i] + "]");
+    require_nonnegative(o.terminal_weight[i], std::string("terminal_weight[") + kWeightNames[i] + "]");
+  }
+  require_positive_finite(o.input_weight, "input_weight");
+  require_nonnegative(o.zero_moment_tolerance, "zero_moment_tolerance");
+  require_nonnegative(o.slack_linear, "slack_linear");
+  require_nonnegative(o.slack_quadratic, "slack_quadratic");
+  if (o.soft_constraints && !(o.slack_linear > 0.0 || o.slack_quadratic > 0.0))
+    bad("slack_linear + slack_quadratic", "0", "a positive penalty for soft constraints");
+  if (o.qp_max_iterations < 1 || o.qp_max_iterations > 10000)
+    bad("qp_max_iterations", std::to_string(o.qp_max_iterations), "an integer in 1..10000");
+  require_positive_finite(o.qp_tolerance, "qp_tolerance");
+  require_positive_finite(o.qp_accept_residual, "qp_accept_residual");
+}
+
+// ---------------------------------------------------------------------------------------------
+// NmpcSolver
+
+struct NmpcSolver::Impl {
+  NmpcOptions opt;
+  Platform platform;
+  int n = 0;                  // rotors of the platform
+  std::vector<int> working;   // indices of the working rotors
+  int nw = 0, nv = 0, N = 0, nr = 0;
+  Body body;
+  Params q;
+  MatX Um;      // nw x nv: working-rotor inputs from the decision inputs
+  MatX Wm;      // 6 x nv: body wrench from the decision inputs
+  MatX Wc;      // 6 x nw
+  MatX Azm;     // nw x nr: Model 1's zero-moment rows
+  VecX umax;    // nw
+  Vec3 p_ref = Vec3::Zero(), eta_ref = Vec3::Zero();
+  VecX u_hover; // nw
+  MatX X;       // 12 x (N+1)
+  MatX V;       // nv x N
+  Mat12 A0 = Mat12::Zero();
+  State c0 = State::Zero();
+  bool prepared = false;
+  GeneratedModel model;
+  std::unique_ptr<OcpQp> qp;
+
+  // scratch
+  Mat12 A;
+  Eigen::Matrix<double, 12, 6> Bw;
+  MatX B, Qk;
+  VecX r, lo, up, du, qk;
+  State xn, dx;
+
+  Impl(const Platform& p, const NmpcOptions& o, const std::vector<int>& failed);
+  void set_reference(const Vec3& pos, const Vec3& att);
+  VecX full(const VecX& working_values) const;
+  void stage_cost(int k, const State& x, const Vec12& w);
+  double state_cost(const State& x, const Vec12& w);
+};
+
+NmpcSolver::Impl::Impl(const Platform& p, const NmpcOptions& o, const std::vector<int>& failed)
+    : opt(o), platform(p) {
+  validate(p);
+  validate(o);
+  n = static_cast<int>(p.rotors.size());
+  std::vector<bool> dead(static_cast<std::size_t>(n), false);
+  for (int i : failed) {
+    if (i < 0 || i >= n) bad("failed rotor", std::to_string(i), "a rotor index in 0.." + std::to_string(n - 1));
+    dead[static_cast<std::size_t>(i)] = true;
+  }
+  for (int i = 0; i < n; ++i)
+    if (!dead[static_cast<std::size_t>(i)]) working.push_back(i);
+  nw = static_cast<int>(working.size());
+  if (nw == 0) bad("failed rotors", std::to_string(failed.size()), "at least one working rotor");
+
+  std::vector<int> removed;
+  for (int i = 0; i < n; ++i)
+    if (dead[static_cast<std::size_t>(i)]) removed.push_back(i);
+  const Platform ctrl = without_rotors(p, removed);
+  const Allocation al = allocation(ctrl);
+  Wc = al.W;
+  umax.resize(nw);
+  for (int i = 0; i < nw; ++i) umax[i] = ctrl.rotors[static_cast<std::size_t>(i)].u_max;
+  if (o.model == 1) {
+    Um = MatX::Identity(nw, nw);
+    Azm = al.A;
+    nr = static_cast<int>(Azm.cols());
+  } else {
+    Um = al.B;
+    if (Um.cols() == 0)
+      bad("model", "2", "model 1: Ker M = {0} for this platform (rank M = " + std::to_string(al.rank_M) +
+                            " = working rotors), so u = B u~_B leaves no input");
+  }
+  nv = static_cast<int>(Um.cols());
+  Wm = Wc * Um;
+  N = o.horizon;
+  body = body_of(p);
+  q = model_params(body, o.dt);
+
+  QpDims d;
+  d.N = N;
+  const auto m = static_cast<std::size_t>(N + 1);
+  d.nx.assign(m, kStateSize);
+  d.nx[0] = 0;  // x0 is eliminated: it enters stage 0's dynamics offset
+  d.nu.assign(m, nv);
+  d.nu[m - 1] = 0;
+  d.nbx.assign(m, 0);
+  if (o.terminal_constraint) d.nbx[m - 1] = kStateSize;
+  d.nbu.assign(m, o.model == 1 ? nv : 0);
+  d.nbu[m - 1] = 0;
+  d.ng.assign(m, o.model == 1 ? nr : nw);
+  d.ng[m - 1] = 0;
+  d.ns.assign(m, 0);
+  if (o.soft_constraints)
+    for (int k = 0; k < N; ++k) d.ns[static_cast<std::size_t>(k)] = d.ng[static_cast<std::size_t>(k)];
+  QpSettings s;
+  s.iter_max = o.qp_max_iterations;
+  s.tol = o.qp_tolerance;
+  s.warm_start = o.qp_warm_start;
+  qp = std::make_unique<OcpQp>(d, s);
+
+  // Stage data that never changes: input Hessian, constraint matrices, slack penalties.
+  const MatX R = o.input_weight * Um.transpose() * Um;
+  const MatX D = (o.model == 1) ? MatX(Azm.transpose()) : Um;
+  const int ng = static_cast<int>(D.rows());
+  std::vector<int> idxbu(static_cast<std::size_t>(nv));
+  for (int i = 0; i < nv; ++i) idxbu[static_cast<std::size_t>(i)] = i;
+  std::vector<int> idxs(static_cast<std::size_t>(ng));
+  const int nb = (o.model == 1) ? nv : 0;
+  for (int i = 0; i < ng; ++i) idxs[static_cast<std::size_t>(i)] = nb + i;
+  for (int k = 0; k < N; ++k) {
+    qp->set_R(k, R);
+    if (o.model == 1) qp->set_idxbu(k, idxbu);
+    if (ng > 0) {
+      if (k > 0) qp->set_C(k, MatX::Zero(ng, kStateSize));
+      qp->set_D(k, D);
+      if (o.soft_constraints) qp->set_soft(k, idxs, o.slack_quadratic, o.slack_linear);
+    }
+  }
+  if (o.terminal_constraint) {
+    std::vector<int> idxbx(kStateSize);
+    for (int i = 0; i < kStateSize; ++i) idxbx[static_cast<std::size_t>(i)] = i;
+    qp->set_idxbx(N, idxbx);
+  }
+
+  X = MatX::Zero(kStateSize, N + 1);
+  V = MatX::Zero(nv, N);
+  B.resize(kStateSize, nv);
+  set_reference(Vec3::Zero(), Vec3::Zero());
+}
+
+void NmpcSolver::Impl::set_reference(const Vec3& pos, const Vec3& att) {
+  for (int i = 0; i < 3; ++i) {
+    require_finite(pos[i], std::string("position reference ") + kStateNames[i]);
+    require_finite(att[i], std::string("attitude reference ") + kStateNames[3 + i]);
+  }
+  if (!(std::abs(att[1]) < 0.5 * M_PI - 1e-6)) bad("theta reference", num(att[1]), "|theta| < 90 deg (Euler chart)");
+  p_ref = pos;
+  eta_ref = att;
+  // Least-norm input holding the reference attitude: F u = m g R^T e3, M u = 0.
+  Vec6 w = Vec6::Zero();
+  w.head<3>() = body.mass * body.g * euler_rotation(att).transpose() * Vec3::UnitZ();
+  u_hover = Eigen::CompleteOrthogonalDecomposition<MatX>(Wc).solve(VecX(w));
+  prepared = false;
+}
+
+VecX NmpcSolver::Impl::full(const VecX& wv) const {
+  VecX u = VecX::Zero(n);
+  for (int i = 0; i < nw; ++i) u[working[static_cast<std::size_t>(i)]] = wv[i];
+  return u;
+}
+
+// Gauss-Newton Hessian and gradient of 1/2 |h_x(x)|^2_w at stage k.
+void NmpcSolver::Impl::stage_cost(int k, const State& x, const Vec12& w) {
+  Eigen::Vector3d ed;
+  Eigen::Matrix<double, 3, 12> E;
+  model.euler_rates(x.data(), ed.data(), E.data());
+  Vec12 h;
+  h.segment<3>(0) = x.segment<3>(0) - p_ref;
+  h.segment<3>(3) = x.segment<3>(3) - eta_ref;
+  h.segment<3>(6) = x.segment<3>(6);
+  h.segment<3>(9) = ed;
+  Mat12 Q = Mat12::Zero();
+  Q.diagonal().head<9>() = w.head<9>();
+  const Eigen::Vector3d we = w.tail<3>();
+  Q.noalias() += E.transpose() * we.asDiagonal() * E;
+  Vec12 g = Vec12::Zero();
+  g.head<9>() = w.head<9>().cwiseProduct(h.head<9>());
+  g.noalias() += E.transpose() * we.cwiseProduct(ed);
+  Qk = Q;
+  qk = g;
+  qp->set_Q(k, Qk);
+  qp->set_q(k, qk);
+}
+
+double NmpcSolver::Impl::state_cost(const State& x, const Vec12& w) {
+  Eigen::Vector3d ed;
+  Eigen::Matrix<double, 3, 12> E;
+  model.euler_rates(x.data(), ed.data(), E.data());
+  Vec12 h;
+  h.segment<3>(0) = x.segment<3>(0) - p_ref;
+  h.segment<3>(3) = x.segment<3>(3) - eta_ref;
+  h.segment<3>(6) = x.segment<3>(6);
+  h.segment<3>(9) = ed;
+  return 0.5 * h.dot(w.cwiseProduct(h));
+}
+
+NmpcSolver::NmpcSolver(const Platform& platform, const NmpcOptions& options, const std::vector<int>& failed)
+    : impl_(std::make_unique<Impl>(platform, options, failed)) {}
+NmpcSolver::~NmpcSolver() = default;
+NmpcSolver::NmpcSolver(NmpcSolver&&) noexcept = default;
+NmpcSolver& NmpcSolver::operator=(NmpcSolver&&) noexcept = default;
+
+const NmpcOptions& NmpcSolver::options() const { return impl_->opt; }
+int NmpcSolver::rotor_count() const { return impl_->n; }
+int NmpcSolver::input_size() const { return impl_->nv; }
+
+void NmpcSolver::set_reference(const Vec3& position, const Vec3& attitude) { impl_->set_reference(position, attitude); }
+VecX NmpcSolver::hover_input() const { return impl_->full(impl_->u_hover); }
+
+MatX NmpcSolver::zero_moment_basis() const {
+  const Impl& I = *impl_;
+  MatX A = MatX::Zero(I.n, I.nr);
+  for (int i = 0; i < I.nw; ++i) A.row(I.working[static_cast<std::size_t>(i)]) = I.Azm.row(i);
+  return A;
+}
+
+void NmpcSolver::initialize(const State& x0) {
+  Impl& I = *impl_;
+  if (!x0.allFinite()) throw std::invalid_argument("initial state: expected finite values");
+  for (int k = 0; k <= I.N; ++k) I.X.col(k) = x0;
+  VecX v = I.Um.transpose() * I.u_hover;  // Um has orthonormal columns
+  if (I.opt.model == 1) v = v.cwiseMax(0.0).cwiseMin(I.umax);
+  for (int k = 0; k < I.N; ++k) I.V.col(k) = v;
+  I.qp->reset_solution();
+  I.prepared = false;
+}
+
+void NmpcSolver::prepare() {
+  Impl& I = *impl_;
+  const NmpcOptions& o = I.opt;
+  State xk;
+  Vec6 w;
+  for (int k = 0; k < I.N; ++k) {
+    xk = I.X.col(k);
+    w.noalias() = I.Wm * I.V.col(k);
+    I.model.rk4(xk.data(), w.data(), I.q, I.xn.data(), I.A.data(), I.Bw.data());
+    I.B.noalias() = I.Bw * I.Wm;
+    I.dx = I.xn - I.X.col(k + 1);
+    if (k == 0) {
+      I.A0 = I.A;
+      I.c0 = I.dx;
+    } else {
+      I.qp->set_A(k, I.A);
+      I.qp->set_b(k, I.dx);
+    }
+    I.qp->set_B(k, I.B);
+
+    const VecX u = I.Um * I.V.col(k);
+    I.r = o.input_weight * (I.Um.transpose() * (u - I.u_hover));
+    I.qp->set_r(k, I.r);
+    if (o.model == 1) {
+      I.qp->set_bu(k, -I.V.col(k), I.umax - I.V.col(k));
+      if (I.nr > 0) {
+        const VecX a = I.Azm.transpose() * I.V.col(k);
+        I.qp->set_g(k, VecX::Constant(I.nr, -o.zero_moment_tolerance) - a,
+                    VecX::Constant(I.nr, o.zero_moment_tolerance) - a);
+      }
+    } else {
+      I.qp->set_g(k, -u, I.umax - u);
+    }
+  }
+  for (int k = 1; k <= I.N; ++k) {
+    xk = I.X.col(k);
+    I.stage_cost(k, xk, k == I.N ? o.terminal_weight : o.state_weight);
+  }
+  if (o.terminal_constraint) {
+    State xr = rest_state(I.p_ref, I.eta_ref);
+    const VecX gap = xr - I.X.col(I.N);
+    I.qp->set_bx(I.N, gap, gap);
+  }
+  I.prepared = true;
+}
+
+StepReport NmpcSolver::feedback(const State& x0) {
+  Impl& I = *impl_;
+  if (!I.prepared) prepare();
+  if (!x0.allFinite()) throw std::invalid_argument("measured state: expected finite values");
+  I.dx = I.c0 + I.A0 * (x0 - I.X.col(0).eval());
+  I.qp->set_b(0, I.dx);
+  const QpOutcome out = I.qp->solve();
+  StepReport rep;
+  rep.status = out.status;
+  rep.qp_iterations = out.iterations;
+  rep.qp_residual = out.residual;
+
+  MatX dU(I.nv, I.N), dX(kStateSize, I.N + 1);
+  dX.col(0).setZero();
+  for (int k = 0; k < I.N; ++k) I.qp->get_u(k, dU.col(k).data());
+  for (int k = 1; k <= I.N; ++k) I.qp->get_x(k, dX.col(k).data());
+  const bool finite = dU.allFinite() && dX.allFinite() && std::isfinite(out.residual);
+  const bool converged = out.status == kQpSuccess ||
+                         ((out.status == kQpMaxIter || out.status == kQpMinStep) && out.residual <= I.opt.qp_accept_residual);
+  rep.ok = finite && converged;
+  if (rep.ok) {
+    I.V += dU;
+    I.X += dX;
+    I.X.col(0) = x0;
+  }
+  I.prepared = false;
+  return rep;
+}
+
+void NmpcSolver::shift() {
+  Impl& I = *impl_;
+  for (int k = 0; k < I.N; ++k) I.X.col(k) = I.X.col(k + 1);
+  for (int k = 0; k + 1 < I.N; ++k) I.V.col(k) = I.V.col(k + 1);
+  // Extend with the last input held over one more interval.
+  const State xl = I.X.col(I.N - 1);
+  const Vec6 w = I.Wm * I.V.col(I.N - 1);
+  I.model.rk4(xl.data(), w.data(), I.q, I.xn.data());
+  if (I.xn.allFinite()) I.X.col(I.N) = I.xn;
+  I.prepared = false;
+}
+
+StepReport NmpcSolver::solve(const State& x0, int iterations) {
+  if (iterations < 1) bad("iterations", std::to_string(iterations), "an integer >= 1");
+  StepReport rep;
+  int total = 0;
+  for (int i = 0; i < iterations; ++i) {
+    prepare();
+    rep = feedback(x0);
+    total += rep.qp_iterations;
+    if (!rep.ok) break;
+  }
+  rep.qp_iterations = total;
+  return rep;
+}
+
+VecX NmpcSolver::input() const { return impl_->full(impl_->Um * impl_->V.col(0)); }
+
+MatX NmpcSolver::state_trajectory() const { return impl_->X.transpose(); }
+
+MatX NmpcSolver::input_trajectory() const {
+  const Impl& I = *impl_;
+  MatX U(I.N, I.n);
+  for (int k = 0; k < I.N; ++k) U.row(k) = I.full(I.Um * I.V.col(k)).transpose();
+  return U;
+}
+
+double NmpcSolver::objective() const {
+  Impl& I = *impl_;
+  const NmpcOptions& o = I.opt;
+  double J = 0.0;
+  auto slack = [&](double s) { return s > 0.0 ? o.slack_linear * s + 0.5 * o.slack_quadratic * s * s : 0.0; };
+  for (int k = 0; k <= I.N; ++k) {
+    const State xk = I.X.col(k);
+    J += I.state_cost(xk, k == I.N ? o.terminal_weight : o.state_weight);
+    if (k == I.N) break;
+    const VecX u = I.Um * I.V.col(k);
+    J += 0.5 * o.input_weight * (u - I.u_hover).squaredNorm();
+    if (!o.soft_constraints) continue;
+    if (o.model == 1) {
+      const VecX a = I.Azm.transpose() * I.V.col(k);
+      for (int i = 0; i < I.nr; ++i) J += slack(std::abs(a[i]) - o.zero_moment_tolerance);
+    } else {
+      for (int i = 0; i < I.nw; ++i) J += slack(-u[i]) + slack(u[i] - I.umax[i]);
+    }
+  }
+  return J;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Generated model access (tests)
+
+ModelStep generated_model_step(const State& x, const Vec6& wrench, const Body& body, double dt, const Vec6& d) {
+  GeneratedModel m;
+  ModelStep s;
+  m.rk4(x.data(), wrench.data(), model_params(body, dt, d), s.x_next.data(), s.A.data(), s.B.data());
+  return s;
+}
+
+State generated_state_derivative(const State& x, const Vec6& wrench, const Body& body, const Vec6& d) {
+  GeneratedModel m;
+  State xd;
+  m.ode(x.data(), wrench.data(), model_params(body, 0.0, d), xd.data());
+  return xd;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Closed loop
+
+void validate(const SimulationOptions& o, const Platform& platform) {
+  validate(platform);
+  validate(o.nmpc);
+  const int n = static_cast<int>(platform.rotors.size());
+  if (!std::isfinite(o.duration) || !(o.duration > 0.0)) bad("duration", num(o.duration), "a finite number > 0 s");
+  if (o.duration / o.nmpc.dt > 1e7) bad("duration / dt", num(o.duration / o.nmpc.dt), "at most 1e7 control steps");
+  if (o.plant_substeps < 1 || o.plant_substeps > 1000)
+    bad("plant_substeps", std::to_string(o.plant_substeps), "an integer in 1..1000");
+  require_nonnegative(o.force_noise, "force_noise");
+  require_nonnegative(o.torque_noise, "torque_noise");
+  if (o.failed_rotor < -1 || o.failed_rotor >= n)
+    bad("failed_rotor", std::to_string(o.failed_rotor), "-1 (none) or a rotor index in 0.." + std::to_string(n - 1));
+  require_nonnegative(o.failure_time, "failure_time");
+  require_positive_finite(o.position_tolerance, "position_tolerance");
+  require_positive_finite(o.attitude_tolerance, "attitude_tolerance");
+  require_nonnegative(o.settle_time, "settle_time");
+  for (int i = 0; i < 12; ++i) require_finite(o.initial_state[i], std::string("initial state ") + kStateNames[i]);
+  if (!(std::abs(o.initial_state[4]) < 0.5 * M_PI - 1e-6))
+    bad("initial theta", num(o.initial_state[4]), "|theta| < 90 deg (Euler chart)");
+  for (int i = 0; i < 3; ++i) {
+    require_finite(o.position_reference[i], std::string("position reference ") + kStateNames[i]);
+    require_finite(o.attitude_reference[i], std::string("attitude reference ") + kStateNames[3 + i]);
+  }
+  if (!(std::abs(o.attitude_reference[1]) < 0.5 * M_PI - 1e-6))
+    bad("theta reference", num(o.attitude_reference[1]), "|theta| < 90 deg (Euler chart)");
+}
+
+namespace {
+
+double quantile(std::vector<double> v, double p) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const double pos = p * static_cast<double>(v.size() - 1);
+  const auto lo = static_cast<std::size_t>(std::floor(pos));
+  const std::size_t hi = std::min(lo + 1, v.size() - 1);
+  return v[lo] + (pos - static_cast<double>(lo)) * (v[hi] - v[lo]);
+}
+
+}  // namespace
+
+SimulationResult simulate(const Platform& platform, const SimulationOptions& o) {
+  validate(o, platform);
+  const double dt = o.nmpc.dt;
+  const int n = static_cast<int>(platform.rotors.size());
+  const auto K = static_cast<Eigen::Index>(std::max(1.0, std::ceil(o.duration / dt - 1e-9)));
+
+  Plant plant = make_plant(platform);
+  const Allocation healthy = allocation(platform);
+  NmpcSolver solver(platform, o.nmpc);
+  solver.set_reference(o.position_reference, o.attitude_reference);
+  solver.initialize(o.initial_state);
+  DisturbanceGenerator disturbances(o.force_noise, o.torque_noise, o.seed);
+
+  SimulationResult res;
+  res.time.resize(K);
+  res.states.resize(K, kStateSize);
+  res.inputs.resize(K, n);
+  res.wrench.resize(K, 6);
+  res.moment_norm.resize(K);
+  res.solve_time.resize(K);
+  res.status.resize(K);
+  res.qp_iterations.resize(K);
+  res.hover_input = solver.hover_input();
+  SimulationSummary& S = res.summary;
+
+  State x = o.initial_state;
+  VecX last_u = saturate(plant, res.hover_input);
+  bool failure_applied = false;
+  Eigen::Index rows = 0;
+  auto record = [&](Eigen::Index k, const VecX& u, double t_solve, const StepReport& rep) {
+    res.time[k] = static_cast<double>(k) * dt;
+    res.states.row(k) = x.transpose();
+    res.inputs.row(k) = u.transpose();
+    res.wrench.row(k) = (plant.W * u).transpose();
+    res.moment_norm[k] = (plant.W.bottomRows<3>() * u).norm();
+    res.solve_time[k] = t_solve;
+    res.status[k] = rep.status;
+    res.qp_iterations[k] = rep.qp_iterations;
+    rows = k + 1;
+  };
+
+  for (Eigen::Index k = 0; k < K; ++k) {
+    const double t = static_cast<double>(k) * dt;
+    if (o.failed_rotor >= 0 && !failure_applied && t >= o.failure_time - 1e-12) {
+      failure_applied = true;
+      plant.failed[static_cast<std::size_t>(o.failed_rotor)] = true;
+      if (o.failure_known) {
+        solver = NmpcSolver(platform, o.nmpc, {o.failed_rotor});
+        solver.set_reference(o.position_reference, o.attitude_reference);
+        solver.initialize(x);
+      }
+    }
+    const auto t0 = std::chrono::steady_clock::now();
+    StepReport rep;
+    int qp_iter = 0;
+    for (int it = 0; it < o.nmpc.sqp_iterations; ++it) {
+      solver.prepare();
+      rep = solver.feedback(x);
+      qp_iter += rep.qp_iterations;
+      if (!rep.ok) break;
+    }
+    rep.qp_iterations = qp_iter;
+    const double t_solve = seconds_since(t0);
+    if (!rep.ok) {
+      record(k, last_u, t_solve, rep);
+      S.failed = true;
+      S.failure_status = rep.status;
+      S.failure_time = t;
+      std::ostringstream os;
+      os << "HPIPM status " << rep.status << " (" << qp_status_name(rep.status) << ") at t = " << t
+         << " s after " << rep.qp_iterations << " QP iterations, residual " << rep.qp_residual;
+      S.message = os.str();
+      break;
+    }
+    const VecX u = saturate(plant, solver.input());
+    const State x_next = plant_step(plant, x, u, dt, o.plant_substeps, disturbances.next());
+    record(k, u, t_solve, rep);
+    last_u = u;
+    if (!x_next.allFinite() || std::abs(x_next[4]) >= 0.5 * M_PI - 1e-3) {
+      S.failed = true;
+      S.failure_status = rep.status;
+      S.failure_time = t + dt;
+      S.message = "the vehicle left the Euler chart (|theta| reached 90 deg) or diverged at t = " + num(t + dt) + " s";
+      break;
+    }
+    x = x_next;
+    solver.shift();
+  }
+
+  // Trim to the rows written.
+  res.time.conservativeResize(rows);
+  res.states.conservativeResize(rows, kStateSize);
+  res.inputs.conservativeResize(rows, n);
+  res.wrench.conservativeResize(rows, 6);
+  res.moment_norm.conservativeResize(rows);
+  res.solve_time.conservativeResize(rows);
+  res.status.conservativeResize(rows);
+  res.qp_iterations.conservativeResize(rows);
+  res.final_state = x;
+
+  // Summary.
+  S.steps = static_cast<int>(rows);
+  S.final_position_error = (x.segment<3>(0) - o.position_reference).norm();
+  S.final_attitude_error = attitude_error(x.segment<3>(3), o.attitude_reference);
+  const double t_end = static_cast<double>(rows) * dt;
+  bool within = !S.failed;
+  std::vector<double> times;
+  Eigen::Index saturated = 0;
+  for (Eigen::Index k = 0; k < rows; ++k) {
+    const State xk = res.states.row(k).transpose();
+    if (res.time[k] >= t_end - o.settle_time - 1e-12) {
+      within = within && (xk.segment<3>(0) - o.position_reference).norm() <= o.position_tolerance &&
+               attitude_error(xk.segment<3>(3), o.attitude_reference) <= o.attitude_tolerance;
+    }
+    const bool failed_row = S.failed && k == rows - 1;
+    if (failed_row) continue;
+    times.push_back(res.solve_time[k]);
+    bool sat = false;
+    for (int i = 0; i < n; ++i) {
+      const bool dead = o.failed_rotor == i && res.time[k] >= o.failure_time - 1e-12;
+      const double tol = 1e-6 * plant.u_max[i];
+      if (!dead && (res.inputs(k, i) <= tol || res.inputs(k, i) >= plant.u_max[i] - tol)) sat = true;
+    }
+    saturated += sat ? 1 : 0;
+    S.peak_moment = std::max(S.peak_moment, res.moment_norm[k]);
+    if (healthy.A.cols() > 0)
+      S.peak_zero_moment_residual = std::max(S.peak_zero_moment_residual,
+                                             (healthy.A.transpose() * res.inputs.row(k).transpose()).cwiseAbs().maxCoeff());
+  }
+  S.reached = within && S.final_position_error <= o.position_tolerance && S.final_attitude_error <= o.attitude_tolerance;
+  S.saturation_fraction = times.empty() ? 0.0 : static_cast<double>(saturated) / static_cast<double>(times.size());
+  S.solve_time_median = quantile(times, 0.5);
+  S.solve_time_p99 = quantile(times, 0.99);
+  S.solve_time_max = times.empty() ? 0.0 : *std::max_element(times.begin(), times.end());
+  return res;
+}
+
+}  // namespace gtmr

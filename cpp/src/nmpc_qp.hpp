@@ -1,0 +1,74 @@
+// A thin RAII wrapper of HPIPM's OCP-QP interior-point solver (the version the
+// casadi wheel ships: stage-by-stage setters, d_ocp_qp_dim_set_all with one ns array).
+// Matrices are Eigen column-major, as HPIPM's setters expect.
+#pragma once
+
+#include <memory>
+#include <vector>
+
+#include "gtmr/types.hpp"
+
+namespace gtmr::nmpc_detail {
+
+struct QpDims {
+  int N = 0;  // stages 0..N
+  std::vector<int> nx, nu, nbx, nbu, ng, ns;  // N+1 each
+};
+
+struct QpSettings {
+  int iter_max = 50;
+  double tol = 1e-8;
+  bool warm_start = true;  // start from the previous primal-dual solution
+};
+
+struct QpOutcome {
+  int status = 0;
+  int iterations = 0;
+  double residual = 0.0;  // max of the stationarity, equality, inequality and complementarity residuals
+};
+
+class OcpQp {
+ public:
+  OcpQp(const QpDims& dims, const QpSettings& settings);
+  ~OcpQp();
+  OcpQp(const OcpQp&) = delete;
+  OcpQp& operator=(const OcpQp&) = delete;
+
+  const QpDims& dims() const { return dims_; }
+
+  // Dynamics x_{k+1} = A_k x_k + B_k u_k + b_k, k = 0..N-1.
+  void set_A(int k, const MatX& A);
+  void set_B(int k, const MatX& B);
+  void set_b(int k, const VecX& b);
+  // Cost 1/2 [u; x]^T [R S; S^T Q] [u; x] + r^T u + q^T x, stage k.
+  void set_Q(int k, const MatX& Q);
+  void set_R(int k, const MatX& R);
+  void set_q(int k, const VecX& q);
+  void set_r(int k, const VecX& r);
+  // Box constraints on u_k and x_k (indices into u_k / x_k).
+  void set_idxbu(int k, const std::vector<int>& idx);
+  void set_bu(int k, const VecX& lower, const VecX& upper);
+  void set_idxbx(int k, const std::vector<int>& idx);
+  void set_bx(int k, const VecX& lower, const VecX& upper);
+  // General constraints lg <= C x_k + D u_k <= ug.
+  void set_C(int k, const MatX& C);
+  void set_D(int k, const MatX& D);
+  void set_g(int k, const VecX& lower, const VecX& upper);
+  // Slacks: idx into [box constraints, general constraints] of stage k; penalty
+  // z^T s + 1/2 s^T diag(Z) s on both the lower and the upper slacks, s >= 0.
+  void set_soft(int k, const std::vector<int>& idx, double Z, double z);
+
+  // Forget the previous solution (the next solve starts cold).
+  void reset_solution();
+
+  QpOutcome solve();
+  void get_u(int k, double* u) const;
+  void get_x(int k, double* x) const;
+
+ private:
+  struct Impl;
+  QpDims dims_;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace gtmr::nmpc_detail
