@@ -50,6 +50,8 @@ py::dict summary_dict(const SimulationSummary& s) {
   d["final_position_error"] = s.final_position_error;
   d["final_attitude_error"] = s.final_attitude_error;
   d["reached"] = s.reached;
+  d["attitude_reference"] = Vec3(s.attitude_reference);
+  d["retargeted"] = s.retargeted;
   d["saturation_fraction"] = s.saturation_fraction;
   d["peak_moment"] = s.peak_moment;
   d["peak_zero_moment_residual"] = s.peak_zero_moment_residual;
@@ -73,6 +75,8 @@ py::dict nmpc_dict(const NmpcOptions& o) {
   d["slack_linear"] = o.slack_linear;
   d["slack_quadratic"] = o.slack_quadratic;
   d["terminal_constraint"] = o.terminal_constraint;
+  d["terminal_tolerance"] = o.terminal_tolerance;
+  d["qp_mode"] = o.qp_mode;
   d["qp_max_iterations"] = o.qp_max_iterations;
   d["qp_tolerance"] = o.qp_tolerance;
   d["qp_accept_residual"] = o.qp_accept_residual;
@@ -123,6 +127,9 @@ come from the platform.)doc");
                                                 disturbance_or_zero(d)));
       }, py::arg("platform"), py::arg("x"), py::arg("wrench"), py::arg("disturbance") = py::none(),
       "x_dot from the CasADi-generated model.");
+  m.def("hover_attitude", [](const py::object& d, double psi) { return hover_attitude(fixed<3>(d, "direction"), psi); },
+        py::arg("direction"), py::arg("psi") = 0.0,
+        "Attitude eta [rad] with yaw psi whose hover force R^T e3 points along the body direction.");
   m.def("qp_status_name", &qp_status_name, py::arg("status"),
         "HPIPM status name: success, max_iter, min_step, nan_sol, incons_eq.");
 
@@ -141,7 +148,9 @@ input_weight          weight on u - u_hover, every rotor
 zero_moment_tolerance eps of Model 1 [unit input]
 soft_constraints      False: the soft constraints become hard
 slack_linear, slack_quadratic   slack penalty z s + Z/2 s^2
-terminal_constraint   hard x_N = [p_ref, eta_ref, 0, 0]
+terminal_constraint   hard |x_N - [p_ref, eta_ref, 0, 0]| <= terminal_tolerance (0: equality)
+qp_mode               "auto" (speed_abs; robust with the terminal constraint), "speed_abs",
+                      "speed", "balance", "robust"
 qp_max_iterations, qp_tolerance, qp_accept_residual, qp_warm_start   HPIPM settings
 )doc")
       .def(py::init([](const py::kwargs& kw) { return from_kwargs<NmpcOptions>(kw, "NmpcOptions"); }))
@@ -168,6 +177,14 @@ qp_max_iterations, qp_tolerance, qp_accept_residual, qp_warm_start   HPIPM setti
       .def_readwrite("slack_linear", &NmpcOptions::slack_linear)
       .def_readwrite("slack_quadratic", &NmpcOptions::slack_quadratic)
       .def_readwrite("terminal_constraint", &NmpcOptions::terminal_constraint)
+      .def_readwrite("terminal_tolerance", &NmpcOptions::terminal_tolerance)
+      .def_property("qp_mode", [](const NmpcOptions& o) { return o.qp_mode; }, [](NmpcOptions& o, const std::string& v) {
+        NmpcOptions t;
+        t.qp_mode = v;
+        if (qp_mode_code(t) < 0)
+          throw py::value_error("qp_mode = '" + v + "': expected one of auto, speed_abs, speed, balance, robust");
+        o.qp_mode = v;
+      })
       .def_readwrite("qp_max_iterations", &NmpcOptions::qp_max_iterations)
       .def_readwrite("qp_tolerance", &NmpcOptions::qp_tolerance)
       .def_readwrite("qp_accept_residual", &NmpcOptions::qp_accept_residual)
@@ -233,7 +250,8 @@ position_reference  (3,) [m];  attitude_reference (3,) eta_ref [rad]
 initial_state       (12,) [p, eta, v, omega]
 duration [s], plant_substeps (plant RK4 steps per control interval)
 force_noise [N], torque_noise [N m]: std of the Gaussian disturbances drawn every control step; seed
-failed_rotor (0-based, -1 none), failure_time [s], failure_known (the controller is told)
+failed_rotor (0-based, -1 none), failure_time [s], failure_known (the controller is told),
+failure_retarget (then hold the most robust hover attitude if the reference is infeasible)
 position_tolerance [m], attitude_tolerance [rad], settle_time [s]: "reference reached"
 )doc")
       .def(py::init([](const py::kwargs& kw) { return from_kwargs<SimulationOptions>(kw, "SimulationOptions"); }))
@@ -252,6 +270,7 @@ position_tolerance [m], attitude_tolerance [rad], settle_time [s]: "reference re
       .def_readwrite("failed_rotor", &SimulationOptions::failed_rotor)
       .def_readwrite("failure_time", &SimulationOptions::failure_time)
       .def_readwrite("failure_known", &SimulationOptions::failure_known)
+      .def_readwrite("failure_retarget", &SimulationOptions::failure_retarget)
       .def_readwrite("position_tolerance", &SimulationOptions::position_tolerance)
       .def_readwrite("attitude_tolerance", &SimulationOptions::attitude_tolerance)
       .def_readwrite("settle_time", &SimulationOptions::settle_time)
@@ -266,6 +285,9 @@ position_tolerance [m], attitude_tolerance [rad], settle_time [s]: "reference re
       .def_readonly("final_position_error", &SimulationSummary::final_position_error, "[m]")
       .def_readonly("final_attitude_error", &SimulationSummary::final_attitude_error, "[rad]")
       .def_readonly("reached", &SimulationSummary::reached)
+      .def_property_readonly("attitude_reference", [](const SimulationSummary& s) { return Vec3(s.attitude_reference); },
+                             "Attitude reference in force at the end [rad] (changed by a failure retarget).")
+      .def_readonly("retargeted", &SimulationSummary::retargeted)
       .def_readonly("saturation_fraction", &SimulationSummary::saturation_fraction)
       .def_readonly("peak_moment", &SimulationSummary::peak_moment, "max |M u| [N m]")
       .def_readonly("peak_zero_moment_residual", &SimulationSummary::peak_zero_moment_residual, "max |A^T u|_inf")

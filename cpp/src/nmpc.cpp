@@ -8,6 +8,9 @@
 
 #include "generated_model.hpp"
 #include "gtmr/allocation.hpp"
+#include "gtmr/hover.hpp"
+#include "gtmr/polytope.hpp"
+#include "gtmr/zero_moment.hpp"
 #include "nmpc_qp.hpp"
 
 namespace gtmr {
@@ -45,6 +48,14 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 
 }  // namespace
 
+int qp_mode_code(const NmpcOptions& o) {
+  if (o.qp_mode == "auto") return (o.terminal_constraint && o.terminal_tolerance == 0.0) ? 3 : 0;
+  const char* const names[4] = {"speed_abs", "speed", "balance", "robust"};
+  for (int i = 0; i < 4; ++i)
+    if (o.qp_mode == names[i]) return i;
+  return -1;
+}
+
 std::string qp_status_name(int s) {
   switch (s) {
     case kQpSuccess: return "success";
@@ -79,12 +90,15 @@ void validate(const NmpcOptions& o) {
   }
   require_positive_finite(o.input_weight, "input_weight");
   require_nonnegative(o.zero_moment_tolerance, "zero_moment_tolerance");
+  require_nonnegative(o.terminal_tolerance, "terminal_tolerance");
   require_nonnegative(o.slack_linear, "slack_linear");
   require_nonnegative(o.slack_quadratic, "slack_quadratic");
   if (o.soft_constraints && !(o.slack_linear > 0.0 || o.slack_quadratic > 0.0))
     bad("slack_linear + slack_quadratic", "0", "a positive penalty for soft constraints");
   if (o.qp_max_iterations < 1 || o.qp_max_iterations > 10000)
     bad("qp_max_iterations", std::to_string(o.qp_max_iterations), "an integer in 1..10000");
+  if (qp_mode_code(o) < 0)
+    bad("qp_mode", "'" + o.qp_mode + "'", "one of auto, speed_abs, speed, balance, robust");
   require_positive_finite(o.qp_tolerance, "qp_tolerance");
   require_positive_finite(o.qp_accept_residual, "qp_accept_residual");
 }
@@ -176,7 +190,13 @@ NmpcSolver::Impl::Impl(const Platform& p, const NmpcOptions& o, const std::vecto
   d.nu.assign(m, nv);
   d.nu[m - 1] = 0;
   d.nbx.assign(m, 0);
-  if (o.terminal_constraint) d.nbx[m - 1] = kStateSize;
+  if (o.terminal_constraint) {
+    d.nbx[m - 1] = kStateSize;
+    if (o.terminal_tolerance == 0.0) {  // equalities, declared as such for the interior-point method
+      d.nbxe.assign(m, 0);
+      d.nbxe[m - 1] = kStateSize;
+    }
+  }
   d.nbu.assign(m, o.model == 1 ? nv : 0);
   d.nbu[m - 1] = 0;
   d.ng.assign(m, o.model == 1 ? nr : nw);
@@ -185,6 +205,7 @@ NmpcSolver::Impl::Impl(const Platform& p, const NmpcOptions& o, const std::vecto
   if (o.soft_constraints)
     for (int k = 0; k < N; ++k) d.ns[static_cast<std::size_t>(k)] = d.ng[static_cast<std::size_t>(k)];
   QpSettings s;
+  s.mode = qp_mode_code(o);
   s.iter_max = o.qp_max_iterations;
   s.tol = o.qp_tolerance;
   s.warm_start = o.qp_warm_start;
@@ -348,7 +369,8 @@ void NmpcSolver::prepare() {
   if (o.terminal_constraint) {
     State xr = rest_state(I.p_ref, I.eta_ref);
     const VecX gap = xr - I.X.col(I.N);
-    I.qp->set_bx(I.N, gap, gap);
+    const VecX tol = VecX::Constant(kStateSize, o.terminal_tolerance);
+    I.qp->set_bx(I.N, gap - tol, gap + tol);
   }
   I.prepared = true;
 }
@@ -370,6 +392,8 @@ StepReport NmpcSolver::feedback(const State& x0) {
   for (int k = 0; k < I.N; ++k) I.qp->get_u(k, dU.col(k).data());
   for (int k = 1; k <= I.N; ++k) I.qp->get_x(k, dX.col(k).data());
   const bool finite = dU.allFinite() && dX.allFinite() && std::isfinite(out.residual);
+  // A QP stopped by the iteration limit or the step length is still usable when its
+  // residuals are small; an infeasible QP never has small residuals.
   const bool converged = out.status == kQpSuccess ||
                          ((out.status == kQpMaxIter || out.status == kQpMinStep) && out.residual <= I.opt.qp_accept_residual);
   rep.ok = finite && converged;
@@ -488,7 +512,25 @@ void validate(const SimulationOptions& o, const Platform& platform) {
     bad("theta reference", num(o.attitude_reference[1]), "|theta| < 90 deg (Euler chart)");
 }
 
+Vec3 hover_attitude(const Vec3& direction, double psi) {
+  const Vec3 d = direction.normalized();
+  return Vec3(std::atan2(d[1], d[2]), -std::asin(std::clamp(d[0], -1.0, 1.0)), psi);
+}
+
 namespace {
+
+// The attitude reference after the controller learns that `rotor` failed.
+Vec3 retarget_attitude(const Platform& platform, int rotor, const Vec3& eta_ref, bool& changed) {
+  changed = false;
+  const Polytope z0 = zero_moment_polytope(platform, {rotor});
+  const double fh = platform.mass * platform.g;
+  const Vec3 f = fh * euler_rotation(eta_ref).transpose() * Vec3::UnitZ();
+  if (z0.volume > 0.0 && contains(z0, f, 1e-9 * fh)) return eta_ref;
+  const StaticHover h = static_hover(platform, {rotor});
+  if (!h.hoverable) return eta_ref;  // nothing better to aim for
+  changed = true;
+  return hover_attitude(h.direction, eta_ref[2]);
+}
 
 double quantile(std::vector<double> v, double p) {
   if (v.empty()) return 0.0;
@@ -513,6 +555,12 @@ SimulationResult simulate(const Platform& platform, const SimulationOptions& o) 
   solver.set_reference(o.position_reference, o.attitude_reference);
   solver.initialize(o.initial_state);
   DisturbanceGenerator disturbances(o.force_noise, o.torque_noise, o.seed);
+  // Decided before the loop, so that the geometry does not count as solver time.
+  bool retarget = false;
+  Vec3 eta_after = o.attitude_reference;
+  if (o.failed_rotor >= 0 && o.failure_known && o.failure_retarget)
+    eta_after = retarget_attitude(platform, o.failed_rotor, o.attitude_reference, retarget);
+  Vec3 eta_ref = o.attitude_reference;
 
   SimulationResult res;
   res.time.resize(K);
@@ -548,8 +596,9 @@ SimulationResult simulate(const Platform& platform, const SimulationOptions& o) 
       failure_applied = true;
       plant.failed[static_cast<std::size_t>(o.failed_rotor)] = true;
       if (o.failure_known) {
+        eta_ref = eta_after;
         solver = NmpcSolver(platform, o.nmpc, {o.failed_rotor});
-        solver.set_reference(o.position_reference, o.attitude_reference);
+        solver.set_reference(o.position_reference, eta_ref);
         solver.initialize(x);
       }
     }
@@ -604,7 +653,9 @@ SimulationResult simulate(const Platform& platform, const SimulationOptions& o) 
   // Summary.
   S.steps = static_cast<int>(rows);
   S.final_position_error = (x.segment<3>(0) - o.position_reference).norm();
-  S.final_attitude_error = attitude_error(x.segment<3>(3), o.attitude_reference);
+  S.attitude_reference = eta_ref;
+  S.retargeted = retarget && eta_ref != o.attitude_reference;
+  S.final_attitude_error = attitude_error(x.segment<3>(3), eta_ref);
   const double t_end = static_cast<double>(rows) * dt;
   bool within = !S.failed;
   std::vector<double> times;
@@ -613,7 +664,7 @@ SimulationResult simulate(const Platform& platform, const SimulationOptions& o) 
     const State xk = res.states.row(k).transpose();
     if (res.time[k] >= t_end - o.settle_time - 1e-12) {
       within = within && (xk.segment<3>(0) - o.position_reference).norm() <= o.position_tolerance &&
-               attitude_error(xk.segment<3>(3), o.attitude_reference) <= o.attitude_tolerance;
+               attitude_error(xk.segment<3>(3), eta_ref) <= o.attitude_tolerance;
     }
     const bool failed_row = S.failed && k == rows - 1;
     if (failed_row) continue;

@@ -42,9 +42,10 @@ struct OcpQp::Impl {
   d_ocp_qp_ipm_ws ws{};
   std::unique_ptr<AlignedBlock> dim_mem, qp_mem, sol_mem, arg_mem, ws_mem;
   std::vector<int> nx, nu, nbx, nbu, ng, ns;  // mutable copies for the C API
+  bool has_solution = false;
 };
 
-OcpQp::OcpQp(const QpDims& d, const QpSettings& s) : dims_(d), impl_(std::make_unique<Impl>()) {
+OcpQp::OcpQp(const QpDims& d, const QpSettings& s) : dims_(d), settings_(s), impl_(std::make_unique<Impl>()) {
   const auto m = static_cast<std::size_t>(d.N + 1);
   if (d.N < 1 || d.nx.size() != m || d.nu.size() != m || d.nbx.size() != m || d.nbu.size() != m ||
       d.ng.size() != m || d.ns.size() != m)
@@ -60,6 +61,11 @@ OcpQp::OcpQp(const QpDims& d, const QpSettings& s) : dims_(d), impl_(std::make_u
   I.dim_mem = std::make_unique<AlignedBlock>(d_ocp_qp_dim_memsize(d.N));
   d_ocp_qp_dim_create(d.N, &I.dim, I.dim_mem->get());
   d_ocp_qp_dim_set_all(I.nx.data(), I.nu.data(), I.nbx.data(), I.nbu.data(), I.ng.data(), I.ns.data(), &I.dim);
+  // An interior-point method needs equalities declared as such: lower = upper bounds
+  // leave no interior.
+  if (!d.nbxe.empty())
+    for (int k = 0; k <= d.N; ++k)
+      if (d.nbxe[static_cast<std::size_t>(k)] > 0) d_ocp_qp_dim_set_nbxe(k, d.nbxe[static_cast<std::size_t>(k)], &I.dim);
 
   I.qp_mem = std::make_unique<AlignedBlock>(d_ocp_qp_memsize(&I.dim));
   d_ocp_qp_create(&I.dim, &I.qp, I.qp_mem->get());  // zeroes the data, constraint masks 1
@@ -69,20 +75,19 @@ OcpQp::OcpQp(const QpDims& d, const QpSettings& s) : dims_(d), impl_(std::make_u
 
   I.arg_mem = std::make_unique<AlignedBlock>(d_ocp_qp_ipm_arg_memsize(&I.dim));
   d_ocp_qp_ipm_arg_create(&I.dim, &I.arg, I.arg_mem->get());
-  // SPEED_ABS was the fastest mode here; SPEED hit the iteration limit more often and
-  // BALANCE/ROBUST cost 30-100 % more per step (measured on the closed loop).
-  d_ocp_qp_ipm_arg_set_default(SPEED_ABS, &I.arg);
+  d_ocp_qp_ipm_arg_set_default(static_cast<hpipm_mode>(s.mode), &I.arg);
   int iter_max = s.iter_max;
   double tol = s.tol;
-  // 2 = start from the previous primal and dual solution: 3-4 instead of 11 IPM
-  // iterations per real-time iteration (1 = primal only made no difference).
-  int warm = s.warm_start ? 2 : 0;
   d_ocp_qp_ipm_arg_set_iter_max(&iter_max, &I.arg);
   d_ocp_qp_ipm_arg_set_tol_stat(&tol, &I.arg);
   d_ocp_qp_ipm_arg_set_tol_eq(&tol, &I.arg);
   d_ocp_qp_ipm_arg_set_tol_ineq(&tol, &I.arg);
   d_ocp_qp_ipm_arg_set_tol_comp(&tol, &I.arg);
-  d_ocp_qp_ipm_arg_set_warm_start(&warm, &I.arg);
+  // SPEED_ABS stops on complementarity alone and computes no residuals unless asked;
+  // the residuals on exit are what tells a usable QP solution from an infeasible QP.
+  int one = 1;
+  d_ocp_qp_ipm_arg_set_comp_dual_sol_eq(&one, &I.arg);
+  d_ocp_qp_ipm_arg_set_comp_res_exit(&one, &I.arg);
 
   I.ws_mem = std::make_unique<AlignedBlock>(d_ocp_qp_ipm_ws_memsize(&I.dim, &I.arg));
   d_ocp_qp_ipm_ws_create(&I.dim, &I.arg, &I.ws, I.ws_mem->get());
@@ -103,7 +108,15 @@ void OcpQp::set_bu(int k, const VecX& lo, const VecX& up) {
   d_ocp_qp_set_lbu(k, ptr(lo), &impl_->qp);
   d_ocp_qp_set_ubu(k, ptr(up), &impl_->qp);
 }
-void OcpQp::set_idxbx(int k, const std::vector<int>& idx) { d_ocp_qp_set_idxbx(k, ptr(idx), &impl_->qp); }
+void OcpQp::set_idxbx(int k, const std::vector<int>& idx) {
+  d_ocp_qp_set_idxbx(k, ptr(idx), &impl_->qp);
+  const int ne = dims_.nbxe.empty() ? 0 : dims_.nbxe[static_cast<std::size_t>(k)];
+  if (ne > 0) {
+    std::vector<int> e(static_cast<std::size_t>(ne));
+    for (int i = 0; i < ne; ++i) e[static_cast<std::size_t>(i)] = i;
+    d_ocp_qp_set_idxbxe(k, e.data(), &impl_->qp);
+  }
+}
 void OcpQp::set_bx(int k, const VecX& lo, const VecX& up) {
   d_ocp_qp_set_lbx(k, ptr(lo), &impl_->qp);
   d_ocp_qp_set_ubx(k, ptr(up), &impl_->qp);
@@ -128,10 +141,18 @@ void OcpQp::set_soft(int k, const std::vector<int>& idx, double Z, double z) {
   d_ocp_qp_set_lus(k, ptr(zero), &impl_->qp);
 }
 
-void OcpQp::reset_solution() { d_ocp_qp_sol_set_zero(&impl_->sol); }
+void OcpQp::reset_solution() {
+  d_ocp_qp_sol_set_zero(&impl_->sol);
+  impl_->has_solution = false;
+}
 
 QpOutcome OcpQp::solve() {
   Impl& I = *impl_;
+  // 2 = start from the previous primal and dual solution: 3-4 instead of 11 IPM
+  // iterations per real-time iteration (1 = primal only made no difference). Never
+  // from a zero solution: its slacks and multipliers are not interior.
+  int warm = (settings_.warm_start && I.has_solution) ? 2 : 0;
+  d_ocp_qp_ipm_arg_set_warm_start(&warm, &I.arg);
   d_ocp_qp_ipm_solve(&I.qp, &I.sol, &I.arg, &I.ws);
   QpOutcome out;
   d_ocp_qp_ipm_get_status(&I.ws, &out.status);
@@ -144,7 +165,10 @@ QpOutcome OcpQp::solve() {
   out.residual = 0.0;
   for (double v : r) out.residual = (v > out.residual || v != v) ? v : out.residual;
   // Never warm-start the next QP from a failed one.
-  if (out.status == NAN_SOL || out.status == INCONS_EQ || !(out.residual == out.residual)) reset_solution();
+  if (out.status == NAN_SOL || out.status == INCONS_EQ || !(out.residual == out.residual))
+    reset_solution();
+  else
+    I.has_solution = true;
   return out;
 }
 

@@ -13,9 +13,11 @@ namespace gtmr::nmpc_detail {
 struct QpDims {
   int N = 0;  // stages 0..N
   std::vector<int> nx, nu, nbx, nbu, ng, ns;  // N+1 each
+  std::vector<int> nbxe;  // state bounds that are equalities (the first nbxe[k] of them); empty = none
 };
 
 struct QpSettings {
+  int mode = 0;  // hpipm_mode: 0 SPEED_ABS, 1 SPEED, 2 BALANCE, 3 ROBUST
   int iter_max = 50;
   double tol = 1e-8;
   bool warm_start = true;  // start from the previous primal-dual solution
@@ -48,6 +50,7 @@ class OcpQp {
   // Box constraints on u_k and x_k (indices into u_k / x_k).
   void set_idxbu(int k, const std::vector<int>& idx);
   void set_bu(int k, const VecX& lower, const VecX& upper);
+  // The first nbxe[k] state bounds are equalities (lower = upper).
   void set_idxbx(int k, const std::vector<int>& idx);
   void set_bx(int k, const VecX& lower, const VecX& upper);
   // General constraints lg <= C x_k + D u_k <= ug.
@@ -68,6 +71,7 @@ class OcpQp {
  private:
   struct Impl;
   QpDims dims_;
+  QpSettings settings_;
   std::unique_ptr<Impl> impl_;
 };
 

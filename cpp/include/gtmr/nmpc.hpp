@@ -54,17 +54,27 @@ struct NmpcOptions {
   bool soft_constraints = true;  // false: the soft constraints become hard (no slacks)
   double slack_linear = 1000.0;  // exact-penalty weight of the slacks
   double slack_quadratic = 100.0;
-  bool terminal_constraint = false;  // hard x_N = [p_ref, eta_ref, 0, 0]
+  // Hard terminal box |x_N - [p_ref, eta_ref, 0, 0]| <= terminal_tolerance (every component,
+  // in m, rad, m/s, rad/s); tolerance 0 makes it an equality.
+  bool terminal_constraint = false;
+  double terminal_tolerance = 0.01;
+  // HPIPM mode: "speed_abs", "speed", "balance", "robust", or "auto": speed_abs, the
+  // fastest here, unless the terminal constraint is an equality, which only the
+  // balance/robust modes solved reliably (speed_abs stalled on feasible cases).
+  std::string qp_mode = "auto";
   int qp_max_iterations = 50;    // HPIPM interior-point iterations
   double qp_tolerance = 1e-6;    // HPIPM residual and complementarity tolerance
   // A QP that stops at the iteration limit or the minimum step is still used when its
-  // residuals are below this value; otherwise the step fails.
-  double qp_accept_residual = 1e-4;
+  // largest residual (HPIPM's, in the units of the cost gradient) is below this value;
+  // otherwise the step fails. An infeasible QP ends far above it.
+  double qp_accept_residual = 1e-3;
   bool qp_warm_start = true;     // start HPIPM from the previous step's multipliers
 };
 
 // Throws std::invalid_argument naming the first invalid field and its accepted range.
 void validate(const NmpcOptions& options);
+// HPIPM's mode for the options (0 SPEED_ABS .. 3 ROBUST), -1 for an unknown name.
+int qp_mode_code(const NmpcOptions& options);
 
 struct StepReport {
   int status = kQpSuccess;  // HPIPM status of the last QP
@@ -141,12 +151,20 @@ struct SimulationOptions {
   int failed_rotor = -1;                   // 0-based; -1 = none
   double failure_time = 0.0;               // [s]
   bool failure_known = false;              // the controller learns of the failure at failure_time
+  // When the controller knows of the failure and the reference attitude is no longer a
+  // static hover (f_h R_ref^T e3 outside the failed platform's Z0), hold the most robust
+  // hover attitude instead (static_hover's direction, the reference yaw kept).
+  bool failure_retarget = true;
   double position_tolerance = 0.05;        // [m], "reference reached"
   double attitude_tolerance = 0.034906585039886591;  // [rad] (2 deg)
   double settle_time = 0.5;                // [s] the errors must stay within tolerance over the end
 };
 
 void validate(const SimulationOptions& options, const Platform& platform);
+
+// The attitude with yaw psi whose hover force R^T e3 points along the body direction d
+// (phi = atan2(d_y, d_z), theta = -asin(d_x) for a unit d).
+Vec3 hover_attitude(const Vec3& direction, double psi);
 
 struct SimulationSummary {
   int steps = 0;
@@ -155,8 +173,10 @@ struct SimulationSummary {
   double failure_time = 0.0;        // [s]
   std::string message;              // empty, or why the run stopped
   double final_position_error = 0.0;  // |p - p_ref| at the end [m]
-  double final_attitude_error = 0.0;  // attitude_error(eta, eta_ref) at the end [rad]
+  double final_attitude_error = 0.0;  // attitude_error(eta, attitude_reference) at the end [rad]
   bool reached = false;             // within tolerance over the last settle_time and not failed
+  Vec3 attitude_reference = Vec3::Zero();  // in force at the end (after a failure retarget) [rad]
+  bool retargeted = false;          // the attitude reference was changed after a known failure
   double saturation_fraction = 0.0; // share of steps with a working rotor at 0 or u_max
   double peak_moment = 0.0;         // max |M u| over the applied inputs [N m]
   double peak_zero_moment_residual = 0.0;  // max |A^T u|_inf over the applied inputs
