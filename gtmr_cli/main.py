@@ -15,6 +15,7 @@ from gtmr_cli.errors import EXIT_USAGE, one_line
 COMMANDS = {
     "analyze": "gtmr_cli.analyze:analyze",
     "polytope": "gtmr_cli.polytope:polytope",
+    "simulate": "gtmr_cli.simulate:simulate",
 }
 
 EPILOG = """\b
@@ -22,6 +23,7 @@ Examples:
   gtmr analyze --rotors 6 --alpha 35 --beta 10
   gtmr analyze --platform examples/hexa_tilted.toml --failures 2 --json
   gtmr polytope --rotors 6 --alpha 35 --beta 10 --out fig.png
+  gtmr simulate --phi -15 --alpha 33 --beta 2 --plot hover.png
 """
 
 

@@ -1,0 +1,157 @@
+#include <cmath>
+#include <stdexcept>
+
+#include <catch2/catch.hpp>
+
+#include "gtmr/allocation.hpp"
+#include "gtmr/dynamics.hpp"
+#include "gtmr/nmpc.hpp"
+#include "gtmr/platform.hpp"
+
+using namespace gtmr;
+
+namespace {
+
+// The physical defaults of MODEL.md section 8 (c_f = 1, u_max from TWR = 2).
+Platform physical(double alpha_deg, double beta_deg = 2.0) {
+  GtmrSpec s;
+  s.n = 6;
+  s.alpha = alpha_deg * M_PI / 180.0;
+  s.beta = beta_deg * M_PI / 180.0;
+  s.arm_length = 0.25;
+  s.kappa = 0.016;
+  s.mass = 1.5;
+  s.u_max = 1.5 * 9.81 * 2.0 / 6.0;
+  return make_gtmr(s);
+}
+
+State some_state() {
+  State x;
+  x << 0.1, -0.2, 0.3, 0.2, -0.3, 0.5, 0.4, -0.1, 0.2, 0.7, -0.5, 0.3;
+  return x;
+}
+
+}  // namespace
+
+TEST_CASE("generated RK4 step equals the C++ plant model") {
+  const Platform p = physical(33);
+  const Body b = body_of(p);
+  Vec6 w, d;
+  w << 1.0, -0.5, 16.0, 0.05, -0.02, 0.01;
+  d << 0.3, -0.2, 0.1, 0.01, 0.0, -0.01;
+  const State x = some_state();
+  const ModelStep s = generated_model_step(x, w, b, 0.02, d);
+  CHECK((s.x_next - rk4_step(x, w, b, 0.02, d)).cwiseAbs().maxCoeff() < 1e-13);
+  CHECK((generated_state_derivative(x, w, b, d) - state_derivative(x, w, b, d)).cwiseAbs().maxCoeff() < 1e-12);
+}
+
+TEST_CASE("generated Jacobians match central differences of the plant") {
+  const Platform p = physical(33);
+  const Body b = body_of(p);
+  Vec6 w;
+  w << 1.0, -0.5, 16.0, 0.05, -0.02, 0.01;
+  const State x = some_state();
+  const ModelStep s = generated_model_step(x, w, b, 0.02);
+  const double h = 1e-6;
+  for (int j = 0; j < 12; ++j) {
+    State e = State::Zero();
+    e[j] = h;
+    const State fd = (rk4_step(x + e, w, b, 0.02) - rk4_step(x - e, w, b, 0.02)) / (2 * h);
+    CHECK((s.A.col(j) - fd).cwiseAbs().maxCoeff() < 1e-7);
+  }
+  for (int j = 0; j < 6; ++j) {
+    Vec6 e = Vec6::Zero();
+    e[j] = h;
+    const State fd = (rk4_step(x, w + e, b, 0.02) - rk4_step(x, w - e, b, 0.02)) / (2 * h);
+    CHECK((s.B.col(j) - fd).cwiseAbs().maxCoeff() < 1e-7);
+  }
+}
+
+TEST_CASE("plant: saturation, failed rotors and seeded disturbances") {
+  Plant plant = make_plant(physical(33));
+  VecX u(6);
+  u << -1.0, 2.0, 9.0, std::nan(""), 1.0, 4.905;
+  plant.failed[4] = true;
+  const VecX s = saturate(plant, u);
+  CHECK(s[0] == 0.0);
+  CHECK(s[1] == 2.0);
+  CHECK(s[2] == Approx(4.905));
+  CHECK(s[3] == 0.0);  // NaN never reaches the plant
+  CHECK(s[4] == 0.0);  // failed
+  CHECK(s[5] == Approx(4.905));
+  DisturbanceGenerator a(1.0, 0.1, 42), b(1.0, 0.1, 42), c(1.0, 0.1, 43);
+  const Vec6 da = a.next(), db = b.next(), dc = c.next();
+  CHECK(da == db);
+  CHECK(da != dc);
+  CHECK_THROWS_AS(plant_step(plant, State::Zero(), VecX::Zero(5), 0.02, 1), std::invalid_argument);
+  CHECK_THROWS_AS(DisturbanceGenerator(-1.0, 0.0, 0), std::invalid_argument);
+}
+
+TEST_CASE("tilted hover of thesis figure 4.4 is reached with Model 1") {
+  SimulationOptions o;
+  o.duration = 4.0;
+  o.attitude_reference = Vec3(-15.0 * M_PI / 180.0, 0.0, 0.0);
+  const SimulationResult r = simulate(physical(33), o);
+  CHECK_FALSE(r.summary.failed);
+  CHECK(r.summary.reached);
+  CHECK(r.summary.final_attitude_error < 2e-3);
+  CHECK(r.summary.peak_zero_moment_residual <= o.nmpc.zero_moment_tolerance + 1e-7);
+  CHECK(r.states.allFinite());
+  CHECK(r.time.size() == 200);
+}
+
+TEST_CASE("Model 2 translates with zero moment") {
+  SimulationOptions o;
+  o.duration = 4.0;
+  o.nmpc.model = 2;
+  o.position_reference = Vec3(0.3, -0.2, 0.1);
+  const SimulationResult r = simulate(physical(40), o);
+  CHECK(r.summary.reached);
+  CHECK(r.summary.peak_moment < 1e-8);
+  CHECK(r.states.middleCols(3, 3).cwiseAbs().maxCoeff() < 1e-8);
+}
+
+TEST_CASE("a failing QP stops the run with HPIPM's status and no NaN") {
+  SimulationOptions o;
+  o.duration = 1.0;
+  o.position_reference = Vec3(3.0, 0.0, 0.0);
+  o.nmpc.terminal_constraint = true;
+  o.nmpc.soft_constraints = false;
+  const SimulationResult r = simulate(physical(33), o);
+  CHECK(r.summary.failed);
+  CHECK(r.summary.failure_status != kQpSuccess);
+  CHECK(r.summary.message.find(qp_status_name(r.summary.failure_status)) != std::string::npos);
+  CHECK(r.status[r.status.size() - 1] == r.summary.failure_status);
+  CHECK(r.states.allFinite());
+  CHECK(r.inputs.allFinite());
+}
+
+TEST_CASE("invalid NMPC and simulation options throw invalid_argument") {
+  const Platform p = physical(33);
+  NmpcOptions o;
+  o.model = 3;
+  CHECK_THROWS_AS(NmpcSolver(p, o), std::invalid_argument);
+  o = NmpcOptions();
+  o.horizon = 0;
+  CHECK_THROWS_AS(NmpcSolver(p, o), std::invalid_argument);
+  o = NmpcOptions();
+  o.dt = -0.1;
+  CHECK_THROWS_AS(NmpcSolver(p, o), std::invalid_argument);
+  o = NmpcOptions();
+  o.qp_mode = "fastest";
+  CHECK_THROWS_AS(NmpcSolver(p, o), std::invalid_argument);
+  CHECK_THROWS_AS(NmpcSolver(p, NmpcOptions(), {6}), std::invalid_argument);
+  SimulationOptions s;
+  s.failed_rotor = 6;
+  CHECK_THROWS_AS(simulate(p, s), std::invalid_argument);
+  s = SimulationOptions();
+  s.duration = std::nan("");
+  CHECK_THROWS_AS(simulate(p, s), std::invalid_argument);
+  try {
+    o = NmpcOptions();
+    o.horizon = 0;
+    validate(o);
+  } catch (const std::invalid_argument& e) {
+    CHECK(std::string(e.what()).find("horizon = 0") != std::string::npos);
+  }
+}

@@ -1,0 +1,170 @@
+"""`gtmr simulate`: summary, files, batch runs, and one-line errors with exit code 2."""
+
+from __future__ import annotations
+
+import json
+import math
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from gtmr_cli.main import main
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def gtmr(capsys, *args):
+    """Run `gtmr ARGS` in-process; returns (exit code, stdout, stderr)."""
+    with pytest.raises(SystemExit) as e:
+        main(["simulate", *map(str, args)])
+    out, err = capsys.readouterr()
+    return e.value.code, out, err
+
+
+def read_csv(path):
+    lines = Path(path).read_text().splitlines()
+    comments = [x for x in lines if x.startswith("#")]
+    header = next(x for x in lines if not x.startswith("#")).split(",")
+    data = np.loadtxt(path, delimiter=",", comments="#", skiprows=len(comments) + 1, ndmin=2)
+    return comments, header, data
+
+
+def test_tilted_hover_summary_and_files(capsys, tmp_path):
+    csv, nc, png = tmp_path / "run.csv", tmp_path / "run.nc", tmp_path / "run.png"
+    code, out, err = gtmr(capsys, "--phi", -15, "--alpha", 33, "--beta", 2, "--duration", 4, "--out", csv,
+                          "--plot", png)
+    assert code == 0 and err == ""
+    assert "reference reached       yes" in out
+    assert "static prediction       feasible" in out and "tilt limit 18 deg" in out
+    assert "HPIPM status            success 200" in out
+    comments, header, data = read_csv(csv)
+    assert header[:7] == ["time", "x", "y", "z", "phi", "theta", "psi"]
+    assert {"u1", "u6", "fx", "tz", "moment_norm", "solve_time", "status"} <= set(header)
+    assert "phi [deg]" in comments[1] and "wx [deg/s]" in comments[1] and "solve_time [ms]" in comments[1]
+    assert data.shape == (200, len(header)) and np.isfinite(data).all()
+    assert data[-1, header.index("phi")] == pytest.approx(-15.0, abs=0.2)  # degrees in files
+    assert png.stat().st_size > 10000
+
+    code, out, _ = gtmr(capsys, "--phi", -15, "--alpha", 33, "--beta", 2, "--duration", 1, "--out", nc, "--json")
+    assert code == 0
+    d = json.loads(out)
+    assert d["steps"] == 50 and d["static_prediction"]["feasible"] is True
+    import xarray as xr
+
+    with xr.open_dataset(nc) as ds:
+        assert ds["phi"].attrs["units"] == "deg" and ds["solve_time"].attrs["units"] == "ms"
+        assert ds.sizes["time"] == 50 and np.isfinite(ds["x"]).all()
+
+
+def test_infeasible_reference_with_hard_constraints_exits_1_and_keeps_rows(capsys, tmp_path):
+    csv = tmp_path / "fail.csv"
+    code, out, _ = gtmr(capsys, "--alpha", 33, "--beta", 2, "--pos", 3, 0, 0, "--hard", "--terminal-constraint",
+                          "--duration", 1, "--out", csv)
+    assert code == 1
+    assert "STOPPED: HPIPM status" in out
+    _, header, data = read_csv(csv)
+    assert np.isfinite(data).all()
+    assert data[-1, header.index("status")] in (1, 2, 3)
+
+
+def test_static_prediction_for_an_infeasible_tilt(capsys):
+    code, out, _ = gtmr(capsys, "--phi", 15, "--alpha", 33, "--beta", 2, "--duration", 1)
+    assert code == 0
+    assert "static prediction       NOT feasible" in out and "reference reached       no" in out
+
+
+@pytest.mark.parametrize("args, words", [
+    (["--model", "3"], "'3' is not one of"),
+    (["--horizon", "0"], "--horizon"),
+    (["--dt", "0"], "--dt"),
+    (["--dt", "-0.01"], "--dt"),
+    (["--dt", "nan"], "not finite"),
+    (["--duration", "inf"], "not finite"),
+    (["--phi", "95"], "--phi"),
+    (["--fail-rotor", "7"], "1..6"),
+    (["--rotors", "4", "--fail-rotor", "5"], "1..4"),
+    (["--noise", "-1"], "--noise"),
+    (["--mass", "1", "--twr", "2", "--umax", "3"], "over-determine"),
+    (["--out", "run.txt"], "expected .csv or .nc"),
+    (["--plot", "fig.gif"], "expected .png"),
+    (["--out", "/nonexistent/dir/run.csv"], "does not exist"),
+    (["--platform", "/nonexistent.toml"], "no such file"),
+    (["--rotors", "3", "--model", "2"], "model"),
+])
+def test_bad_options_exit_2_with_one_line(capsys, tmp_path, monkeypatch, args, words):
+    monkeypatch.chdir(tmp_path)
+    code, out, err = gtmr(capsys, *args, "--duration", "0.1") if "--duration" not in args else gtmr(capsys, *args)
+    assert code == 2
+    assert out == ""
+    assert err.startswith("gtmr: error: ") and err.count("\n") == 1, err
+    assert words in err
+    assert list(tmp_path.iterdir()) == []  # no partial file
+
+
+def test_batch_runs_every_case_and_writes_one_row_each(capsys, tmp_path):
+    batch = tmp_path / "cases.toml"
+    batch.write_text("""
+[defaults]
+alpha = 33.0
+beta = 2.0
+duration = 5.0
+
+[[cases]]
+name = "tilt"
+phi = -15.0
+
+[[cases]]
+name = "move"
+pos = [0.0, 0.0, 0.2]
+model = 2
+""")
+    out_csv = tmp_path / "table.csv"
+    # --duration on the command line overrides the file.
+    code, out, err = gtmr(capsys, "--batch", batch, "--duration", 2, "--out", out_csv, "--quiet")
+    assert code == 0 and err == ""
+    assert "tilt" in out and "move" in out
+    import csv
+
+    rows = list(csv.DictReader(line for line in out_csv.read_text().splitlines() if not line.startswith("#")))
+    assert [r["name"] for r in rows] == ["tilt", "move"]
+    assert [float(r["duration"]) for r in rows] == [2.0, 2.0]
+    assert rows[0]["static_feasible"] == "True" and rows[1]["model"] == "2"
+    assert float(rows[1]["final_position_error"]) < 0.01
+
+
+def test_batch_file_errors_are_one_line(capsys, tmp_path):
+    batch = tmp_path / "bad.toml"
+    batch.write_text("[[cases]]\nname = 'a'\nphi = 'steep'\n")
+    code, _, err = gtmr(capsys, "--batch", batch)
+    assert code == 2 and err.count("\n") == 1 and "case 1" in err and "phi" in err
+    batch.write_text("[[cases]]\nname = 'a'\nwobble = 1\n")
+    code, _, err = gtmr(capsys, "--batch", batch)
+    assert code == 2 and "unknown key 'wobble'" in err
+
+
+def test_thesis_batch_file_reproduces_chapter_4(capsys, tmp_path):
+    """The example batch file, shortened: the feasibility pattern of figures 4.3-4.5 shows
+    already after 3 s, and every case runs."""
+    out_csv = tmp_path / "ch4.csv"
+    code, _, _ = gtmr(capsys, "--batch", ROOT / "examples" / "thesis_chapter4.toml", "--duration", 3,
+                      "--out", out_csv, "--quiet")
+    assert code == 0
+    import csv
+
+    rows = {r["name"]: r for r in csv.DictReader(x for x in out_csv.read_text().splitlines() if not x.startswith("#"))}
+    assert len(rows) == 15
+    assert rows["fig4.4"]["reached"] == "True" and rows["fig4.4"]["static_feasible"] == "True"
+    assert rows["fig4.3"]["static_feasible"] == "False" and rows["fig4.5"]["static_feasible"] == "False"
+    assert float(rows["fig4.5"]["saturation_fraction"]) > 0.5
+    assert math.isclose(float(rows["fig4.4"]["final_phi"]), -15.0, abs_tol=0.5)
+    assert rows["fig4.10"]["reached"] == "True" and rows["fig4.9"]["reached"] == "False"  # alpha 5 is too slow
+
+
+def test_console_script_prints_no_traceback():
+    r = subprocess.run([sys.executable, "-m", "gtmr_cli", "simulate", "--horizon", "-1"],
+                       capture_output=True, text=True, timeout=120, check=False)
+    assert r.returncode == 2 and r.stdout == ""
+    assert r.stderr.startswith("gtmr: error:") and "Traceback" not in r.stderr
