@@ -132,8 +132,8 @@ struct NmpcSolver::Impl {
   // scratch
   Mat12 A;
   Eigen::Matrix<double, 12, 6> Bw;
-  MatX B, Qk;
-  VecX r, lo, up, du, qk;
+  MatX B, dU, dX;
+  VecX u, r, lo, up, du, a, glo, gup;
   State xn, dx;
 
   Impl(const Platform& p, const NmpcOptions& o, const std::vector<int>& failed);
@@ -238,6 +238,14 @@ NmpcSolver::Impl::Impl(const Platform& p, const NmpcOptions& o, const std::vecto
   X = MatX::Zero(kStateSize, N + 1);
   V = MatX::Zero(nv, N);
   B.resize(kStateSize, nv);
+  dU.resize(nv, N);
+  dX.resize(kStateSize, N + 1);
+  u.resize(nw);
+  du.resize(nw);
+  r.resize(nv);
+  lo.resize(nv);
+  up.resize(nv);
+  a.resize(nr);
   set_reference(Vec3::Zero(), Vec3::Zero());
 }
 
@@ -279,10 +287,8 @@ void NmpcSolver::Impl::stage_cost(int k, const State& x, const Vec12& w) {
   Vec12 g = Vec12::Zero();
   g.head<9>() = w.head<9>().cwiseProduct(h.head<9>());
   g.noalias() += E.transpose() * we.cwiseProduct(ed);
-  Qk = Q;
-  qk = g;
-  qp->set_Q(k, Qk);
-  qp->set_q(k, qk);
+  qp->set_Q(k, Q);
+  qp->set_q(k, g);
 }
 
 double NmpcSolver::Impl::state_cost(const State& x, const Vec12& w) {
@@ -348,18 +354,25 @@ void NmpcSolver::prepare() {
     }
     I.qp->set_B(k, I.B);
 
-    const VecX u = I.Um * I.V.col(k);
-    I.r = o.input_weight * (I.Um.transpose() * (u - I.u_hover));
+    I.u.noalias() = I.Um * I.V.col(k);
+    I.du = I.u - I.u_hover;
+    I.r.noalias() = o.input_weight * (I.Um.transpose() * I.du);
     I.qp->set_r(k, I.r);
+    // Bounds on the step from the current guess.
     if (o.model == 1) {
-      I.qp->set_bu(k, -I.V.col(k), I.umax - I.V.col(k));
+      I.lo = -I.V.col(k);
+      I.up = I.umax - I.V.col(k);
+      I.qp->set_bu(k, I.lo, I.up);
       if (I.nr > 0) {
-        const VecX a = I.Azm.transpose() * I.V.col(k);
-        I.qp->set_g(k, VecX::Constant(I.nr, -o.zero_moment_tolerance) - a,
-                    VecX::Constant(I.nr, o.zero_moment_tolerance) - a);
+        I.a.noalias() = I.Azm.transpose() * I.V.col(k);
+        I.glo = -I.a.array() - o.zero_moment_tolerance;
+        I.gup = -I.a.array() + o.zero_moment_tolerance;
+        I.qp->set_g(k, I.glo, I.gup);
       }
     } else {
-      I.qp->set_g(k, -u, I.umax - u);
+      I.glo = -I.u;
+      I.gup = I.umax - I.u;
+      I.qp->set_g(k, I.glo, I.gup);
     }
   }
   for (int k = 1; k <= I.N; ++k) {
@@ -387,7 +400,8 @@ StepReport NmpcSolver::feedback(const State& x0) {
   rep.qp_iterations = out.iterations;
   rep.qp_residual = out.residual;
 
-  MatX dU(I.nv, I.N), dX(kStateSize, I.N + 1);
+  MatX& dU = I.dU;
+  MatX& dX = I.dX;
   dX.col(0).setZero();
   for (int k = 0; k < I.N; ++k) I.qp->get_u(k, dU.col(k).data());
   for (int k = 1; k <= I.N; ++k) I.qp->get_x(k, dX.col(k).data());

@@ -28,7 +28,8 @@ class AlignedBlock {
 };
 
 // HPIPM's API takes non-const pointers to data it only reads.
-double* ptr(const MatX& m) { return const_cast<double*>(m.data()); }
+double* ptr(const OcpQp::MatRef& m) { return const_cast<double*>(m.data()); }
+double* ptr(const OcpQp::VecRef& v) { return const_cast<double*>(v.data()); }
 double* ptr(const VecX& v) { return const_cast<double*>(v.data()); }
 int* ptr(const std::vector<int>& v) { return const_cast<int*>(v.data()); }
 
@@ -96,15 +97,15 @@ OcpQp::OcpQp(const QpDims& d, const QpSettings& s) : dims_(d), settings_(s), imp
 
 OcpQp::~OcpQp() = default;
 
-void OcpQp::set_A(int k, const MatX& A) { d_ocp_qp_set_A(k, ptr(A), &impl_->qp); }
-void OcpQp::set_B(int k, const MatX& B) { d_ocp_qp_set_B(k, ptr(B), &impl_->qp); }
-void OcpQp::set_b(int k, const VecX& b) { d_ocp_qp_set_b(k, ptr(b), &impl_->qp); }
-void OcpQp::set_Q(int k, const MatX& Q) { d_ocp_qp_set_Q(k, ptr(Q), &impl_->qp); }
-void OcpQp::set_R(int k, const MatX& R) { d_ocp_qp_set_R(k, ptr(R), &impl_->qp); }
-void OcpQp::set_q(int k, const VecX& q) { d_ocp_qp_set_q(k, ptr(q), &impl_->qp); }
-void OcpQp::set_r(int k, const VecX& r) { d_ocp_qp_set_r(k, ptr(r), &impl_->qp); }
+void OcpQp::set_A(int k, MatRef A) { d_ocp_qp_set_A(k, ptr(A), &impl_->qp); }
+void OcpQp::set_B(int k, MatRef B) { d_ocp_qp_set_B(k, ptr(B), &impl_->qp); }
+void OcpQp::set_b(int k, VecRef b) { d_ocp_qp_set_b(k, ptr(b), &impl_->qp); }
+void OcpQp::set_Q(int k, MatRef Q) { d_ocp_qp_set_Q(k, ptr(Q), &impl_->qp); }
+void OcpQp::set_R(int k, MatRef R) { d_ocp_qp_set_R(k, ptr(R), &impl_->qp); }
+void OcpQp::set_q(int k, VecRef q) { d_ocp_qp_set_q(k, ptr(q), &impl_->qp); }
+void OcpQp::set_r(int k, VecRef r) { d_ocp_qp_set_r(k, ptr(r), &impl_->qp); }
 void OcpQp::set_idxbu(int k, const std::vector<int>& idx) { d_ocp_qp_set_idxbu(k, ptr(idx), &impl_->qp); }
-void OcpQp::set_bu(int k, const VecX& lo, const VecX& up) {
+void OcpQp::set_bu(int k, VecRef lo, VecRef up) {
   d_ocp_qp_set_lbu(k, ptr(lo), &impl_->qp);
   d_ocp_qp_set_ubu(k, ptr(up), &impl_->qp);
 }
@@ -117,13 +118,13 @@ void OcpQp::set_idxbx(int k, const std::vector<int>& idx) {
     d_ocp_qp_set_idxbxe(k, e.data(), &impl_->qp);
   }
 }
-void OcpQp::set_bx(int k, const VecX& lo, const VecX& up) {
+void OcpQp::set_bx(int k, VecRef lo, VecRef up) {
   d_ocp_qp_set_lbx(k, ptr(lo), &impl_->qp);
   d_ocp_qp_set_ubx(k, ptr(up), &impl_->qp);
 }
-void OcpQp::set_C(int k, const MatX& C) { d_ocp_qp_set_C(k, ptr(C), &impl_->qp); }
-void OcpQp::set_D(int k, const MatX& D) { d_ocp_qp_set_D(k, ptr(D), &impl_->qp); }
-void OcpQp::set_g(int k, const VecX& lo, const VecX& up) {
+void OcpQp::set_C(int k, MatRef C) { d_ocp_qp_set_C(k, ptr(C), &impl_->qp); }
+void OcpQp::set_D(int k, MatRef D) { d_ocp_qp_set_D(k, ptr(D), &impl_->qp); }
+void OcpQp::set_g(int k, VecRef lo, VecRef up) {
   d_ocp_qp_set_lg(k, ptr(lo), &impl_->qp);
   d_ocp_qp_set_ug(k, ptr(up), &impl_->qp);
 }
