@@ -15,7 +15,7 @@ if(TARGET gtmr_nmpc)  # NMPC: HPIPM/BLASFEO from the installed casadi package, n
   target_sources(gtmr_core PRIVATE bind_nmpc.cpp)
   target_link_libraries(gtmr_core PRIVATE gtmr_nmpc)
   target_compile_definitions(gtmr_core PRIVATE GTMR_WITH_NMPC)
-  set_target_properties(gtmr_core PROPERTIES INSTALL_RPATH "$ORIGIN/casadi" BUILD_RPATH "${GTMR_CASADI_DIR}")
+  set_target_properties(gtmr_core PROPERTIES INSTALL_RPATH "${GTMR_NMPC_INSTALL_RPATH}" BUILD_RPATH "${GTMR_CASADI_DIR}")
 endif()
 
 install(TARGETS gtmr_core DESTINATION .)

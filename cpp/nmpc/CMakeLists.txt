@@ -21,8 +21,20 @@ if(NOT GTMR_HPIPM_INCLUDE_DIR OR NOT GTMR_HPIPM_LIBRARY OR NOT GTMR_BLASFEO_LIBR
   message(FATAL_ERROR "HPIPM/BLASFEO not found in the casadi package at ${GTMR_CASADI_DIR}")
 endif()
 message(STATUS "gtmr NMPC: casadi at ${GTMR_CASADI_DIR}")
-set(GTMR_CASADI_DIR "${GTMR_CASADI_DIR}" PARENT_SCOPE)
 set(GTMR_CASADI_DIR "${GTMR_CASADI_DIR}" CACHE INTERNAL "casadi package directory (HPIPM, BLASFEO)")
+
+# Where an installed gtmr_core looks for libhpipm/libblasfeo: the casadi package beside it
+# (site-packages/casadi), then the casadi the build used, then the one the interpreter sees
+# without the environment variables of pip's build isolation (a venv with
+# --system-site-packages whose casadi is the system's).
+set(_rpath "$ORIGIN/casadi" "${GTMR_CASADI_DIR}")
+execute_process(
+  COMMAND "${Python_EXECUTABLE}" -E -c "import casadi, os; print(os.path.dirname(casadi.__file__), end='')"
+  OUTPUT_VARIABLE _casadi_plain RESULT_VARIABLE _plain_rc ERROR_QUIET)
+if(_plain_rc EQUAL 0 AND IS_DIRECTORY "${_casadi_plain}" AND NOT _casadi_plain STREQUAL GTMR_CASADI_DIR)
+  list(APPEND _rpath "${_casadi_plain}")
+endif()
+set(GTMR_NMPC_INSTALL_RPATH "${_rpath}" CACHE INTERNAL "RPATH of gtmr_core for HPIPM/BLASFEO")
 
 # Generated model: RK4 step, Jacobians, Euler-angle rates.
 set(_gen_dir "${CMAKE_CURRENT_BINARY_DIR}/generated")
