@@ -160,8 +160,10 @@ def main() -> None:
           f"(gtmr: {math.degrees(r.states[min(k, steps - 1)][3]):.3f} deg)")
 
     ratio = imed / med
+    same = imed / float(np.median(st[:k]))  # the same (transient) steps for both
     print("Ratios and targets")
     print(f"  speed-up (median)       {ratio:.0f}x   (target >= 50x)      {'ok' if ratio >= 50 else 'MISSED'}")
+    print(f"  speed-up, same {k} steps {same:.0f}x   (gtmr median there {1e3 * np.median(st[:k]):.3f} ms)")
     print(f"  median                  {1e3 * med:.3f} ms (target <= 0.5 ms) {'ok' if med <= 5e-4 else 'MISSED'}")
     print(f"  p99                     {1e3 * p99:.3f} ms (target <= 2 ms)   {'ok' if p99 <= 2e-3 else 'MISSED'}")
 
