@@ -314,9 +314,10 @@ def static_prediction(p: gtmr_core.Platform, eta_ref: np.ndarray, failed: int | 
     out: dict = {"required_tilt": math.degrees(tilt), "azimuth": math.degrees(azimuth)}
     try:
         z0 = gtmr_core.zero_moment_polytope(p, [] if failed is None else [failed])
-        out["feasible"] = bool(z0.volume > 0 and z0.contains(fh * d, 1e-9 * fh))
-        limit = gtmr_core.tilt_limit(z0, fh, azimuth) if z0.volume > 0 else float("nan")
-        out["tilt_limit"] = None if math.isnan(limit) else math.degrees(limit)
+        # Flat Z0 (a segment for the planar hexarotor) are fine: contains() works on them.
+        out["feasible"] = bool(z0.dimension >= 0 and z0.contains(fh * d, 1e-9 * fh))
+        limit = gtmr_core.tilt_limit(z0, fh, azimuth)
+        out["tilt_limit"] = None if math.isnan(limit) else abs(math.degrees(limit))
     except (ValueError, RuntimeError) as e:  # analysis unavailable for this platform
         out.update({"feasible": None, "tilt_limit": None, "note": str(e)})
     return out

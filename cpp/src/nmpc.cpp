@@ -539,7 +539,7 @@ Vec3 retarget_attitude(const Platform& platform, int rotor, const Vec3& eta_ref,
   const Polytope z0 = zero_moment_polytope(platform, {rotor});
   const double fh = platform.mass * platform.g;
   const Vec3 f = fh * euler_rotation(eta_ref).transpose() * Vec3::UnitZ();
-  if (z0.volume > 0.0 && contains(z0, f, 1e-9 * fh)) return eta_ref;
+  if (z0.dimension >= 0 && contains(z0, f, 1e-9 * fh)) return eta_ref;  // flat Z0 included
   const StaticHover h = static_hover(platform, {rotor});
   if (!h.hoverable) return eta_ref;  // nothing better to aim for
   changed = true;

@@ -74,6 +74,11 @@ def test_static_prediction_for_an_infeasible_tilt(capsys):
     code, out, _ = gtmr(capsys, "--phi", 15, "--alpha", 33, "--beta", 2, "--duration", 1)
     assert code == 0
     assert "static prediction       NOT feasible" in out and "reference reached       no" in out
+    # The planar hexarotor: Z0 is a vertical segment, level hover is feasible, any tilt is not.
+    code, out, _ = gtmr(capsys, "--alpha", 0, "--duration", 0.5)
+    assert code == 0 and "static prediction       feasible: tilt 0 deg" in out
+    code, out, _ = gtmr(capsys, "--alpha", 0, "--phi", 5, "--duration", 0.5)
+    assert code == 0 and "static prediction       NOT feasible: tilt 5 deg" in out
 
 
 @pytest.mark.parametrize("args, words", [
