@@ -47,6 +47,7 @@ py::dict summary_dict(const SimulationSummary& s) {
   d["failure_status_name"] = qp_status_name(s.failure_status);
   d["failure_time"] = s.failure_time;
   d["message"] = s.message;
+  d["interrupted"] = s.interrupted;
   d["final_position_error"] = s.final_position_error;
   d["final_attitude_error"] = s.final_attitude_error;
   d["reached"] = s.reached;
@@ -282,6 +283,7 @@ position_tolerance [m], attitude_tolerance [rad], settle_time [s]: "reference re
       .def_readonly("failure_status", &SimulationSummary::failure_status, "HPIPM status of the failed step.")
       .def_readonly("failure_time", &SimulationSummary::failure_time)
       .def_readonly("message", &SimulationSummary::message)
+      .def_readonly("interrupted", &SimulationSummary::interrupted, "The progress callback stopped the run.")
       .def_readonly("final_position_error", &SimulationSummary::final_position_error, "[m]")
       .def_readonly("final_attitude_error", &SimulationSummary::final_attitude_error, "[rad]")
       .def_readonly("reached", &SimulationSummary::reached)
@@ -313,14 +315,24 @@ and the last applied input; the run stops there. No value is ever NaN.)doc")
       .def_readonly("hover_input", &SimulationResult::hover_input)
       .def_readonly("summary", &SimulationResult::summary);
 
-  m.def("simulate", [](const Platform& p, const SimulationOptions& o) {
+  m.def("simulate", [](const Platform& p, const SimulationOptions& o, const py::object& progress) {
+        // Every few steps: take the GIL, let Ctrl-C through, report progress.
+        const SimulationProgress cb = [&progress](int done, int total) {
+          py::gil_scoped_acquire acquire;
+          if (PyErr_CheckSignals() != 0) throw py::error_already_set();
+          if (progress.is_none()) return true;
+          const py::object r = progress(done, total);
+          return r.is_none() || py::bool_(r);
+        };
         py::gil_scoped_release release;
-        return simulate(p, o);
-      }, py::arg("platform"), py::arg("options") = SimulationOptions(),
+        return simulate(p, o, cb);
+      }, py::arg("platform"), py::arg("options") = SimulationOptions(), py::arg("progress") = py::none(),
       R"doc(Fly the platform with the NMPC in closed loop (RK4 plant, saturation, noise, rotor failure).
 
-Raises ValueError on invalid options; solver failures are reported in result.summary
-(failed, failure_status = HPIPM's status, message). The GIL is released while it runs.)doc");
+progress: optional callable(done, total) called every 100 steps; a false return stops the
+run (summary.interrupted). Raises ValueError on invalid options; solver failures are
+reported in result.summary (failed, failure_status = HPIPM's status, message). The GIL is
+released while it runs; Ctrl-C interrupts it.)doc");
 }
 
 }  // namespace gtmr_bindings

@@ -411,13 +411,28 @@ def case_label(c: dict, p: gtmr_core.Platform) -> str:
             f"kappa {fmt(c['kappa'])}")
 
 
-def run_case(c: dict) -> tuple:
+# Runs longer than this many control steps (about a second of computing) show a progress bar.
+PROGRESS_STEPS = 2500
+
+
+def run_case(c: dict, quiet: bool = True) -> tuple:
     p = build_platform(c)
     o = build_options(c, p)
+    steps = math.ceil(o.duration / o.nmpc.dt - 1e-9)
+    bar = None
+    if not quiet and steps > PROGRESS_STEPS:
+        bar = click.progressbar(length=steps, label="simulating", file=sys.stderr, show_pos=True)
+
+    def progress(done: int, total: int) -> None:
+        bar.update(done - bar.pos)
+
     try:
-        result = gtmr_core.simulate(p, o)
+        result = gtmr_core.simulate(p, o, progress if bar is not None else None)
     except ValueError as e:
         raise UserError(str(e)) from None
+    finally:
+        if bar is not None:
+            bar.render_finish()
     return p, o, result
 
 
@@ -652,7 +667,7 @@ def simulate(ctx: click.Context, batch: str | None, out: str | None, plot: str |
     if plot is not None:
         _figure_format(plot, "--plot")
     c = {**CASE_DEFAULTS, **case}
-    p, o, result = run_case(c)
+    p, o, result = run_case(c, quiet=quiet)
     d = summary_dict(result, p, o)
     attrs = {"platform": case_label(c, p), "model": o.nmpc.model, "horizon": o.nmpc.horizon, "dt": o.nmpc.dt,
              "position_reference_m": list(o.position_reference),

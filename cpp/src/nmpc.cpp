@@ -557,7 +557,7 @@ double quantile(std::vector<double> v, double p) {
 
 }  // namespace
 
-SimulationResult simulate(const Platform& platform, const SimulationOptions& o) {
+SimulationResult simulate(const Platform& platform, const SimulationOptions& o, const SimulationProgress& progress) {
   validate(o, platform);
   const double dt = o.nmpc.dt;
   const int n = static_cast<int>(platform.rotors.size());
@@ -651,6 +651,12 @@ SimulationResult simulate(const Platform& platform, const SimulationOptions& o) 
     }
     x = x_next;
     solver.shift();
+    if (progress && ((k + 1) % kProgressInterval == 0 || k + 1 == K) &&
+        !progress(static_cast<int>(k + 1), static_cast<int>(K))) {
+      S.interrupted = true;
+      S.message = "interrupted at t = " + num(static_cast<double>(k + 1) * dt) + " s";
+      break;
+    }
   }
 
   // Trim to the rows written.
@@ -695,7 +701,7 @@ SimulationResult simulate(const Platform& platform, const SimulationOptions& o) 
       S.peak_zero_moment_residual = std::max(S.peak_zero_moment_residual,
                                              (healthy.A.transpose() * res.inputs.row(k).transpose()).cwiseAbs().maxCoeff());
   }
-  S.reached = within && S.final_position_error <= o.position_tolerance && S.final_attitude_error <= o.attitude_tolerance;
+  S.reached = within && !S.interrupted && S.final_position_error <= o.position_tolerance && S.final_attitude_error <= o.attitude_tolerance;
   S.saturation_fraction = times.empty() ? 0.0 : static_cast<double>(saturated) / static_cast<double>(times.size());
   S.solve_time_median = quantile(times, 0.5);
   S.solve_time_p99 = quantile(times, 0.99);

@@ -181,3 +181,24 @@ def test_simulation_releases_the_gil():
         t.join()
     assert r.summary.reached
     assert during > 1000  # the Python thread ran while the C++ loop did
+
+
+def test_progress_callback_reports_and_can_stop_the_run():
+    p = physical(33)
+    calls = []
+
+    def progress(done, total):
+        calls.append((done, total))
+        return done < 200
+
+    r = gtmr_core.simulate(p, gtmr_core.SimulationOptions(duration=10.0), progress)
+    assert calls == [(100, 500), (200, 500)]
+    s = r.summary
+    assert s.interrupted and not s.failed and not s.reached and s.steps == 200 and "interrupted" in s.message
+    assert len(r.time) == 200 and np.isfinite(r.states).all()
+
+    def broken(done, total):
+        raise RuntimeError("callback failed")
+
+    with pytest.raises(RuntimeError, match="callback failed"):
+        gtmr_core.simulate(p, gtmr_core.SimulationOptions(duration=3.0), broken)

@@ -20,6 +20,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -172,6 +173,7 @@ struct SimulationSummary {
   int failure_status = kQpSuccess;  // HPIPM status of the failed step
   double failure_time = 0.0;        // [s]
   std::string message;              // empty, or why the run stopped
+  bool interrupted = false;         // the progress callback asked to stop
   double final_position_error = 0.0;  // |p - p_ref| at the end [m]
   double final_attitude_error = 0.0;  // attitude_error(eta, attitude_reference) at the end [rad]
   bool reached = false;             // within tolerance over the last settle_time and not failed
@@ -203,8 +205,14 @@ struct SimulationResult {
   SimulationSummary summary;
 };
 
+// Called every kProgressInterval steps and after the last one with (steps done, steps
+// in total); returning false stops the run (summary.interrupted).
+using SimulationProgress = std::function<bool(int done, int total)>;
+constexpr int kProgressInterval = 100;
+
 // Fly the platform from options.initial_state to the reference. Throws
 // std::invalid_argument on invalid options; solver failures are reported in the summary.
-SimulationResult simulate(const Platform& platform, const SimulationOptions& options);
+SimulationResult simulate(const Platform& platform, const SimulationOptions& options,
+                          const SimulationProgress& progress = {});
 
 }  // namespace gtmr
