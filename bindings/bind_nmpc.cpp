@@ -213,7 +213,7 @@ removed from the controller's model. Real-time iteration: prepare(), feedback(x0
 solve(x0, iterations) runs full SQP iterations.)doc")
       .def(py::init([](const Platform& p, const NmpcOptions& o, const py::object& failed) {
              return NmpcSolver(p, o, to_indices(failed, static_cast<int>(p.rotors.size()), "failed"));
-           }), py::arg("platform"), py::arg("options") = NmpcOptions(), py::arg("failed") = py::tuple())
+           }), py::arg("platform"), py::arg_v("options", NmpcOptions(), "NmpcOptions()"), py::arg_v("failed", py::tuple(), "()"))
       .def_property_readonly("options", &NmpcSolver::options)
       .def_property_readonly("rotor_count", &NmpcSolver::rotor_count)
       .def_property_readonly("input_size", &NmpcSolver::input_size, "Decision inputs per stage.")
@@ -326,7 +326,7 @@ and the last applied input; the run stops there. No value is ever NaN.)doc")
         };
         py::gil_scoped_release release;
         return simulate(p, o, cb);
-      }, py::arg("platform"), py::arg("options") = SimulationOptions(), py::arg("progress") = py::none(),
+      }, py::arg("platform"), py::arg_v("options", SimulationOptions(), "SimulationOptions()"), py::arg("progress") = py::none(),
       R"doc(Fly the platform with the NMPC in closed loop (RK4 plant, saturation, noise, rotor failure).
 
 progress: optional callable(done, total) called every 100 steps; a false return stops the

@@ -10,7 +10,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['Allocation', 'FailureCase', 'GEOMETRY_TOLERANCE', 'METRICS', 'MetricInfo', 'Platform', 'Polytope', 'RANK_TOLERANCE', 'Report', 'StaticHover', 'TiltLimits', 'Zonotope3', 'allocation', 'analyze', 'analyze_failure', 'ball_intersection_volume', 'cap_volume', 'clip', 'clipped_volume', 'convex_hull', 'echelon_kernel_basis', 'failure_sets', 'force_matrix', 'hover_force', 'hover_lp', 'hover_volume', 'kernel_basis', 'level_hover', 'make_gtmr', 'max_total_thrust', 'metric_info', 'metric_infos', 'moment_matrix', 'numerical_rank', 'radial_function', 'robust_to_failures', 'rot_x', 'rot_y', 'rot_z', 'rotated', 'row_space_basis', 'static_hover', 'tilt_curve', 'tilt_limit', 'tilt_limits', 'validate', 'without_rotors', 'wrench_matrix', 'zero_moment_points', 'zero_moment_polytope', 'zero_moment_polytope_thesis', 'zonotope3', 'zonotope_volume']
+__all__: list[str] = ['Allocation', 'FailureCase', 'GEOMETRY_TOLERANCE', 'METRICS', 'MetricInfo', 'NmpcOptions', 'NmpcSolver', 'Platform', 'Polytope', 'RANK_TOLERANCE', 'Report', 'STATE_NAMES', 'SimulationOptions', 'SimulationResult', 'SimulationSummary', 'StaticHover', 'StepReport', 'TiltLimits', 'Zonotope3', 'allocation', 'analyze', 'analyze_failure', 'attitude_error', 'ball_intersection_volume', 'cap_volume', 'clip', 'clipped_volume', 'convex_hull', 'echelon_kernel_basis', 'euler_rate_matrix', 'euler_rates', 'euler_rotation', 'failure_sets', 'force_matrix', 'generated_model_step', 'generated_state_derivative', 'hover_attitude', 'hover_force', 'hover_lp', 'hover_volume', 'kernel_basis', 'level_hover', 'make_gtmr', 'max_total_thrust', 'metric_info', 'metric_infos', 'moment_matrix', 'numerical_rank', 'qp_status_name', 'radial_function', 'rk4_step', 'robust_to_failures', 'rot_x', 'rot_y', 'rot_z', 'rotated', 'row_space_basis', 'simulate', 'state_derivative', 'static_hover', 'tilt_curve', 'tilt_limit', 'tilt_limits', 'validate', 'without_rotors', 'wrench_matrix', 'zero_moment_points', 'zero_moment_polytope', 'zero_moment_polytope_thesis', 'zonotope3', 'zonotope_volume']
 class Platform:
     """
     A rigid body with n rotors (MODEL.md section 1), body frame z up.
@@ -505,6 +505,429 @@ class Report:
         """
         volume of the thesis's inner approximation of Z0 (3.6)-(3.8) [N^3]
         """
+class NmpcOptions:
+    """
+    Options of the NMPC (MODEL.md section 7). NmpcOptions(**fields); every field is an attribute.
+    
+    model                 1 (input u, hard 0 <= u <= u_max, soft |A^T u| <= eps) or
+                          2 (u = B u~_B: zero moment by construction, soft 0 <= u <= u_max)
+    horizon               N shooting intervals
+    dt                    interval length = control period [s]
+    sqp_iterations        Gauss-Newton SQP iterations per control step (1 = real-time iteration)
+    state_weight          (12,) weights on [p (1/m^2), eta (1/rad^2), v (s^2/m^2), eta_dot (s^2/rad^2)]
+    terminal_weight       (12,) the same for the terminal stage
+    input_weight          weight on u - u_hover, every rotor
+    zero_moment_tolerance eps of Model 1 [unit input]
+    soft_constraints      False: the soft constraints become hard
+    slack_linear, slack_quadratic   slack penalty z s + Z/2 s^2
+    terminal_constraint   hard |x_N - [p_ref, eta_ref, 0, 0]| <= terminal_tolerance (0: equality)
+    qp_mode               "auto" (speed_abs; robust with the terminal constraint), "speed_abs",
+                          "speed", "balance", "robust"
+    qp_max_iterations, qp_tolerance, qp_accept_residual, qp_warm_start   HPIPM settings
+    """
+    qp_mode: str
+    qp_warm_start: bool
+    soft_constraints: bool
+    terminal_constraint: bool
+    def __init__(self, **kwargs) -> None:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def to_dict(self) -> dict:
+        ...
+    def validate(self) -> None:
+        """
+        Raise ValueError naming the first invalid field.
+        """
+    @property
+    def dt(self) -> float:
+        ...
+    @dt.setter
+    def dt(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def horizon(self) -> int:
+        ...
+    @horizon.setter
+    def horizon(self, arg1: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def input_weight(self) -> float:
+        ...
+    @input_weight.setter
+    def input_weight(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def model(self) -> int:
+        ...
+    @model.setter
+    def model(self, arg1: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def qp_accept_residual(self) -> float:
+        ...
+    @qp_accept_residual.setter
+    def qp_accept_residual(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def qp_max_iterations(self) -> int:
+        ...
+    @qp_max_iterations.setter
+    def qp_max_iterations(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def qp_tolerance(self) -> float:
+        ...
+    @qp_tolerance.setter
+    def qp_tolerance(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def slack_linear(self) -> float:
+        ...
+    @slack_linear.setter
+    def slack_linear(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def slack_quadratic(self) -> float:
+        ...
+    @slack_quadratic.setter
+    def slack_quadratic(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def sqp_iterations(self) -> int:
+        ...
+    @sqp_iterations.setter
+    def sqp_iterations(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def state_weight(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        ...
+    @state_weight.setter
+    def state_weight(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def terminal_tolerance(self) -> float:
+        ...
+    @terminal_tolerance.setter
+    def terminal_tolerance(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def terminal_weight(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        ...
+    @terminal_weight.setter
+    def terminal_weight(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def zero_moment_tolerance(self) -> float:
+        ...
+    @zero_moment_tolerance.setter
+    def zero_moment_tolerance(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class StepReport:
+    """
+    Outcome of one NMPC step: HPIPM status, QP iterations, residual, ok.
+    """
+    def __repr__(self) -> str:
+        ...
+    @property
+    def ok(self) -> bool:
+        ...
+    @property
+    def qp_iterations(self) -> int:
+        ...
+    @property
+    def qp_residual(self) -> float:
+        ...
+    @property
+    def status(self) -> int:
+        ...
+    @property
+    def status_name(self) -> str:
+        ...
+class NmpcSolver:
+    """
+    The multiple-shooting Gauss-Newton NMPC with HPIPM (MODEL.md section 7).
+    
+    NmpcSolver(platform, options=NmpcOptions(), failed=())  -- failed: 0-based rotor indices
+    removed from the controller's model. Real-time iteration: prepare(), feedback(x0), shift();
+    solve(x0, iterations) runs full SQP iterations.
+    """
+    def __init__(self, platform: Platform, options: NmpcOptions = ..., failed: typing.Any = ()) -> None:
+        ...
+    def feedback(self, x0: typing.Any) -> StepReport:
+        """
+        Solve the QP for the measured state x0 and update the guess.
+        """
+    def hover_input(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        Least-norm input holding the reference attitude in hover (n,).
+        """
+    def initialize(self, x0: typing.Any) -> None:
+        """
+        Initial guess: x0 at every stage, the hover input at every stage.
+        """
+    def input(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        First input of the guess (n rotors).
+        """
+    def input_trajectory(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        """
+        (N, n) predicted rotor inputs.
+        """
+    def objective(self) -> float:
+        """
+        Objective of the current guess, slack penalties included.
+        """
+    def prepare(self) -> None:
+        """
+        Linearise at the current guess (before the state is measured).
+        """
+    def set_reference(self, position: typing.Any, attitude: typing.Any) -> None:
+        """
+        Position [m] and attitude eta [rad] to hold.
+        """
+    def shift(self) -> None:
+        """
+        Shift the guess one interval ahead.
+        """
+    def solve(self, x0: typing.Any, iterations: typing.SupportsInt | typing.SupportsIndex = 1) -> StepReport:
+        """
+        Full SQP iterations (prepare + feedback) for x0.
+        """
+    def state_trajectory(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        """
+        (N+1, 12) predicted states.
+        """
+    def zero_moment_basis(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        """
+        Model 1's A (n x rank M).
+        """
+    @property
+    def input_size(self) -> int:
+        """
+        Decision inputs per stage.
+        """
+    @property
+    def options(self) -> NmpcOptions:
+        ...
+    @property
+    def rotor_count(self) -> int:
+        ...
+class SimulationOptions:
+    """
+    Closed-loop simulation options. SimulationOptions(**fields).
+    
+    nmpc                NmpcOptions
+    position_reference  (3,) [m];  attitude_reference (3,) eta_ref [rad]
+    initial_state       (12,) [p, eta, v, omega]
+    duration [s], plant_substeps (plant RK4 steps per control interval)
+    force_noise [N], torque_noise [N m]: std of the Gaussian disturbances drawn every control step; seed
+    failed_rotor (0-based, -1 none), failure_time [s], failure_known (the controller is told),
+    failure_retarget (then hold the most robust hover attitude if the reference is infeasible)
+    position_tolerance [m], attitude_tolerance [rad], settle_time [s]: "reference reached"
+    """
+    failure_known: bool
+    failure_retarget: bool
+    nmpc: NmpcOptions
+    def __init__(self, **kwargs) -> None:
+        ...
+    def validate(self, platform: Platform) -> None:
+        ...
+    @property
+    def attitude_reference(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        ...
+    @attitude_reference.setter
+    def attitude_reference(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def attitude_tolerance(self) -> float:
+        ...
+    @attitude_tolerance.setter
+    def attitude_tolerance(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def duration(self) -> float:
+        ...
+    @duration.setter
+    def duration(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def failed_rotor(self) -> int:
+        ...
+    @failed_rotor.setter
+    def failed_rotor(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def failure_time(self) -> float:
+        ...
+    @failure_time.setter
+    def failure_time(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def force_noise(self) -> float:
+        ...
+    @force_noise.setter
+    def force_noise(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def initial_state(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[12, 1]"]:
+        ...
+    @initial_state.setter
+    def initial_state(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def plant_substeps(self) -> int:
+        ...
+    @plant_substeps.setter
+    def plant_substeps(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def position_reference(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        ...
+    @position_reference.setter
+    def position_reference(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def position_tolerance(self) -> float:
+        ...
+    @position_tolerance.setter
+    def position_tolerance(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def seed(self) -> int:
+        ...
+    @seed.setter
+    def seed(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def settle_time(self) -> float:
+        ...
+    @settle_time.setter
+    def settle_time(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def torque_noise(self) -> float:
+        ...
+    @torque_noise.setter
+    def torque_noise(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class SimulationSummary:
+    """
+    Summary of a closed-loop run (SI units, radians, seconds).
+    """
+    def to_dict(self) -> dict:
+        ...
+    @property
+    def attitude_reference(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        """
+        Attitude reference in force at the end [rad] (changed by a failure retarget).
+        """
+    @property
+    def failed(self) -> bool:
+        ...
+    @property
+    def failure_status(self) -> int:
+        """
+        HPIPM status of the failed step.
+        """
+    @property
+    def failure_time(self) -> float:
+        ...
+    @property
+    def final_attitude_error(self) -> float:
+        """
+        [rad]
+        """
+    @property
+    def final_position_error(self) -> float:
+        """
+        [m]
+        """
+    @property
+    def interrupted(self) -> bool:
+        """
+        The progress callback stopped the run.
+        """
+    @property
+    def message(self) -> str:
+        ...
+    @property
+    def peak_moment(self) -> float:
+        """
+        max |M u| [N m]
+        """
+    @property
+    def peak_zero_moment_residual(self) -> float:
+        """
+        max |A^T u|_inf
+        """
+    @property
+    def reached(self) -> bool:
+        ...
+    @property
+    def retargeted(self) -> bool:
+        ...
+    @property
+    def saturation_fraction(self) -> float:
+        ...
+    @property
+    def solve_time_max(self) -> float:
+        """
+        [s]
+        """
+    @property
+    def solve_time_median(self) -> float:
+        """
+        [s]
+        """
+    @property
+    def solve_time_p99(self) -> float:
+        """
+        [s]
+        """
+    @property
+    def steps(self) -> int:
+        ...
+class SimulationResult:
+    """
+    Time series of a closed-loop run, one row per control step k (time k dt): the measured
+    state, the applied rotor inputs over [k dt, (k+1) dt), their body wrench, |M u|, the solver
+    time [s], HPIPM status and QP iterations. A failed step's row holds its state and status
+    and the last applied input; the run stops there. No value is ever NaN.
+    """
+    @property
+    def final_state(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[12, 1]"]:
+        ...
+    @property
+    def hover_input(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        ...
+    @property
+    def inputs(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        ...
+    @property
+    def moment_norm(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        ...
+    @property
+    def qp_iterations(self) -> typing.Annotated[numpy.typing.NDArray[numpy.int32], "[m, 1]"]:
+        ...
+    @property
+    def solve_time(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        ...
+    @property
+    def states(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        ...
+    @property
+    def status(self) -> typing.Annotated[numpy.typing.NDArray[numpy.int32], "[m, 1]"]:
+        ...
+    @property
+    def summary(self) -> SimulationSummary:
+        ...
+    @property
+    def time(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        ...
+    @property
+    def wrench(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        ...
 def allocation(platform: Platform) -> Allocation:
     """
     Allocation matrices, ranks and decoupling of a platform.
@@ -524,6 +947,10 @@ def analyze(platform: Platform, failures: typing.SupportsInt | typing.SupportsIn
 def analyze_failure(platform: Platform, failed: typing.Any, tilt_grid: typing.SupportsInt | typing.SupportsIndex = 36) -> FailureCase:
     """
     Ranks, hoverability and margin, Z0 and tilt limits with the rotors in `failed` (0-based) off.
+    """
+def attitude_error(eta_a: typing.Any, eta_b: typing.Any) -> float:
+    """
+    Rotation angle [rad] between two attitudes (geodesic on SO(3)).
     """
 def ball_intersection_volume(polytope: Polytope, radius: typing.SupportsFloat | typing.SupportsIndex) -> float:
     """
@@ -549,6 +976,18 @@ def echelon_kernel_basis(A: typing.Any, rel_tol: typing.SupportsFloat | typing.S
     """
     Kernel basis in SageMath's echelon form (first rows the identity), thesis (3.6).
     """
+def euler_rate_matrix(eta: typing.Any) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 3]"]:
+    """
+    W(eta) of thesis (2.38): omega = W(eta) eta_dot.
+    """
+def euler_rates(eta: typing.Any, omega: typing.Any) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+    """
+    eta_dot = W(eta)^-1 omega [rad/s].
+    """
+def euler_rotation(eta: typing.Any) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 3]"]:
+    """
+    R = Rz(psi) Ry(theta) Rx(phi) for eta = [phi, theta, psi] [rad] (body to world).
+    """
 def failure_sets(n: typing.SupportsInt | typing.SupportsIndex, k: typing.SupportsInt | typing.SupportsIndex) -> list[list[int]]:
     """
     All k-subsets of range(n).
@@ -556,6 +995,18 @@ def failure_sets(n: typing.SupportsInt | typing.SupportsIndex, k: typing.Support
 def force_matrix(platform: Platform) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, n]"]:
     """
     F (3, n): column i = c_f,i z_i (2.23).
+    """
+def generated_model_step(platform: Platform, x: typing.Any, wrench: typing.Any, dt: typing.SupportsFloat | typing.SupportsIndex, disturbance: typing.Any = None) -> tuple[typing.Annotated[numpy.typing.NDArray[numpy.float64], "[12, 1]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[12, 12]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[12, 6]"]]:
+    """
+    The CasADi-generated RK4 step used by the NMPC: (x_next, A = dx+/dx (12x12), B = dx+/dwrench (12x6)).
+    """
+def generated_state_derivative(platform: Platform, x: typing.Any, wrench: typing.Any, disturbance: typing.Any = None) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[12, 1]"]:
+    """
+    x_dot from the CasADi-generated model.
+    """
+def hover_attitude(direction: typing.Any, psi: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+    """
+    Attitude eta [rad] with yaw psi whose hover force R^T e3 points along the body direction.
     """
 def hover_force(platform: Platform) -> float:
     """
@@ -605,9 +1056,17 @@ def numerical_rank(A: typing.Any, rel_tol: typing.SupportsFloat | typing.Support
     """
     Singular values above rel_tol times the largest one.
     """
+def qp_status_name(status: typing.SupportsInt | typing.SupportsIndex) -> str:
+    """
+    HPIPM status name: success, max_iter, min_step, nan_sol, incons_eq.
+    """
 def radial_function(polytope: Polytope, direction: typing.Any) -> float:
     """
     max {s >= 0 : s d in P}; NaN when the origin is outside P.
+    """
+def rk4_step(platform: Platform, x: typing.Any, wrench: typing.Any, dt: typing.SupportsFloat | typing.SupportsIndex, disturbance: typing.Any = None) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[12, 1]"]:
+    """
+    One explicit RK4 step of length dt [s] of the C++ plant model, wrench and disturbance held.
     """
 def robust_to_failures(platform: Platform, k: typing.SupportsInt | typing.SupportsIndex) -> bool:
     """
@@ -632,6 +1091,23 @@ def rotated(platform: Platform, R: typing.Annotated[numpy.typing.ArrayLike, nump
 def row_space_basis(A: typing.Any, rel_tol: typing.SupportsFloat | typing.SupportsIndex = 1e-10) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
     """
     Orthonormal basis of Im A^T (columns).
+    """
+def simulate(platform: Platform, options: SimulationOptions = ..., progress: typing.Any = None) -> SimulationResult:
+    """
+    Fly the platform with the NMPC in closed loop (RK4 plant, saturation, noise, rotor failure).
+    
+    progress: optional callable(done, total) called every 100 steps; a false return stops the
+    run (summary.interrupted). Raises ValueError on invalid options; solver failures are
+    reported in result.summary (failed, failure_status = HPIPM's status, message). The GIL is
+    released while it runs; Ctrl-C interrupts it.
+    """
+def state_derivative(platform: Platform, x: typing.Any, wrench: typing.Any, disturbance: typing.Any = None) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[12, 1]"]:
+    """
+    x_dot of MODEL.md section 6 (the C++ plant model).
+    
+    x = [p (m), eta (rad), v (m/s), omega (rad/s, body)]; wrench = [f (N), tau (N m)] in the
+    body frame; disturbance = [f_ext (N, world), tau_ext (N m, body)]. Mass, inertia and g
+    come from the platform.
     """
 def static_hover(platform: Platform, failed: typing.Any = None, certify: bool = False) -> StaticHover:
     """
@@ -684,3 +1160,4 @@ def zonotope_volume(generators: typing.Any) -> float:
 GEOMETRY_TOLERANCE: float = 1e-10
 METRICS: tuple = ('rank_F', 'rank_M', 'rank_W', 'fully_actuated', 'force_volume', 'moment_volume', 'wrench_volume', 'z0_volume', 'z0_volume_thesis', 'z0_vertices', 'level_hover', 'hoverable', 'hover_margin', 'max_force', 'hover_volume', 'cap_volume', 'tilt_max', 'tilt_omni', 'roll_min', 'roll_max', 'pitch_min', 'pitch_max', 'robust1', 'robust2')
 RANK_TOLERANCE: float = 1e-10
+STATE_NAMES: tuple = ('x', 'y', 'z', 'phi', 'theta', 'psi', 'vx', 'vy', 'vz', 'wx', 'wy', 'wz')
