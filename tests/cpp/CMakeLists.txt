@@ -14,3 +14,5 @@ if(TARGET gtmr_nmpc)
   target_link_libraries(gtmr_tests PRIVATE gtmr_nmpc)
 endif()
 catch_discover_tests(gtmr_tests)
+# The whole executable once more: a test name CTest cannot parse must not hide a failure.
+add_test(NAME gtmr_tests_all COMMAND gtmr_tests)

@@ -42,8 +42,9 @@ TEST_CASE("beta = 0 star hexarotor volume is 12 sqrt(3) cos(alpha) sin(alpha)^2"
   }
 }
 
-TEST_CASE("1_n is in Ker M for even-n GTMR; M B = 0; T orthogonal") {
-  for (int n : {2, 4, 6, 8, 12}) {
+TEST_CASE("1_n is in Ker M for every even-n GTMR with n >= 4, M B = 0, T orthogonal") {
+  // n = 2 is the exception: the drag moments of the two rotors do not cancel when beta != 0.
+  for (int n : {4, 6, 8, 12}) {
     GtmrSpec s;
     s.n = n;
     s.alpha = 0.4;
