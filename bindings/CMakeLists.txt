@@ -7,6 +7,7 @@ pybind11_add_module(gtmr_core
   convert.cpp
   bind_geometry.cpp
   bind_analysis.cpp
+  bind_sweep.cpp
 )
 target_link_libraries(gtmr_core PRIVATE gtmr)
 target_compile_options(gtmr_core PRIVATE -Wall -Wextra)

@@ -8,5 +8,6 @@ namespace gtmr_bindings {
 void bind_platform(pybind11::module_& m);  // platform.hpp, allocation.hpp, zonotope.hpp
 void bind_geometry(pybind11::module_& m);  // polytope.hpp, zero_moment.hpp
 void bind_analysis(pybind11::module_& m);  // hover.hpp, failure.hpp, report.hpp
+void bind_sweep(pybind11::module_& m);     // sweep.hpp
 
 }  // namespace gtmr_bindings

@@ -11,4 +11,5 @@ PYBIND11_MODULE(gtmr_core, m) {
   gtmr_bindings::bind_platform(m);
   gtmr_bindings::bind_geometry(m);
   gtmr_bindings::bind_analysis(m);
+  gtmr_bindings::bind_sweep(m);
 }

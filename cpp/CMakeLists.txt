@@ -7,6 +7,7 @@ add_library(gtmr STATIC
   src/hover.cpp
   src/failure.cpp
   src/report.cpp
+  src/sweep.cpp
 )
 target_include_directories(gtmr PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)

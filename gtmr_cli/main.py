@@ -15,6 +15,9 @@ from gtmr_cli.errors import EXIT_USAGE, one_line
 COMMANDS = {
     "analyze": "gtmr_cli.analyze:analyze",
     "polytope": "gtmr_cli.polytope:polytope",
+    "sweep": "gtmr_cli.sweep:sweep",
+    "figures": "gtmr_cli.figures:figures",
+    "optimize": "gtmr_cli.optimize:optimize",
 }
 
 EPILOG = """\b
@@ -22,6 +25,10 @@ Examples:
   gtmr analyze --rotors 6 --alpha 35 --beta 10
   gtmr analyze --platform examples/hexa_tilted.toml --failures 2 --json
   gtmr polytope --rotors 6 --alpha 35 --beta 10 --out fig.png
+  gtmr sweep --rotors 6
+  gtmr sweep --rotors 8 --metric force_volume --alpha 0:90:0.5 --out octo.nc --workers 2
+  gtmr figures --out thesis_figures/
+  gtmr optimize --rotors 6 --objective tilt_omni --require hover --require robust1
 """
 
 

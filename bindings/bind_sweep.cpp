@@ -1,0 +1,189 @@
+// Design-space sweeps (sweep.hpp): the grid, one point, and the threaded engine
+// with the GIL released, progress polled on the calling thread and Ctrl-C
+// (KeyboardInterrupt) cancelling the workers cleanly.
+#include <cmath>
+#include <limits>
+
+#include <pybind11/eigen.h>
+#include <pybind11/functional.h>
+#include <pybind11/stl.h>
+
+#include "bindings.hpp"
+#include "convert.hpp"
+#include "gtmr/sweep.hpp"
+
+namespace py = pybind11;
+using namespace gtmr;
+
+namespace gtmr_bindings {
+
+namespace {
+
+std::vector<SweepAxis> to_axes(const py::object& obj) {
+  std::vector<SweepAxis> axes;
+  py::object items = py::isinstance<py::dict>(obj) ? py::object(obj.attr("items")()) : obj;
+  for (py::handle item : items) {
+    py::sequence pair = py::reinterpret_borrow<py::sequence>(item);
+    if (!py::isinstance<py::sequence>(item) || py::isinstance<py::str>(item) || py::len(pair) != 2)
+      throw py::value_error("axes: expected (name, values) pairs or a dict name -> values");
+    if (!py::isinstance<py::str>(pair[0])) throw py::value_error("axes: axis names must be strings");
+    SweepAxis a;
+    a.name = pair[0].cast<std::string>();
+    const VecX v = to_vector(pair[1], -1, "axis '" + a.name + "' values");
+    a.values.assign(v.data(), v.data() + v.size());
+    axes.push_back(std::move(a));
+  }
+  return axes;
+}
+
+std::vector<std::vector<int>> to_sets(const py::object& obj) {
+  std::vector<std::vector<int>> sets;
+  if (obj.is_none()) return sets;
+  for (py::handle s : obj) {
+    std::vector<int> set;
+    for (py::handle i : s) {
+      if (!py::isinstance<py::int_>(i)) throw py::value_error("failure_sets: expected lists of 0-based rotor indices");
+      set.push_back(i.cast<int>());
+    }
+    sets.push_back(std::move(set));
+  }
+  return sets;
+}
+
+std::vector<int> to_ints(const py::object& obj, const char* name) {
+  std::vector<int> out;
+  if (obj.is_none()) return out;
+  for (py::handle i : obj) {
+    if (!py::isinstance<py::int_>(i)) throw py::value_error(std::string(name) + ": expected 0-based rotor indices");
+    out.push_back(i.cast<int>());
+  }
+  return out;
+}
+
+Mat3 to_inertia(const py::object& inertia, const Mat3& fallback) {
+  if (inertia.is_none()) return fallback;
+  auto a = py::array_t<double, py::array::forcecast>::ensure(inertia);
+  if (a && a.ndim() == 1) return to_vector(inertia, 3, "inertia").asDiagonal();
+  return to_matrix(inertia, 3, 3, "inertia");
+}
+
+py::list axes_list(const SweepGrid& g) {
+  py::list out;
+  for (const SweepAxis& a : g.axes) {
+    Eigen::Map<const VecX> v(a.values.data(), static_cast<Eigen::Index>(a.values.size()));
+    out.append(py::make_tuple(a.name, VecX(v)));
+  }
+  return out;
+}
+
+}  // namespace
+
+void bind_sweep(py::module_& m) {
+  m.attr("SWEEP_AXES") = py::tuple(py::cast(sweep_axis_names()));
+
+  py::class_<SweepGrid>(m, "SweepGrid", R"doc(A Cartesian grid of GTMR parameters and failure sets (sweep.hpp).
+
+axes          : (name, values) pairs or a dict, first axis outermost, last fastest.
+                Names: alpha, beta [rad], rotors, arm_length [m], kappa [N m],
+                thrust_to_weight, failed (indices into failure_sets).
+n, alpha, beta, arm_length, c_f, kappa, u_max, mass, thrust_to_weight, inertia, g:
+                the fixed GTMR parameters (as make_gtmr); an axis overrides its field.
+platform      : a fixed Platform instead of the GTMR (axes thrust_to_weight, failed only).
+failure_sets  : lists of 0-based rotors the 'failed' axis selects from ([] = none).
+failed        : rotors (0-based) off at every point when there is no 'failed' axis.)doc")
+      .def(py::init([](const py::object& axes, int n, double alpha, double beta, double arm_length, double c_f,
+                       double kappa, double u_max, const py::object& mass, double thrust_to_weight,
+                       const py::object& inertia, double g, const py::object& platform, const py::object& failure_sets,
+                       const py::object& failed) {
+             SweepGrid grid;
+             grid.axes = to_axes(axes);
+             GtmrSpec& s = grid.base;
+             s.n = n;
+             s.alpha = alpha;
+             s.beta = beta;
+             s.arm_length = arm_length;
+             s.c_f = c_f;
+             s.kappa = kappa;
+             s.u_max = u_max;
+             s.mass = mass.is_none() ? std::numeric_limits<double>::quiet_NaN() : mass.cast<double>();
+             if (!mass.is_none()) require_positive(s.mass, "mass");
+             s.thrust_to_weight = thrust_to_weight;
+             s.inertia = to_inertia(inertia, s.inertia);
+             s.g = g;
+             if (!platform.is_none()) grid.platform = platform.cast<Platform>();
+             grid.failure_sets = to_sets(failure_sets);
+             grid.failed = to_ints(failed, "failed");
+             validate(grid);
+             return grid;
+           }),
+           py::arg("axes"), py::kw_only(), py::arg("n") = 6, py::arg("alpha") = 0.0, py::arg("beta") = 0.0,
+           py::arg("arm_length") = 1.0, py::arg("c_f") = 1.0, py::arg("kappa") = 0.0, py::arg("u_max") = 1.0,
+           py::arg("mass") = py::none(), py::arg("thrust_to_weight") = 2.0, py::arg("inertia") = py::none(),
+           py::arg("g") = 9.81, py::arg("platform") = py::none(), py::arg("failure_sets") = py::none(),
+           py::arg("failed") = py::none())
+      .def_property_readonly("axes", &axes_list, "[(name, values)] in grid order.")
+      .def_property_readonly("axis_names", [](const SweepGrid& g) {
+        std::vector<std::string> names;
+        for (const SweepAxis& a : g.axes) names.push_back(a.name);
+        return names;
+      })
+      .def_property_readonly("shape", [](const SweepGrid& g) {
+        py::list shape;
+        for (std::size_t s : sweep_shape(g)) shape.append(s);
+        return py::tuple(shape);
+      }, "Length of every axis.")
+      .def_property_readonly("size", &sweep_size, "Number of points.")
+      .def_readonly("failure_sets", &SweepGrid::failure_sets)
+      .def_readonly("failed", &SweepGrid::failed)
+      .def("point", [](const SweepGrid& g, std::size_t index) {
+        SweepPoint p = sweep_point(g, index);
+        return py::make_tuple(p.platform, p.failed);
+      }, py::arg("index"), "(Platform, failed rotors) at flat row-major index `index`.");
+
+  m.def("sweep", [](const SweepGrid& grid, const py::object& metrics, std::size_t begin, const py::object& end,
+                    int threads, int tilt_grid, const py::object& progress, double progress_interval) {
+        SweepOptions o;
+        if (!metrics.is_none()) {
+          if (py::isinstance<py::str>(metrics)) {
+            o.metrics = {metrics.cast<std::string>()};
+          } else {
+            for (py::handle h : metrics) {
+              if (!py::isinstance<py::str>(h)) throw py::value_error("metrics: expected metric names (strings)");
+              o.metrics.push_back(h.cast<std::string>());
+            }
+          }
+        }
+        o.begin = begin;
+        if (!end.is_none()) o.end = end.cast<std::size_t>();
+        o.threads = threads;
+        o.tilt_grid = tilt_grid;
+        o.progress_interval = progress_interval;
+        // Runs on the calling thread with the GIL released by the caller: take it back
+        // to look for Ctrl-C and to call the user's callback; either may raise, which
+        // makes the engine stop its workers and rethrow.
+        const SweepProgress poll = [&progress](std::size_t done, std::size_t total) {
+          py::gil_scoped_acquire gil;
+          if (PyErr_CheckSignals() != 0) throw py::error_already_set();
+          if (!progress.is_none()) progress(done, total);
+          return true;
+        };
+        SweepResult r;
+        {
+          py::gil_scoped_release release;
+          r = sweep(grid, o, poll);
+        }
+        return r.values;
+      },
+      py::arg("grid"), py::arg("metrics") = py::none(), py::arg("begin") = 0, py::arg("end") = py::none(),
+      py::arg("threads") = 0, py::arg("tilt_grid") = 72, py::arg("progress") = py::none(),
+      py::arg("progress_interval") = 0.1,
+      R"doc(Evaluate metrics at the points [begin, end) of a SweepGrid on `threads` C++ threads.
+
+Returns an array (end - begin, len(metrics)) in metric_value() units (SI,
+radians, flags 0/1, NaN where undefined), identical to point-by-point analyze()
+calls. metrics: names (default: all, in METRICS order). progress(done, total)
+is called on this thread every progress_interval seconds and at the end; an
+exception from it (or KeyboardInterrupt) stops the workers and propagates.)doc");
+}
+
+}  // namespace gtmr_bindings

@@ -1,0 +1,274 @@
+"""Heat maps of sweep metrics over (alpha, beta) with the level-hover boundary
+as a black contour (thesis figures 3.4b, 3.5b, 3.7, 3.10, 3.11, 3.14, 3.19).
+
+The boundary is the 0.5 contour of the ``level_hover`` flag when the sweep has
+it; for an even-n GTMR without it, the closed form (3.9) cos(alpha) cos(beta) =
+f_h / (n c_f u_max) is drawn instead (1_n is then in Ker M). A grid with a
+single alpha or beta value is drawn as a curve over the other angle.
+Format by extension: PNG, SVG or PDF.
+"""
+
+from __future__ import annotations
+
+import itertools
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+FIG_SIZE = (6.4, 5.0)
+DPI = 110
+BOUNDARY_COLOR = "black"
+
+
+def pyplot():
+    """matplotlib.pyplot on the non-interactive Agg backend."""
+    import matplotlib
+
+    matplotlib.use("Agg", force=False)
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def _uniform(v: np.ndarray) -> bool:
+    return len(v) < 3 or bool(np.allclose(np.diff(v), v[1] - v[0], rtol=1e-6, atol=1e-9))
+
+
+def _edges(v: np.ndarray) -> np.ndarray:
+    if len(v) == 1:
+        return np.array([v[0] - 0.5, v[0] + 0.5])
+    mid = (v[:-1] + v[1:]) / 2
+    return np.concatenate([[2 * v[0] - mid[0]], mid, [2 * v[-1] - mid[-1]]])
+
+
+def hover_threshold(ds, sel: dict) -> float | None:
+    """f_h / (n c_f u_max) of an even-n GTMR at a selection (None when (3.9) does not apply)."""
+    def get(name: str) -> float | None:
+        if name in sel:
+            return float(sel[name])
+        return float(ds.attrs[name]) if name in ds.attrs else None
+
+    if "GTMR" not in str(ds.attrs.get("platform", "")) or "failed" in ds.dims:
+        return None
+    if str(ds.attrs.get("failed", "none")) != "none":
+        return None
+    n = get("rotors") if "rotors" in sel else get("n")
+    cf, um = get("c_f"), get("u_max")
+    if n is None or cf is None or um is None or int(n) % 2:
+        return None
+    twr = get("thrust_to_weight")
+    if twr is not None:
+        return 1.0 / twr
+    mass, g = get("mass"), get("g")
+    return None if mass is None or g is None else mass * g / (n * cf * um)
+
+
+def _boundary_field(ds, sel: dict) -> np.ndarray | None:
+    """A (beta, alpha) field whose 0.5 contour is the level-hover boundary, or None."""
+    if ds.sizes.get("alpha", 1) < 2 or ds.sizes.get("beta", 1) < 2:
+        return None
+    if "level_hover" in ds:
+        lh = (ds["level_hover"].sel(sel) if sel else ds["level_hover"]).transpose("beta", "alpha").values
+        field = np.asarray(lh, dtype=float)
+    else:
+        t = hover_threshold(ds, sel)
+        if t is None:
+            return None
+        A, B = np.meshgrid(np.radians(ds["alpha"].values.astype(float)), np.radians(ds["beta"].values.astype(float)))
+        field = (np.cos(A) * np.cos(B) >= t).astype(float)
+    if not (np.nanmin(field) < 0.5 < np.nanmax(field)):
+        return None
+    return field
+
+
+def _limits(z: np.ma.MaskedArray) -> tuple:
+    if z.count() == 0:
+        return 0.0, 1.0
+    lo, hi = float(z.min()), float(z.max())
+    if hi - lo <= 1e-12 * max(1.0, abs(hi)):
+        return lo - 0.5, hi + 0.5
+    return lo, hi
+
+
+class HeatmapCanvas:
+    """One figure reused for every metric at a selection: the axes, the colour bar and the
+    boundary contour are laid out once (fixed positions, no tight_layout), so each further
+    heat map costs only the image update and the file encoding."""
+
+    def __init__(self, ds, sel: dict | None = None, *, boundary: bool = True, cmap: str = "viridis"):
+        plt = pyplot()
+        self.ds, self.sel = ds, dict(sel or {})
+        self.fig = plt.figure(figsize=FIG_SIZE, dpi=DPI)
+        self.ax = self.fig.add_axes((0.11, 0.10, 0.67, 0.78))
+        self.cax = self.fig.add_axes((0.81, 0.10, 0.03, 0.78))
+        a, b = ds["alpha"].values.astype(float), ds["beta"].values.astype(float)
+        cm = plt.get_cmap(cmap).copy()
+        cm.set_bad("0.85")
+        blank = np.ma.masked_all((len(b), len(a)))
+        if _uniform(a) and _uniform(b):
+            ea, eb = _edges(a), _edges(b)
+            self.image = self.ax.imshow(blank, origin="lower", extent=(ea[0], ea[-1], eb[0], eb[-1]), aspect="auto",
+                                        cmap=cm, interpolation="nearest")
+        else:
+            self.image = self.ax.pcolormesh(_edges(a), _edges(b), blank, cmap=cm, shading="flat")
+        self.colorbar = self.fig.colorbar(self.image, cax=self.cax)
+        field = _boundary_field(ds, self.sel) if boundary else None
+        self.has_boundary = field is not None
+        if field is not None:
+            self.ax.contour(a, b, field, levels=[0.5], colors=BOUNDARY_COLOR, linewidths=1.3)
+        self.ax.set_xlabel("alpha [deg]")
+        self.ax.set_ylabel("beta [deg]")
+        self.title = self.ax.set_title("", fontsize=9)
+
+    def draw(self, name: str, path: str | Path, title: str | None = None) -> Path:
+        var = self.ds[name].sel(self.sel) if self.sel else self.ds[name]
+        z = np.ma.masked_invalid(np.asarray(var.transpose("beta", "alpha").values, dtype=float))
+        self.image.set_array(z) if not hasattr(self.image, "set_data") else self.image.set_data(z)
+        self.image.set_clim(*_limits(z))
+        unit = self.ds[name].attrs.get("units", "")
+        self.colorbar.set_label(f"{name} [{unit}]" if unit and unit != "1" else name)
+        self.title.set_text(title if title is not None else default_title(self.ds, name, self.sel))
+        out = Path(path)
+        save(self.fig, out)
+        return out
+
+    def close(self) -> None:
+        pyplot().close(self.fig)
+
+
+def save(fig, path: Path) -> None:
+    """savefig with fast PNG compression (the default zlib level dominates the time)."""
+    if path.suffix.lower() == ".png":
+        fig.savefig(path, pil_kwargs={"compress_level": 1})
+    else:
+        fig.savefig(path)
+
+
+def default_title(ds, name: str, sel: dict) -> str:
+    desc = ds[name].attrs.get("description", name)
+    where = _selection_text(sel)
+    head = ds.attrs.get("title", "")
+    return f"{name}: {desc}\n{head}" + (f", {where}" if where else "")
+
+
+def _selection_text(sel: dict) -> str:
+    return ", ".join(f"{k} = {v}" for k, v in sel.items())
+
+
+def plot_curve(ds, name: str, path: str | Path, sel: dict | None = None, *, title: str | None = None,
+               boundary: bool = True) -> Path:
+    """Metric `name` over the one angle that varies (alpha or beta); no level hover shaded."""
+    plt = pyplot()
+    sel = sel or {}
+    fig = plt.figure(figsize=FIG_SIZE, dpi=DPI)
+    ax = fig.add_axes((0.13, 0.11, 0.82, 0.77))
+    try:
+        along = "alpha" if ds.sizes.get("alpha", 1) > 1 else "beta"
+        var = ds[name].sel(sel) if sel else ds[name]
+        x = ds[along].values.astype(float)
+        y = np.asarray(var.squeeze().values, dtype=float).ravel()
+        ax.plot(x, y, color="C0")
+        if boundary and "level_hover" in ds:
+            lh = np.asarray((ds["level_hover"].sel(sel) if sel else ds["level_hover"]).values, dtype=float).ravel()
+            if (lh < 0.5).any():
+                ax.fill_between(x, 0, 1, where=lh < 0.5, color="0.85", transform=ax.get_xaxis_transform(),
+                                label="no level hover")
+                ax.legend(loc="best")
+        unit = ds[name].attrs.get("units", "")
+        ax.set_xlabel(f"{along} [deg]")
+        ax.set_ylabel(f"{name} [{unit}]" if unit and unit != "1" else name)
+        ax.grid(True, alpha=0.3)
+        other = "beta" if along == "alpha" else "alpha"
+        fixed = {other: ds[other].values.item()} if other in ds.dims else {}
+        ax.set_title(title if title is not None else default_title(ds, name, {**sel, **fixed}), fontsize=9)
+        out = Path(path)
+        save(fig, out)
+    finally:
+        plt.close(fig)
+    return out
+
+
+def plot_metric(ds, name: str, path: str | Path, sel: dict | None = None, *, title: str | None = None,
+                boundary: bool = True) -> Path:
+    """One figure of metric `name`: a heat map over (alpha, beta) with the level-hover boundary,
+    or a curve when one of the angles is fixed."""
+    if ds.sizes.get("alpha", 1) > 1 and ds.sizes.get("beta", 1) > 1:
+        canvas = HeatmapCanvas(ds, sel, boundary=boundary)
+        try:
+            return canvas.draw(name, path, title)
+        finally:
+            canvas.close()
+    return plot_curve(ds, name, path, sel, title=title, boundary=boundary)
+
+
+def _outer_selections(ds) -> list:
+    outer = [d for d in ds.dims if d not in ("alpha", "beta")]
+    values = [ds[d].values.tolist() for d in outer]
+    return [dict(zip(outer, combo)) for combo in itertools.product(*values)]
+
+
+def _file_stem(name: str, sel: dict) -> str:
+    parts = [name] + [f"{k}-{str(v).replace(',', '+')}" for k, v in sel.items()]
+    return "__".join(parts)
+
+
+def write_heatmaps(ds, directory: str | Path, *, fmt: str = "png", metrics: Sequence[str] | None = None,
+                   quiet: bool = True, max_files: int = 2000) -> list:
+    """One figure per metric (and per combination of the other dimensions) in `directory`,
+    written atomically; returns the paths."""
+    from gtmr_cli.grid_io import atomic_file
+
+    d = Path(directory)
+    d.mkdir(parents=True, exist_ok=True)
+    names = list(metrics) if metrics is not None else list(ds.data_vars)
+    sels = _outer_selections(ds)
+    jobs = [(n, s) for s in sels for n in names]
+    if len(jobs) > max_files:
+        import click
+
+        click.echo(f"gtmr: note: {len(jobs)} heat maps requested; drawing the first {max_files}", err=True)
+        jobs = jobs[:max_files]
+    bar = None
+    if not quiet and len(jobs) > 4:
+        import sys
+
+        import click
+
+        bar = click.progressbar(length=len(jobs), label="heat maps", file=sys.stderr, show_pos=True, width=32)
+        bar.__enter__()
+    paths = []
+    two_d = ds.sizes.get("alpha", 1) > 1 and ds.sizes.get("beta", 1) > 1
+    canvas = None
+    try:
+        for name, sel in jobs:
+            target = d / f"{_file_stem(name, sel)}.{fmt}"
+            with atomic_file(target) as tmp:
+                if two_d:
+                    if canvas is None or canvas.sel != sel:
+                        if canvas is not None:
+                            canvas.close()
+                        canvas = HeatmapCanvas(ds, sel)
+                    canvas.draw(name, tmp)
+                else:
+                    plot_curve(ds, name, tmp, sel)
+            paths.append(target)
+            if bar is not None:
+                bar.update(1)
+    finally:
+        if canvas is not None:
+            canvas.close()
+        if bar is not None:
+            bar.__exit__(None, None, None)
+    return paths
+
+
+def heatmap_figure(ds, name: str, path: str | Path, *, sel: dict | None = None, alpha_range: Any = None,
+                   title: str | None = None, boundary: bool = True) -> Path:
+    """A heat map of `name` restricted to an alpha range [deg] (thesis figures over alpha >= 0)."""
+    if alpha_range is not None:
+        lo, hi = alpha_range
+        ds = ds.sel(alpha=slice(lo - 1e-9, hi + 1e-9))
+    return plot_metric(ds, name, path, sel, title=title, boundary=boundary)
+
