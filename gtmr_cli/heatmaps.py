@@ -104,8 +104,7 @@ class HeatmapCanvas:
         self.ax = self.fig.add_axes((0.11, 0.10, 0.67, 0.78))
         self.cax = self.fig.add_axes((0.81, 0.10, 0.03, 0.78))
         a, b = ds["alpha"].values.astype(float), ds["beta"].values.astype(float)
-        cm = plt.get_cmap(cmap).copy()
-        cm.set_bad("0.85")
+        cm = plt.get_cmap(cmap).with_extremes(bad="0.85")
         blank = np.ma.masked_all((len(b), len(a)))
         if _uniform(a) and _uniform(b):
             ea, eb = _edges(a), _edges(b)

@@ -1,0 +1,283 @@
+"""``gtmr figures``: regenerate every figure of thesis chapter 3 - the heat maps
+over (alpha, beta) from exact sweeps and the 3-D polytopes from the static
+analysis - and an ``index.html`` that shows each with its caption, the
+parameters used and the thesis figure it reproduces.
+
+Every figure uses the normalised model of MODEL.md section 8 (l = 1, c_f =
+u_max = 1, kappa = 0, TWR = 2, so f_h = n / 2). The thesis computed some of
+these quantities approximately; the figures here are exact (the thesis's
+inner approximation of Z0 has its own figure for comparison).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import html
+import math
+import os
+import time
+from collections.abc import Sequence
+from pathlib import Path
+
+import click
+import gtmr_core
+import numpy as np
+
+from gtmr_cli import __version__
+from gtmr_cli.errors import UserError
+from gtmr_cli.grid_io import atomic_file
+
+# The sweeps behind the heat maps: rotor count and the metrics they need.
+SWEEPS = {
+    "hexa": (6, ["force_volume", "z0_volume", "z0_volume_thesis", "level_hover", "hover_volume", "cap_volume",
+                 "tilt_max", "tilt_omni"]),
+    "octo": (8, ["force_volume"]),
+}
+FULL = (-90.0, 90.0)
+HALF = (0.0, 90.0)
+
+
+@dataclasses.dataclass(frozen=True)
+class Figure:
+    """One entry of the figure index."""
+
+    name: str         # file stem
+    thesis: str       # the thesis figure it reproduces ("" for figures the thesis did not have)
+    caption: str
+    kind: str         # "heatmap", "polytope" or "tilt"
+    n: int = 6
+    metric: str = ""
+    sweep: str = ""
+    alpha_range: tuple = FULL
+    alpha: float = 35.0   # deg, for single-platform figures
+    beta: float = 10.0
+    zonotope: bool = True
+    z0: bool = True
+    hover_plane: bool = False
+    hover_sphere: bool = False
+
+    def parameters(self, step: float) -> str:
+        common = "l = 1 m, c_f = u_max = 1, kappa = 0, TWR = 2"
+        if self.kind == "heatmap":
+            lo, hi = self.alpha_range
+            return (f"n = {self.n}, alpha {lo:g}..{hi:g} deg, beta -90..90 deg, step {step:g} deg, "
+                    f"metric {self.metric}; {common}; black contour: level-hover boundary")
+        parts = [f"n = {self.n}, alpha = {self.alpha:g} deg, beta = {self.beta:g} deg; {common}"]
+        if self.kind == "polytope":
+            shown = [s for s, on in (("force zonotope F U", self.zonotope), ("zero-moment set Z0", self.z0),
+                                     ("hover plane f_z = f_h", self.hover_plane),
+                                     ("sphere |f| = f_h", self.hover_sphere)) if on]
+            parts.append("shows " + ", ".join(shown))
+        return "; ".join(parts)
+
+
+FIGURES = [
+    Figure("fig3_4a_hexa_zonotope", "3.4a", "Force zonotope F U of the hexarotor (alpha = 35, beta = 10 deg): "
+           "every force the rotors can produce, moments ignored.", "polytope", z0=False),
+    Figure("fig3_4b_hexa_force_volume", "3.4b", "Volume of the force zonotope of the hexarotor over (alpha, beta): "
+           "six peaks, as many as rotors.", "heatmap", metric="force_volume", sweep="hexa"),
+    Figure("fig3_5a_octo_zonotope", "3.5a", "Force zonotope of the octorotor (alpha = 35, beta = 10 deg).",
+           "polytope", n=8, z0=False),
+    Figure("fig3_5b_octo_force_volume", "3.5b", "Volume of the force zonotope of the octorotor over (alpha, beta): "
+           "eight peaks.", "heatmap", n=8, metric="force_volume", sweep="octo"),
+    Figure("fig3_6a_hexa_z0", "3.6a", "Zero-moment force polytope Z0 (exact) of the hexarotor with "
+           "alpha = 34, beta = 10 deg: the forces producible without any moment.", "polytope", alpha=34.0,
+           zonotope=False),
+    Figure("fig3_6b_hexa_z0_in_zonotope", "3.6b", "Z0 inside the force zonotope (alpha = 34, beta = 10 deg); "
+           "vol Z0 / vol Z = 0.6916 exactly (the thesis's approximation gave 66 %).", "polytope", alpha=34.0),
+    Figure("fig3_7_hexa_z0_volume", "3.7", "Exact volume of the zero-moment polytope Z0 over alpha in [0, 90] deg "
+           "and beta in [-90, 90] deg.", "heatmap", metric="z0_volume", sweep="hexa", alpha_range=HALF),
+    Figure("fig3_7_thesis_hexa_z0_volume_thesis", "3.7", "The thesis's inner approximation of vol Z0 "
+           "((3.6)-(3.8)) over the same range, for comparison with the exact map.", "heatmap",
+           metric="z0_volume_thesis", sweep="hexa", alpha_range=HALF),
+    Figure("fig3_8_hexa_hover_plane", "3.8", "Force zonotope and Z0 with the hover plane f_z = f_h "
+           "(alpha = 35, beta = 10 deg).", "polytope", hover_plane=True),
+    Figure("fig3_9a_hexa_hover_possible", "3.9a", "Z0 reaches above the hover plane: level hover possible "
+           "(alpha = 35, beta = 10 deg).", "polytope", zonotope=False, hover_plane=True),
+    Figure("fig3_9b_hexa_hover_impossible", "3.9b", "Z0 stays below the hover plane: no level hover "
+           "(alpha = 60, beta = 10 deg).", "polytope", alpha=60.0, zonotope=False, hover_plane=True),
+    Figure("fig3_10_hexa_force_volume_boundary", "3.10", "Force-zonotope volume with the level-hover boundary: "
+           "most of the volume peaks lie outside the hoverable region.", "heatmap", metric="force_volume",
+           sweep="hexa", alpha_range=HALF),
+    Figure("fig3_11_hexa_z0_volume_boundary", "3.11", "Zero-moment volume with the level-hover boundary.",
+           "heatmap", metric="z0_volume", sweep="hexa"),
+    Figure("fig3_14_hexa_hover_volume", "3.14", "Hover volume vol(Z0 with f_z >= f_h), exact (the thesis used a "
+           "pyramid approximation), with the level-hover boundary.", "heatmap", metric="hover_volume",
+           sweep="hexa"),
+    Figure("fig3_15a_hexa_low_alpha_zonotope", "3.15a", "Force zonotope with a small sideways tilt "
+           "(alpha = 10, beta = 40 deg).", "polytope", alpha=10.0, beta=40.0, z0=False),
+    Figure("fig3_15b_hexa_low_alpha_z0", "3.15b", "Z0 with alpha = 10, beta = 40 deg: very narrow.", "polytope",
+           alpha=10.0, beta=40.0, zonotope=False),
+    Figure("fig3_15c_hexa_low_alpha_both", "3.15c", "Both sets with alpha = 10, beta = 40 deg.", "polytope",
+           alpha=10.0, beta=40.0),
+    Figure("fig3_16_hexa_hover_sphere", "3.16", "Z0 with the sphere |f| = f_h: the forces that hold the platform "
+           "up at some attitude lie outside it (alpha = 35, beta = 10 deg).", "polytope", zonotope=False,
+           hover_sphere=True),
+    Figure("fig3_16_hexa_cap_volume", "3.16", "Cap volume vol(Z0 outside the f_h ball), the quantity thesis "
+           "section 3.4.2 left unaddressed, over (alpha, beta).", "heatmap", metric="cap_volume", sweep="hexa"),
+    Figure("fig3_17_hexa_tilt_polar", "3.17", "Exact tilt curve delta_max(psi): how far the hexarotor can hover "
+           "tilted toward each azimuth (alpha = 35, beta = 10 deg).", "tilt"),
+    Figure("fig3_19_hexa_tilt_max", "3.19", "Largest hover tilt tilt_max over (alpha, beta), exact, with the "
+           "level-hover boundary.", "heatmap", metric="tilt_max", sweep="hexa"),
+    Figure("fig3_19_omni_hexa_tilt_omni", "3.19", "Tilt reachable toward every azimuth, tilt_omni, over "
+           "(alpha, beta) (the thesis's delta; its maximum is the design that tilts best in every direction).",
+           "heatmap", metric="tilt_omni", sweep="hexa"),
+]
+
+
+def _platform(fig: Figure) -> gtmr_core.Platform:
+    return gtmr_core.make_gtmr(fig.n, math.radians(fig.alpha), math.radians(fig.beta))
+
+
+def _title(fig: Figure) -> str:
+    prefix = f"Thesis figure {fig.thesis}" if fig.thesis else "New figure"
+    if fig.kind == "heatmap":
+        info = gtmr_core.metric_info(fig.metric)
+        return f"{prefix}: {fig.metric}, n = {fig.n}, TWR = 2\n{info.description}"
+    return f"{prefix}: n = {fig.n}, alpha = {fig.alpha:g} deg, beta = {fig.beta:g} deg"
+
+
+def run_sweeps(step: float, needed: set, *, threads: int = 0, quiet: bool = True) -> dict:
+    """The sweep datasets the heat maps need, over [-90, 90]^2 at `step` degrees."""
+    from gtmr_cli.sweep import gtmr_plan, run_sweep, to_dataset
+
+    grid = np.round(np.arange(-90.0, 90.0 + 1e-9, step), 10)
+    out = {}
+    for key in sorted(needed):
+        n, metrics = SWEEPS[key]
+        plan = gtmr_plan(n, alpha=grid, beta=grid, metrics=metrics)
+        run = run_sweep(plan, threads=threads, quiet=quiet, label=f"sweep n = {n}")
+        out[key] = to_dataset(plan, run.values)
+    return out
+
+
+def render(fig: Figure, path: Path, datasets: dict) -> None:
+    """Draw one figure to `path` (format by extension), atomically."""
+    if fig.kind == "heatmap":
+        from gtmr_cli.heatmaps import heatmap_figure
+
+        with atomic_file(path) as tmp:
+            heatmap_figure(datasets[fig.sweep], fig.metric, tmp, alpha_range=fig.alpha_range, title=_title(fig))
+        return
+    from gtmr_cli.polytope import plot_polytopes, plot_tilt_polar
+
+    platform = _platform(fig)
+    if fig.kind == "tilt":
+        plot_tilt_polar(platform, path, title=_title(fig))
+    else:
+        plot_polytopes(platform, path, zonotope=fig.zonotope, z0=fig.z0, hover_plane=fig.hover_plane,
+                       hover_sphere=fig.hover_sphere, title=_title(fig))
+    _readable(path)
+
+
+def _readable(path: Path) -> None:
+    """The permissions open() would give (temporary files are created 0600)."""
+    mask = os.umask(0)
+    os.umask(mask)
+    os.chmod(path, 0o666 & ~mask)
+
+
+def index_html(entries: Sequence[tuple], step: float) -> str:
+    """The figure index: one card per figure with its caption, parameters and thesis figure."""
+    cards = []
+    for fig, file in entries:
+        thesis = f"Thesis figure {html.escape(fig.thesis)}" if fig.thesis else "New (not in the thesis)"
+        src = html.escape(file.name)
+        media = (f'<object data="{src}" type="application/pdf" width="100%" height="420"></object>'
+                 if file.suffix == ".pdf" else f'<img src="{src}" alt="{html.escape(fig.caption)}">')
+        cards.append(f"""  <figure id="{html.escape(fig.name)}">
+    <a href="{src}">{media}</a>
+    <figcaption><b>{thesis}.</b> {html.escape(fig.caption)}<br>
+      <span class="params">{html.escape(fig.parameters(step))}</span></figcaption>
+  </figure>""")
+    body = "\n".join(cards)
+    return f"""<!DOCTYPE html>
+<html lang="en">
+<head>
+<meta charset="utf-8">
+<title>gtmr - thesis chapter 3 figures</title>
+<style>
+  body {{ font-family: sans-serif; margin: 1.5em; color: #222; }}
+  .grid {{ display: grid; grid-template-columns: repeat(auto-fill, minmax(420px, 1fr)); gap: 1.2em; }}
+  figure {{ margin: 0; border: 1px solid #ddd; padding: 0.6em; background: #fafafa; }}
+  img {{ width: 100%; height: auto; }}
+  figcaption {{ font-size: 0.9em; margin-top: 0.4em; }}
+  .params {{ color: #555; font-size: 0.85em; }}
+</style>
+</head>
+<body>
+<h1>Static analysis figures (thesis chapter 3)</h1>
+<p>Regenerated by <code>gtmr figures</code> (gtmr {html.escape(__version__)}) with the exact static analysis:
+normalised model of MODEL.md section 8, angles in degrees, heat maps at {step:g} deg steps with the
+level-hover boundary as a black contour. {len(entries)} figures.</p>
+<div class="grid">
+{body}
+</div>
+</body>
+</html>
+"""
+
+
+def write_figures(out_dir: str | Path, *, step: float = 1.0, fmt: str = "png", threads: int = 0,
+                  quiet: bool = True, only: Sequence[str] | None = None) -> list:
+    """Every figure of FIGURES (or those named in `only`) into `out_dir`, plus index.html;
+    returns [(Figure, path)]."""
+    d = Path(out_dir)
+    entries = [f for f in FIGURES if not only or f.name in only]
+    needed = {f.sweep for f in entries if f.kind == "heatmap"}
+    datasets = run_sweeps(step, needed, threads=threads, quiet=quiet)
+    d.mkdir(parents=True, exist_ok=True)
+    written = []
+    bar = None
+    if not quiet:
+        import sys
+
+        bar = click.progressbar(length=len(entries), label="figures", file=sys.stderr, show_pos=True, width=32)
+        bar.__enter__()
+    try:
+        for fig in entries:
+            path = d / f"{fig.name}.{fmt}"
+            render(fig, path, datasets)
+            written.append((fig, path))
+            if bar is not None:
+                bar.update(1)
+    finally:
+        if bar is not None:
+            bar.__exit__(None, None, None)
+    with atomic_file(d / "index.html") as tmp:
+        tmp.write_text(index_html(written, step), encoding="utf-8")
+    return written
+
+
+@click.command(epilog="""\b
+Examples:
+  gtmr figures --out thesis_figures/
+  gtmr figures --out figs/ --format svg --step 0.5
+""")
+@click.option("--out", "out_dir", type=click.Path(file_okay=False), default="gtmr_figures", show_default=True,
+              help="Directory for the figures and index.html (created if missing).")
+@click.option("--step", type=click.FloatRange(0.05, 30.0), default=1.0, show_default=True,
+              help="Grid step of the heat maps [deg].")
+@click.option("--format", "fmt", type=click.Choice(["png", "svg", "pdf"]), default="png", show_default=True,
+              help="Figure file format.")
+@click.option("--only", multiple=True, metavar="NAME", help="Only this figure (file stem; repeatable).")
+@click.option("--threads", type=click.IntRange(0, 1024), default=0, help="C++ threads (0: all cores).")
+@click.option("--quiet", "-q", is_flag=True, help="No progress bars and no summary.")
+def figures(out_dir, step, fmt, only, threads, quiet):
+    """Regenerate every figure of thesis chapter 3 (heat maps and 3-D polytopes)
+    and an index.html with one caption each, the parameters used and the
+    thesis figure it reproduces."""
+    d = Path(out_dir)
+    parent = d.parent if str(d.parent) else Path(".")
+    if not parent.is_dir():
+        raise UserError(f"--out {d}: directory {parent} does not exist")
+    if d.exists() and not d.is_dir():
+        raise UserError(f"--out {d}: exists and is not a directory")
+    names = {f.name for f in FIGURES}
+    for n in only:
+        if n not in names:
+            raise UserError(f"--only {n}: unknown figure; expected one of {', '.join(sorted(names))}")
+    t0 = time.perf_counter()
+    written = write_figures(d, step=step, fmt=fmt, threads=threads, quiet=quiet, only=list(only))
+    if not quiet:
+        click.echo(f"wrote {len(written)} figures and {d / 'index.html'} in {time.perf_counter() - t0:.1f} s")

@@ -1,0 +1,380 @@
+"""Design-space sweeps: the engine against point-by-point analyze() calls, the
+thesis's peak counts, the files (NetCDF, CSV, zarr), the command line and its
+errors, and interrupting and resuming a sweep."""
+
+from __future__ import annotations
+
+import math
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import gtmr_core
+import numpy as np
+import pytest
+import xarray as xr
+from click.testing import CliRunner
+from scipy import ndimage
+
+from gtmr_cli.grid_io import open_grid
+from gtmr_cli.main import cli
+from gtmr_cli.sweep import build_plan, gtmr_plan, run_sweep, to_dataset
+
+ALL = list(gtmr_core.METRICS)
+
+
+def run(*args: str):
+    """Invoke `gtmr ARGS...` in-process; returns click's Result (exit_code, stdout, stderr)."""
+    return CliRunner().invoke(cli, list(args))
+
+
+def same(a: np.ndarray, b: np.ndarray) -> bool:
+    """Bitwise-equal arrays, NaN equal to NaN."""
+    return a.shape == b.shape and bool(np.all((a == b) | (np.isnan(a) & np.isnan(b))))
+
+
+def analyze_point(n: int, alpha_deg: float, beta_deg: float, metrics=ALL, **kw) -> np.ndarray:
+    p = gtmr_core.make_gtmr(n, math.radians(alpha_deg), math.radians(beta_deg), **kw)
+    r = gtmr_core.analyze(p, metrics=metrics)
+    return np.array([r.metric(m) for m in metrics])
+
+
+# ---------------------------------------------------------------------------------------------
+# Engine
+
+
+def test_small_sweep_equals_point_by_point_calls():
+    alphas, betas = [-60.0, -10.0, 0.0, 35.0, 80.0], [-45.0, 0.0, 10.0, 70.0]
+    grid = gtmr_core.SweepGrid([("alpha", np.radians(alphas)), ("beta", np.radians(betas))], n=6)
+    values = gtmr_core.sweep(grid, threads=2)
+    assert values.shape == (20, len(ALL))
+    expected = np.array([analyze_point(6, a, b) for a in alphas for b in betas])
+    assert same(values, expected)
+
+
+def test_sweep_over_rotors_kappa_twr_and_failures_equals_point_calls():
+    sets = [[], [0], [1, 3]]
+    axes = [("rotors", [4, 6]), ("kappa", [0.0, 0.05]), ("thrust_to_weight", [1.5, 3.0]),
+            ("failed", [0, 1, 2]), ("alpha", np.radians([20.0, 40.0])), ("beta", np.radians([-5.0, 15.0]))]
+    metrics = ["z0_volume", "hover_margin", "tilt_omni", "robust1"]
+    grid = gtmr_core.SweepGrid(axes, n=6, arm_length=0.5, failure_sets=sets)
+    values = gtmr_core.sweep(grid, metrics, threads=3)
+    assert grid.shape == (2, 2, 2, 3, 2, 2)
+    k = 0
+    for n in (4, 6):
+        for kappa in (0.0, 0.05):
+            for twr in (1.5, 3.0):
+                for s in sets:
+                    for a in (20.0, 40.0):
+                        for b in (-5.0, 15.0):
+                            p = gtmr_core.make_gtmr(n, math.radians(a), math.radians(b), arm_length=0.5,
+                                                    kappa=kappa, thrust_to_weight=twr)
+                            r = gtmr_core.analyze(p, metrics=metrics, failed=s or None)
+                            assert same(values[k], np.array([r.metric(m) for m in metrics])), (n, kappa, twr, s, a, b)
+                            k += 1
+
+
+def test_chunks_and_threads_give_identical_numbers():
+    plan = gtmr_plan(6, alpha=np.arange(-90, 91, 20.0), beta=np.arange(-90, 91, 30.0), chunk_rows=2)
+    whole = gtmr_core.sweep(plan.grid(), plan.metrics, threads=1)
+    parts = np.vstack([gtmr_core.sweep(plan.grid(), plan.metrics, b, e, threads=2) for b, e in plan.chunks()])
+    assert len(plan.chunks()) == 5
+    assert same(whole, parts)
+
+
+def test_progress_callback_and_cancellation():
+    grid = gtmr_core.SweepGrid([("alpha", np.radians(np.arange(0, 90, 2.0))), ("beta", [0.1, 0.2])], n=6)
+    seen = []
+    gtmr_core.sweep(grid, ["z0_volume"], progress=lambda d, t: seen.append((d, t)), progress_interval=0.001)
+    assert seen[-1] == (grid.size, grid.size)
+    assert all(a[0] <= b[0] for a, b in zip(seen, seen[1:]))
+
+    class Stop(Exception):
+        pass
+
+    def stop(done, total):
+        raise Stop
+
+    with pytest.raises(Stop):
+        gtmr_core.sweep(grid, ALL, progress=stop, progress_interval=0.001)
+    # The engine is usable again right after (no worker left running).
+    assert gtmr_core.sweep(grid, ["force_volume"], 0, 3).shape == (3, 1)
+
+
+def test_grid_validation_raises_value_error():
+    with pytest.raises(ValueError, match="sweep axis 'gamma'"):
+        gtmr_core.SweepGrid([("gamma", [1.0])])
+    with pytest.raises(ValueError, match="rotors = 2.5"):
+        gtmr_core.SweepGrid([("rotors", [2.5])])
+    with pytest.raises(ValueError, match="metric 'volume'"):
+        gtmr_core.sweep(gtmr_core.SweepGrid([("alpha", [0.1])]), ["volume"])
+
+
+@pytest.mark.parametrize("n", [6, 8])
+def test_force_volume_map_has_one_maximum_per_rotor(n):
+    """Thesis 3.2: over [-90, 90]^2 the hexarotor's volume map has 6 peaks, the octorotor's 8."""
+    deg = np.arange(-90.0, 91.0)
+    grid = gtmr_core.SweepGrid([("alpha", np.radians(deg)), ("beta", np.radians(deg))], n=n)
+    v = gtmr_core.sweep(grid, ["force_volume"])[:, 0].reshape(181, 181)
+    local_max = (v == ndimage.maximum_filter(v, size=3, mode="constant", cval=-np.inf)) & (v > 0)
+    peaks = np.argwhere(local_max)
+    assert len(peaks) == n
+    # They sit on a ring, n-fold symmetric: all equally high.
+    heights = v[local_max]
+    assert np.ptp(heights) < 1e-3 * heights.max()
+
+
+# ---------------------------------------------------------------------------------------------
+# Files
+
+
+@pytest.fixture(scope="module")
+def small_nc(tmp_path_factory):
+    """A small every-metric sweep written by the command line."""
+    d = tmp_path_factory.mktemp("sweep")
+    out = d / "hexa.nc"
+    r = run("sweep", "--rotors", "6", "--alpha", "-60:60:5", "--beta", "-30:30:10", "--out", str(out), "--no-plots")
+    assert r.exit_code == 0, r.output + r.stderr
+    return out, r
+
+
+def test_netcdf_has_degrees_units_and_descriptions(small_nc):
+    out, _ = small_nc
+    ds = xr.open_dataset(out)
+    assert list(ds.dims) == ["alpha", "beta"]
+    assert ds.alpha.attrs["units"] == "deg" and ds.beta.attrs["units"] == "deg"
+    assert ds.alpha.values[0] == -60 and ds.alpha.values[-1] == 60 and len(ds.alpha) == 25
+    assert set(ds.data_vars) == set(ALL)
+    for name in ALL:
+        info = gtmr_core.metric_info(name)
+        assert ds[name].attrs["units"] == ("deg" if info.is_angle else info.unit)
+        assert ds[name].attrs["description"] == info.description
+    for key, value in {"n": 6, "arm_length": 1.0, "kappa": 0.0, "c_f": 1.0, "u_max": 1.0, "thrust_to_weight": 2.0,
+                       "failed": "none"}.items():
+        assert ds.attrs[key] == value
+    assert ds.attrs["gtmr_version"] and "MODEL.md" in ds.attrs["conventions"]
+    # MODEL.md section 9 at alpha = 35, beta = 10 (angles in degrees in the file).
+    p = ds.sel(alpha=35.0, beta=10.0)
+    assert float(p.z0_volume) == pytest.approx(5.516206, abs=1e-6)
+    assert float(p.tilt_max) == pytest.approx(20.1349, abs=1e-4)
+    assert float(p.tilt_omni) == pytest.approx(13.1431, abs=1e-4)
+    assert float(p.roll_min) == pytest.approx(-19.5705, abs=1e-4)
+    # Flags are 0/1 integers; tilt is NaN without level hover.
+    for flag in ("level_hover", "hoverable", "fully_actuated", "robust1", "robust2"):
+        assert ds[flag].dtype == np.int8 and set(np.unique(ds[flag].values)) <= {0, 1}
+    no_hover = ds.level_hover.values == 0
+    assert no_hover.any() and np.isnan(ds.tilt_max.values[no_hover]).all()
+    assert not np.isnan(ds.tilt_max.values[~no_hover]).any()
+
+
+def test_file_values_equal_point_calls_in_cli_units(small_nc):
+    out, _ = small_nc
+    ds = xr.open_dataset(out)
+    for a, b in [(-55.0, -30.0), (0.0, 0.0), (35.0, 10.0), (60.0, 20.0)]:
+        expected = analyze_point(6, a, b)
+        got = np.array([float(ds[m].sel(alpha=a, beta=b)) for m in ALL])
+        conv = np.array([math.degrees(x) if gtmr_core.metric_info(m).is_angle else x for m, x in zip(ALL, expected)])
+        assert np.allclose(got, conv, rtol=0, atol=1e-12, equal_nan=True), (a, b)
+
+
+def test_summary_reports_peaks_and_hoverable_share(small_nc):
+    _, r = small_nc
+    assert "175 points" in r.stdout
+    assert "z0_volume" in r.output and "level hover:" in r.output and "statically hoverable:" in r.output
+    assert "wrote" in r.output
+
+
+@pytest.mark.parametrize("suffix", [".csv", ".zarr"])
+def test_csv_and_zarr_hold_the_same_grid(tmp_path, suffix):
+    args = ["sweep", "--rotors", "6", "--alpha", "0:60:30", "--beta", "-10:10:10", "--metric", "z0_volume",
+            "--metric", "tilt_max", "--metric", "level_hover", "--no-plots", "-q"]
+    assert run(*args, "--out", str(tmp_path / "a.nc")).exit_code == 0
+    r = run(*args, "--out", str(tmp_path / f"a{suffix}"))
+    assert r.exit_code == 0, r.stderr
+    ref = open_grid(tmp_path / "a.nc")
+    if suffix == ".zarr":
+        other = open_grid(tmp_path / "a.zarr")
+        xr.testing.assert_identical(ref, other)
+        return
+    text = (tmp_path / "a.csv").read_text().splitlines()
+    assert text[0].startswith("# gtmr sweep")
+    assert any(line.startswith("# units: alpha=deg, beta=deg, z0_volume=N^3, tilt_max=deg") for line in text)
+    rows = [line for line in text if not line.startswith("#")]
+    assert rows[0] == "alpha,beta,z0_volume,tilt_max,level_hover"
+    data = np.genfromtxt(rows[1:], delimiter=",")
+    assert data.shape == (9, 5)
+    assert np.allclose(data[:, 2], ref.z0_volume.values.ravel(), rtol=0, atol=0)
+    assert np.allclose(data[:, 3], ref.tilt_max.values.ravel(), rtol=0, atol=0, equal_nan=True)
+
+
+def test_swept_parameters_become_dimensions(tmp_path):
+    out = tmp_path / "study.nc"
+    r = run("sweep", "--rotors", "4,6", "--twr", "2:3:1", "--failed", "none", "--failed", "1",
+            "--alpha", "30", "--beta", "0,10", "--metric", "delta_omni", "--out", str(out), "--no-plots", "-q")
+    assert r.exit_code == 0, r.stderr
+    ds = xr.open_dataset(out)
+    assert dict(ds.sizes) == {"rotors": 2, "thrust_to_weight": 2, "failed": 2, "alpha": 1, "beta": 2}
+    assert list(ds.data_vars) == ["tilt_omni"]  # the alias is stored under MODEL.md's name
+    assert list(ds.failed.values) == ["none", "1"]
+    for failed, rotors in (("none", None), ("1", [0])):
+        v = float(ds.tilt_omni.sel(rotors=6, thrust_to_weight=3.0, failed=failed, alpha=30.0, beta=10.0))
+        p = gtmr_core.make_gtmr(6, math.radians(30), math.radians(10), thrust_to_weight=3.0)
+        expected = math.degrees(gtmr_core.analyze(p, metrics=["tilt_omni"], failed=rotors).tilt_omni)
+        assert same(np.array([v]), np.array([expected]))
+    assert float(ds.tilt_omni.sel(rotors=6, thrust_to_weight=3.0, failed="none", alpha=30.0, beta=10.0)) > 5
+
+
+def test_platform_file_gives_the_fixed_parameters(tmp_path):
+    f = tmp_path / "hexa.toml"
+    f.write_text("[platform]\nthrust_to_weight = 3\n[gtmr]\nrotors = 6\nalpha = 33\nbeta = 2\n"
+                 "arm_length = 0.25\nkappa = 0.016\n")
+    out = tmp_path / "f.nc"
+    r = run("sweep", "--platform", str(f), "--alpha", "30:40:10", "--beta", "0", "--metric", "robust1",
+            "--out", str(out), "--no-plots", "-q")
+    assert r.exit_code == 0, r.stderr
+    ds = xr.open_dataset(out)
+    assert ds.attrs["arm_length"] == 0.25 and ds.attrs["kappa"] == 0.016 and ds.attrs["thrust_to_weight"] == 3.0
+    p = gtmr_core.make_gtmr(6, math.radians(40), 0.0, arm_length=0.25, kappa=0.016, thrust_to_weight=3.0)
+    assert int(ds.robust1.sel(alpha=40.0, beta=0.0)) == int(gtmr_core.analyze(p, metrics=["robust1"]).robust1)
+
+
+def test_default_plan_is_the_readme_job():
+    plan = build_plan(platform_file=None, rotors="6", alpha=None, beta=None, arm=None, kappa=None, twr=None,
+                      cf=None, umax=None, mass=None, failed=(), metrics=())
+    assert plan.shape == (181, 181) and plan.metrics == ALL
+    assert plan.coords["alpha"][0] == -90 and plan.coords["alpha"][-1] == 90
+    assert plan.base["thrust_to_weight"] == 2 and plan.base["arm_length"] == 1 and plan.base["kappa"] == 0
+
+
+def test_default_output_names_and_heat_maps(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    r = run("sweep", "--rotors", "6", "--alpha", "-90:90:30", "--beta", "-90:90:45", "--metric", "force_volume",
+            "--metric", "level_hover")
+    assert r.exit_code == 0, r.stderr
+    assert Path("gtmr_sweep_n6.nc").is_file()
+    pngs = sorted(Path("gtmr_sweep_n6_plots").glob("*.png"))
+    assert [p.name for p in pngs] == ["force_volume.png", "level_hover.png"]
+    assert all(p.stat().st_size > 5000 for p in pngs)
+    assert "gtmr_sweep_n6.nc" in r.output and "gtmr_sweep_n6_plots" in r.output
+    assert not list(tmp_path.glob("*.partial")) and not list(tmp_path.glob(".*tmp*"))
+
+
+@pytest.mark.parametrize("args, message", [
+    (["--alpha", "0:90"], "--alpha '0:90': expected X, START:STOP:STEP"),
+    (["--alpha", "0:90:0"], "step 0 must be > 0"),
+    (["--beta", "10:0:1"], "STOP 0 < START 10"),
+    (["--alpha", "nan"], "--alpha"),
+    (["--metric", "volume"], "--metric volume: unknown metric"),
+    (["--out", "x.txt"], "unknown extension '.txt'"),
+    (["--out", "missing/x.nc"], "does not exist"),
+    (["--twr", "2", "--mass", "1"], "--twr and --mass are mutually exclusive"),
+    (["--workers", "2", "--scheduler", "tcp://127.0.0.1:1"], "mutually exclusive"),
+    (["--scheduler", "localhost"], "expected an address like tcp://HOST:PORT"),
+    (["--failed", "9"], "rotor 9 out of range; expected rotors 1..6"),
+    (["--failed", "1,2,3,4,5,6"], "every rotor off"),
+    (["--arm", "-1"], "--arm -1: -1 is out of range"),
+    (["--plots", "d", "--no-plots"], "--plots and --no-plots are mutually exclusive"),
+])
+def test_bad_input_exits_2_with_one_line_and_writes_nothing(tmp_path, monkeypatch, args, message):
+    monkeypatch.chdir(tmp_path)
+    r = run("sweep", "--rotors", "6", *args)
+    assert r.exit_code == 2
+    assert r.stderr.startswith("gtmr: error: ") and r.stderr.count("\n") == 1
+    assert message in r.stderr
+    assert "Traceback" not in r.stderr and r.stdout == ""
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_missing_rotors_and_conflicting_platform(tmp_path):
+    r = run("sweep")
+    assert r.exit_code == 2 and "missing --rotors" in r.stderr
+    r = run("sweep", "--platform", str(tmp_path / "nowhere.toml"))
+    assert r.exit_code == 2 and "nowhere.toml: no such file" in r.stderr
+    f = tmp_path / "p.toml"
+    f.write_text("[gtmr]\nrotors = 6\n")
+    r = run("sweep", "--platform", str(f), "--rotors", "6")
+    assert r.exit_code == 2 and "mutually exclusive" in r.stderr
+
+
+def test_failed_write_leaves_no_file_and_keeps_the_old_one(tmp_path, monkeypatch):
+    out = tmp_path / "a.nc"
+    out.write_bytes(b"old contents")
+
+    def broken(self, *a, **k):
+        Path(a[0]).write_bytes(b"half")
+        raise OSError(28, "No space left on device")
+
+    monkeypatch.setattr(xr.Dataset, "to_netcdf", broken)
+    r = run("sweep", "--rotors", "6", "--alpha", "0", "--beta", "0", "--metric", "rank_F", "--out", str(out),
+            "--no-plots", "-q")
+    assert r.exit_code == 2 and "No space left on device" in r.stderr
+    assert out.read_bytes() == b"old contents"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["a.nc", "a.nc.partial"]  # the chunks survive
+
+
+# ---------------------------------------------------------------------------------------------
+# Interrupt and resume (a real process, Ctrl-C and kill -9)
+
+SLOW = ["sweep", "--rotors", "6", "--alpha", "-90:90:2", "--beta", "-90:90:4", "--chunk", "1", "--threads", "1",
+        "--no-plots", "-q"]
+
+
+def _start(args: list, cwd: Path) -> subprocess.Popen:
+    env = {**os.environ, "PYTHONUNBUFFERED": "1"}
+    return subprocess.Popen([sys.executable, "-m", "gtmr_cli", *args], cwd=cwd, env=env, stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)
+
+
+def _wait_for_chunks(partial: Path, count: int, proc: subprocess.Popen, timeout: float = 60.0) -> None:
+    t0 = time.monotonic()
+    while time.monotonic() - t0 < timeout:
+        if partial.is_dir() and len(list(partial.glob("chunk_*.npy"))) >= count:
+            return
+        if proc.poll() is not None:
+            raise AssertionError(f"sweep ended early: {proc.stderr.read()}")
+        time.sleep(0.01)
+    raise AssertionError("no chunk written in time")
+
+
+@pytest.fixture(scope="module")
+def reference(tmp_path_factory):
+    """The uninterrupted sweep, computed in-process (the same engine)."""
+    plan = build_plan(platform_file=None, rotors="6", alpha="-90:90:2", beta="-90:90:4", arm=None, kappa=None,
+                      twr=None, cf=None, umax=None, mass=None, failed=(), metrics=(), chunk_rows=1)
+    return to_dataset(plan, run_sweep(plan).values)
+
+
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGKILL])
+def test_interrupted_sweep_resumes_to_the_uninterrupted_result(tmp_path, reference, sig):
+    out = tmp_path / "r.nc"
+    partial = tmp_path / "r.nc.partial"
+    proc = _start([*SLOW, "--out", str(out)], tmp_path)
+    try:
+        _wait_for_chunks(partial, 3, proc)
+        proc.send_signal(sig)
+        _, err = proc.communicate(timeout=60)
+    finally:
+        proc.kill()
+    if sig == signal.SIGINT:
+        assert proc.returncode == 130
+        assert "interrupted" in err and "--resume" in err and "Traceback" not in err
+    done = len(list(partial.glob("chunk_*.npy")))
+    assert 3 <= done < 91, "the kill must land mid-way"
+    assert not out.exists()
+    r = run(*SLOW, "--out", str(out), "--resume")
+    assert r.exit_code == 0, r.stderr
+    assert not partial.exists()
+    xr.testing.assert_identical(open_grid(out), reference)
+
+
+def test_resume_refuses_chunks_of_another_sweep(tmp_path):
+    out = tmp_path / "x.nc"
+    partial = tmp_path / "x.nc.partial"
+    partial.mkdir()
+    (partial / "plan.json").write_text('{"fingerprint": "something else"}')
+    r = run("sweep", "--rotors", "6", "--alpha", "0", "--beta", "0", "--out", str(out), "--resume", "--no-plots")
+    assert r.exit_code == 2 and "different sweep" in r.stderr
+    assert not out.exists()
