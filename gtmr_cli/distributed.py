@@ -10,6 +10,8 @@ from __future__ import annotations
 
 import contextlib
 import logging
+import re
+import socket
 from collections.abc import Iterator, Sequence
 from typing import Callable
 
@@ -33,6 +35,7 @@ def dask_client(workers: int | None = None, scheduler: str | None = None,
     cluster = None
     try:
         if scheduler is not None:
+            check_reachable(scheduler)
             try:
                 client = Client(scheduler, timeout="10s")
             except (OSError, TimeoutError) as e:
@@ -55,6 +58,18 @@ def dask_client(workers: int | None = None, scheduler: str | None = None,
                 cluster.close()
 
 
+def check_reachable(address: str, timeout: float = 5.0) -> None:
+    """Fail fast (UserError) when nothing listens at a tcp:// address; the Dask
+    client would otherwise retry until its timeout."""
+    m = re.fullmatch(r"tcp://\[?([^\]]+?)\]?:(\d+)", address)
+    if m is None:
+        return
+    try:
+        socket.create_connection((m.group(1), int(m.group(2))), timeout=timeout).close()
+    except OSError as e:
+        raise UserError(f"--scheduler {address}: cannot connect ({e.strerror or e})") from None
+
+
 def check_workers(client) -> None:
     """UserError unless the workers import the same gtmr version as this process."""
     try:
@@ -70,7 +85,7 @@ def run_chunks(plan: dict, chunks: Sequence[tuple], pending: Sequence[int],
                finish: Callable[[int, object], None], *, workers: int | None = None,
                scheduler: str | None = None, threads: int = 1,
                progress: Callable[[int], None] | None = None, already: int = 0,
-               client=None) -> str:
+               client=None, where: str | None = None) -> str:
     """Evaluate the `pending` chunks of a plan on Dask; call finish(i, values) as each arrives.
 
     progress(points done, including `already`) after every chunk. Ctrl-C cancels the
@@ -109,5 +124,5 @@ def run_chunks(plan: dict, chunks: Sequence[tuple], pending: Sequence[int],
             if outstanding:
                 with contextlib.suppress(Exception):
                     client.cancel(outstanding)
-    where = scheduler if scheduler is not None else "local cluster"
+    where = where or (scheduler if scheduler is not None else "local cluster")
     return f"Dask, {n_workers} worker{'s' if n_workers != 1 else ''} ({where})"

@@ -12,6 +12,7 @@ atomically. The same chunks go to Dask workers with ``--workers`` or
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import hashlib
 import json
@@ -372,47 +373,58 @@ def run_sweep(plan: SweepPlan, *, store: ChunkStore | None = None, resume: bool 
     n_metrics = len(plan.metrics)
     values = np.full((plan.size, n_metrics), np.nan)
     done: dict = {}
-    if store is not None:
-        if resume:
-            store.check_resumable()
-        store.start(resume)
-        if resume:
-            done = {i: v for i, v in store.finished(chunks).items() if v.shape[1] == n_metrics}
-    for i, v in done.items():
-        b, e = chunks[i]
-        values[b:e] = v
-    pending = [i for i in range(len(chunks)) if i not in done]
-    resumed_points = sum(chunks[i][1] - chunks[i][0] for i in done)
-    bar = ProgressBar(plan.size, label, quiet)
-    bar.update_to(resumed_points)
+    saved = [0]
 
     def finish(i: int, v: np.ndarray) -> None:
         b, e = chunks[i]
         values[b:e] = v
         if store is not None:
             store.save(i, v)
+            saved[0] += 1
         if on_chunk is not None:
             on_chunk(i)
 
     backend = "local"
-    try:
+    with contextlib.ExitStack() as stack:
+        client = None
         if workers or scheduler:
-            from gtmr_cli.distributed import run_chunks
+            from gtmr_cli.distributed import dask_client, run_chunks
 
-            backend = run_chunks(plan.to_dict(), chunks, pending, finish, workers=workers, scheduler=scheduler,
-                                 threads=threads or 1, progress=bar.update_to, already=resumed_points)
-        else:
-            grid = plan.grid()
-            finished_points = resumed_points
-            for i in pending:
-                b, e = chunks[i]
-                v = gtmr_core.sweep(grid, plan.metrics, b, e, threads=threads,
-                                    progress=lambda d, t, base=finished_points: bar.update_to(base + d))
-                finish(i, v)
-                finished_points += e - b
-                bar.update_to(finished_points)
-    finally:
-        bar.close()
+            # Connect (or start the cluster) before creating files or showing progress.
+            client = stack.enter_context(dask_client(workers, scheduler, threads or 1))
+        if store is not None:
+            if resume:
+                store.check_resumable()
+            store.start(resume)
+            if resume:
+                done = {i: v for i, v in store.finished(chunks).items() if v.shape[1] == n_metrics}
+        for i, v in done.items():
+            b, e = chunks[i]
+            values[b:e] = v
+        pending = [i for i in range(len(chunks)) if i not in done]
+        resumed_points = sum(chunks[i][1] - chunks[i][0] for i in done)
+        bar = ProgressBar(plan.size, label, quiet)
+        stack.callback(bar.close)
+        bar.update_to(resumed_points)
+        try:
+            if client is not None:
+                backend = run_chunks(plan.to_dict(), chunks, pending, finish, threads=threads or 1,
+                                     progress=bar.update_to, already=resumed_points, client=client,
+                                     where=scheduler or "local cluster")
+            else:
+                grid = plan.grid()
+                finished_points = resumed_points
+                for i in pending:
+                    b, e = chunks[i]
+                    v = gtmr_core.sweep(grid, plan.metrics, b, e, threads=threads,
+                                        progress=lambda d, t, base=finished_points: bar.update_to(base + d))
+                    finish(i, v)
+                    finished_points += e - b
+                    bar.update_to(finished_points)
+        except BaseException:
+            if store is not None and not done and saved[0] == 0:
+                store.remove()  # nothing worth resuming
+            raise
     return SweepRun(values=values, seconds=time.perf_counter() - t0, computed_points=plan.size - resumed_points,
                     resumed_chunks=len(done), chunks=len(chunks), backend=backend)
 
