@@ -213,17 +213,71 @@ def _file_stem(name: str, sel: dict) -> str:
     return "__".join(parts)
 
 
-def write_heatmaps(ds, directory: str | Path, *, fmt: str = "png", metrics: Sequence[str] | None = None,
-                   quiet: bool = True, max_files: int = 2000) -> list:
-    """One figure per metric (and per combination of the other dimensions) in `directory`,
-    written atomically; returns the paths."""
-    from gtmr_cli.grid_io import atomic_file
+class _Renderer:
+    """Draws jobs (metric, selection) into files, keeping one canvas per selection."""
 
+    def __init__(self, ds, directory: Path, fmt: str):
+        self.ds, self.directory, self.fmt = ds, directory, fmt
+        self.two_d = ds.sizes.get("alpha", 1) > 1 and ds.sizes.get("beta", 1) > 1
+        self.canvas: HeatmapCanvas | None = None
+
+    def __call__(self, job: tuple) -> Path:
+        from gtmr_cli.grid_io import atomic_file
+
+        name, sel = job
+        target = self.directory / f"{_file_stem(name, sel)}.{self.fmt}"
+        with atomic_file(target) as tmp:
+            if self.two_d:
+                if self.canvas is None or self.canvas.sel != sel:
+                    self.close()
+                    self.canvas = HeatmapCanvas(self.ds, sel)
+                self.canvas.draw(name, tmp)
+            else:
+                plot_curve(self.ds, name, tmp, sel)
+        return target
+
+    def close(self) -> None:
+        if self.canvas is not None:
+            self.canvas.close()
+            self.canvas = None
+
+
+_WORKER: _Renderer | None = None  # per forked process
+
+
+def _init_worker(renderer: _Renderer) -> None:
+    global _WORKER
+    _WORKER = renderer
+
+
+def _render_in_worker(job: tuple) -> str:
+    assert _WORKER is not None
+    return str(_WORKER(job))
+
+
+def _fork_pool(jobs: int):
+    """A process pool sharing this process's memory (fork), or None where that is unsafe or
+    pointless: one core, few jobs, no fork, or other threads alive (fork copies only one)."""
+    import multiprocessing
+    import os
+    import threading
+
+    cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
+    if cores < 2 or jobs < 8 or threading.active_count() > 1:
+        return None
+    if "fork" not in multiprocessing.get_all_start_methods():
+        return None
+    return multiprocessing.get_context("fork"), min(cores, 4)
+
+
+def write_heatmaps(ds, directory: str | Path, *, fmt: str = "png", metrics: Sequence[str] | None = None,
+                   quiet: bool = True, max_files: int = 2000, parallel: bool = True) -> list:
+    """One figure per metric (and per combination of the other dimensions) in `directory`,
+    each written atomically, on several processes when there are many; returns the paths."""
     d = Path(directory)
     d.mkdir(parents=True, exist_ok=True)
     names = list(metrics) if metrics is not None else list(ds.data_vars)
-    sels = _outer_selections(ds)
-    jobs = [(n, s) for s in sels for n in names]
+    jobs = [(n, s) for s in _outer_selections(ds) for n in names]
     if len(jobs) > max_files:
         import click
 
@@ -237,27 +291,29 @@ def write_heatmaps(ds, directory: str | Path, *, fmt: str = "png", metrics: Sequ
 
         bar = click.progressbar(length=len(jobs), label="heat maps", file=sys.stderr, show_pos=True, width=32)
         bar.__enter__()
+    renderer = _Renderer(ds, d, fmt)
+    pool = _fork_pool(len(jobs)) if parallel else None
     paths = []
-    two_d = ds.sizes.get("alpha", 1) > 1 and ds.sizes.get("beta", 1) > 1
-    canvas = None
     try:
-        for name, sel in jobs:
-            target = d / f"{_file_stem(name, sel)}.{fmt}"
-            with atomic_file(target) as tmp:
-                if two_d:
-                    if canvas is None or canvas.sel != sel:
-                        if canvas is not None:
-                            canvas.close()
-                        canvas = HeatmapCanvas(ds, sel)
-                    canvas.draw(name, tmp)
-                else:
-                    plot_curve(ds, name, tmp, sel)
-            paths.append(target)
-            if bar is not None:
-                bar.update(1)
+        if pool is not None:
+            import concurrent.futures
+
+            ctx, workers = pool
+            pyplot()  # import matplotlib once, before forking
+            # Contiguous blocks keep each worker on one selection (one canvas).
+            with concurrent.futures.ProcessPoolExecutor(workers, mp_context=ctx, initializer=_init_worker,
+                                                        initargs=(renderer,)) as ex:
+                for p in ex.map(_render_in_worker, jobs, chunksize=max(1, len(jobs) // (4 * workers))):
+                    paths.append(Path(p))
+                    if bar is not None:
+                        bar.update(1)
+        else:
+            for job in jobs:
+                paths.append(renderer(job))
+                if bar is not None:
+                    bar.update(1)
     finally:
-        if canvas is not None:
-            canvas.close()
+        renderer.close()
         if bar is not None:
             bar.__exit__(None, None, None)
     return paths

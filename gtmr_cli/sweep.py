@@ -15,10 +15,12 @@ from __future__ import annotations
 import contextlib
 import dataclasses
 import hashlib
+import importlib
 import json
 import math
 import re
 import sys
+import threading
 import time
 from collections.abc import Sequence
 from pathlib import Path
@@ -635,6 +637,24 @@ def _grid_text(plan: SweepPlan) -> str:
     return "; ".join(parts)
 
 
+def _prewarm(modules: list) -> threading.Thread:
+    """Import modules on a background thread (failures surface at the real import later)."""
+    def work() -> None:
+        for m in modules:
+            try:
+                if m == "matplotlib.pyplot":
+                    import matplotlib
+
+                    matplotlib.use("Agg")
+                importlib.import_module(m)
+            except Exception:  # noqa: BLE001 - only a warm-up
+                return
+
+    t = threading.Thread(target=work, name="gtmr-prewarm", daemon=True)
+    t.start()
+    return t
+
+
 def default_output(plan: SweepPlan) -> Path:
     return Path(f"gtmr_sweep_{plan.name}.nc")
 
@@ -721,6 +741,9 @@ def sweep(rotors, platform_file, alpha, beta, metrics, arm, kappa, twr, cf, umax
 
     shape = " x ".join(str(s) for s in plan.shape)
     label = f"sweep {plan.name} ({shape})"
+    # The C++ engine releases the GIL: import the writers (and matplotlib) meanwhile.
+    warm = _prewarm(["xarray", "netCDF4" if fmt == "NetCDF" else "zarr"]
+                    + (["matplotlib.pyplot", "gtmr_cli.heatmaps"] if plot_dir is not None else []))
     try:
         run = run_sweep(plan, store=store, resume=resume, threads=threads, workers=workers, scheduler=scheduler,
                         quiet=quiet, label=label)
@@ -729,6 +752,7 @@ def sweep(rotors, platform_file, alpha, beta, metrics, arm, kappa, twr, cf, umax
         click.echo(f"gtmr: interrupted; {kept} of {len(plan.chunks())} chunks kept in {store.directory} "
                    "(rerun the same command with --resume to finish)", err=True)
         sys.exit(130)
+    warm.join()
     ds = to_dataset(plan, run.values)
     t_write = time.perf_counter()
     write_grid(ds, out_path)
