@@ -766,7 +766,8 @@ def sweep(rotors, platform_file, alpha, beta, metrics, arm, kappa, twr, cf, umax
     if quiet:
         return
     rate = run.computed_points / run.seconds if run.seconds > 0 else float("inf")
-    click.echo(f"gtmr sweep {plan.name}: {plan.size} points ({_grid_text(plan)}), {len(plan.metrics)} metrics, "
+    metrics_text = f"{len(plan.metrics)} metric{'s' if len(plan.metrics) != 1 else ''}"
+    click.echo(f"gtmr sweep {plan.name}: {plan.size} points ({_grid_text(plan)}), {metrics_text}, "
                f"{run.seconds:.2f} s ({rate:.0f} points/s, {run.backend})"
                + (f", {run.resumed_chunks} of {run.chunks} chunks resumed" if run.resumed_chunks else ""))
     for line in peak_summary(ds):
