@@ -233,6 +233,24 @@ class SweepPlan:
         text = json.dumps({"plan": self.to_dict(), "version": __version__}, sort_keys=True)
         return hashlib.sha256(text.encode()).hexdigest()
 
+    def describe(self) -> str:
+        """The fixed parameters in a few words, e.g. 'n = 6, l = 1 m, kappa = 0, TWR = 2'."""
+        a = self.fixed_attrs()
+        parts = []
+        if "n" in a:
+            parts.append(f"n = {a['n']}")
+        if "arm_length" in a:
+            parts.append(f"l = {a['arm_length']:g} m")
+        if "kappa" in a and not isinstance(a["kappa"], list):
+            parts.append(f"kappa = {a['kappa']:g}")
+        if "thrust_to_weight" in a:
+            parts.append(f"TWR = {a['thrust_to_weight']:g}")
+        elif "mass" in a:
+            parts.append(f"m = {a['mass']:g} kg")
+        if a.get("failed", "none") != "none":
+            parts.append(f"rotors {a['failed']} off")
+        return ", ".join(parts) if parts else self.name
+
     def fixed_attrs(self) -> dict:
         """Global attributes: the fixed parameters (NetCDF-compatible values)."""
         a: dict = {}
@@ -463,7 +481,7 @@ def to_dataset(plan: SweepPlan, values: np.ndarray):
             col = col.astype(np.int8 if name in FLAG_METRICS else np.int16)
         data[name] = (plan.dims, col, metric_attrs(name))
     attrs = {
-        "title": f"gtmr design-space sweep ({plan.name})",
+        "title": f"gtmr sweep: {plan.describe()}",
         "source": f"gtmr {__version__} sweep (exact static analysis, MODEL.md)",
         "gtmr_version": __version__,
         "conventions": CONVENTIONS,
