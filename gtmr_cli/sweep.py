@@ -744,7 +744,7 @@ def sweep(rotors, platform_file, alpha, beta, metrics, arm, kappa, twr, cf, umax
     fmt = output_format(out_path)
     plot_dir = None
     if not no_plots:
-        plot_dir = Path(plots) if plots is not None else out_path.with_name(out_path.name.split(".")[0] + "_plots")
+        plot_dir = Path(plots) if plots is not None else out_path.with_name(out_path.stem + "_plots")
         parent = plot_dir.parent if str(plot_dir.parent) else Path(".")
         if not parent.is_dir():
             raise UserError(f"--plots {plot_dir}: directory {parent} does not exist")
