@@ -175,7 +175,7 @@ failed        : rotors (0-based) off at every point when there is no 'failed' ax
         return r.values;
       },
       py::arg("grid"), py::arg("metrics") = py::none(), py::arg("begin") = 0, py::arg("end") = py::none(),
-      py::arg("threads") = 0, py::arg("tilt_grid") = 72, py::arg("progress") = py::none(),
+      py::arg("threads") = 0, py::arg("tilt_grid") = ReportOptions{}.tilt_grid, py::arg("progress") = py::none(),
       py::arg("progress_interval") = 0.1,
       R"doc(Evaluate metrics at the points [begin, end) of a SweepGrid on `threads` C++ threads.
 

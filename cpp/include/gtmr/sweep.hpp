@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "gtmr/platform.hpp"
+#include "gtmr/report.hpp"
 #include "gtmr/types.hpp"
 
 namespace gtmr {
@@ -71,7 +72,7 @@ struct SweepOptions {
   std::size_t begin = 0;             // evaluate the flat index range [begin, end)
   std::size_t end = static_cast<std::size_t>(-1);  // clipped to the grid size
   int threads = 0;                   // worker threads; 0: std::thread::hardware_concurrency()
-  int tilt_grid = 72;                // ReportOptions::tilt_grid
+  int tilt_grid = ReportOptions{}.tilt_grid;  // as analyze() by default
   double progress_interval = 0.1;    // seconds between progress calls, > 0
   // Optional external cancellation (set from any thread); checked between points.
   const std::atomic<bool>* cancel = nullptr;
