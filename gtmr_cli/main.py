@@ -28,7 +28,7 @@ Examples:
   gtmr sweep --rotors 6
   gtmr sweep --rotors 8 --metric force_volume --alpha 0:90:0.5 --out octo.nc --workers 2
   gtmr figures --out thesis_figures/
-  gtmr optimize --rotors 6 --objective tilt_omni --require hover --require robust1
+  gtmr optimize --rotors 6 --objective hover_volume --require hoverable --min-tilt 10
 """
 
 
