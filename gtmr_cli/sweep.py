@@ -637,8 +637,9 @@ def build_plan(*, platform_file: str | None, rotors: str | None, alpha: str | No
     coords["alpha"], coords["beta"] = a.tolist(), b.tolist()
     plan = SweepPlan(coords=coords, metrics=names, base=base, failure_sets=sets if len(sets) > 1 else [],
                      failed=sets[0] if len(sets) == 1 else [], chunk_rows=chunk_rows, name=name)
-    if plan.size > 200_000_000:
-        raise UserError(f"the grid has {plan.size} points; expected at most 200000000 (use coarser steps)")
+    if plan.size * len(plan.metrics) > 500_000_000:  # the results are held in memory (8 bytes each)
+        raise UserError(f"the grid has {plan.size} points x {len(plan.metrics)} metrics; expected at most "
+                        "500000000 values (use coarser steps, fewer metrics or several runs)")
     plan.grid()  # ValueError naming a bad value -> one line, exit 2
     return plan
 
