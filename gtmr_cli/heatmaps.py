@@ -11,6 +11,7 @@ Format by extension: PNG, SVG or PDF.
 from __future__ import annotations
 
 import itertools
+import textwrap
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
@@ -149,38 +150,73 @@ def default_title(ds, name: str, sel: dict) -> str:
     desc = ds[name].attrs.get("description", name)
     where = _selection_text(sel)
     head = ds.attrs.get("title", "")
-    return f"{name}: {desc}\n{head}" + (f", {where}" if where else "")
+    first = textwrap.shorten(f"{name}: {desc}", width=80, placeholder="...")
+    return f"{first}\n{head}" + (f", {where}" if where else "")
 
 
 def _selection_text(sel: dict) -> str:
     return ", ".join(f"{k} = {v}" for k, v in sel.items())
 
 
+MAX_SERIES = 12  # lines per curve figure before a dimension gets files of its own
+
+
+def layout(ds) -> tuple:
+    """How a sweep dataset is drawn: ("heatmap", "alpha", "beta", outer dims) when both angles
+    vary; ("curve", x, series dim or None, outer dims) when one dimension or more varies;
+    ("none", None, None, []) for a single point. Dimensions of length 1 are fixed values."""
+    varying = [d for d in ds.dims if ds.sizes[d] > 1]
+    if "alpha" in varying and "beta" in varying:
+        return "heatmap", "alpha", "beta", [d for d in varying if d not in ("alpha", "beta")]
+    if not varying:
+        return "none", None, None, []
+    numeric = [d for d in varying if np.issubdtype(ds[d].dtype, np.number)]
+    x = "alpha" if "alpha" in varying else "beta" if "beta" in varying else (numeric or varying)[-1]
+    rest = [d for d in varying if d != x]
+    small = [d for d in rest if ds.sizes[d] <= MAX_SERIES]
+    series = small[-1] if small else None
+    return "curve", x, series, [d for d in rest if d != series]
+
+
+def _axis_label(ds, d: str) -> str:
+    unit = ds[d].attrs.get("units", "")
+    return f"{d} [{unit}]" if unit and unit != "1" else d
+
+
 def plot_curve(ds, name: str, path: str | Path, sel: dict | None = None, *, title: str | None = None,
                boundary: bool = True) -> Path:
-    """Metric `name` over the one angle that varies (alpha or beta); no level hover shaded."""
+    """Metric `name` over its varying dimension (an angle first), one line per value of a
+    second dimension; where the platform cannot hover level, shaded (single line only)."""
     plt = pyplot()
     sel = sel or {}
+    _, x_dim, series, _ = layout(ds)
     fig = plt.figure(figsize=FIG_SIZE, dpi=DPI)
     ax = fig.add_axes((0.13, 0.11, 0.82, 0.77))
     try:
-        along = "alpha" if ds.sizes.get("alpha", 1) > 1 else "beta"
         var = ds[name].sel(sel) if sel else ds[name]
-        x = ds[along].values.astype(float)
-        y = np.asarray(var.squeeze().values, dtype=float).ravel()
-        ax.plot(x, y, color="C0")
-        if boundary and "level_hover" in ds:
+        xv = ds[x_dim].values
+        numeric = np.issubdtype(np.asarray(xv).dtype, np.number)
+        x = xv.astype(float) if numeric else np.arange(len(xv))
+        lines = [(None, var)] if series is None else [(v, var.sel({series: v})) for v in ds[series].values]
+        for k, (label, da) in enumerate(lines):
+            y = np.asarray(da.squeeze().transpose(*[d for d in da.dims if ds.sizes.get(d, 1) > 1]).values,
+                           dtype=float).ravel()
+            ax.plot(x, y, color=f"C{k % 10}", marker="." if len(x) < 40 else None,
+                    label=None if label is None else f"{series} = {label}")
+        if series is None and boundary and "level_hover" in ds:
             lh = np.asarray((ds["level_hover"].sel(sel) if sel else ds["level_hover"]).values, dtype=float).ravel()
             if (lh < 0.5).any():
                 ax.fill_between(x, 0, 1, where=lh < 0.5, color="0.85", transform=ax.get_xaxis_transform(),
                                 label="no level hover")
-                ax.legend(loc="best")
+        if series is not None or ax.get_legend_handles_labels()[0]:
+            ax.legend(loc="best", fontsize=7)
+        if not numeric:
+            ax.set_xticks(x, [str(v) for v in xv])
         unit = ds[name].attrs.get("units", "")
-        ax.set_xlabel(f"{along} [deg]")
+        ax.set_xlabel(_axis_label(ds, x_dim))
         ax.set_ylabel(f"{name} [{unit}]" if unit and unit != "1" else name)
         ax.grid(True, alpha=0.3)
-        other = "beta" if along == "alpha" else "alpha"
-        fixed = {other: ds[other].values.item()} if other in ds.dims else {}
+        fixed = {d: ds[d].values.item() for d in ("alpha", "beta") if d in ds.dims and ds.sizes[d] == 1}
         ax.set_title(title if title is not None else default_title(ds, name, {**sel, **fixed}), fontsize=9)
         out = Path(path)
         save(fig, out)
@@ -192,8 +228,8 @@ def plot_curve(ds, name: str, path: str | Path, sel: dict | None = None, *, titl
 def plot_metric(ds, name: str, path: str | Path, sel: dict | None = None, *, title: str | None = None,
                 boundary: bool = True) -> Path:
     """One figure of metric `name`: a heat map over (alpha, beta) with the level-hover boundary,
-    or a curve when one of the angles is fixed."""
-    if ds.sizes.get("alpha", 1) > 1 and ds.sizes.get("beta", 1) > 1:
+    or curves when fewer dimensions vary."""
+    if layout(ds)[0] == "heatmap":
         canvas = HeatmapCanvas(ds, sel, boundary=boundary)
         try:
             return canvas.draw(name, path, title)
@@ -203,7 +239,7 @@ def plot_metric(ds, name: str, path: str | Path, sel: dict | None = None, *, tit
 
 
 def _outer_selections(ds) -> list:
-    outer = [d for d in ds.dims if d not in ("alpha", "beta")]
+    outer = layout(ds)[3]
     values = [ds[d].values.tolist() for d in outer]
     return [dict(zip(outer, combo)) for combo in itertools.product(*values)]
 
@@ -218,7 +254,7 @@ class _Renderer:
 
     def __init__(self, ds, directory: Path, fmt: str):
         self.ds, self.directory, self.fmt = ds, directory, fmt
-        self.two_d = ds.sizes.get("alpha", 1) > 1 and ds.sizes.get("beta", 1) > 1
+        self.two_d = layout(ds)[0] == "heatmap"
         self.canvas: HeatmapCanvas | None = None
 
     def __call__(self, job: tuple) -> Path:
@@ -277,6 +313,8 @@ def write_heatmaps(ds, directory: str | Path, *, fmt: str = "png", metrics: Sequ
     d = Path(directory)
     d.mkdir(parents=True, exist_ok=True)
     names = list(metrics) if metrics is not None else list(ds.data_vars)
+    if layout(ds)[0] == "none":
+        return []  # a single point: nothing to draw
     jobs = [(n, s) for s in _outer_selections(ds) for n in names]
     if len(jobs) > max_files:
         import click

@@ -793,5 +793,8 @@ def sweep(rotors, platform_file, alpha, beta, metrics, arm, kappa, twr, cf, umax
         click.echo(line)
     click.echo(f"wrote {out_path} ({fmt}, {t_write:.2f} s)")
     if figures:
-        click.echo(f"wrote {len(figures)} heat map{'s' if len(figures) != 1 else ''} to {plot_dir}/")
+        from gtmr_cli.heatmaps import layout
+
+        kind = "heat map" if layout(ds)[0] == "heatmap" else "figure"
+        click.echo(f"wrote {len(figures)} {kind}{'s' if len(figures) != 1 else ''} to {plot_dir}/")
 

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import html
 import re
+from pathlib import Path
 
 import matplotlib.image as mpimg
 import numpy as np
@@ -13,7 +14,8 @@ import pytest
 from click.testing import CliRunner
 
 from gtmr_cli.figures import FIGURES
-from gtmr_cli.heatmaps import HeatmapCanvas, plot_metric, write_heatmaps
+from gtmr_cli.grid_io import open_grid
+from gtmr_cli.heatmaps import HeatmapCanvas, layout, plot_metric, write_heatmaps
 from gtmr_cli.main import cli
 from gtmr_cli.sweep import gtmr_plan, run_sweep, to_dataset
 
@@ -100,3 +102,14 @@ def test_a_fixed_angle_gives_a_curve(tmp_path):
     ds = to_dataset(plan, run_sweep(plan).values)
     p = plot_metric(ds, "force_volume", tmp_path / "curve.png")
     assert p.stat().st_size > 3000
+
+
+def test_fixed_geometry_sweep_draws_curves_per_failure(tmp_path):
+    """A PX4 file (no alpha/beta): thrust-to-weight on x, one line per failure set."""
+    px4 = Path(__file__).resolve().parents[2] / "examples" / "px4_hex_tilted.toml"
+    out = tmp_path / "px4.nc"
+    r = CliRunner().invoke(cli, ["sweep", "--platform", str(px4), "--twr", "1.5:3:0.5", "--failed", "none",
+                                 "--failed", "any1", "--metric", "hover_margin", "--out", str(out), "-q"])
+    assert r.exit_code == 0, r.stderr
+    assert [p.name for p in (tmp_path / "px4_plots").iterdir()] == ["hover_margin.png"]
+    assert layout(open_grid(out)) == ("curve", "thrust_to_weight", "failed", [])
