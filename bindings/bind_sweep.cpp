@@ -126,15 +126,15 @@ failed        : rotors (0-based) off at every point when there is no 'failed' ax
         std::vector<std::string> names;
         for (const SweepAxis& a : g.axes) names.push_back(a.name);
         return names;
-      })
+      }, "Axis names in grid order.")
       .def_property_readonly("shape", [](const SweepGrid& g) {
         py::list shape;
         for (std::size_t s : sweep_shape(g)) shape.append(s);
         return py::tuple(shape);
       }, "Length of every axis.")
       .def_property_readonly("size", &sweep_size, "Number of points.")
-      .def_readonly("failure_sets", &SweepGrid::failure_sets)
-      .def_readonly("failed", &SweepGrid::failed)
+      .def_readonly("failure_sets", &SweepGrid::failure_sets, "Rotor sets (0-based) the 'failed' axis selects from.")
+      .def_readonly("failed", &SweepGrid::failed, "Rotors (0-based) off at every point (no 'failed' axis).")
       .def("point", [](const SweepGrid& g, std::size_t index) {
         SweepPoint p = sweep_point(g, index);
         return py::make_tuple(p.platform, p.failed);

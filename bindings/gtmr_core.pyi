@@ -10,7 +10,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['Allocation', 'FailureCase', 'GEOMETRY_TOLERANCE', 'METRICS', 'MetricInfo', 'Platform', 'Polytope', 'RANK_TOLERANCE', 'Report', 'StaticHover', 'TiltLimits', 'Zonotope3', 'allocation', 'analyze', 'analyze_failure', 'ball_intersection_volume', 'cap_volume', 'clip', 'clipped_volume', 'convex_hull', 'echelon_kernel_basis', 'failure_sets', 'force_matrix', 'hover_force', 'hover_lp', 'hover_volume', 'kernel_basis', 'level_hover', 'make_gtmr', 'max_total_thrust', 'metric_info', 'metric_infos', 'moment_matrix', 'numerical_rank', 'radial_function', 'robust_to_failures', 'rot_x', 'rot_y', 'rot_z', 'rotated', 'row_space_basis', 'static_hover', 'tilt_curve', 'tilt_limit', 'tilt_limits', 'validate', 'without_rotors', 'wrench_matrix', 'zero_moment_points', 'zero_moment_polytope', 'zero_moment_polytope_thesis', 'zonotope3', 'zonotope_volume']
+__all__: list[str] = ['Allocation', 'FailureCase', 'GEOMETRY_TOLERANCE', 'METRICS', 'MetricInfo', 'Platform', 'Polytope', 'RANK_TOLERANCE', 'Report', 'SWEEP_AXES', 'StaticHover', 'SweepGrid', 'TiltLimits', 'Zonotope3', 'allocation', 'analyze', 'analyze_failure', 'ball_intersection_volume', 'cap_volume', 'clip', 'clipped_volume', 'convex_hull', 'echelon_kernel_basis', 'failure_sets', 'force_matrix', 'hover_force', 'hover_lp', 'hover_volume', 'kernel_basis', 'level_hover', 'make_gtmr', 'max_total_thrust', 'metric_info', 'metric_infos', 'moment_matrix', 'numerical_rank', 'radial_function', 'robust_to_failures', 'rot_x', 'rot_y', 'rot_z', 'rotated', 'row_space_basis', 'static_hover', 'sweep', 'tilt_curve', 'tilt_limit', 'tilt_limits', 'validate', 'without_rotors', 'wrench_matrix', 'zero_moment_points', 'zero_moment_polytope', 'zero_moment_polytope_thesis', 'zonotope3', 'zonotope_volume']
 class Platform:
     """
     A rigid body with n rotors (MODEL.md section 1), body frame z up.
@@ -505,6 +505,55 @@ class Report:
         """
         volume of the thesis's inner approximation of Z0 (3.6)-(3.8) [N^3]
         """
+class SweepGrid:
+    """
+    A Cartesian grid of GTMR parameters and failure sets (sweep.hpp).
+    
+    axes          : (name, values) pairs or a dict, first axis outermost, last fastest.
+                    Names: alpha, beta [rad], rotors, arm_length [m], kappa [N m],
+                    thrust_to_weight, failed (indices into failure_sets).
+    n, alpha, beta, arm_length, c_f, kappa, u_max, mass, thrust_to_weight, inertia, g:
+                    the fixed GTMR parameters (as make_gtmr); an axis overrides its field.
+    platform      : a fixed Platform instead of the GTMR (axes thrust_to_weight, failed only).
+    failure_sets  : lists of 0-based rotors the 'failed' axis selects from ([] = none).
+    failed        : rotors (0-based) off at every point when there is no 'failed' axis.
+    """
+    def __init__(self, axes: typing.Any, *, n: typing.SupportsInt | typing.SupportsIndex = 6, alpha: typing.SupportsFloat | typing.SupportsIndex = 0.0, beta: typing.SupportsFloat | typing.SupportsIndex = 0.0, arm_length: typing.SupportsFloat | typing.SupportsIndex = 1.0, c_f: typing.SupportsFloat | typing.SupportsIndex = 1.0, kappa: typing.SupportsFloat | typing.SupportsIndex = 0.0, u_max: typing.SupportsFloat | typing.SupportsIndex = 1.0, mass: typing.Any = None, thrust_to_weight: typing.SupportsFloat | typing.SupportsIndex = 2.0, inertia: typing.Any = None, g: typing.SupportsFloat | typing.SupportsIndex = 9.81, platform: typing.Any = None, failure_sets: typing.Any = None, failed: typing.Any = None) -> None:
+        ...
+    def point(self, index: typing.SupportsInt | typing.SupportsIndex) -> tuple[Platform, list[int]]:
+        """
+        (Platform, failed rotors) at flat row-major index `index`.
+        """
+    @property
+    def axes(self) -> list:
+        """
+        [(name, values)] in grid order.
+        """
+    @property
+    def axis_names(self) -> list[str]:
+        """
+        Axis names in grid order.
+        """
+    @property
+    def failed(self) -> list[int]:
+        """
+        Rotors (0-based) off at every point (no 'failed' axis).
+        """
+    @property
+    def failure_sets(self) -> list[list[int]]:
+        """
+        Rotor sets (0-based) the 'failed' axis selects from.
+        """
+    @property
+    def shape(self) -> tuple:
+        """
+        Length of every axis.
+        """
+    @property
+    def size(self) -> int:
+        """
+        Number of points.
+        """
 def allocation(platform: Platform) -> Allocation:
     """
     Allocation matrices, ranks and decoupling of a platform.
@@ -637,6 +686,16 @@ def static_hover(platform: Platform, failed: typing.Any = None, certify: bool = 
     """
     Static hoverability, exact margin and (certify=True) an LP-certified hover input.
     """
+def sweep(grid: SweepGrid, metrics: typing.Any = None, begin: typing.SupportsInt | typing.SupportsIndex = 0, end: typing.Any = None, threads: typing.SupportsInt | typing.SupportsIndex = 0, tilt_grid: typing.SupportsInt | typing.SupportsIndex = 36, progress: typing.Any = None, progress_interval: typing.SupportsFloat | typing.SupportsIndex = 0.1) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+    """
+    Evaluate metrics at the points [begin, end) of a SweepGrid on `threads` C++ threads.
+    
+    Returns an array (end - begin, len(metrics)) in metric_value() units (SI,
+    radians, flags 0/1, NaN where undefined), identical to point-by-point analyze()
+    calls. metrics: names (default: all, in METRICS order). progress(done, total)
+    is called on this thread every progress_interval seconds and at the end; an
+    exception from it (or KeyboardInterrupt) stops the workers and propagates.
+    """
 def tilt_curve(z0: Polytope, hover_force: typing.SupportsFloat | typing.SupportsIndex, psi: typing.Any) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
     """
     delta_max at every azimuth of `psi` [rad].
@@ -684,3 +743,4 @@ def zonotope_volume(generators: typing.Any) -> float:
 GEOMETRY_TOLERANCE: float = 1e-10
 METRICS: tuple = ('rank_F', 'rank_M', 'rank_W', 'fully_actuated', 'force_volume', 'moment_volume', 'wrench_volume', 'z0_volume', 'z0_volume_thesis', 'z0_vertices', 'level_hover', 'hoverable', 'hover_margin', 'max_force', 'hover_volume', 'cap_volume', 'tilt_max', 'tilt_omni', 'roll_min', 'roll_max', 'pitch_min', 'pitch_max', 'robust1', 'robust2')
 RANK_TOLERANCE: float = 1e-10
+SWEEP_AXES: tuple = ('alpha', 'beta', 'rotors', 'arm_length', 'kappa', 'thrust_to_weight', 'failed')
