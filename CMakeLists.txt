@@ -24,6 +24,11 @@ endif()
 
 if(GTMR_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  # GCC's flow analysis under ASan flags libstdc++'s std::function in <regex> (pulled in by
+  # Catch2) as maybe-uninitialized; a known false positive of instrumented builds only.
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    add_compile_options(-Wno-maybe-uninitialized)
+  endif()
   add_link_options(-fsanitize=address,undefined)
 endif()
 

@@ -22,7 +22,7 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests" / "python"))
-from fuzz_platforms import KINDS, SCALES, build, check_platform, check_relabel_and_rotation  # noqa: E402
+from fuzz_platforms import KINDS, SCALES, build, check_platform, check_relabel_and_rotation
 
 
 def main() -> int:
@@ -47,7 +47,7 @@ def main() -> int:
             check_platform(p, failed)
             if n <= 10 and i % 10 == 0:
                 check_relabel_and_rotation(p, i)
-        except Exception as e:  # report and go on: the run counts every failure
+        except Exception as e:  # noqa: BLE001 - report and go on: the run counts every failure
             failures += 1
             where = traceback.extract_tb(e.__traceback__)[-1]
             print(f"FAIL build{spec} failed={failed}: {type(e).__name__} at line {where.lineno}: {where.line} {e}")

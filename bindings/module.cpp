@@ -14,4 +14,5 @@ PYBIND11_MODULE(gtmr_core, m) {
 #ifdef GTMR_WITH_NMPC
   gtmr_bindings::bind_nmpc(m);
 #endif
+  gtmr_bindings::bind_sweep(m);
 }

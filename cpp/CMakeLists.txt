@@ -8,6 +8,7 @@ add_library(gtmr STATIC
   src/failure.cpp
   src/report.cpp
   src/dynamics.cpp
+  src/sweep.cpp
 )
 target_include_directories(gtmr PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)

@@ -16,6 +16,9 @@ COMMANDS = {
     "analyze": "gtmr_cli.analyze:analyze",
     "polytope": "gtmr_cli.polytope:polytope",
     "simulate": "gtmr_cli.simulate:simulate",
+    "sweep": "gtmr_cli.sweep:sweep",
+    "figures": "gtmr_cli.figures:figures",
+    "optimize": "gtmr_cli.optimize:optimize",
 }
 
 EPILOG = """\b
@@ -24,6 +27,10 @@ Examples:
   gtmr analyze --platform examples/hexa_tilted.toml --failures 2 --json
   gtmr polytope --rotors 6 --alpha 35 --beta 10 --out fig.png
   gtmr simulate --phi -15 --alpha 33 --beta 2 --plot hover.png
+  gtmr sweep --rotors 6
+  gtmr sweep --rotors 8 --metric force_volume --alpha 0:90:0.5 --out octo.nc --workers 2
+  gtmr figures --out thesis_figures/
+  gtmr optimize --rotors 6 --objective hover_volume --require hoverable --min-tilt 10
 """
 
 

@@ -11,7 +11,7 @@ import click
 import gtmr_core
 import numpy as np
 
-from gtmr_cli.atomic import atomic_path
+from gtmr_cli.atomic import atomic_file
 from gtmr_cli.errors import UserError
 from gtmr_cli.options import platform_options
 from gtmr_cli.platform_io import platform_from_options
@@ -117,7 +117,7 @@ def plot_polytopes(platform: gtmr_core.Platform, path: str | Path, *, zonotope: 
     draw_polytopes(ax, platform, zonotope=zonotope, z0=z0, hover_plane=hover_plane, hover_sphere=hover_sphere,
                    title=title)
     ax.legend(loc="upper left", fontsize=7)
-    with atomic_path(path) as tmp:
+    with atomic_file(path) as tmp:
         fig.savefig(tmp, dpi=130, bbox_inches="tight")
     plt.close(fig)
 
@@ -138,7 +138,7 @@ def plot_polytope_panels(platform: gtmr_core.Platform, path: str | Path, title: 
             ax.legend(loc="upper left", fontsize=7)
     if title:
         fig.suptitle(title)
-    with atomic_path(path) as tmp:
+    with atomic_file(path) as tmp:
         fig.savefig(tmp, dpi=110, bbox_inches="tight")
     plt.close(fig)
 
@@ -165,7 +165,7 @@ def plot_tilt_polar(platform: gtmr_core.Platform, path: str | Path, *, title: st
                 label=f"tilt_omni {math.degrees(lim.tilt_omni):.4g} deg")
         ax.set_title((title + "\n" if title else "") + "hover tilt toward azimuth psi [deg]", fontsize=9)
         ax.legend(loc="lower left", bbox_to_anchor=(-0.1, -0.15), fontsize=7)
-    with atomic_path(path) as tmp:
+    with atomic_file(path) as tmp:
         fig.savefig(tmp, dpi=130, bbox_inches="tight")
     plt.close(fig)
 

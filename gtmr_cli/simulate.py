@@ -11,13 +11,9 @@ metres, seconds; solver times in milliseconds.
 
 from __future__ import annotations
 
-import contextlib
 import json
 import math
-import os
 import sys
-import tempfile
-from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
@@ -26,6 +22,7 @@ import gtmr_core
 import numpy as np
 
 from gtmr_cli import __version__
+from gtmr_cli.atomic import atomic_file
 from gtmr_cli.errors import UserError
 from gtmr_cli.options import ANGLE, FINITE, NONNEGATIVE, POSITIVE, CheckedFloat
 from gtmr_cli.platform_io import load_platform, platform_from_options, read_toml
@@ -53,25 +50,6 @@ WRENCH_UNITS = ["N"] * 3 + ["N m"] * 3
 
 # --------------------------------------------------------------------------------------------
 # Files
-
-
-@contextlib.contextmanager
-def atomic_path(path: str | os.PathLike) -> Iterator[Path]:
-    """A temporary path beside `path` (same suffix) that replaces it on success only."""
-    target = Path(path)
-    directory = target.parent if str(target.parent) else Path(".")
-    if not directory.is_dir():
-        raise UserError(f"{target}: directory {directory} does not exist")
-    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=target.suffix, dir=directory)
-    os.close(fd)
-    tmp_path = Path(tmp)
-    try:
-        yield tmp_path
-        os.replace(tmp_path, target)
-    except BaseException:
-        with contextlib.suppress(FileNotFoundError):
-            tmp_path.unlink()
-        raise
 
 
 def _table_format(path: str, option: str) -> str:
@@ -114,7 +92,7 @@ def write_series(path: str, result: gtmr_core.SimulationResult, attrs: dict) -> 
     """The time series as CSV (units in a comment header) or NetCDF (units attributes)."""
     kind = _table_format(path, "--out")
     cols = series_columns(result)
-    with atomic_path(path) as tmp:
+    with atomic_file(path) as tmp:
         if kind == "csv":
             with open(tmp, "w", encoding="utf-8") as fh:
                 fh.write(f"# gtmr {__version__} simulate; {json.dumps(attrs, allow_nan=False, default=str)}\n")
@@ -142,7 +120,7 @@ def write_table(path: str, rows: list) -> None:
     """Batch results, one row per case (CSV or NetCDF with a `case` dimension)."""
     kind = _table_format(path, "--out")
     keys = list(rows[0]) if rows else []
-    with atomic_path(path) as tmp:
+    with atomic_file(path) as tmp:
         if kind == "csv":
             import csv
 
@@ -220,7 +198,7 @@ def write_plot(path: str, result: gtmr_core.SimulationResult, platform: gtmr_cor
     a.grid(alpha=0.3)
     fig.suptitle(title)
     fig.tight_layout()
-    with atomic_path(path) as tmp:
+    with atomic_file(path) as tmp:
         fig.savefig(tmp, dpi=120)
     plt.close(fig)
 

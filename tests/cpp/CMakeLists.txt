@@ -6,6 +6,7 @@ add_executable(gtmr_tests
   test_platform.cpp
   test_polytope.cpp
   test_hover.cpp
+  test_sweep.cpp
 )
 target_link_libraries(gtmr_tests PRIVATE gtmr Catch2::Catch2)
 target_compile_options(gtmr_tests PRIVATE -Wall -Wextra)

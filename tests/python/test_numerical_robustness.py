@@ -3,10 +3,9 @@
 
 import math
 
+import gtmr_core
 import numpy as np
 import pytest
-
-import gtmr_core
 from conftest import gtmr
 
 
