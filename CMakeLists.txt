@@ -23,7 +23,9 @@ if(GTMR_BUILD_FUZZ)
 endif()
 
 if(GTMR_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  # -O1 (after the build type's -O3, so it wins): what the sanitizers recommend, and it halves
+  # the compile time of the CGAL-heavy sources.
+  add_compile_options(-O1 -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   # GCC's flow analysis under ASan flags libstdc++'s std::function in <regex> (pulled in by
   # Catch2) as maybe-uninitialized; a known false positive of instrumented builds only.
   if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")

@@ -10,6 +10,8 @@ import tempfile
 from collections.abc import Iterator
 from pathlib import Path
 
+from gtmr_cli.errors import UserError
+
 
 def _umask() -> int:
     mask = os.umask(0)
@@ -22,6 +24,20 @@ def _directory_of(target: Path) -> Path:
     if not directory.is_dir():
         raise FileNotFoundError(2, "directory does not exist", str(directory))
     return directory
+
+
+def check_output_target(path: str | os.PathLike, option: str, directory_ok: bool = False) -> Path:
+    """Validate an output path before any work is done: its directory exists and is
+    writable, and the path is not a directory (unless `directory_ok`)."""
+    p = Path(path)
+    parent = p.parent if str(p.parent) else Path(".")
+    if not parent.is_dir():
+        raise UserError(f"{option} {p}: directory {parent} does not exist")
+    if not os.access(parent, os.W_OK):
+        raise UserError(f"{option} {p}: directory {parent} is not writable")
+    if p.is_dir() and not directory_ok:
+        raise UserError(f"{option} {p}: is a directory; expected a file name")
+    return p
 
 
 @contextlib.contextmanager

@@ -24,7 +24,7 @@ import gtmr_core
 import numpy as np
 
 from gtmr_cli import __version__
-from gtmr_cli.atomic import atomic_file
+from gtmr_cli.atomic import atomic_file, check_output_target
 from gtmr_cli.errors import UserError
 from gtmr_cli.options import CheckedFloat
 
@@ -268,10 +268,7 @@ def figures(out_dir, step, fmt, only, threads, quiet):
     """Regenerate every figure of thesis chapter 3 (heat maps and 3-D polytopes)
     and an index.html with one caption each, the parameters used and the
     thesis figure it reproduces."""
-    d = Path(out_dir)
-    parent = d.parent if str(d.parent) else Path(".")
-    if not parent.is_dir():
-        raise UserError(f"--out {d}: directory {parent} does not exist")
+    d = check_output_target(out_dir, "--out", directory_ok=True)
     if d.exists() and not d.is_dir():
         raise UserError(f"--out {d}: exists and is not a directory")
     names = {f.name for f in FIGURES}

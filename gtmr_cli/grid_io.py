@@ -20,7 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
-from gtmr_cli.atomic import atomic_directory, atomic_file
+from gtmr_cli.atomic import atomic_directory, atomic_file, check_output_target
 from gtmr_cli.errors import UserError
 
 FORMATS = {".nc": "NetCDF", ".csv": "CSV", ".zarr": "zarr"}
@@ -38,16 +38,7 @@ def output_format(path: str | os.PathLike, option: str = "--out") -> str:
 def check_output_path(path: str | os.PathLike, option: str = "--out") -> Path:
     """Validate an output path before any work: known format, existing parent directory,
     not a directory (except an existing ``.zarr`` store, which is replaced)."""
-    p = Path(path)
-    fmt = output_format(p, option)
-    parent = p.parent if str(p.parent) else Path(".")
-    if not parent.is_dir():
-        raise UserError(f"{option} {p}: directory {parent} does not exist")
-    if not os.access(parent, os.W_OK):
-        raise UserError(f"{option} {p}: directory {parent} is not writable")
-    if p.is_dir() and fmt != "zarr":
-        raise UserError(f"{option} {p}: is a directory; expected a file name")
-    return p
+    return check_output_target(path, option, directory_ok=output_format(path, option) == "zarr")
 
 
 def _csv_value(v) -> str:

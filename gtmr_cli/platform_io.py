@@ -68,9 +68,7 @@ def _inertia(value: Any, path: Path) -> np.ndarray:
     return np.diag(_vector(value, "[platform] inertia", path))
 
 
-def read_toml(path: str | Path) -> dict:
-    """Parse a TOML file; every failure becomes a one-line UserError."""
-    p = Path(path)
+def _parse_toml(p: Path) -> dict:
     try:
         with p.open("rb") as fh:
             return tomllib.load(fh)
@@ -84,6 +82,14 @@ def read_toml(path: str | Path) -> dict:
         raise UserError(f"{p}: not a text file") from None
     except tomllib.TOMLDecodeError as e:
         raise UserError(f"{p}: invalid TOML: {e}") from None
+
+
+def read_toml(path: str | Path, option: str = "--platform") -> dict:
+    """Parse a TOML file; every failure becomes a one-line UserError naming `option`."""
+    try:
+        return _parse_toml(Path(path))
+    except UserError as e:
+        raise UserError(f"{option} {e.message}") from None
 
 
 def is_px4(doc: dict) -> bool:
@@ -208,11 +214,16 @@ def load_own(doc: dict, path: Path, mass: float | None = None, twr: float | None
         raise UserError(f"{path}: {e}") from None
 
 
-def load_platform(path: str | Path, mass: float | None = None, twr: float | None = None) -> gtmr_core.Platform:
-    """A platform from a gtmr or PX4 TOML file; --mass/--twr override the file."""
+def load_platform(path: str | Path, mass: float | None = None, twr: float | None = None,
+                  option: str = "--platform") -> gtmr_core.Platform:
+    """A platform from a gtmr or PX4 TOML file; --mass/--twr override the file.
+    Errors are one-line UserErrors naming `option` and the file."""
     p = Path(path)
-    doc = read_toml(p)
-    return load_px4(doc, p, mass, twr) if is_px4(doc) else load_own(doc, p, mass, twr)
+    try:
+        doc = _parse_toml(p)
+        return load_px4(doc, p, mass, twr) if is_px4(doc) else load_own(doc, p, mass, twr)
+    except UserError as e:
+        raise UserError(f"{option} {e.message}") from None
 
 
 def platform_from_options(platform_file: str | None, rotors: int | None, alpha: float, beta: float,

@@ -11,7 +11,7 @@ import click
 import gtmr_core
 import numpy as np
 
-from gtmr_cli.atomic import atomic_file
+from gtmr_cli.atomic import atomic_file, check_output_target
 from gtmr_cli.errors import UserError
 from gtmr_cli.options import platform_options
 from gtmr_cli.platform_io import platform_from_options
@@ -33,9 +33,7 @@ def check_figure_path(path: str, option: str) -> Path:
     p = Path(path)
     if p.suffix.lower() not in FIGURE_SUFFIXES:
         raise UserError(f"{option} {path}: unsupported figure type; expected a .png, .svg or .pdf file")
-    if not (p.parent if str(p.parent) else Path(".")).is_dir():
-        raise UserError(f"{option} {path}: no such directory")
-    return p
+    return check_output_target(p, option)
 
 
 def force_zonotope(platform: gtmr_core.Platform) -> gtmr_core.Zonotope3:

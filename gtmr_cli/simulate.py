@@ -22,7 +22,7 @@ import gtmr_core
 import numpy as np
 
 from gtmr_cli import __version__
-from gtmr_cli.atomic import atomic_file
+from gtmr_cli.atomic import atomic_file, check_output_target
 from gtmr_cli.errors import UserError
 from gtmr_cli.options import ANGLE, FINITE, NONNEGATIVE, POSITIVE, CheckedFloat
 from gtmr_cli.platform_io import load_platform, platform_from_options, read_toml
@@ -53,6 +53,7 @@ WRENCH_UNITS = ["N"] * 3 + ["N m"] * 3
 
 
 def _table_format(path: str, option: str) -> str:
+    check_output_target(path, option)
     suffix = Path(path).suffix.lower()
     if suffix == ".csv":
         return "csv"
@@ -62,6 +63,7 @@ def _table_format(path: str, option: str) -> str:
 
 
 def _figure_format(path: str, option: str) -> None:
+    check_output_target(path, option)
     suffix = Path(path).suffix.lower().lstrip(".")
     if suffix not in ("png", "pdf", "svg", "jpg", "jpeg"):
         raise UserError(f"{option} {path}: unknown image type '.{suffix}'; expected .png, .pdf, .svg or .jpg")
@@ -444,7 +446,7 @@ def _convert(param: click.Parameter, value: Any, where: str) -> Any:
 def load_batch(path: str, base: dict, params: dict, overrides: dict | None = None) -> list:
     """[[cases]] of a batch file, each merged over [defaults] and `base`; `overrides`
     (options given on the command line) win over the file."""
-    doc = read_toml(path)
+    doc = read_toml(path, option="--batch")
     extra = sorted(set(doc) - {"defaults", "cases"})
     if extra:
         raise UserError(f"{path}: unknown top-level key '{extra[0]}'; expected [defaults] and [[cases]]")

@@ -87,6 +87,7 @@ def parse_values(text: str, option: str, *, lo: float | None = None, hi: float |
     """
     s = text.strip()
     form = "X, START:STOP:STEP or X,Y,..."
+    ends: list = []  # a range's START and STOP, checked first so that errors name what was typed
     if re.fullmatch(rf"\s*{_NUMBER}\s*(:\s*{_NUMBER}\s*){{2}}", s):
         start, stop, step = (float(x) for x in s.split(":"))
         if not step > 0:
@@ -98,6 +99,7 @@ def parse_values(text: str, option: str, *, lo: float | None = None, hi: float |
             raise UserError(f"{option} {text}: {count} values; expected at most 1000000 per axis")
         # Rounded so that 0.1-degree steps give clean coordinates (and identical ones every run).
         values = np.round(start + step * np.arange(count), 10)
+        ends = [start, stop]
     elif re.fullmatch(rf"\s*{_NUMBER}\s*(,\s*{_NUMBER}\s*)*", s):
         values = np.array([float(x) for x in s.split(",")])
         if len(set(values.tolist())) != len(values):
@@ -111,9 +113,10 @@ def parse_values(text: str, option: str, *, lo: float | None = None, hi: float |
         rng.append(f"{'>' if lo_open else '>='} {lo:g}")
     if hi is not None:
         rng.append(f"<= {hi:g}")
-    for v in values:
+    for v in [*ends, *values]:
         if (lo is not None and (v < lo or (lo_open and v == lo))) or (hi is not None and v > hi):
             raise UserError(f"{option} {text}: {v:g}{unit} is out of range; expected values {' and '.join(rng)}")
+    for v in values:
         if integer and v != math.floor(v):
             raise UserError(f"{option} {text}: {v:g} is not an integer")
     return values.astype(int) if integer else values

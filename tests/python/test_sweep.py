@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import math
 import os
+import random
 import signal
 import subprocess
 import sys
@@ -21,7 +22,7 @@ from scipy import ndimage
 
 from gtmr_cli.grid_io import open_grid
 from gtmr_cli.main import cli
-from gtmr_cli.sweep import build_plan, gtmr_plan, run_sweep, to_dataset
+from gtmr_cli.sweep import build_plan, gtmr_plan
 
 ALL = list(gtmr_core.METRICS)
 
@@ -341,19 +342,27 @@ def _wait_for_chunks(partial: Path, count: int, proc: subprocess.Popen, timeout:
 
 @pytest.fixture(scope="module")
 def reference(tmp_path_factory):
-    """The uninterrupted sweep, computed in-process (the same engine)."""
-    plan = build_plan(platform_file=None, rotors="6", alpha="-90:90:2", beta="-90:90:4", arm=None, kappa=None,
-                      twr=None, cf=None, umax=None, mass=None, failed=(), metrics=(), chunk_rows=1)
-    return to_dataset(plan, run_sweep(plan).values)
+    """The uninterrupted sweep's file, written by the command in-process."""
+    out = tmp_path_factory.mktemp("reference") / "r.nc"
+    r = run(*SLOW, "--out", str(out))
+    assert r.exit_code == 0, r.stderr
+    return out
 
 
-@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGKILL])
-def test_interrupted_sweep_resumes_to_the_uninterrupted_result(tmp_path, reference, sig):
+# SIGINT once; SIGKILL at seeded random moments: after a random number of chunks plus a
+# random delay, so the kill lands anywhere in a chunk's computation or write.
+KILLS = [(signal.SIGINT, 0), (signal.SIGKILL, 1), (signal.SIGKILL, 2), (signal.SIGKILL, 3)]
+
+
+@pytest.mark.parametrize(("sig", "seed"), KILLS, ids=[f"{signal.Signals(s).name}-{k}" for s, k in KILLS])
+def test_interrupted_sweep_resumes_to_the_uninterrupted_file(tmp_path, reference, sig, seed):
+    rng = random.Random(seed)
     out = tmp_path / "r.nc"
     partial = tmp_path / "r.nc.partial"
     proc = _start([*SLOW, "--out", str(out)], tmp_path)
     try:
-        _wait_for_chunks(partial, 3, proc)
+        _wait_for_chunks(partial, rng.randint(1, 40), proc)
+        time.sleep(rng.uniform(0.0, 0.02))
         proc.send_signal(sig)
         _, err = proc.communicate(timeout=60)
     finally:
@@ -361,13 +370,17 @@ def test_interrupted_sweep_resumes_to_the_uninterrupted_result(tmp_path, referen
     if sig == signal.SIGINT:
         assert proc.returncode == 130
         assert "interrupted" in err and "--resume" in err and "Traceback" not in err
+    else:
+        assert proc.returncode == -signal.SIGKILL
     done = len(list(partial.glob("chunk_*.npy")))
-    assert 3 <= done < 91, "the kill must land mid-way"
+    assert 1 <= done < 91, "the kill must land mid-way"
     assert not out.exists()
+    assert not [p for p in tmp_path.iterdir() if p.name not in ("r.nc.partial",)], "a half-written file was left"
     r = run(*SLOW, "--out", str(out), "--resume")
     assert r.exit_code == 0, r.stderr
     assert not partial.exists()
-    xr.testing.assert_identical(open_grid(out), reference)
+    assert out.read_bytes() == reference.read_bytes()  # the same file, byte for byte
+    xr.testing.assert_identical(open_grid(out), open_grid(reference))
 
 
 def test_resume_refuses_chunks_of_another_sweep(tmp_path):

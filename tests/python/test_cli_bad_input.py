@@ -1,0 +1,238 @@
+"""The bad-input matrix: every command, every class of bad input.
+
+Each case must exit with code 2, print exactly one line on stderr that names the
+offending option, print no traceback, and leave the working directory exactly as it
+was: no output file created, no existing output overwritten.
+"""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+from click.testing import CliRunner
+
+from gtmr_cli.main import cli
+
+GOOD_PLATFORM = "[gtmr]\nrotors = 6\nalpha = 30\nbeta = 0\narm_length = 1\n"
+INPUT_FILES = {
+    "good.toml": GOOD_PLATFORM,
+    "broken.toml": "[gtmr]\nrotors = [\n",  # TOML syntax error
+    "unknown_key.toml": GOOD_PLATFORM + "wingspan = 3\n",
+    "missing_field.toml": "[gtmr]\nalpha = 30\n",  # no rotor count
+    "bad_value.toml": "[gtmr]\nrotors = 6\nalpha = 'steep'\n",
+    "px4_bad_direction.toml": ("[info]\nname = 'x'\n[rotor_default]\nCt = 1.0\nCm = 0.05\naxis = [0, 0, -1]\n"
+                               "[[rotors]]\nname = 'a'\nposition = [1, 0, 0]\ndirection = 'SIDEWAYS'\n"),
+    "bad_batch.toml": "[defaults]\nalpha = 20\n[[cases]]\nphi = 'left'\n",
+}
+BINARY = bytes(range(128, 256)) * 4  # not UTF-8: an unreadable "text" file
+SENTINEL = b"an earlier result that must survive\n"
+
+# Output files each command would write; they exist (with SENTINEL) before every case.
+OUTPUTS = {
+    "analyze": [],
+    "polytope": ["fig.png", "tilt.png"],
+    "sweep": ["grid.nc"],
+    "figures": ["figs/index.html"],
+    "optimize": [],
+    "simulate": ["run.csv", "run.png"],
+}
+# A valid invocation of each command (fast, tiny), to which a case appends or in which
+# it replaces the platform. Without "--rotors": PLATFORM is added unless the case gives a file.
+BASE = {
+    "analyze": ["analyze", "--alpha", "30"],
+    "polytope": ["polytope", "--alpha", "30", "--out", "fig.png", "--tilt-out", "tilt.png"],
+    "sweep": ["sweep", "--alpha", "0:30:30", "--beta", "0", "--metric", "rank_F", "--out", "grid.nc",
+              "--plots", "plots", "-q"],
+    "figures": ["figures", "--out", "figs", "--only", "fig3_4a_hexa_zonotope", "-q"],
+    "optimize": ["optimize", "--objective", "force_volume", "--step", "30"],
+    "simulate": ["simulate", "--duration", "0.04", "--out", "run.csv", "--plot", "run.png", "-q"],
+}
+BATCH_BASE = ["simulate", "--out", "run.csv", "-q"]  # a batch writes one row per case, no single plot
+PLATFORM = ["--rotors", "6"]
+PLATFORM_COMMANDS = ["analyze", "polytope", "sweep", "optimize", "simulate"]
+
+# (case id, extra arguments, the option the message must name)
+PLATFORM_CASES = [
+    ("not_a_number", ["--alpha", "steep"], "--alpha"),
+    ("nan", ["--beta", "nan"], "--beta"),
+    ("infinite", ["--arm", "inf"], "--arm"),
+    ("angle_out_of_range", ["--alpha", "200"], "--alpha"),
+    ("negative_count", ["--rotors", "-3"], "--rotors"),
+    ("zero_count", ["--rotors", "0"], "--rotors"),
+    ("count_not_integer", ["--rotors", "6.5"], "--rotors"),
+    ("negative_size", ["--arm", "-1"], "--arm"),
+    ("negative_drag", ["--kappa", "-0.1"], "--kappa"),
+    ("zero_input_bound", ["--umax", "0"], "--umax"),
+    ("negative_mass", ["--mass", "-1"], "--mass"),
+    ("zero_twr", ["--twr", "0"], "--twr"),
+    ("missing_file", ["--platform", "nowhere.toml"], "--platform"),
+    ("directory_as_file", ["--platform", "adir.toml"], "--platform"),
+    ("binary_file", ["--platform", "binary.toml"], "--platform"),
+    ("malformed_toml", ["--platform", "broken.toml"], "--platform"),
+    ("unknown_key", ["--platform", "unknown_key.toml"], "--platform"),
+    ("missing_field", ["--platform", "missing_field.toml"], "--platform"),
+    ("bad_field_value", ["--platform", "bad_value.toml"], "--platform"),
+    ("px4_unknown_direction", ["--platform", "px4_bad_direction.toml"], "--platform"),
+    ("platform_and_rotors", ["--platform", "good.toml", "--rotors", "6"], "--platform"),
+    ("unknown_option", ["--colour", "red"], "--colour"),
+]
+COMMAND_CASES = {
+    "analyze": [
+        ("failures_out_of_range", ["--failures", "3"], "--failures"),
+        ("negative_samples", ["--tilt-samples", "-1"], "--tilt-samples"),
+        ("twr_and_mass", ["--twr", "2", "--mass", "1"], "--twr"),
+    ],
+    "polytope": [
+        ("unknown_image_type", ["--out", "fig.gif"], "--out"),
+        ("missing_directory", ["--out", "nowhere/fig.png"], "--out"),
+        ("twr_and_mass", ["--twr", "2", "--mass", "1"], "--twr"),
+    ],
+    "sweep": [
+        ("range_not_numbers", ["--beta", "a:b:c"], "--beta"),
+        ("range_stop_out_of_range", ["--alpha", "0:200:10"], "--alpha"),
+        ("range_zero_step", ["--alpha", "0:10:0"], "--alpha"),
+        ("range_reversed", ["--alpha", "10:0:1"], "--alpha"),
+        ("unknown_metric", ["--metric", "agility"], "--metric"),
+        ("unknown_failure_set", ["--failed", "rotor7"], "--failed"),
+        ("failed_rotor_beyond_n", ["--failed", "9"], "--failed"),
+        ("unknown_format", ["--format", "gif"], "--format"),
+        ("unknown_extension", ["--out", "grid.txt"], "--out"),
+        ("missing_directory", ["--out", "nowhere/grid.nc"], "--out"),
+        ("negative_workers", ["--workers", "-2"], "--workers"),
+        ("negative_threads", ["--threads", "-1"], "--threads"),
+        ("twr_and_mass", ["--twr", "2", "--mass", "1"], "--twr"),
+        ("plots_is_a_file", ["--plots", "good.toml"], "--plots"),
+    ],
+    "optimize": [
+        ("unknown_objective", ["--objective", "agility"], "--objective"),
+        ("unknown_constraint", ["--require", "levitation"], "--require"),
+        ("min_tilt_nan", ["--min-tilt", "nan"], "--min-tilt"),
+        ("min_tilt_out_of_range", ["--min-tilt", "120"], "--min-tilt"),
+        ("range_out_of_range", ["--alpha", "0:200"], "--alpha"),
+        ("zero_step", ["--step", "0"], "--step"),
+        ("twr_and_mass", ["--twr", "2", "--mass", "1"], "--twr"),
+    ],
+    "simulate": [
+        ("unknown_model", ["--model", "3"], "--model"),
+        ("non_number_position", ["--pos", "a", "0", "0"], "--pos"),
+        ("short_position", ["--pos", "1", "2"], "--pos"),
+        ("zero_period", ["--dt", "0"], "--dt"),
+        ("zero_horizon", ["--horizon", "0"], "--horizon"),
+        ("negative_duration", ["--duration", "-1"], "--duration"),
+        ("negative_noise", ["--noise", "-1"], "--noise"),
+        ("eps_nan", ["--eps", "nan"], "--eps"),
+        ("failed_rotor_beyond_n", ["--fail-rotor", "9"], "--fail-rotor"),
+        ("unknown_table_type", ["--out", "run.txt"], "--out"),
+        ("unknown_image_type", ["--plot", "run.gif"], "--plot"),
+        ("missing_directory", ["--out", "nowhere/run.csv"], "--out"),
+        ("over_determined", ["--mass", "1", "--twr", "2", "--umax", "3"], "--umax"),
+        ("plot_dir_without_batch", ["--plot-dir", "figs"], "--plot-dir"),
+        ("missing_batch_file", ["--batch", "nowhere.toml"], "--batch"),
+        ("malformed_batch_file", ["--batch", "broken.toml"], "--batch"),
+        ("bad_batch_value", ["--batch", "bad_batch.toml"], "phi"),
+    ],
+    "figures": [
+        ("step_not_a_number", ["--step", "fine"], "--step"),
+        ("step_nan", ["--step", "nan"], "--step"),
+        ("step_zero", ["--step", "0"], "--step"),
+        ("unknown_figure", ["--only", "fig9_99"], "--only"),
+        ("unknown_format", ["--format", "gif"], "--format"),
+        ("negative_threads", ["--threads", "-1"], "--threads"),
+        ("out_is_a_file", ["--out", "good.toml"], "--out"),
+        ("unknown_option", ["--colour", "red"], "--colour"),
+    ],
+}
+
+MATRIX = [(cmd, *case) for cmd in PLATFORM_COMMANDS for case in PLATFORM_CASES]
+MATRIX += [(cmd, *case) for cmd, cases in COMMAND_CASES.items() for case in cases]
+
+
+def _prepare(directory: Path) -> None:
+    for name, text in INPUT_FILES.items():
+        (directory / name).write_text(text)
+    (directory / "binary.toml").write_bytes(BINARY)
+    (directory / "adir.toml").mkdir()
+    for outputs in OUTPUTS.values():
+        for name in outputs:
+            (directory / name).parent.mkdir(exist_ok=True)
+            (directory / name).write_bytes(SENTINEL)
+
+
+def _snapshot(directory: Path) -> dict:
+    """Every path below `directory` with its contents (None for directories)."""
+    return {str(p.relative_to(directory)): (None if p.is_dir() else p.read_bytes())
+            for p in sorted(directory.rglob("*"))}
+
+
+def _arguments(command: str, extra: list) -> list:
+    if "--batch" in extra:
+        return BATCH_BASE + extra
+    base = BASE[command]
+    if command in PLATFORM_COMMANDS and "--platform" not in extra:
+        base = base[:1] + PLATFORM + base[1:]
+    return base + extra
+
+
+@pytest.mark.parametrize(("command", "case", "extra", "option"), MATRIX,
+                         ids=[f"{m[0]}-{m[1]}" for m in MATRIX])
+def test_bad_input_exits_2_with_one_line_naming_the_option(tmp_path, monkeypatch, command, case, extra, option):
+    monkeypatch.chdir(tmp_path)
+    _prepare(tmp_path)
+    before = _snapshot(tmp_path)
+    r = CliRunner().invoke(cli, _arguments(command, extra))
+    assert r.exit_code == 2, (r.exit_code, r.stdout, r.stderr)
+    assert r.stderr.startswith("gtmr: error: ") and r.stderr.count("\n") == 1, r.stderr
+    assert option in r.stderr, r.stderr
+    assert "Traceback" not in r.stderr + r.stdout
+    assert r.stdout == ""
+    assert _snapshot(tmp_path) == before, "a bad input created or changed a file"
+
+
+def test_every_command_is_in_the_matrix():
+    from gtmr_cli.main import COMMANDS
+
+    assert set(COMMANDS) == set(BASE) == set(OUTPUTS)
+    assert {m[0] for m in MATRIX} == set(COMMANDS)
+
+
+@pytest.mark.skipif(hasattr(os, "geteuid") and os.geteuid() == 0, reason="root reads files without permission")
+@pytest.mark.parametrize("command", PLATFORM_COMMANDS)
+def test_unreadable_platform_file(tmp_path, monkeypatch, command):
+    monkeypatch.chdir(tmp_path)
+    _prepare(tmp_path)
+    locked = tmp_path / "locked.toml"
+    locked.write_text(GOOD_PLATFORM)
+    locked.chmod(0)
+    before = _snapshot_names(tmp_path)
+    r = CliRunner().invoke(cli, _arguments(command, ["--platform", "locked.toml"]))
+    assert r.exit_code == 2 and r.stderr.count("\n") == 1 and "--platform" in r.stderr, r.stderr
+    assert "permission denied" in r.stderr
+    assert _snapshot_names(tmp_path) == before
+
+
+def _snapshot_names(directory: Path) -> list:
+    return sorted(str(p.relative_to(directory)) for p in directory.rglob("*"))
+
+
+@pytest.mark.parametrize(("command", "extra", "option"), [
+    ("analyze", ["--platform", "binary.toml"], "--platform"),
+    ("polytope", ["--rotors", "6", "--alpha", "nan", "--out", "fig.png"], "--alpha"),
+    ("sweep", ["--rotors", "6", "--metric", "agility", "--out", "grid.nc"], "--metric"),
+    ("figures", ["--out", "figs", "--only", "fig9_99"], "--only"),
+    ("optimize", ["--rotors", "6", "--objective", "agility"], "--objective"),
+    ("simulate", ["--rotors", "0"], "--rotors"),
+])
+def test_console_script_prints_one_line_and_no_traceback(tmp_path, command, extra, option):
+    """The installed entry point, in a real process (the way users meet it)."""
+    _prepare(tmp_path)
+    before = _snapshot(tmp_path)
+    r = subprocess.run([sys.executable, "-m", "gtmr_cli", command, *extra], cwd=tmp_path, capture_output=True,
+                       check=False, text=True, timeout=120)
+    assert r.returncode == 2, r.stderr
+    assert r.stderr.startswith("gtmr: error: ") and r.stderr.count("\n") == 1, r.stderr
+    assert option in r.stderr and "Traceback" not in r.stderr
+    assert _snapshot(tmp_path) == before
