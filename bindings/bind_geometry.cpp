@@ -46,6 +46,9 @@ dimension: affine dimension 0..3, -1 when empty)doc")
       });
   m.def("convex_hull", [](const py::object& pts) { return convex_hull(points_from_rows(pts)); }, py::arg("points"),
         "Convex hull of (N, 3) points with CGAL's exact predicates; flat inputs give flat polytopes.");
+  m.def("convex_hull_volume", [](const py::object& pts) { return convex_hull_volume(points_from_rows(pts)); },
+        py::arg("points"), "Volume of the convex hull of (N, 3) points, equal to convex_hull(points).volume, "
+        "without building its facets (0 for flat inputs).");
   m.def("clip", [](const Polytope& p, const py::object& a, double b) { return clip(p, to_vec3(a, "a"), b); },
         py::arg("polytope"), py::arg("a"), py::arg("b"), "The polytope intersected with {x : a . x <= b}.");
   m.def("clipped_volume", [](const Polytope& p, const py::object& a, double b) { return clipped_volume(p, to_vec3(a, "a"), b); },
@@ -67,6 +70,8 @@ dimension: affine dimension 0..3, -1 when empty)doc")
       "Z0 = {F u : 0 <= u <= u_max, M u = 0}, exact; `failed` rotors (0-based) have u_i = 0.");
   m.def("zero_moment_polytope_thesis", &zero_moment_polytope_thesis, py::arg("platform"),
         "The thesis's inner approximation of Z0 (3.6)-(3.8); empty when 1_n is not in Ker M.");
+  m.def("zero_moment_volume_thesis", &zero_moment_volume_thesis, py::arg("platform"),
+        "Volume of the thesis's approximation [N^3] without building its facets; NaN when 1_n is not in Ker M.");
 }
 
 }  // namespace gtmr_bindings

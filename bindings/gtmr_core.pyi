@@ -10,7 +10,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['Allocation', 'FailureCase', 'GEOMETRY_TOLERANCE', 'METRICS', 'MetricInfo', 'NmpcOptions', 'NmpcSolver', 'Platform', 'Polytope', 'RANK_TOLERANCE', 'Report', 'STATE_NAMES', 'SWEEP_AXES', 'SimulationOptions', 'SimulationResult', 'SimulationSummary', 'StaticHover', 'StepReport', 'SweepGrid', 'TiltLimits', 'Zonotope3', 'allocation', 'analyze', 'analyze_failure', 'attitude_error', 'ball_intersection_volume', 'cap_volume', 'clip', 'clipped_volume', 'convex_hull', 'echelon_kernel_basis', 'euler_rate_matrix', 'euler_rates', 'euler_rotation', 'failure_sets', 'force_matrix', 'generated_model_step', 'generated_state_derivative', 'hover_attitude', 'hover_force', 'hover_lp', 'hover_volume', 'kernel_basis', 'level_hover', 'make_gtmr', 'max_total_thrust', 'metric_info', 'metric_infos', 'moment_matrix', 'numerical_rank', 'qp_status_name', 'radial_function', 'rk4_step', 'robust_to_failures', 'rot_x', 'rot_y', 'rot_z', 'rotated', 'row_space_basis', 'simulate', 'state_derivative', 'static_hover', 'sweep', 'tilt_curve', 'tilt_limit', 'tilt_limits', 'validate', 'without_rotors', 'wrench_matrix', 'zero_moment_points', 'zero_moment_polytope', 'zero_moment_polytope_thesis', 'zonotope3', 'zonotope_volume']
+__all__: list[str] = ['Allocation', 'FailureCase', 'GEOMETRY_TOLERANCE', 'METRICS', 'MetricInfo', 'NmpcOptions', 'NmpcSolver', 'Platform', 'Polytope', 'RANK_TOLERANCE', 'Report', 'STATE_NAMES', 'SWEEP_AXES', 'SimulationOptions', 'SimulationResult', 'SimulationSummary', 'StaticHover', 'StepReport', 'SweepGrid', 'TiltLimits', 'Zonotope3', 'allocation', 'analyze', 'analyze_failure', 'attitude_error', 'ball_intersection_volume', 'cap_volume', 'clip', 'clipped_volume', 'convex_hull', 'convex_hull_volume', 'echelon_kernel_basis', 'euler_rate_matrix', 'euler_rates', 'euler_rotation', 'failure_sets', 'force_matrix', 'generated_model_step', 'generated_state_derivative', 'hover_attitude', 'hover_force', 'hover_lp', 'hover_volume', 'kernel_basis', 'level_hover', 'make_gtmr', 'max_total_thrust', 'metric_info', 'metric_infos', 'moment_matrix', 'numerical_rank', 'qp_status_name', 'radial_function', 'rk4_step', 'robust_to_failures', 'rot_x', 'rot_y', 'rot_z', 'rotated', 'row_space_basis', 'simulate', 'state_derivative', 'static_hover', 'sweep', 'tilt_curve', 'tilt_limit', 'tilt_limits', 'validate', 'without_rotors', 'wrench_matrix', 'zero_moment_points', 'zero_moment_polytope', 'zero_moment_polytope_thesis', 'zero_moment_volume_thesis', 'zonotope3', 'zonotope_volume']
 class Platform:
     """
     A rigid body with n rotors (MODEL.md section 1), body frame z up.
@@ -1021,6 +1021,10 @@ def convex_hull(points: typing.Any) -> Polytope:
     """
     Convex hull of (N, 3) points with CGAL's exact predicates; flat inputs give flat polytopes.
     """
+def convex_hull_volume(points: typing.Any) -> float:
+    """
+    Volume of the convex hull of (N, 3) points, equal to convex_hull(points).volume, without building its facets (0 for flat inputs).
+    """
 def echelon_kernel_basis(A: typing.Any, rel_tol: typing.SupportsFloat | typing.SupportsIndex = 1e-10) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
     """
     Kernel basis in SageMath's echelon form (first rows the identity), thesis (3.6).
@@ -1207,6 +1211,10 @@ def zero_moment_polytope(platform: Platform, failed: typing.Any = None) -> Polyt
 def zero_moment_polytope_thesis(platform: Platform) -> Polytope:
     """
     The thesis's inner approximation of Z0 (3.6)-(3.8); empty when 1_n is not in Ker M.
+    """
+def zero_moment_volume_thesis(platform: Platform) -> float:
+    """
+    Volume of the thesis's approximation [N^3] without building its facets; NaN when 1_n is not in Ker M.
     """
 def zonotope3(generators: typing.Any) -> Zonotope3:
     """

@@ -763,8 +763,10 @@ def sweep(rotors, platform_file, alpha, beta, metrics, arm, kappa, twr, cf, umax
 
     shape = " x ".join(str(s) for s in plan.shape)
     label = f"sweep {plan.name} ({shape})"
-    # The C++ engine releases the GIL: import the writers (and matplotlib) meanwhile.
-    warm = _prewarm(["xarray", "netCDF4" if fmt == "NetCDF" else "zarr"]
+    # The C++ engine releases the GIL: import the writers (and matplotlib) meanwhile. xarray
+    # itself imports dask.array and dask.distributed when dask is installed (duck-array and
+    # scheduler checks), the largest part of the import time.
+    warm = _prewarm(["xarray", "dask.array", "dask.distributed", "netCDF4" if fmt == "NetCDF" else "zarr"]
                     + (["matplotlib.pyplot", "gtmr_cli.heatmaps"] if plot_dir is not None else []))
     try:
         run = run_sweep(plan, store=store, resume=resume, threads=threads, workers=workers, scheduler=scheduler,

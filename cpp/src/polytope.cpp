@@ -248,7 +248,17 @@ int find_root(std::vector<int>& parent, int x) {
   return x;
 }
 
-Polytope solid_polytope(const std::vector<Vec3>& P, const Frame& frame) {
+// The triangulated hull surface of P: outward triangles (ids into P) and the
+// enclosed volume. solid = false when CGAL finds P flat (then no triangles).
+struct HullTriangle { std::array<int, 3> v; Vec3 n; double b; double area; bool sliver; };
+struct HullSurface {
+  bool solid = false;
+  std::vector<HullTriangle> tris;
+  double volume = 0.0;
+};
+
+HullSurface hull_surface(const std::vector<Vec3>& P) {
+  HullSurface out;
   Triangulation t;
   Triangulation::Cell_handle hint;
   for (std::size_t i = 0; i < P.size(); ++i) {
@@ -256,11 +266,8 @@ Polytope solid_polytope(const std::vector<Vec3>& P, const Frame& frame) {
     if (vh->info().id < 0) vh->info().id = static_cast<int>(i);
     hint = vh->cell();
   }
-  if (t.dimension() < 3) {
-    Frame flat = frame;
-    flat.dim = 2;
-    return flat_polytope(P, flat);
-  }
+  if (t.dimension() < 3) return out;
+  out.solid = true;
   std::vector<Triangulation::Cell_handle> cells;
   t.incident_cells(t.infinite_vertex(), std::back_inserter(cells));
   Vec3 inside = Vec3::Zero();
@@ -269,10 +276,7 @@ Polytope solid_polytope(const std::vector<Vec3>& P, const Frame& frame) {
     inside += P[static_cast<std::size_t>(v->info().id)];
   inside /= count;
 
-  struct Tri { std::array<int, 3> v; Vec3 n; double b; double area; bool sliver; };
-  std::vector<Tri> tris;
-  tris.reserve(cells.size());
-  double volume = 0.0;
+  out.tris.reserve(cells.size());
   for (const auto& c : cells) {
     const int inf = c->index(t.infinite_vertex());
     std::array<int, 3> v;
@@ -281,13 +285,25 @@ Polytope solid_polytope(const std::vector<Vec3>& P, const Frame& frame) {
     Vec3 n = accurate_cross(a, b, cc);
     if (n.dot(a - inside) < 0.0) { std::swap(v[1], v[2]); n = -n; }
     const double twice_area = n.norm();
-    volume += n.dot(a - inside) / 6.0;
+    out.volume += n.dot(a - inside) / 6.0;
     const double longest = std::max({(b - a).squaredNorm(), (cc - b).squaredNorm(), (a - cc).squaredNorm()});
     // A sliver's normal is dominated by rounding: it must not decide a facet plane.
     const bool sliver = !(twice_area > kSliverQuality * longest);
     if (twice_area > 0.0) n /= twice_area;
-    tris.push_back({v, n, n.dot(a), 0.5 * twice_area, sliver});
+    out.tris.push_back({v, n, n.dot(a), 0.5 * twice_area, sliver});
   }
+  return out;
+}
+
+Polytope solid_polytope(const std::vector<Vec3>& P, const Frame& frame) {
+  HullSurface surface = hull_surface(P);
+  if (!surface.solid) {
+    Frame flat = frame;
+    flat.dim = 2;
+    return flat_polytope(P, flat);
+  }
+  std::vector<HullTriangle>& tris = surface.tris;
+  const double volume = surface.volume;
 
   // Merge adjacent hull triangles that are coplanar within the tolerance. The
   // hull is a closed triangulated surface: every directed edge occurs once, and
@@ -316,8 +332,8 @@ Polytope solid_polytope(const std::vector<Vec3>& P, const Frame& frame) {
   for (const Edge& e : edges) {
     const int o = neighbour(e.b, e.a);
     if (o < e.tri) continue;  // each pair once
-    const Tri& t1 = tris[static_cast<std::size_t>(e.tri)];
-    const Tri& t2 = tris[static_cast<std::size_t>(o)];
+    const HullTriangle& t1 = tris[static_cast<std::size_t>(e.tri)];
+    const HullTriangle& t2 = tris[static_cast<std::size_t>(o)];
     if (t1.sliver || t2.sliver) continue;
     if (t1.n.dot(t2.n) > 0.0 && within(t1.n, t1.b, t2.v) && within(t2.n, t2.b, t1.v))
       parent[static_cast<std::size_t>(find_root(parent, e.tri))] = find_root(parent, o);
@@ -333,9 +349,9 @@ Polytope solid_polytope(const std::vector<Vec3>& P, const Frame& frame) {
       for (int j = 0; j < 3 && !placed[k]; ++j) {
         const int o = neighbour(tris[k].v[static_cast<std::size_t>((j + 1) % 3)], tris[k].v[static_cast<std::size_t>(j)]);
         if (o < 0 || !placed[static_cast<std::size_t>(o)]) continue;
-        const Tri& ref = tris[static_cast<std::size_t>(find_root(parent, o))];
-        const Tri& nb = tris[static_cast<std::size_t>(o)];
-        const Tri& plane = ref.sliver ? nb : ref;
+        const HullTriangle& ref = tris[static_cast<std::size_t>(find_root(parent, o))];
+        const HullTriangle& nb = tris[static_cast<std::size_t>(o)];
+        const HullTriangle& plane = ref.sliver ? nb : ref;
         if (within(plane.n, plane.b, tris[k].v)) {
           parent[k] = find_root(parent, o);
           placed[k] = 1;
@@ -412,15 +428,30 @@ Polytope solid_polytope(const std::vector<Vec3>& P, const Frame& frame) {
 
 }  // namespace
 
-Polytope convex_hull(const Mat3X& points) {
-  Polytope empty;
-  if (points.cols() == 0) return empty;
+namespace {
+
+// The distinct points of a finite point set (NaN or infinity: invalid_argument).
+std::vector<Vec3> hull_points(const Mat3X& points, const char* what) {
   for (Eigen::Index i = 0; i < points.cols(); ++i)
-    if (!points.col(i).allFinite()) throw std::invalid_argument("convex_hull: points contain NaN or infinity; expected finite coordinates");
-  double magnitude = points.cwiseAbs().maxCoeff();
-  const std::vector<Vec3> P = unique_points(points, kGeometryTolerance * magnitude);
+    if (!points.col(i).allFinite())
+      throw std::invalid_argument(std::string(what) + ": points contain NaN or infinity; expected finite coordinates");
+  return unique_points(points, kGeometryTolerance * points.cwiseAbs().maxCoeff());
+}
+
+}  // namespace
+
+Polytope convex_hull(const Mat3X& points) {
+  if (points.cols() == 0) return Polytope{};
+  const std::vector<Vec3> P = hull_points(points, "convex_hull");
   const Frame f = affine_frame(P);
   return f.dim == 3 ? solid_polytope(P, f) : flat_polytope(P, f);
+}
+
+double convex_hull_volume(const Mat3X& points) {
+  if (points.cols() == 0) return 0.0;
+  const std::vector<Vec3> P = hull_points(points, "convex_hull_volume");
+  if (affine_frame(P).dim < 3) return 0.0;
+  return hull_surface(P).volume;  // 0 when CGAL finds the points flat
 }
 
 double max_violation(const Polytope& poly, const Vec3& x) {

@@ -144,8 +144,12 @@ Report analyze(const Platform& platform, const ReportOptions& o) {
     }
   }
   if (need({"z0_volume_thesis"})) {
-    r.z0_thesis = zero_moment_polytope_thesis(p);
-    r.z0_volume_thesis = r.z0_thesis.dimension < 0 ? kNaN : r.z0_thesis.volume;
+    if (full) {
+      r.z0_thesis = zero_moment_polytope_thesis(p);
+      r.z0_volume_thesis = r.z0_thesis.dimension < 0 ? kNaN : r.z0_thesis.volume;
+    } else {
+      r.z0_volume_thesis = zero_moment_volume_thesis(p);  // metrics only: no facets needed
+    }
   }
   if (need({"hoverable", "hover_margin"})) {
     const StaticHover sh = static_hover(p, {}, full && o.certify);

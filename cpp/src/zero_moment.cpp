@@ -229,7 +229,10 @@ Polytope zero_moment_polytope(const Platform& p, const std::vector<int>& failed)
   return convex_hull(zero_moment_points(p, failed));
 }
 
-Polytope zero_moment_polytope_thesis(const Platform& p) {
+namespace {
+
+// The thesis's points F w_S (3 x 2^k); false when 1_n is not in Ker M.
+bool thesis_points(const Platform& p, Mat3X& pts) {
   validate(p);
   const Mat3X F = force_matrix(p);
   const Mat3X M = moment_matrix(p);
@@ -237,7 +240,7 @@ Polytope zero_moment_polytope_thesis(const Platform& p) {
   VecX umax(n);
   for (int i = 0; i < n; ++i) umax[i] = p.rotors[static_cast<std::size_t>(i)].u_max;
   const double mscale = std::max(M.cwiseAbs().maxCoeff(), 1e-300);
-  if ((M * VecX::Ones(n)).cwiseAbs().maxCoeff() > 1e-9 * mscale * n) return Polytope{};  // 1_n not in Ker M
+  if ((M * VecX::Ones(n)).cwiseAbs().maxCoeff() > 1e-9 * mscale * n) return false;  // 1_n not in Ker M
   const MatX E = echelon_kernel_basis(M);
   std::vector<VecX> cols;
   for (Eigen::Index j = 0; j < E.cols(); ++j) {
@@ -247,7 +250,7 @@ Polytope zero_moment_polytope_thesis(const Platform& p) {
     cols.push_back(c / ratio);
   }
   const int k = static_cast<int>(cols.size());
-  Mat3X pts(3, 1l << k);
+  pts.resize(3, 1l << k);
   for (long s = 0; s < (1l << k); ++s) {
     VecX w = VecX::Zero(n);
     for (int j = 0; j < k; ++j)
@@ -256,7 +259,19 @@ Polytope zero_moment_polytope_thesis(const Platform& p) {
     if (ratio > 1.0) w /= ratio;
     pts.col(s) = F * w;
   }
-  return convex_hull(pts);
+  return true;
+}
+
+}  // namespace
+
+Polytope zero_moment_polytope_thesis(const Platform& p) {
+  Mat3X pts;
+  return thesis_points(p, pts) ? convex_hull(pts) : Polytope{};
+}
+
+double zero_moment_volume_thesis(const Platform& p) {
+  Mat3X pts;
+  return thesis_points(p, pts) ? convex_hull_volume(pts) : std::numeric_limits<double>::quiet_NaN();
 }
 
 }  // namespace gtmr

@@ -1,4 +1,5 @@
 #include <cmath>
+#include <stdexcept>
 
 #include <catch2/catch.hpp>
 
@@ -29,6 +30,18 @@ TEST_CASE("cube: V-, H-representation, edges, volume") {
   CHECK(radial_function(c, Vec3(1, 1, 1)) == Approx(1.0));
   CHECK(contains(c, Vec3(0.99, -0.99, 0.5), 0.0));
   CHECK_FALSE(contains(c, Vec3(1.01, 0, 0), 1e-9));
+}
+
+TEST_CASE("volume alone equals the hull's volume, 0 for flat sets") {
+  CHECK(convex_hull_volume(cube_points(-1, 1)) == Approx(8.0).epsilon(1e-14));
+  Mat3X P = Mat3X::Random(3, 25);
+  CHECK(convex_hull_volume(P) == convex_hull(P).volume);
+  P.row(2) = 2.0 * P.row(0) - P.row(1);  // coplanar
+  CHECK(convex_hull_volume(P) == 0.0);
+  CHECK(convex_hull_volume(Mat3X(3, 0)) == 0.0);
+  Mat3X bad = cube_points(0, 1);
+  bad(1, 3) = std::nan("");
+  CHECK_THROWS_AS(convex_hull_volume(bad), std::invalid_argument);
 }
 
 TEST_CASE("points inside facets and on edges are not vertices") {

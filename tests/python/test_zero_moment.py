@@ -116,6 +116,32 @@ def test_thesis_approximation_needs_ones_in_kernel(rng):
     assert np.isnan(gtmr_core.analyze(random_platform(rng, 6), metrics=["z0_volume_thesis"]).z0_volume_thesis)
 
 
+@given(points=st.lists(st.tuples(*[st.integers(-4, 4)] * 3), min_size=1, max_size=30),
+       scale=st.sampled_from([1e-6, 1.0, 1e5]), flat=st.booleans())
+def test_hull_volume_alone_equals_the_hull_and_scipy(points, scale, flat):
+    pts = np.array(points, float) * scale
+    if flat:
+        pts[:, 2] = 0.5 * pts[:, 0] - pts[:, 1]  # coplanar: volume 0
+    v = gtmr_core.convex_hull_volume(pts)
+    assert v == gtmr_core.convex_hull(pts).volume  # the same computation, bit for bit
+    dim, _, ref = extreme_points(pts)
+    assert v == pytest.approx(ref, rel=1e-12, abs=1e-12 * scale**3)
+    if flat or dim < 3:
+        assert v == 0.0
+
+
+@given(n=st.sampled_from([4, 5, 6, 8]), alpha=st.floats(-90, 90), beta=st.floats(-90, 90), kappa=st.floats(0, 0.1))
+def test_thesis_volume_alone_equals_the_thesis_polytope(n, alpha, beta, kappa):
+    p = gtmr(n, alpha, beta, kappa=kappa)
+    th = gtmr_core.zero_moment_polytope_thesis(p)
+    v = gtmr_core.zero_moment_volume_thesis(p)
+    metric = gtmr_core.analyze(p, metrics=["z0_volume_thesis"]).z0_volume_thesis  # the sweep's path
+    if th.dimension < 0:
+        assert np.isnan(v) and np.isnan(metric)
+    else:
+        assert v == th.volume == metric == gtmr_core.analyze(p).z0_volume_thesis
+
+
 @pytest.mark.parametrize("case", ["planar", "alpha90", "coincident", "n1", "n2", "n3", "all_failed"])
 def test_degenerate_platforms_do_not_crash(case):
     if case == "planar":

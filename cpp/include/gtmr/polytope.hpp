@@ -34,6 +34,8 @@ struct Polytope {
 
 // The convex hull of the columns of `points` (3 x N). N = 0 gives an empty polytope.
 Polytope convex_hull(const Mat3X& points);
+// Its volume alone, without the facet structure: equal to convex_hull(points).volume.
+double convex_hull_volume(const Mat3X& points);
 
 // Largest signed violation max_k (a_k . x - b_k) (<= 0 inside).
 double max_violation(const Polytope& polytope, const Vec3& x);

@@ -37,5 +37,7 @@ Polytope zero_moment_polytope(const Platform& platform, const std::vector<int>& 
 // the subset sums w_S, each scaled into the input box. Needs 1_n in Ker M;
 // otherwise the result is empty (dimension -1).
 Polytope zero_moment_polytope_thesis(const Platform& platform);
+// Its volume alone (NaN when the construction does not apply), without the facets.
+double zero_moment_volume_thesis(const Platform& platform);
 
 }  // namespace gtmr
