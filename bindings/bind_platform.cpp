@@ -18,16 +18,6 @@ namespace gtmr_bindings {
 
 namespace {
 
-Mat3 inertia_or_default(const py::object& inertia, const Mat3& fallback) {
-  if (inertia.is_none()) return fallback;
-  py::array_t<double> a = py::array_t<double, py::array::forcecast>::ensure(inertia);
-  if (a && a.ndim() == 1) {
-    const VecX d = to_vector(inertia, 3, "inertia");
-    return d.asDiagonal();
-  }
-  return to_matrix(inertia, 3, 3, "inertia");
-}
-
 Platform platform_from_arrays(const py::object& positions, const py::object& axes, const py::object& spins,
                               const py::object& c_f, const py::object& kappa, const py::object& u_max,
                               const py::object& mass, double thrust_to_weight, const py::object& inertia, double g) {
@@ -54,7 +44,7 @@ Platform platform_from_arrays(const py::object& positions, const py::object& axe
     r.u_max = um[i];
   }
   p.g = g;
-  p.inertia = inertia_or_default(inertia, Mat3(Eigen::Vector3d(0.029, 0.029, 0.055).asDiagonal()));
+  p.inertia = to_inertia(inertia, Mat3(Eigen::Vector3d(0.029, 0.029, 0.055).asDiagonal()));
   if (mass.is_none()) {
     require_positive(thrust_to_weight, "thrust_to_weight");
     require_positive(g, "g");
@@ -133,20 +123,7 @@ g         : [m/s^2]
 
   m.def("make_gtmr", [](int n, double alpha, double beta, double arm_length, double c_f, double kappa, double u_max,
                         const py::object& mass, double thrust_to_weight, const py::object& inertia, double g) {
-        GtmrSpec s;
-        s.n = n;
-        s.alpha = alpha;
-        s.beta = beta;
-        s.arm_length = arm_length;
-        s.c_f = c_f;
-        s.kappa = kappa;
-        s.u_max = u_max;
-        s.mass = mass.is_none() ? std::nan("") : mass.cast<double>();
-        if (!mass.is_none() && std::isnan(s.mass)) require_positive(s.mass, "mass");
-        s.thrust_to_weight = thrust_to_weight;
-        s.inertia = inertia_or_default(inertia, s.inertia);
-        s.g = g;
-        return make_gtmr(s);
+        return make_gtmr(to_gtmr_spec(n, alpha, beta, arm_length, c_f, kappa, u_max, mass, thrust_to_weight, inertia, g));
       },
       py::arg("n"), py::arg("alpha"), py::arg("beta"), py::arg("arm_length") = 1.0, py::arg("c_f") = 1.0,
       py::arg("kappa") = 0.0, py::arg("u_max") = 1.0, py::arg("mass") = py::none(), py::arg("thrust_to_weight") = 2.0,

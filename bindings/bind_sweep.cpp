@@ -60,13 +60,6 @@ std::vector<int> to_ints(const py::object& obj, const char* name) {
   return out;
 }
 
-Mat3 to_inertia(const py::object& inertia, const Mat3& fallback) {
-  if (inertia.is_none()) return fallback;
-  auto a = py::array_t<double, py::array::forcecast>::ensure(inertia);
-  if (a && a.ndim() == 1) return to_vector(inertia, 3, "inertia").asDiagonal();
-  return to_matrix(inertia, 3, 3, "inertia");
-}
-
 py::list axes_list(const SweepGrid& g) {
   py::list out;
   for (const SweepAxis& a : g.axes) {
@@ -97,19 +90,7 @@ failed        : rotors (0-based) off at every point when there is no 'failed' ax
                        const py::object& failed) {
              SweepGrid grid;
              grid.axes = to_axes(axes);
-             GtmrSpec& s = grid.base;
-             s.n = n;
-             s.alpha = alpha;
-             s.beta = beta;
-             s.arm_length = arm_length;
-             s.c_f = c_f;
-             s.kappa = kappa;
-             s.u_max = u_max;
-             s.mass = mass.is_none() ? std::numeric_limits<double>::quiet_NaN() : mass.cast<double>();
-             if (!mass.is_none()) require_positive(s.mass, "mass");
-             s.thrust_to_weight = thrust_to_weight;
-             s.inertia = to_inertia(inertia, s.inertia);
-             s.g = g;
+             grid.base = to_gtmr_spec(n, alpha, beta, arm_length, c_f, kappa, u_max, mass, thrust_to_weight, inertia, g);
              if (!platform.is_none()) grid.platform = platform.cast<Platform>();
              grid.failure_sets = to_sets(failure_sets);
              grid.failed = to_ints(failed, "failed");

@@ -1,5 +1,6 @@
 #include "convert.hpp"
 
+#include <limits>
 #include <stdexcept>
 
 namespace gtmr_bindings {
@@ -65,6 +66,33 @@ std::vector<int> to_indices(const py::handle& obj, int n, const std::string& nam
     out.push_back(static_cast<int>(i));
   }
   return out;
+}
+
+gtmr::Mat3 to_inertia(const py::object& inertia, const gtmr::Mat3& fallback) {
+  if (inertia.is_none()) return fallback;
+  auto a = py::array_t<double, py::array::forcecast>::ensure(inertia);
+  if (a && a.ndim() == 1) return to_vector(inertia, 3, "inertia").asDiagonal();
+  return to_matrix(inertia, 3, 3, "inertia");
+}
+
+gtmr::GtmrSpec to_gtmr_spec(int n, double alpha, double beta, double arm_length, double c_f, double kappa,
+                            double u_max, const py::object& mass, double thrust_to_weight,
+                            const py::object& inertia, double g) {
+  gtmr::GtmrSpec s;
+  s.n = n;
+  s.alpha = alpha;
+  s.beta = beta;
+  s.arm_length = arm_length;
+  s.c_f = c_f;
+  s.kappa = kappa;
+  s.u_max = u_max;
+  // NaN means "from thrust_to_weight", so a given mass must be a positive number.
+  s.mass = mass.is_none() ? std::numeric_limits<double>::quiet_NaN() : mass.cast<double>();
+  if (!mass.is_none()) gtmr::require_positive(s.mass, "mass");
+  s.thrust_to_weight = thrust_to_weight;
+  s.inertia = to_inertia(inertia, s.inertia);
+  s.g = g;
+  return s;
 }
 
 }  // namespace gtmr_bindings

@@ -8,6 +8,7 @@
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 
+#include "gtmr/platform.hpp"
 #include "gtmr/types.hpp"
 
 namespace gtmr_bindings {
@@ -20,5 +21,11 @@ gtmr::MatX to_matrix(const py::handle& obj, long rows, long cols, const std::str
 gtmr::VecX to_vector(const py::handle& obj, long n, const std::string& name);
 // Index list (0-based) of failed rotors from an iterable of ints.
 std::vector<int> to_indices(const py::handle& obj, int n, const std::string& name);
+// An inertia from None (the fallback), a length-3 diagonal or a 3x3 matrix.
+gtmr::Mat3 to_inertia(const py::object& inertia, const gtmr::Mat3& fallback);
+// The GTMR parameters of make_gtmr's keyword arguments (mass None: from thrust_to_weight).
+gtmr::GtmrSpec to_gtmr_spec(int n, double alpha, double beta, double arm_length, double c_f, double kappa,
+                            double u_max, const py::object& mass, double thrust_to_weight,
+                            const py::object& inertia, double g);
 
 }  // namespace gtmr_bindings
