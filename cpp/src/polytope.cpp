@@ -516,7 +516,13 @@ double clipped_volume(const Polytope& poly, const Vec3& a_in, double b_in) {
   if (!(norm > 0.0)) return b_in >= 0.0 ? poly.volume : 0.0;
   const Vec3 a = a_in / norm;
   const double b = b_in / norm;
-  const Vec3 x0 = b * a;  // on the cutting plane: the cut face adds no volume
+  const VecX s = poly.vertices.transpose() * a;
+  if (s.maxCoeff() <= b) return poly.volume;  // the plane misses the polytope
+  if (s.minCoeff() >= b) return 0.0;
+  // Cone the clipped facets from a point of the cutting plane (its face adds no volume),
+  // taken near the polytope so that the cone heights stay of the polytope's size.
+  const Vec3 c = poly.vertices.rowwise().mean();
+  const Vec3 x0 = c - (a.dot(c) - b) * a;
   double vol = 0.0;
   for (std::size_t k = 0; k < poly.facets.size(); ++k) {
     const std::vector<Vec3> q = clip_polygon(facet_points(poly, k), a, b);

@@ -47,7 +47,8 @@ def build(kind: str, n: int, seed: int, scale: float, force_scale: float, bounds
 @st.composite
 def platform_cases(draw, max_n: int = 16):
     """(platform, failed rotors) drawn over kinds, sizes, scales and bounds; small n more often."""
-    n = draw(st.one_of(st.integers(1, 8), st.integers(1, 8), st.integers(9, max_n)))
+    small = st.integers(1, min(8, max_n))
+    n = draw(st.one_of(small, small, st.integers(9, max_n)) if max_n > 8 else small)
     kind = draw(st.sampled_from(KINDS))
     p = build(kind, n, draw(st.integers(0, 2**32 - 1)), draw(st.sampled_from(SCALES)), draw(st.sampled_from(SCALES)),
               draw(st.booleans()), draw(st.sampled_from([1.01, 1.5, 2.0, 4.0, 20.0])))
@@ -98,6 +99,9 @@ def check_platform(p: gtmr_core.Platform, failed: list[int]) -> None:
     th = gtmr_core.zero_moment_polytope_thesis(p)
     if th.dimension >= 0 and not failed:
         assert th.volume <= z0.volume * (1 + 1e-7) + 1e-12 * scale**3
+    vt = gtmr_core.zero_moment_volume_thesis(p)
+    assert (math.isnan(vt) and th.dimension < 0) or vt == th.volume
+    check_geometry(p, failed, z0, fh, level, scale)
     if n <= 10:
         working = [i for i in range(n) if i not in failed]
         if working:
@@ -108,6 +112,71 @@ def check_platform(p: gtmr_core.Platform, failed: list[int]) -> None:
                 assert math.isfinite(d[name]), name
             assert r.level_hover == (not math.isnan(r.tilt_max))
             assert r.z0_volume == z0.volume or _close(r.z0_volume, z0.volume, 1e-9, 1e-14 * scale**3)
+
+
+def check_geometry(p: gtmr_core.Platform, failed: list[int], z0: gtmr_core.Polytope, fh: float, level: bool,
+                   scale: float) -> None:
+    """The remaining platform-level functions: matrices and bases, points and hulls, clipping,
+    radial and ball functions, the hover LP, failures, dynamics."""
+    n = p.n
+    F, M, W = gtmr_core.force_matrix(p), gtmr_core.moment_matrix(p), gtmr_core.wrench_matrix(p)
+    assert np.array_equal(W, np.vstack([F, M])) and np.isfinite(W).all()
+    rank = gtmr_core.numerical_rank(M)
+    K, R, E = gtmr_core.kernel_basis(M), gtmr_core.row_space_basis(M), gtmr_core.echelon_kernel_basis(M)
+    assert R.shape == (n, rank) and K.shape == (n, n - rank) and E.shape == (n, n - rank)
+    mscale = max(np.abs(M).max(), 1e-300)
+    assert np.abs(M @ K).max(initial=0.0) <= 1e-8 * mscale and np.abs(M @ E).max(initial=0.0) <= 1e-7 * mscale * n
+    gtmr_core.validate(p)
+    assert gtmr_core.hover_force(p) == fh and gtmr_core.max_total_thrust(p) > 0.0
+    pts = gtmr_core.zero_moment_points(p, failed)
+    assert np.isfinite(pts).all() and gtmr_core.convex_hull_volume(pts) == gtmr_core.convex_hull(pts).volume
+    d = np.array([0.3, -0.2, 1.0])
+    if z0.dimension == 3:
+        h = gtmr_core.radial_function(z0, d)
+        assert math.isfinite(h) and h >= 0.0
+        b = 0.5 * fh
+        cut = gtmr_core.clip(z0, d, b)
+        cv = gtmr_core.clipped_volume(z0, d, b)
+        assert 0.0 <= cv <= z0.volume * (1 + 1e-9) + 1e-12 * scale**3
+        # clip() hulls the cut vertices, so a cut part flat within the geometry tolerance
+        # (1e-10 of its diameter) has volume 0 there: allow that much.
+        diam = float(np.ptp(z0.vertices, axis=0).max())
+        assert abs(cut.volume - cv) <= 1e-6 * cv + 1e-9 * diam**3
+        bv = gtmr_core.ball_intersection_volume(z0, fh)
+        assert 0.0 <= bv <= z0.volume * (1 + 1e-9) + 1e-12 * scale**3
+    if level:
+        t = gtmr_core.tilt_limit(z0, fh, 0.7)
+        assert math.isfinite(t) and 0.0 <= t <= math.pi
+        body = np.array([math.sin(t / 2), 0.0, math.cos(t / 2)])
+        eta = gtmr_core.hover_attitude(body, 0.2)
+        R_att = gtmr_core.euler_rotation(eta)  # R^T e3 is the hover force's body direction
+        assert abs(eta[2] - 0.2) < 1e-12 and np.abs(R_att.T @ [0.0, 0.0, 1.0] - body).max() < 1e-9
+    t_lp, u_lp = gtmr_core.hover_lp(p, failed, np.array([0.0, 0.0, fh]))
+    umax = p.u_max.max()
+    if t_lp is not None:  # exact LP: u in the box (up to -t), zero moment, the hover force
+        assert np.isfinite(u_lp).all() and np.abs(M @ u_lp).max() <= 1e-8 * mscale * umax * n
+        assert np.abs(F @ u_lp - [0.0, 0.0, fh]).max() <= 1e-8 * max(fh, 1e-300) + 1e-8 * scale
+    if z0.dimension == 3:  # away from the boundary, the polytope and the exact LP agree
+        f = np.array([0.0, 0.0, fh])
+        if z0.contains(f, -1e-8 * scale):
+            assert level and t_lp is not None and t_lp >= -1e-12 * umax
+        elif not z0.contains(f, 1e-8 * scale):
+            assert not level and (t_lp is None or t_lp < 0.0)
+    working = [i for i in range(n) if i not in failed]
+    if working and n <= 8:
+        fc = gtmr_core.analyze_failure(p, failed, 16)
+        assert math.isfinite(fc.max_force) and fc.hoverable == gtmr_core.static_hover(p, failed).hoverable
+        reduced = gtmr_core.without_rotors(p, failed)
+        assert reduced.n == len(working)
+        if n <= 6:
+            assert gtmr_core.robust_to_failures(p, 1) in (True, False)
+            assert all(len(s) == 1 for s in gtmr_core.failure_sets(n, 1))
+    x = np.zeros(12)
+    x[2], x[6] = 1.0, 0.1
+    w = np.concatenate([np.array([0.0, 0.0, fh]), np.zeros(3)])
+    dx = gtmr_core.state_derivative(p, x, w)
+    assert np.isfinite(dx).all() and abs(dx[8]) < 1e-9 * max(p.g, 1.0)  # m g balanced by f_h in level attitude
+    assert np.isfinite(gtmr_core.rk4_step(p, x, w, 0.01)).all()
 
 
 def check_relabel_and_rotation(p: gtmr_core.Platform, seed: int) -> None:

@@ -27,6 +27,56 @@ def test_relabelling_and_yaw_invariance(case, seed):
     check_relabel_and_rotation(p, seed)
 
 
+@settings(max_examples=max(EXAMPLES // 10, 30), deadline=None, derandomize=True)
+@given(case=platform_cases(max_n=8))
+def test_nmpc_and_sweep_on_any_platform(case):
+    """The controller and the sweep engine on the same platforms: no crash, finite
+    inputs within their bounds, finite states, and the sweep equal to point calls."""
+    p, _ = case
+    u_max = np.asarray(p.u_max)
+    solver = gtmr_core.NmpcSolver(p)
+    x0 = np.zeros(12)
+    solver.initialize(x0)
+    step = solver.feedback(x0)
+    assert isinstance(step.ok, bool) and gtmr_core.qp_status_name(step.status)
+    u = solver.input()
+    assert np.isfinite(u).all() and (u >= -1e-9 * u_max).all() and (u <= u_max * (1 + 1e-9)).all()
+    result = gtmr_core.simulate(p, gtmr_core.SimulationOptions(duration=0.06))
+    assert np.isfinite(result.states).all() and np.isfinite(result.inputs).all()
+    assert np.isfinite(result.final_state).all()
+    grid = gtmr_core.SweepGrid([("thrust_to_weight", [1.5, 3.0])], platform=p)
+    values = gtmr_core.sweep(grid, ["z0_volume", "hover_margin", "tilt_max"], threads=1)
+    for row, twr in zip(values, (1.5, 3.0)):
+        # Rebuilt from arrays (axes normalised again): equal up to rounding.
+        q = gtmr_core.Platform(p.positions, p.axes, p.spins, c_f=p.c_f, kappa=p.kappa, u_max=p.u_max,
+                               mass=gtmr_core.max_total_thrust(p) / (twr * p.g), inertia=p.inertia, g=p.g)
+        r = gtmr_core.analyze(q, metrics=["z0_volume", "hover_margin", "tilt_max"])
+        expected = np.array([r.z0_volume, r.hover_margin, r.tilt_max])
+        assert np.array_equal(np.isnan(row), np.isnan(expected))
+        ok = ~np.isnan(row)
+        assert np.allclose(row[ok], expected[ok], rtol=1e-7, atol=1e-9 * np.abs(expected[ok]).max(initial=1e-300))
+
+
+# Public names of gtmr_core the fuzz profile does not call on platforms: pure functions of
+# numbers (tested against their definitions elsewhere), constants, types and the generated
+# model's raw entry points (tests/python/test_nmpc_model.py).
+NOT_PLATFORM_FUNCTIONS = {
+    "rot_x", "rot_y", "euler_rate_matrix", "euler_rates", "attitude_error", "metric_infos",
+    "generated_model_step", "generated_state_derivative",
+}
+
+
+def test_the_fuzz_profile_calls_every_public_function():
+    from pathlib import Path
+
+    here = Path(__file__).parent
+    source = (here / "fuzz_platforms.py").read_text() + Path(__file__).read_text()
+    public = [n for n in dir(gtmr_core) if not n.startswith("_") and callable(getattr(gtmr_core, n))
+              and not isinstance(getattr(gtmr_core, n), type)]
+    missing = [n for n in public if f"gtmr_core.{n}(" not in source and n not in NOT_PLATFORM_FUNCTIONS]
+    assert not missing, f"public functions the fuzz profile never calls: {missing}"
+
+
 BAD_ARRAYS = [
     {"positions": [[0, 0, math.nan]], "axes": [[0, 0, 1]], "spins": [1]},
     {"positions": [[0, 0, 0]], "axes": [[0, 0, 0]], "spins": [1]},
