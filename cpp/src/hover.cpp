@@ -108,6 +108,8 @@ StaticHover detail::static_hover(const Mat3X& F, const Mat3X& M, const VecX& uma
     return out;
   }
   const double t_lo = -umax_max;
+  const double slack = 1e-12 * umax_max;  // rounding of the basic solutions
+  constexpr double kFlat = 1e-12;         // |d u_B / d t| - 1 below this: the bound does not move with t
 
   // Farthest-force limit: sup t with max |F u| over the shrunk slice >= f_h.
   // The free inputs of the slice are the working rotors: its rank is rank M over them.
@@ -148,18 +150,20 @@ StaticHover detail::static_hover(const Mat3X& F, const Mat3X& M, const VecX& uma
         f0.noalias() += G.col(j) * dc0;
         f1.noalias() += G.col(j) * dc1;
       }
-      // Where is the basic solution inside the shrunk bounds?
+      // Where is the basic solution inside the shrunk bounds? Degenerate slices put
+      // several bounds through the same t (often t = 0); rounding in a0, a1 must not
+      // empty such a range, so the bounds get a slack at the rounding level.
       double lo_t = t_lo, hi_t = t_hi;
       for (int j = 0; j < r && lo_t <= hi_t; ++j) {
         const double ub = umax[basic(j)];
         // t <= a0 + t a1  and  a0 + t a1 <= u_max - t
-        const double k1 = 1.0 - a1[j], r1 = a0[j];
-        const double k2 = 1.0 + a1[j], r2 = ub - a0[j];
-        if (k1 > 0.0) hi_t = std::min(hi_t, r1 / k1);
-        else if (k1 < 0.0) lo_t = std::max(lo_t, r1 / k1);
+        const double k1 = 1.0 - a1[j], r1 = a0[j] + slack;
+        const double k2 = 1.0 + a1[j], r2 = ub - a0[j] + slack;
+        if (k1 > kFlat) hi_t = std::min(hi_t, r1 / k1);
+        else if (k1 < -kFlat) lo_t = std::max(lo_t, r1 / k1);
         else if (r1 < 0.0) hi_t = -kInf;
-        if (k2 > 0.0) hi_t = std::min(hi_t, r2 / k2);
-        else if (k2 < 0.0) lo_t = std::max(lo_t, r2 / k2);
+        if (k2 > kFlat) hi_t = std::min(hi_t, r2 / k2);
+        else if (k2 < -kFlat) lo_t = std::max(lo_t, r2 / k2);
         else if (r2 < 0.0) hi_t = -kInf;
       }
       if (lo_t > hi_t || hi_t <= best) continue;

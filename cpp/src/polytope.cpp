@@ -369,16 +369,18 @@ Polytope solid_polytope(const std::vector<Vec3>& P, const Frame& frame) {
   std::vector<std::vector<int>> loops;
   std::vector<int> root(tris.size());
   for (std::size_t k = 0; k < tris.size(); ++k) root[k] = find_root(parent, static_cast<int>(k));
-  std::vector<int> members;
+  // Each group's plane: area-weighted normal of the well-shaped members; a group of
+  // slivers only (a thin strip of the hull) takes its largest sliver's plane.
+  struct Group { Vec3 n; double b; double area; std::vector<int> members; };
+  std::vector<Group> groups;
   for (std::size_t g = 0; g < tris.size(); ++g) {
     if (root[g] != static_cast<int>(g)) continue;
-    // Plane: area-weighted normal of the well-shaped members; a group of slivers
-    // only (a thin strip of the hull) takes its largest sliver's plane.
     Vec3 n = Vec3::Zero(), strip = Vec3::Zero();
-    double strip_area = -1.0;
-    members.clear();
+    double strip_area = -1.0, area = 0.0;
+    std::vector<int> members;
     for (std::size_t k = 0; k < tris.size(); ++k) {
       if (root[k] != static_cast<int>(g)) continue;
+      area += tris[k].area;
       if (!tris[k].sliver) n += tris[k].area * tris[k].n;
       else if (tris[k].area > strip_area) { strip_area = tris[k].area; strip = tris[k].n; }
       for (int q : tris[k].v) members.push_back(q);
@@ -390,6 +392,31 @@ Polytope solid_polytope(const std::vector<Vec3>& P, const Frame& frame) {
     members.erase(std::unique(members.begin(), members.end()), members.end());
     double b = -std::numeric_limits<double>::infinity();
     for (int q : members) b = std::max(b, n.dot(P[static_cast<std::size_t>(q)]));
+    groups.push_back({n, b, area, std::move(members)});
+  }
+  // Groups on one supporting plane are one facet (a supporting plane meets a convex
+  // polytope in a single face); separate pieces would give overlapping facet polygons.
+  // Above, a thin (not sliver) triangle can tilt its plane past the tolerance and stay
+  // apart: the larger group's plane, the better determined one, decides.
+  auto on_plane = [&](const Group& g, const std::vector<int>& pts) {
+    for (int q : pts)
+      if (!(std::abs(g.n.dot(P[static_cast<std::size_t>(q)]) - g.b) <= plane_tol)) return false;
+    return true;
+  };
+  std::sort(groups.begin(), groups.end(), [](const Group& x, const Group& y) { return x.area > y.area; });
+  for (std::size_t i = 0; i < groups.size(); ++i)
+    for (std::size_t j = groups.size(); j-- > i + 1;) {
+      if (!(groups[i].n.dot(groups[j].n) > 0.0) || !on_plane(groups[i], groups[j].members)) continue;
+      std::vector<int>& m = groups[i].members;
+      m.insert(m.end(), groups[j].members.begin(), groups[j].members.end());
+      std::sort(m.begin(), m.end());
+      m.erase(std::unique(m.begin(), m.end()), m.end());
+      groups.erase(groups.begin() + static_cast<std::ptrdiff_t>(j));
+    }
+  for (const Group& g : groups) {
+    const Vec3& n = g.n;
+    const double b = g.b;
+    const std::vector<int>& members = g.members;
     // The facet polygon: the 2-D hull of its vertices in the plane (robust to
     // pinched boundaries of sliver-laden groups), counter-clockwise about n.
     const Vec3 e1 = n.unitOrthogonal(), e2 = n.cross(e1);
@@ -519,10 +546,20 @@ double clipped_volume(const Polytope& poly, const Vec3& a_in, double b_in) {
   const VecX s = poly.vertices.transpose() * a;
   if (s.maxCoeff() <= b) return poly.volume;  // the plane misses the polytope
   if (s.minCoeff() >= b) return 0.0;
-  // Cone the clipped facets from a point of the cutting plane (its face adds no volume),
-  // taken near the polytope so that the cone heights stay of the polytope's size.
-  const Vec3 c = poly.vertices.rowwise().mean();
-  const Vec3 x0 = c - (a.dot(c) - b) * a;
+  // Cone the clipped facets from a point of the cut face (its own cone adds no volume):
+  // inside the polytope, so every cone height is at most the polytope's width across
+  // that facet, which keeps thin polytopes well-conditioned.
+  Vec3 x0 = Vec3::Zero();
+  int crossings = 0;
+  for (const auto& e : poly.edges) {
+    const double si = s[e[0]] - b, sj = s[e[1]] - b;
+    if ((si < 0.0) == (sj < 0.0)) continue;
+    const Vec3 vi = poly.vertices.col(e[0]), vj = poly.vertices.col(e[1]);
+    x0 += vi + (vj - vi) * (si / (si - sj));
+    ++crossings;
+  }
+  x0 /= std::max(crossings, 1);
+  x0 -= (a.dot(x0) - b) * a;  // exactly on the plane
   double vol = 0.0;
   for (std::size_t k = 0; k < poly.facets.size(); ++k) {
     const std::vector<Vec3> q = clip_polygon(facet_points(poly, k), a, b);

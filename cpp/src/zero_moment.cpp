@@ -140,7 +140,8 @@ bool solid_slice_image(const Mat3X& F, const Mat3X& M, const VecX& lo, const Vec
   std::vector<Vec3> normals;
   std::vector<double> offsets;
   std::vector<std::vector<int>> facets;
-  double volume = 0.0;
+  double volume = 0.0, surface = 0.0;
+  Vec3 closure = Vec3::Zero();
   for (int j = 0; j < nf; ++j) {
     const int i = sys.free[static_cast<std::size_t>(j)];
     for (int side : {-1, 1}) {
@@ -180,8 +181,13 @@ bool solid_slice_image(const Mat3X& F, const Mat3X& M, const VecX& lo, const Vec
       offsets.push_back(b);
       facets.push_back(on);
       volume += b * area / 3.0;  // cones from the origin
+      closure += area * a;
+      surface += area;
     }
   }
+  // A closed surface has sum_k area_k a_k = 0; degenerate slices can give overlapping
+  // pieces of one facet instead (then the hull decides).
+  if (!(closure.norm() <= 1e-9 * surface)) return false;
   // Vertices and edges in the numbering of the polytope.
   std::vector<int> index(static_cast<std::size_t>(V), -1);
   std::vector<Vec3> corners;

@@ -69,6 +69,14 @@ TEST_CASE("tilted hexarotor with drag: robust to one failure") {
   CHECK(c.hover_margin > 0.0);
 }
 
+TEST_CASE("single failures of a symmetric hexarotor have one margin (degenerate slices)") {
+  // Many singular bases and bounds meeting at t = 0: rounding must not lose the optimum.
+  const Platform p = hexa(50, 0, 0.064);
+  const double m2 = static_hover(p, {2}).margin;
+  CHECK(m2 == Approx(-0.0023353255531892714).margin(1e-9));  // numpy brute force (tests/python)
+  for (int i = 0; i < 6; ++i) CHECK(static_hover(p, {i}).margin == Approx(m2).margin(1e-12));
+}
+
 TEST_CASE("static hover margin is certified by the exact LP") {
   const Platform p = hexa(35, 10);
   const StaticHover s = static_hover(p, {}, true);

@@ -1,6 +1,7 @@
 """Hover, cap and ball volumes, the tilt curve and static hoverability against
 Monte Carlo, scipy hulls, sampled curves and brute-force LPs."""
 
+import itertools
 import math
 
 import gtmr_core
@@ -229,6 +230,67 @@ def test_margin_with_failures_against_lp(rng):
         sampled = max(lp_margin(p, failed, p.hover_force * d) for d in fibonacci_sphere(400))
         assert sampled <= sh.margin + 1e-9
         assert lp_margin(p, failed, p.hover_force * sh.direction) == pytest.approx(sh.margin, abs=1e-7)
+
+
+def farthest_force_bruteforce(F, M, umax, working, t):
+    """max |F u| over {M u = 0, t <= u_i <= u_max,i - t (working), u_i = 0 (failed)}: every
+    basic solution, solved with numpy's least squares."""
+    idx = [i for i in range(len(umax)) if working[i]]
+    lo, hi = np.full(len(idx), t), umax[idx] - t
+    Mw, Fw, k = M[:, idx], F[:, idx], len(idx)
+    r = np.linalg.matrix_rank(Mw)
+    best = -1.0
+    for basis in itertools.combinations(range(k), r):
+        if np.linalg.matrix_rank(Mw[:, basis]) < r:
+            continue
+        rest = [j for j in range(k) if j not in basis]
+        for upper in itertools.product([False, True], repeat=len(rest)):
+            x = np.zeros(k)
+            x[rest] = np.where(upper, hi[rest], lo[rest])
+            xb = np.linalg.lstsq(Mw[:, basis], -Mw[:, rest] @ x[rest], rcond=None)[0]
+            x[list(basis)] = xb
+            if np.abs(Mw @ x).max() <= 1e-9 and (x >= lo - 1e-12).all() and (x <= hi + 1e-12).all():
+                best = max(best, float(np.linalg.norm(Fw @ x)))
+    return best
+
+
+def margin_bruteforce(p, failed):
+    """The static-hover margin for t <= 0 (where u = 0 is in the slice, so only the farthest
+    force can bind) by bisection on t."""
+    F, M, umax = gtmr_core.force_matrix(p), gtmr_core.moment_matrix(p), np.asarray(p.u_max)
+    working = [i not in failed for i in range(p.n)]
+    lo, hi = -umax.max(), 0.0
+    if farthest_force_bruteforce(F, M, umax, working, hi) >= p.hover_force:
+        return None  # positive margins: see the LP tests
+    for _ in range(45):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if farthest_force_bruteforce(F, M, umax, working, mid) >= p.hover_force else (lo, mid)
+    return lo
+
+
+def test_margin_of_symmetric_failures_is_symmetric():
+    """Every single failure of a GTMR with even n is the same up to a rotation or a mirror
+    image, so the margins agree; degenerate slices (many singular bases, bounds meeting at
+    t = 0) once lost the optimum for some rotor labels."""
+    rng = np.random.default_rng(5)
+    for _ in range(150):
+        n = int(rng.choice([4, 6, 8]))
+        a, b = rng.uniform(-90, 90, 2)
+        p = gtmr(n, a, b, kappa=float(rng.choice([0.0, 0.01, 0.064])), thrust_to_weight=float(rng.choice([1.2, 2, 3])))
+        m = [gtmr_core.static_hover(p, [i]).margin for i in range(n)]
+        assert max(m) - min(m) <= 1e-9, (n, a, b, m)
+
+
+@pytest.mark.parametrize("alpha,beta,kappa,failed", [(50, 0, 0.064, [0]), (50, 0, 0.064, [2]), (49.6, -17.36, 0.0, [1]),
+                                                     (33.45, 1.18, 0.0, [3]), (20, 10, 0.0, [0])])
+def test_negative_margin_against_bruteforce(alpha, beta, kappa, failed):
+    p = gtmr(6, alpha, beta, kappa=kappa)
+    ref = margin_bruteforce(p, failed)
+    m = gtmr_core.static_hover(p, failed).margin
+    if ref is None:
+        assert m >= -1e-12
+    else:
+        assert m == pytest.approx(ref, abs=1e-9)
 
 
 def test_planar_hexarotor_not_hoverable_after_any_failure():

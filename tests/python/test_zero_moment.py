@@ -183,3 +183,21 @@ def test_slice_image_fast_path_equals_the_hull(rng):
             assert d.min(axis=1).max() < 1e-9
             checked += 1
     assert checked > 50
+
+
+def test_near_coplanar_hull_pieces_form_one_facet():
+    """A hexarotor-like GTMR (n = 10, mm scale) whose hull has thin but well-shaped
+    triangles within the tolerance of a big facet's plane: once they kept a separate,
+    overlapping facet polygon, and the clipped volume was off by 5e-5 (relative)."""
+    from fuzz_platforms import build
+    from scipy.spatial import HalfspaceIntersection
+
+    p = build("gtmr", 10, 837401358, 1e-4, 1e-2, True, 4.0)
+    z0 = gtmr_core.zero_moment_polytope(p)
+    V = np.asarray(z0.vertices)
+    assert len(V) - len(z0.edges) + len(z0.facets) == 2  # Euler: a closed surface
+    a, b = np.array([0.3, -0.2, 1.0]), 0.5 * p.hover_force
+    H = np.vstack([np.c_[z0.A, -np.asarray(z0.b)], np.r_[a, -b]])
+    ref = ConvexHull(HalfspaceIntersection(H, V[V @ a < b].mean(axis=0)).intersections).volume
+    assert gtmr_core.clipped_volume(z0, a, b) == pytest.approx(ref, rel=1e-10)
+    assert gtmr_core.clip(z0, a, b).volume == pytest.approx(ref, rel=1e-10)
