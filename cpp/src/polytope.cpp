@@ -295,6 +295,90 @@ HullSurface hull_surface(const std::vector<Vec3>& P) {
   return out;
 }
 
+// Facet loops (indices into P) -> the polytope's vertices (the loops' corners,
+// renumbered), facets, H-representation and edges.
+void assemble(Polytope& poly, const std::vector<Vec3>& P, std::vector<std::vector<int>> loops,
+              const std::vector<Vec3>& normals, const std::vector<double>& offsets) {
+  std::vector<int> corner(P.size(), -1);
+  std::vector<Vec3> V;
+  for (auto& loop : loops)
+    for (int& i : loop) {
+      int& c = corner[static_cast<std::size_t>(i)];
+      if (c < 0) {
+        c = static_cast<int>(V.size());
+        V.push_back(P[static_cast<std::size_t>(i)]);
+      }
+      i = c;
+    }
+  poly.facets = std::move(loops);
+  set_vertices(poly, V);
+  set_hrep(poly, normals, offsets);
+  finish_edges(poly);
+}
+
+// The exact faces of the hull of the (rounded) points: adjacent hull triangles join
+// when CGAL's exact orientation test finds them coplanar. Always a consistent closed
+// surface; degenerate inputs may show more facets than the ideal polytope.
+Polytope exact_faces(const std::vector<Vec3>& P, const std::vector<HullTriangle>& tris, double volume) {
+  struct Edge { int a, b, tri; };
+  std::vector<Edge> edges;
+  for (std::size_t k = 0; k < tris.size(); ++k)
+    for (int j = 0; j < 3; ++j)
+      edges.push_back({tris[k].v[static_cast<std::size_t>(j)], tris[k].v[static_cast<std::size_t>((j + 1) % 3)], static_cast<int>(k)});
+  auto edge_less = [](const Edge& x, const Edge& y) { return x.a != y.a ? x.a < y.a : x.b < y.b; };
+  std::sort(edges.begin(), edges.end(), edge_less);
+  auto neighbour = [&](int a, int b) {
+    const auto it = std::lower_bound(edges.begin(), edges.end(), Edge{a, b, 0}, edge_less);
+    return (it != edges.end() && it->a == a && it->b == b) ? it->tri : -1;
+  };
+  auto point = [&](int i) { const Vec3& p = P[static_cast<std::size_t>(i)]; return K::Point_3(p.x(), p.y(), p.z()); };
+  std::vector<int> parent(tris.size());
+  std::iota(parent.begin(), parent.end(), 0);
+  for (const Edge& e : edges) {
+    const int o = neighbour(e.b, e.a);
+    if (o < e.tri) continue;
+    const auto& t = tris[static_cast<std::size_t>(e.tri)].v;
+    int d = -1;
+    for (int q : tris[static_cast<std::size_t>(o)].v)
+      if (q != e.a && q != e.b) d = q;
+    if (CGAL::orientation(point(t[0]), point(t[1]), point(t[2]), point(d)) == CGAL::COPLANAR)
+      parent[static_cast<std::size_t>(find_root(parent, e.tri))] = find_root(parent, o);
+  }
+  std::vector<int> root(tris.size());
+  for (std::size_t k = 0; k < tris.size(); ++k) root[k] = find_root(parent, static_cast<int>(k));
+  std::vector<std::vector<int>> loops;
+  std::vector<Vec3> normals;
+  std::vector<double> offsets;
+  std::vector<int> next(P.size(), -1);
+  for (std::size_t g = 0; g < tris.size(); ++g) {
+    if (root[g] != static_cast<int>(g)) continue;
+    // The face's boundary: its directed edges whose reverse lies in another face.
+    int start = -1, best = -1;
+    for (const Edge& e : edges) {
+      if (root[static_cast<std::size_t>(e.tri)] != static_cast<int>(g)) continue;
+      if (best < 0 || tris[static_cast<std::size_t>(e.tri)].area > tris[static_cast<std::size_t>(best)].area) best = e.tri;
+      const int o = neighbour(e.b, e.a);
+      if (o >= 0 && root[static_cast<std::size_t>(o)] == static_cast<int>(g)) continue;
+      next[static_cast<std::size_t>(e.a)] = e.b;
+      start = e.a;
+    }
+    if (start < 0) continue;
+    std::vector<int> loop{start};
+    for (int v = next[static_cast<std::size_t>(start)]; v != start && v >= 0 && loop.size() <= P.size();
+         v = next[static_cast<std::size_t>(v)])
+      loop.push_back(v);
+    const HullTriangle& t = tris[static_cast<std::size_t>(best)];
+    normals.push_back(t.n);
+    offsets.push_back(t.b);
+    loops.push_back(std::move(loop));
+  }
+  Polytope poly;
+  poly.dimension = 3;
+  poly.volume = volume;
+  assemble(poly, P, std::move(loops), normals, offsets);
+  return poly;
+}
+
 Polytope solid_polytope(const std::vector<Vec3>& P, const Frame& frame) {
   HullSurface surface = hull_surface(P);
   if (!surface.solid) {
@@ -434,22 +518,12 @@ Polytope solid_polytope(const std::vector<Vec3>& P, const Frame& frame) {
     offsets.push_back(b);
     loops.push_back(std::move(loop));
   }
-  // Corners: vertices that survive in some facet loop.
-  std::vector<int> corner(P.size(), -1);
-  std::vector<Vec3> V;
-  for (auto& loop : loops)
-    for (int& i : loop) {
-      int& c = corner[static_cast<std::size_t>(i)];
-      if (c < 0) {
-        c = static_cast<int>(V.size());
-        V.push_back(P[static_cast<std::size_t>(i)]);
-      }
-      i = c;
-    }
-  poly.facets = std::move(loops);
-  set_vertices(poly, V);
-  set_hrep(poly, normals, offsets);
-  finish_edges(poly);
+  assemble(poly, P, std::move(loops), normals, offsets);
+  // The toleranced facets must close up (Euler's formula); in degenerate symmetric or
+  // nearly flat sets they may not, and then the exact faces of the hull decide.
+  if (poly.vertices.cols() - static_cast<Eigen::Index>(poly.edges.size()) +
+      static_cast<Eigen::Index>(poly.facets.size()) != 2)
+    return exact_faces(P, tris, volume);
   return poly;
 }
 

@@ -132,6 +132,8 @@ def check_geometry(p: gtmr_core.Platform, failed: list[int], z0: gtmr_core.Polyt
     assert np.isfinite(pts).all() and gtmr_core.convex_hull_volume(pts) == gtmr_core.convex_hull(pts).volume
     d = np.array([0.3, -0.2, 1.0])
     if z0.dimension == 3:
+        V = np.asarray(z0.vertices)
+        assert len(V) - len(z0.edges) + len(z0.facets) == 2  # a closed, consistent surface (Euler)
         h = gtmr_core.radial_function(z0, d)
         assert math.isfinite(h) and h >= 0.0
         b = 0.5 * fh
