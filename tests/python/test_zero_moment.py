@@ -201,3 +201,23 @@ def test_near_coplanar_hull_pieces_form_one_facet():
     ref = ConvexHull(HalfspaceIntersection(H, V[V @ a < b].mean(axis=0)).intersections).volume
     assert gtmr_core.clipped_volume(z0, a, b) == pytest.approx(ref, rel=1e-10)
     assert gtmr_core.clip(z0, a, b).volume == pytest.approx(ref, rel=1e-10)
+
+
+@pytest.mark.parametrize("spec,failed", [
+    (("gtmr_extreme", 12, 406294427, 1.0, 1e4, False, 2.0), [2]),      # nearly coplanar facets at 2e-5 rad
+    (("gtmr_extreme", 9, 3893875792, 0.01, 1.0, True, 2.0), [7]),      # a slab 4e-10 of its width thick
+    (("gtmr_extreme", 10, 932501946, 0.01, 0.01, True, 2.0), [4, 9]),
+])
+def test_degenerate_hulls_have_consistent_facets(spec, failed):
+    """Symmetric and nearly flat force sets: the facets close up (Euler's formula), every
+    vertex satisfies every facet, and the volume is scipy's."""
+    from fuzz_platforms import build
+
+    p = build(*spec)
+    z0 = gtmr_core.zero_moment_polytope(p, failed)
+    V = np.asarray(z0.vertices)
+    assert z0.dimension == 3
+    assert len(V) - len(z0.edges) + len(z0.facets) == 2
+    scale = np.abs(V).max()
+    assert (V @ np.asarray(z0.A).T - np.asarray(z0.b)).max() <= 1e-9 * scale
+    assert z0.volume == pytest.approx(ConvexHull(gtmr_core.zero_moment_points(p, failed)).volume, rel=1e-6)
