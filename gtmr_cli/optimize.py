@@ -300,7 +300,7 @@ Examples:
 def optimize(rotors, platform_file, objective, minimize, requires, min_tilt, alpha, beta, step, arm, kappa, twr,
              mass, cf, umax, threads, as_json):
     """Find the (alpha, beta) that maximises a metric under constraints."""
-    from gtmr_cli.sweep import _gtmr_table, gtmr_base, resolve_metric
+    from gtmr_cli.sweep import gtmr_base, resolve_metric
 
     try:
         obj = resolve_metric(objective)
@@ -316,10 +316,9 @@ def optimize(rotors, platform_file, objective, minimize, requires, min_tilt, alp
     if platform_file is not None:
         if rotors is not None:
             raise UserError("--platform and --rotors are mutually exclusive; give one of them")
-        from gtmr_cli.platform_io import load_platform
+        from gtmr_cli.platform_io import load_platform_and_gtmr
 
-        load_platform(platform_file)
-        table = _gtmr_table(platform_file)
+        table = load_platform_and_gtmr(platform_file)[1]
         if table is None:
             raise UserError(f"--platform {platform_file}: optimize varies alpha and beta, so it needs a "
                             "[gtmr] table; this file gives a fixed rotor geometry")

@@ -218,12 +218,34 @@ def load_platform(path: str | Path, mass: float | None = None, twr: float | None
                   option: str = "--platform") -> gtmr_core.Platform:
     """A platform from a gtmr or PX4 TOML file; --mass/--twr override the file.
     Errors are one-line UserErrors naming `option` and the file."""
+    return load_platform_and_gtmr(path, mass, twr, option)[0]
+
+
+def load_platform_and_gtmr(path: str | Path, mass: float | None = None, twr: float | None = None,
+                           option: str = "--platform") -> tuple[gtmr_core.Platform, dict | None]:
+    """The platform of a file (as load_platform) and, when it is given by a [gtmr] table,
+    that table's parameters as make_gtmr's keywords (n, SI units, radians; the [platform]
+    mass, thrust_to_weight, g and inertia when given); None for rotor lists and PX4 files."""
     p = Path(path)
     try:
         doc = _parse_toml(p)
-        return load_px4(doc, p, mass, twr) if is_px4(doc) else load_own(doc, p, mass, twr)
+        platform = load_px4(doc, p, mass, twr) if is_px4(doc) else load_own(doc, p, mass, twr)
     except UserError as e:
         raise UserError(f"{option} {e.message}") from None
+    return platform, (None if is_px4(doc) or "gtmr" not in doc else _gtmr_parameters(doc))
+
+
+def _gtmr_parameters(doc: dict) -> dict:
+    """make_gtmr's keywords from a validated gtmr file with a [gtmr] table."""
+    g, plat = doc["gtmr"], doc.get("platform", {})
+    out = {"n": int(g["rotors"]), **{k: float(g[k]) for k in ("arm_length", "c_f", "kappa", "u_max") if k in g}}
+    out["alpha"], out["beta"] = math.radians(float(g.get("alpha", 0.0))), math.radians(float(g.get("beta", 0.0)))
+    for key, name in (("mass", "mass"), ("thrust_to_weight", "thrust_to_weight"), ("gravity", "g")):
+        if key in plat:
+            out[name] = float(plat[key])
+    if "inertia" in plat:
+        out["inertia"] = _inertia(plat["inertia"], Path()).tolist()
+    return out
 
 
 def platform_from_options(platform_file: str | None, rotors: int | None, alpha: float, beta: float,

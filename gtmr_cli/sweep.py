@@ -34,7 +34,7 @@ from gtmr_cli import __version__
 from gtmr_cli.errors import UserError
 from gtmr_cli.grid_io import ChunkStore, check_output_path, output_format, write_grid
 from gtmr_cli.options import POSITIVE
-from gtmr_cli.platform_io import DEFAULT_G, DEFAULT_TWR, is_px4, load_platform, read_toml
+from gtmr_cli.platform_io import DEFAULT_G, DEFAULT_TWR, load_platform_and_gtmr
 from gtmr_cli.report_format import ANGLE_METRICS, cli_unit
 
 # Command-line aliases (the issue's names); files always use MODEL.md's names.
@@ -529,30 +529,6 @@ def _coord_text(v: Any) -> str:
 # The command
 
 
-def _gtmr_table(path: str) -> dict | None:
-    """The [gtmr] table of a gtmr platform file (None for rotor lists and PX4 files)."""
-    doc = read_toml(path)
-    if is_px4(doc) or "gtmr" not in doc or not isinstance(doc["gtmr"], dict):
-        return None
-    plat = doc.get("platform", {}) if isinstance(doc.get("platform"), dict) else {}
-    g = doc["gtmr"]
-    out = {"n": int(g["rotors"])}
-    for k in ("arm_length", "c_f", "kappa", "u_max"):
-        if k in g:
-            out[k] = float(g[k])
-    out["alpha"], out["beta"] = math.radians(float(g.get("alpha", 0.0))), math.radians(float(g.get("beta", 0.0)))
-    if "mass" in plat:
-        out["mass"] = float(plat["mass"])
-    if "thrust_to_weight" in plat:
-        out["thrust_to_weight"] = float(plat["thrust_to_weight"])
-    if "gravity" in plat:
-        out["g"] = float(plat["gravity"])
-    if "inertia" in plat:
-        inertia = np.asarray(plat["inertia"], dtype=float)
-        out["inertia"] = (np.diag(inertia) if inertia.ndim == 1 else inertia).tolist()
-    return out
-
-
 def build_plan(*, platform_file: str | None, rotors: str | None, alpha: str | None, beta: str | None,
                arm: str | None, kappa: str | None, twr: str | None, cf: float | None,
                umax: float | None, mass: float | None, failed: Sequence[str], metrics: Sequence[str],
@@ -566,8 +542,7 @@ def build_plan(*, platform_file: str | None, rotors: str | None, alpha: str | No
     if platform_file is not None:
         if rotors is not None:
             raise UserError("--platform and --rotors are mutually exclusive; give one of them")
-        fixed = load_platform(platform_file)  # validates the whole file, one-line errors
-        table = _gtmr_table(platform_file)
+        fixed, table = load_platform_and_gtmr(platform_file)  # validates the whole file, one-line errors
         if table is None:
             for opt, val in (("--alpha", alpha), ("--beta", beta), ("--arm", arm), ("--kappa", kappa),
                              ("--cf", cf), ("--umax", umax)):

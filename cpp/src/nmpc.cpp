@@ -11,6 +11,7 @@
 #include "gtmr/hover.hpp"
 #include "gtmr/polytope.hpp"
 #include "gtmr/zero_moment.hpp"
+#include "invalid_argument.hpp"
 #include "nmpc_qp.hpp"
 
 namespace gtmr {
@@ -19,23 +20,8 @@ using namespace nmpc_detail;
 
 namespace {
 
-std::string num(double v) {
-  std::ostringstream os;
-  os.precision(12);
-  os << v;
-  return os.str();
-}
-
-[[noreturn]] void bad(const std::string& name, const std::string& value, const std::string& range) {
-  throw std::invalid_argument(name + " = " + value + ": expected " + range);
-}
-
 void require_nonnegative(double v, const std::string& name) {
-  if (!std::isfinite(v) || v < 0.0) bad(name, num(v), "a finite number >= 0");
-}
-
-void require_positive_finite(double v, const std::string& name) {
-  if (!std::isfinite(v) || !(v > 0.0)) bad(name, num(v), "a finite number > 0");
+  if (!std::isfinite(v) || v < 0.0) detail::invalid(name, detail::number_text(v), "a finite number >= 0");
 }
 
 const char* const kStateNames[12] = {"x", "y", "z", "phi", "theta", "psi", "vx", "vy", "vz", "wx", "wy", "wz"};
@@ -79,28 +65,28 @@ Vec12 default_state_weight() {
 Vec12 default_terminal_weight() { return 10.0 * default_state_weight(); }
 
 void validate(const NmpcOptions& o) {
-  if (o.model != 1 && o.model != 2) bad("model", std::to_string(o.model), "1 (input u) or 2 (u = T u~, u~_A = 0)");
-  if (o.horizon < 1 || o.horizon > 10000) bad("horizon", std::to_string(o.horizon), "an integer in 1..10000");
-  if (!std::isfinite(o.dt) || !(o.dt > 0.0) || o.dt > 10.0) bad("dt", num(o.dt), "a number in (0, 10] s");
+  if (o.model != 1 && o.model != 2) detail::invalid("model", std::to_string(o.model), "1 (input u) or 2 (u = T u~, u~_A = 0)");
+  if (o.horizon < 1 || o.horizon > 10000) detail::invalid("horizon", std::to_string(o.horizon), "an integer in 1..10000");
+  if (!std::isfinite(o.dt) || !(o.dt > 0.0) || o.dt > 10.0) detail::invalid("dt", detail::number_text(o.dt), "a number in (0, 10] s");
   if (o.sqp_iterations < 1 || o.sqp_iterations > 1000)
-    bad("sqp_iterations", std::to_string(o.sqp_iterations), "an integer in 1..1000");
+    detail::invalid("sqp_iterations", std::to_string(o.sqp_iterations), "an integer in 1..1000");
   for (int i = 0; i < 12; ++i) {
     require_nonnegative(o.state_weight[i], std::string("state_weight[") + kWeightNames[i] + "]");
     require_nonnegative(o.terminal_weight[i], std::string("terminal_weight[") + kWeightNames[i] + "]");
   }
-  require_positive_finite(o.input_weight, "input_weight");
+  require_positive(o.input_weight, "input_weight");
   require_nonnegative(o.zero_moment_tolerance, "zero_moment_tolerance");
   require_nonnegative(o.terminal_tolerance, "terminal_tolerance");
   require_nonnegative(o.slack_linear, "slack_linear");
   require_nonnegative(o.slack_quadratic, "slack_quadratic");
   if (o.soft_constraints && !(o.slack_linear > 0.0 || o.slack_quadratic > 0.0))
-    bad("slack_linear + slack_quadratic", "0", "a positive penalty for soft constraints");
+    detail::invalid("slack_linear + slack_quadratic", "0", "a positive penalty for soft constraints");
   if (o.qp_max_iterations < 1 || o.qp_max_iterations > 10000)
-    bad("qp_max_iterations", std::to_string(o.qp_max_iterations), "an integer in 1..10000");
+    detail::invalid("qp_max_iterations", std::to_string(o.qp_max_iterations), "an integer in 1..10000");
   if (qp_mode_code(o) < 0)
-    bad("qp_mode", "'" + o.qp_mode + "'", "one of auto, speed_abs, speed, balance, robust");
-  require_positive_finite(o.qp_tolerance, "qp_tolerance");
-  require_positive_finite(o.qp_accept_residual, "qp_accept_residual");
+    detail::invalid("qp_mode", "'" + o.qp_mode + "'", "one of auto, speed_abs, speed, balance, robust");
+  require_positive(o.qp_tolerance, "qp_tolerance");
+  require_positive(o.qp_accept_residual, "qp_accept_residual");
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -139,6 +125,8 @@ struct NmpcSolver::Impl {
   Impl(const Platform& p, const NmpcOptions& o, const std::vector<int>& failed);
   void set_reference(const Vec3& pos, const Vec3& att);
   VecX full(const VecX& working_values) const;
+  // The least-squares residual [p - p_ref, eta - eta_ref, v, eta_dot]; E = d eta_dot / d x.
+  Vec12 residual(const State& x, Eigen::Matrix<double, 3, 12>& E);
   void stage_cost(int k, const State& x, const Vec12& w);
   double state_cost(const State& x, const Vec12& w);
 };
@@ -150,13 +138,13 @@ NmpcSolver::Impl::Impl(const Platform& p, const NmpcOptions& o, const std::vecto
   n = static_cast<int>(p.rotors.size());
   std::vector<bool> dead(static_cast<std::size_t>(n), false);
   for (int i : failed) {
-    if (i < 0 || i >= n) bad("failed rotor", std::to_string(i), "a rotor index in 0.." + std::to_string(n - 1));
+    if (i < 0 || i >= n) detail::invalid("failed rotor", std::to_string(i), "a rotor index in 0.." + std::to_string(n - 1));
     dead[static_cast<std::size_t>(i)] = true;
   }
   for (int i = 0; i < n; ++i)
     if (!dead[static_cast<std::size_t>(i)]) working.push_back(i);
   nw = static_cast<int>(working.size());
-  if (nw == 0) bad("failed rotors", std::to_string(failed.size()), "at least one working rotor");
+  if (nw == 0) detail::invalid("failed rotors", std::to_string(failed.size()), "at least one working rotor");
 
   std::vector<int> removed;
   for (int i = 0; i < n; ++i)
@@ -173,7 +161,7 @@ NmpcSolver::Impl::Impl(const Platform& p, const NmpcOptions& o, const std::vecto
   } else {
     Um = al.B;
     if (Um.cols() == 0)
-      bad("model", "2", "model 1: Ker M = {0} for this platform (rank M = " + std::to_string(al.rank_M) +
+      detail::invalid("model", "2", "model 1: Ker M = {0} for this platform (rank M = " + std::to_string(al.rank_M) +
                             " = working rotors), so u = B u~_B leaves no input");
   }
   nv = static_cast<int>(Um.cols());
@@ -254,7 +242,7 @@ void NmpcSolver::Impl::set_reference(const Vec3& pos, const Vec3& att) {
     require_finite(pos[i], std::string("position reference ") + kStateNames[i]);
     require_finite(att[i], std::string("attitude reference ") + kStateNames[3 + i]);
   }
-  if (!(std::abs(att[1]) < 0.5 * M_PI - 1e-6)) bad("theta reference", num(att[1]), "|theta| < 90 deg (Euler chart)");
+  if (!(std::abs(att[1]) < 0.5 * M_PI - 1e-6)) detail::invalid("theta reference", detail::number_text(att[1]), "|theta| < 90 deg (Euler chart)");
   p_ref = pos;
   eta_ref = att;
   // Least-norm input holding the reference attitude: F u = m g R^T e3, M u = 0.
@@ -270,36 +258,35 @@ VecX NmpcSolver::Impl::full(const VecX& wv) const {
   return u;
 }
 
-// Gauss-Newton Hessian and gradient of 1/2 |h_x(x)|^2_w at stage k.
-void NmpcSolver::Impl::stage_cost(int k, const State& x, const Vec12& w) {
+Vec12 NmpcSolver::Impl::residual(const State& x, Eigen::Matrix<double, 3, 12>& E) {
   Eigen::Vector3d ed;
-  Eigen::Matrix<double, 3, 12> E;
   model.euler_rates(x.data(), ed.data(), E.data());
   Vec12 h;
   h.segment<3>(0) = x.segment<3>(0) - p_ref;
   h.segment<3>(3) = x.segment<3>(3) - eta_ref;
   h.segment<3>(6) = x.segment<3>(6);
   h.segment<3>(9) = ed;
+  return h;
+}
+
+// Gauss-Newton Hessian and gradient of 1/2 |h_x(x)|^2_w at stage k.
+void NmpcSolver::Impl::stage_cost(int k, const State& x, const Vec12& w) {
+  Eigen::Matrix<double, 3, 12> E;
+  const Vec12 h = residual(x, E);
   Mat12 Q = Mat12::Zero();
   Q.diagonal().head<9>() = w.head<9>();
   const Eigen::Vector3d we = w.tail<3>();
   Q.noalias() += E.transpose() * we.asDiagonal() * E;
   Vec12 g = Vec12::Zero();
   g.head<9>() = w.head<9>().cwiseProduct(h.head<9>());
-  g.noalias() += E.transpose() * we.cwiseProduct(ed);
+  g.noalias() += E.transpose() * we.cwiseProduct(h.tail<3>());
   qp->set_Q(k, Q);
   qp->set_q(k, g);
 }
 
 double NmpcSolver::Impl::state_cost(const State& x, const Vec12& w) {
-  Eigen::Vector3d ed;
   Eigen::Matrix<double, 3, 12> E;
-  model.euler_rates(x.data(), ed.data(), E.data());
-  Vec12 h;
-  h.segment<3>(0) = x.segment<3>(0) - p_ref;
-  h.segment<3>(3) = x.segment<3>(3) - eta_ref;
-  h.segment<3>(6) = x.segment<3>(6);
-  h.segment<3>(9) = ed;
+  const Vec12 h = residual(x, E);
   return 0.5 * h.dot(w.cwiseProduct(h));
 }
 
@@ -433,7 +420,7 @@ void NmpcSolver::shift() {
 }
 
 StepReport NmpcSolver::solve(const State& x0, int iterations) {
-  if (iterations < 1) bad("iterations", std::to_string(iterations), "an integer >= 1");
+  if (iterations < 1) detail::invalid("iterations", std::to_string(iterations), "an integer >= 1");
   StepReport rep;
   int total = 0;
   for (int i = 0; i < iterations; ++i) {
@@ -503,27 +490,27 @@ void validate(const SimulationOptions& o, const Platform& platform) {
   validate(platform);
   validate(o.nmpc);
   const int n = static_cast<int>(platform.rotors.size());
-  if (!std::isfinite(o.duration) || !(o.duration > 0.0)) bad("duration", num(o.duration), "a finite number > 0 s");
-  if (o.duration / o.nmpc.dt > 1e7) bad("duration / dt", num(o.duration / o.nmpc.dt), "at most 1e7 control steps");
+  if (!std::isfinite(o.duration) || !(o.duration > 0.0)) detail::invalid("duration", detail::number_text(o.duration), "a finite number > 0 s");
+  if (o.duration / o.nmpc.dt > 1e7) detail::invalid("duration / dt", detail::number_text(o.duration / o.nmpc.dt), "at most 1e7 control steps");
   if (o.plant_substeps < 1 || o.plant_substeps > 1000)
-    bad("plant_substeps", std::to_string(o.plant_substeps), "an integer in 1..1000");
+    detail::invalid("plant_substeps", std::to_string(o.plant_substeps), "an integer in 1..1000");
   require_nonnegative(o.force_noise, "force_noise");
   require_nonnegative(o.torque_noise, "torque_noise");
   if (o.failed_rotor < -1 || o.failed_rotor >= n)
-    bad("failed_rotor", std::to_string(o.failed_rotor), "-1 (none) or a rotor index in 0.." + std::to_string(n - 1));
+    detail::invalid("failed_rotor", std::to_string(o.failed_rotor), "-1 (none) or a rotor index in 0.." + std::to_string(n - 1));
   require_nonnegative(o.failure_time, "failure_time");
-  require_positive_finite(o.position_tolerance, "position_tolerance");
-  require_positive_finite(o.attitude_tolerance, "attitude_tolerance");
+  require_positive(o.position_tolerance, "position_tolerance");
+  require_positive(o.attitude_tolerance, "attitude_tolerance");
   require_nonnegative(o.settle_time, "settle_time");
   for (int i = 0; i < 12; ++i) require_finite(o.initial_state[i], std::string("initial state ") + kStateNames[i]);
   if (!(std::abs(o.initial_state[4]) < 0.5 * M_PI - 1e-6))
-    bad("initial theta", num(o.initial_state[4]), "|theta| < 90 deg (Euler chart)");
+    detail::invalid("initial theta", detail::number_text(o.initial_state[4]), "|theta| < 90 deg (Euler chart)");
   for (int i = 0; i < 3; ++i) {
     require_finite(o.position_reference[i], std::string("position reference ") + kStateNames[i]);
     require_finite(o.attitude_reference[i], std::string("attitude reference ") + kStateNames[3 + i]);
   }
   if (!(std::abs(o.attitude_reference[1]) < 0.5 * M_PI - 1e-6))
-    bad("theta reference", num(o.attitude_reference[1]), "|theta| < 90 deg (Euler chart)");
+    detail::invalid("theta reference", detail::number_text(o.attitude_reference[1]), "|theta| < 90 deg (Euler chart)");
 }
 
 Vec3 hover_attitude(const Vec3& direction, double psi) {
@@ -646,7 +633,7 @@ SimulationResult simulate(const Platform& platform, const SimulationOptions& o, 
       S.failed = true;
       S.failure_status = rep.status;
       S.failure_time = t + dt;
-      S.message = "the vehicle left the Euler chart (|theta| reached 90 deg) or diverged at t = " + num(t + dt) + " s";
+      S.message = "the vehicle left the Euler chart (|theta| reached 90 deg) or diverged at t = " + detail::number_text(t + dt) + " s";
       break;
     }
     x = x_next;
@@ -654,7 +641,7 @@ SimulationResult simulate(const Platform& platform, const SimulationOptions& o, 
     if (progress && ((k + 1) % kProgressInterval == 0 || k + 1 == K) &&
         !progress(static_cast<int>(k + 1), static_cast<int>(K))) {
       S.interrupted = true;
-      S.message = "interrupted at t = " + num(static_cast<double>(k + 1) * dt) + " s";
+      S.message = "interrupted at t = " + detail::number_text(static_cast<double>(k + 1) * dt) + " s";
       break;
     }
   }

@@ -1,10 +1,11 @@
 #include "gtmr/platform.hpp"
 
 #include <cmath>
-#include <sstream>
 #include <stdexcept>
 
 #include <Eigen/Eigenvalues>
+
+#include "invalid_argument.hpp"
 
 namespace gtmr {
 
@@ -29,32 +30,18 @@ Mat3 rot_z(double a) {
   return R;
 }
 
-namespace {
-
-std::string fmt(double v) {
-  std::ostringstream os;
-  os.precision(17);
-  os << v;
-  return os.str();
-}
-
-[[noreturn]] void fail(const std::string& name, const std::string& value, const std::string& range) {
-  throw std::invalid_argument(name + " = " + value + ": expected " + range);
-}
-
-}  // namespace
 
 void require_finite(double value, const std::string& name) {
-  if (!std::isfinite(value)) fail(name, fmt(value), "a finite number");
+  if (!std::isfinite(value)) detail::invalid(name, detail::number_text(value), "a finite number");
 }
 
 void require_positive(double value, const std::string& name) {
   require_finite(value, name);
-  if (!(value > 0.0)) fail(name, fmt(value), "a number > 0");
+  if (!(value > 0.0)) detail::invalid(name, detail::number_text(value), "a number > 0");
 }
 
 void validate(const Platform& p) {
-  if (p.rotors.empty()) fail("n", "0", "at least 1 rotor");
+  if (p.rotors.empty()) detail::invalid("n", "0", "at least 1 rotor");
   for (std::size_t k = 0; k < p.rotors.size(); ++k) {
     const Rotor& r = p.rotors[k];
     // Names are built only on failure: validation runs on every call of the hot paths.
@@ -63,11 +50,11 @@ void validate(const Platform& p) {
       if (!std::isfinite(r.position[j])) require_finite(r.position[j], name("position[" + std::to_string(j) + "]"));
       if (!std::isfinite(r.axis[j])) require_finite(r.axis[j], name("axis[" + std::to_string(j) + "]"));
     }
-    if (!(r.axis.norm() > 0.0)) fail(name("axis"), "[0, 0, 0]", "a non-zero vector");
-    if (r.spin != 1 && r.spin != -1) fail(name("spin"), std::to_string(r.spin), "+1 (clockwise) or -1 (counter-clockwise)");
+    if (!(r.axis.norm() > 0.0)) detail::invalid(name("axis"), "[0, 0, 0]", "a non-zero vector");
+    if (r.spin != 1 && r.spin != -1) detail::invalid(name("spin"), std::to_string(r.spin), "+1 (clockwise) or -1 (counter-clockwise)");
     if (!(std::isfinite(r.c_f) && r.c_f > 0.0)) require_positive(r.c_f, name("c_f"));
     if (!std::isfinite(r.kappa)) require_finite(r.kappa, name("kappa"));
-    if (r.kappa < 0.0) fail(name("kappa"), fmt(r.kappa), "kappa >= 0");
+    if (r.kappa < 0.0) detail::invalid(name("kappa"), detail::number_text(r.kappa), "kappa >= 0");
     if (!(std::isfinite(r.u_max) && r.u_max > 0.0)) require_positive(r.u_max, name("u_max"));
   }
   require_positive(p.mass, "mass");
@@ -77,24 +64,24 @@ void validate(const Platform& p) {
       for (int j = 0; j < 3; ++j) require_finite(p.inertia(i, j), "inertia[" + std::to_string(i) + "][" + std::to_string(j) + "]");
   const double scale = p.inertia.cwiseAbs().maxCoeff();
   if (!((p.inertia - p.inertia.transpose()).cwiseAbs().maxCoeff() <= 1e-12 * scale))
-    fail("inertia", "a non-symmetric matrix", "a symmetric positive definite 3x3 matrix");
+    detail::invalid("inertia", "a non-symmetric matrix", "a symmetric positive definite 3x3 matrix");
   // Positive definite: Cholesky succeeds (cheaper than eigenvalues on the hot path).
   if (Eigen::LLT<Mat3>(p.inertia).info() != Eigen::Success) {
     const Eigen::SelfAdjointEigenSolver<Mat3> eig(p.inertia, Eigen::EigenvaluesOnly);
-    fail("inertia", "a matrix with smallest eigenvalue " + fmt(eig.eigenvalues().minCoeff()),
+    detail::invalid("inertia", "a matrix with smallest eigenvalue " + detail::number_text(eig.eigenvalues().minCoeff()),
          "a symmetric positive definite 3x3 matrix");
   }
 }
 
 Platform make_gtmr(const GtmrSpec& s) {
-  if (s.n < 1) fail("n", std::to_string(s.n), "n >= 1");
+  if (s.n < 1) detail::invalid("n", std::to_string(s.n), "n >= 1");
   require_finite(s.alpha, "alpha");
   require_finite(s.beta, "beta");
   require_finite(s.arm_length, "arm_length");
-  if (s.arm_length < 0.0) fail("arm_length", fmt(s.arm_length), "arm_length >= 0");
+  if (s.arm_length < 0.0) detail::invalid("arm_length", detail::number_text(s.arm_length), "arm_length >= 0");
   require_positive(s.c_f, "c_f");
   require_finite(s.kappa, "kappa");
-  if (s.kappa < 0.0) fail("kappa", fmt(s.kappa), "kappa >= 0");
+  if (s.kappa < 0.0) detail::invalid("kappa", detail::number_text(s.kappa), "kappa >= 0");
   require_positive(s.u_max, "u_max");
   require_positive(s.g, "g");
 
@@ -140,7 +127,7 @@ Platform without_rotors(const Platform& p, const std::vector<int>& removed) {
   const int n = static_cast<int>(p.rotors.size());
   std::vector<char> drop(p.rotors.size(), 0);
   for (int i : removed) {
-    if (i < 0 || i >= n) fail("removed rotor", std::to_string(i), "a rotor index in 0.." + std::to_string(n - 1));
+    if (i < 0 || i >= n) detail::invalid("removed rotor", std::to_string(i), "a rotor index in 0.." + std::to_string(n - 1));
     drop[static_cast<std::size_t>(i)] = 1;
   }
   Platform q = p;

@@ -295,6 +295,29 @@ HullSurface hull_surface(const std::vector<Vec3>& P) {
   return out;
 }
 
+// The directed edges of the triangulated hull surface, sorted: each occurs once,
+// and its reverse belongs to the neighbouring triangle.
+struct HullEdge { int a, b, tri; };
+struct HullEdges {
+  std::vector<HullEdge> edges;
+  int neighbour(int a, int b) const {  // the triangle holding a -> b, or -1
+    const auto it = std::lower_bound(edges.begin(), edges.end(), HullEdge{a, b, 0}, less);
+    return (it != edges.end() && it->a == a && it->b == b) ? it->tri : -1;
+  }
+  static bool less(const HullEdge& x, const HullEdge& y) { return x.a != y.a ? x.a < y.a : x.b < y.b; }
+};
+
+HullEdges hull_edges(const std::vector<HullTriangle>& tris) {
+  HullEdges out;
+  out.edges.reserve(3 * tris.size());
+  for (std::size_t k = 0; k < tris.size(); ++k)
+    for (int j = 0; j < 3; ++j)
+      out.edges.push_back({tris[k].v[static_cast<std::size_t>(j)], tris[k].v[static_cast<std::size_t>((j + 1) % 3)],
+                           static_cast<int>(k)});
+  std::sort(out.edges.begin(), out.edges.end(), HullEdges::less);
+  return out;
+}
+
 // Facet loops (indices into P) -> the polytope's vertices (the loops' corners,
 // renumbered), facets, H-representation and edges.
 void assemble(Polytope& poly, const std::vector<Vec3>& P, std::vector<std::vector<int>> loops,
@@ -319,22 +342,14 @@ void assemble(Polytope& poly, const std::vector<Vec3>& P, std::vector<std::vecto
 // The exact faces of the hull of the (rounded) points: adjacent hull triangles join
 // when CGAL's exact orientation test finds them coplanar. Always a consistent closed
 // surface; degenerate inputs may show more facets than the ideal polytope.
-Polytope exact_faces(const std::vector<Vec3>& P, const std::vector<HullTriangle>& tris, double volume) {
-  struct Edge { int a, b, tri; };
-  std::vector<Edge> edges;
-  for (std::size_t k = 0; k < tris.size(); ++k)
-    for (int j = 0; j < 3; ++j)
-      edges.push_back({tris[k].v[static_cast<std::size_t>(j)], tris[k].v[static_cast<std::size_t>((j + 1) % 3)], static_cast<int>(k)});
-  auto edge_less = [](const Edge& x, const Edge& y) { return x.a != y.a ? x.a < y.a : x.b < y.b; };
-  std::sort(edges.begin(), edges.end(), edge_less);
-  auto neighbour = [&](int a, int b) {
-    const auto it = std::lower_bound(edges.begin(), edges.end(), Edge{a, b, 0}, edge_less);
-    return (it != edges.end() && it->a == a && it->b == b) ? it->tri : -1;
-  };
+Polytope exact_faces(const std::vector<Vec3>& P, const std::vector<HullTriangle>& tris, const HullEdges& surface_edges,
+                     double volume) {
+  const std::vector<HullEdge>& edges = surface_edges.edges;
+  auto neighbour = [&](int a, int b) { return surface_edges.neighbour(a, b); };
   auto point = [&](int i) { const Vec3& p = P[static_cast<std::size_t>(i)]; return K::Point_3(p.x(), p.y(), p.z()); };
   std::vector<int> parent(tris.size());
   std::iota(parent.begin(), parent.end(), 0);
-  for (const Edge& e : edges) {
+  for (const HullEdge& e : edges) {
     const int o = neighbour(e.b, e.a);
     if (o < e.tri) continue;
     const auto& t = tris[static_cast<std::size_t>(e.tri)].v;
@@ -349,25 +364,29 @@ Polytope exact_faces(const std::vector<Vec3>& P, const std::vector<HullTriangle>
   std::vector<std::vector<int>> loops;
   std::vector<Vec3> normals;
   std::vector<double> offsets;
+  // Each face's boundary: its directed edges whose reverse lies in another face.
+  std::vector<std::vector<int>> boundary(tris.size());  // edge indices, by face root
+  for (std::size_t i = 0; i < edges.size(); ++i) {
+    const HullEdge& e = edges[i];
+    const int o = neighbour(e.b, e.a);
+    if (o < 0 || root[static_cast<std::size_t>(o)] != root[static_cast<std::size_t>(e.tri)])
+      boundary[static_cast<std::size_t>(root[static_cast<std::size_t>(e.tri)])].push_back(static_cast<int>(i));
+  }
+  std::vector<int> best(tris.size(), -1);  // the face's largest triangle: its plane
+  for (std::size_t k = 0; k < tris.size(); ++k) {
+    int& b = best[static_cast<std::size_t>(root[k])];
+    if (b < 0 || tris[k].area > tris[static_cast<std::size_t>(b)].area) b = static_cast<int>(k);
+  }
   std::vector<int> next(P.size(), -1);
   for (std::size_t g = 0; g < tris.size(); ++g) {
-    if (root[g] != static_cast<int>(g)) continue;
-    // The face's boundary: its directed edges whose reverse lies in another face.
-    int start = -1, best = -1;
-    for (const Edge& e : edges) {
-      if (root[static_cast<std::size_t>(e.tri)] != static_cast<int>(g)) continue;
-      if (best < 0 || tris[static_cast<std::size_t>(e.tri)].area > tris[static_cast<std::size_t>(best)].area) best = e.tri;
-      const int o = neighbour(e.b, e.a);
-      if (o >= 0 && root[static_cast<std::size_t>(o)] == static_cast<int>(g)) continue;
-      next[static_cast<std::size_t>(e.a)] = e.b;
-      start = e.a;
-    }
-    if (start < 0) continue;
+    if (boundary[g].empty()) continue;
+    for (int i : boundary[g]) next[static_cast<std::size_t>(edges[static_cast<std::size_t>(i)].a)] = edges[static_cast<std::size_t>(i)].b;
+    const int start = edges[static_cast<std::size_t>(boundary[g].front())].a;
     std::vector<int> loop{start};
     for (int v = next[static_cast<std::size_t>(start)]; v != start && v >= 0 && loop.size() <= P.size();
          v = next[static_cast<std::size_t>(v)])
       loop.push_back(v);
-    const HullTriangle& t = tris[static_cast<std::size_t>(best)];
+    const HullTriangle& t = tris[static_cast<std::size_t>(best[g])];
     normals.push_back(t.n);
     offsets.push_back(t.b);
     loops.push_back(std::move(loop));
@@ -389,22 +408,11 @@ Polytope solid_polytope(const std::vector<Vec3>& P, const Frame& frame) {
   std::vector<HullTriangle>& tris = surface.tris;
   const double volume = surface.volume;
 
-  // Merge adjacent hull triangles that are coplanar within the tolerance. The
-  // hull is a closed triangulated surface: every directed edge occurs once, and
-  // its reverse belongs to the neighbouring triangle.
+  // Merge adjacent hull triangles that are coplanar within the tolerance.
   const double plane_tol = kGeometryTolerance * frame.diameter;
-  struct Edge { int a, b, tri; };
-  std::vector<Edge> edges;
-  edges.reserve(3 * tris.size());
-  for (std::size_t k = 0; k < tris.size(); ++k)
-    for (int j = 0; j < 3; ++j)
-      edges.push_back({tris[k].v[static_cast<std::size_t>(j)], tris[k].v[static_cast<std::size_t>((j + 1) % 3)], static_cast<int>(k)});
-  auto edge_less = [](const Edge& x, const Edge& y) { return x.a != y.a ? x.a < y.a : x.b < y.b; };
-  std::sort(edges.begin(), edges.end(), edge_less);
-  auto neighbour = [&](int a, int b) {  // the triangle holding the directed edge a -> b
-    const auto it = std::lower_bound(edges.begin(), edges.end(), Edge{a, b, 0}, edge_less);
-    return (it != edges.end() && it->a == a && it->b == b) ? it->tri : -1;
-  };
+  const HullEdges surface_edges = hull_edges(tris);
+  const std::vector<HullEdge>& edges = surface_edges.edges;
+  auto neighbour = [&](int a, int b) { return surface_edges.neighbour(a, b); };
   auto within = [&](const Vec3& n, double b, const std::array<int, 3>& v) {
     for (int q : v)
       if (!(std::abs(n.dot(P[static_cast<std::size_t>(q)]) - b) <= plane_tol)) return false;
@@ -413,7 +421,7 @@ Polytope solid_polytope(const std::vector<Vec3>& P, const Frame& frame) {
   std::vector<int> parent(tris.size());
   std::iota(parent.begin(), parent.end(), 0);
   // 1. Well-shaped triangles whose planes agree both ways.
-  for (const Edge& e : edges) {
+  for (const HullEdge& e : edges) {
     const int o = neighbour(e.b, e.a);
     if (o < e.tri) continue;  // each pair once
     const HullTriangle& t1 = tris[static_cast<std::size_t>(e.tri)];
@@ -523,7 +531,7 @@ Polytope solid_polytope(const std::vector<Vec3>& P, const Frame& frame) {
   // nearly flat sets they may not, and then the exact faces of the hull decide.
   if (poly.vertices.cols() - static_cast<Eigen::Index>(poly.edges.size()) +
       static_cast<Eigen::Index>(poly.facets.size()) != 2)
-    return exact_faces(P, tris, volume);
+    return exact_faces(P, tris, surface_edges, volume);
   return poly;
 }
 

@@ -8,11 +8,11 @@
 #include <limits>
 #include <mutex>
 #include <set>
-#include <sstream>
 #include <stdexcept>
 #include <thread>
 
 #include "gtmr/report.hpp"
+#include "invalid_argument.hpp"
 
 namespace gtmr {
 
@@ -20,24 +20,13 @@ namespace {
 
 enum class Axis { alpha, beta, rotors, arm_length, kappa, thrust_to_weight, failed };
 
-std::string fmt(double v) {
-  std::ostringstream s;
-  s.precision(17);
-  s << v;
-  return s.str();
-}
-
-[[noreturn]] void fail(const std::string& what, const std::string& expected) {
-  throw std::invalid_argument(what + ": expected " + expected);
-}
-
 Axis axis_kind(const std::string& name) {
   const auto& names = sweep_axis_names();
   for (std::size_t i = 0; i < names.size(); ++i)
     if (names[i] == name) return static_cast<Axis>(i);
   std::string known;
   for (const std::string& n : names) known += (known.empty() ? "" : ", ") + n;
-  fail("sweep axis '" + name + "'", "one of " + known);
+  detail::invalid("sweep axis '" + name + "'", "one of " + known);
 }
 
 bool is_integer(double v) { return std::isfinite(v) && v == std::floor(v); }
@@ -115,26 +104,26 @@ void validate(const SweepGrid& g) {
   bool has_rotor_axis = false;
   for (const SweepAxis& a : g.axes) {
     const Axis kind = axis_kind(a.name);
-    if (!seen.insert(a.name).second) fail("sweep axis '" + a.name + "' given twice", "each axis at most once");
-    if (a.values.empty()) fail("sweep axis '" + a.name + "' has no values", "at least one value");
+    if (!seen.insert(a.name).second) detail::invalid("sweep axis '" + a.name + "' given twice", "each axis at most once");
+    if (a.values.empty()) detail::invalid("sweep axis '" + a.name + "' has no values", "at least one value");
     if (g.platform && kind != Axis::thrust_to_weight && kind != Axis::failed)
-      fail("sweep axis '" + a.name + "' with a fixed platform", "only thrust_to_weight and failed axes (or a GTMR base)");
+      detail::invalid("sweep axis '" + a.name + "' with a fixed platform", "only thrust_to_weight and failed axes (or a GTMR base)");
     if (kind == Axis::thrust_to_weight && !std::isnan(g.base.mass))
-      fail("sweep axis 'thrust_to_weight' with a fixed mass " + fmt(g.base.mass), "base.mass = NaN (mass from TWR)");
+      detail::invalid("sweep axis 'thrust_to_weight' with a fixed mass " + detail::number_text(g.base.mass), "base.mass = NaN (mass from TWR)");
     for (double v : a.values) {
-      const std::string what = a.name + " = " + fmt(v);
+      const std::string what = a.name + " = " + detail::number_text(v);
       switch (kind) {
         case Axis::rotors:
-          if (!is_integer(v) || v < 1 || v > 1024) fail(what, "an integer rotor count in 1..1024");
+          if (!is_integer(v) || v < 1 || v > 1024) detail::invalid(what, "an integer rotor count in 1..1024");
           if (!has_rotor_axis || v < min_n) min_n = static_cast<int>(v);
           has_rotor_axis = true;
           break;
         case Axis::failed:
           if (!is_integer(v) || v < 0 || v >= static_cast<double>(g.failure_sets.size()))
-            fail("failed = " + fmt(v), "an index into failure_sets, 0.." + std::to_string(int(g.failure_sets.size()) - 1));
+            detail::invalid("failed = " + detail::number_text(v), "an index into failure_sets, 0.." + std::to_string(int(g.failure_sets.size()) - 1));
           break;
         case Axis::thrust_to_weight:
-          if (!std::isfinite(v) || v <= 0) fail(what, "a finite thrust-to-weight ratio > 0");
+          if (!std::isfinite(v) || v <= 0) detail::invalid(what, "a finite thrust-to-weight ratio > 0");
           break;
         default: {
           // The GTMR generator names the field and range (alpha, beta finite; arm, kappa >= 0).
@@ -156,23 +145,23 @@ void validate(const SweepGrid& g) {
     make_gtmr(base);
   }
   if (has_failed_axis && !g.failed.empty())
-    fail("a fixed failure set " + set_text(g.failed) + " and a 'failed' axis", "one of them");
+    detail::invalid("a fixed failure set " + set_text(g.failed) + " and a 'failed' axis", "one of them");
   std::vector<std::vector<int>> sets = g.failure_sets;
   sets.push_back(g.failed);
   for (const auto& s : sets) {
     std::set<int> uniq(s.begin(), s.end());
-    if (uniq.size() != s.size()) fail("failure set " + set_text(s) + " repeats a rotor", "distinct rotor indices");
+    if (uniq.size() != s.size()) detail::invalid("failure set " + set_text(s) + " repeats a rotor", "distinct rotor indices");
     for (int i : s)
       if (i < 0 || i >= min_n)
-        fail("failure set " + set_text(s), "0-based rotor indices in 0.." + std::to_string(min_n - 1) +
+        detail::invalid("failure set " + set_text(s), "0-based rotor indices in 0.." + std::to_string(min_n - 1) +
                                                " (the smallest rotor count of the grid is " + std::to_string(min_n) + ")");
     if (static_cast<int>(s.size()) >= min_n)
-      fail("failure set " + set_text(s) + " turns every rotor off", "at least one working rotor");
+      detail::invalid("failure set " + set_text(s) + " turns every rotor off", "at least one working rotor");
   }
   // The grid size must fit in size_t.
   std::size_t size = 1;
   for (const SweepAxis& a : g.axes) {
-    if (size > std::numeric_limits<std::size_t>::max() / a.values.size()) fail("sweep grid size", "fewer points");
+    if (size > std::numeric_limits<std::size_t>::max() / a.values.size()) detail::invalid("sweep grid size", "fewer points");
     size *= a.values.size();
   }
 }
@@ -191,21 +180,21 @@ std::size_t sweep_size(const SweepGrid& g) {
 
 SweepPoint sweep_point(const SweepGrid& g, std::size_t index) {
   const std::size_t size = sweep_size(g);
-  if (index >= size) fail("sweep point index " + std::to_string(index), "0.." + std::to_string(size - 1));
+  if (index >= size) detail::invalid("sweep point index " + std::to_string(index), "0.." + std::to_string(size - 1));
   PointParams p = point_params(g, index);
   return {platform_of(g, p.spec), p.failed};
 }
 
 SweepResult sweep(const SweepGrid& g, const SweepOptions& o, const SweepProgress& progress) {
   validate(g);
-  if (o.threads < 0) fail("threads = " + std::to_string(o.threads), "threads >= 0 (0: all hardware threads)");
-  if (o.tilt_grid < 8) fail("tilt_grid = " + std::to_string(o.tilt_grid), "tilt_grid >= 8");
+  if (o.threads < 0) detail::invalid("threads = " + std::to_string(o.threads), "threads >= 0 (0: all hardware threads)");
+  if (o.tilt_grid < 8) detail::invalid("tilt_grid = " + std::to_string(o.tilt_grid), "tilt_grid >= 8");
   if (!(o.progress_interval > 0) || !std::isfinite(o.progress_interval))
-    fail("progress_interval = " + fmt(o.progress_interval), "a finite number of seconds > 0");
+    detail::invalid("progress_interval = " + detail::number_text(o.progress_interval), "a finite number of seconds > 0");
   const std::size_t size = sweep_size(g);
   const std::size_t end = std::min(o.end, size);
   if (o.begin > end)
-    fail("sweep range [" + std::to_string(o.begin) + ", " + std::to_string(o.end) + ")",
+    detail::invalid("sweep range [" + std::to_string(o.begin) + ", " + std::to_string(o.end) + ")",
          "0 <= begin <= end <= " + std::to_string(size));
 
   SweepResult res;
