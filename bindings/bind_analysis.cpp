@@ -63,11 +63,13 @@ void bind_analysis(py::module_& m) {
   py::class_<StaticHover>(m, "StaticHover", "Static hoverability and its margin (MODEL.md section 4).")
       .def_readonly("hoverable", &StaticHover::hoverable)
       .def_readonly("rank_M", &StaticHover::rank_M, "rank of M over the working rotors")
-      .def_readonly("margin", &StaticHover::margin, "largest t with t <= u_i <= u_max - t feasible [unit input]")
+      .def_readonly("margin", &StaticHover::margin,
+                    "largest t with some u, t <= u_i <= u_max - t, M u = 0, |F u| = f_h [unit input]; -inf when no "
+                    "widening of the bounds gives one (docs/model.md 4.2)")
       .def_readonly("direction", &StaticHover::direction, "body direction of the hover force at the margin")
-      .def_readonly("input", &StaticHover::input, "input at the margin from the exact LP (certify=True)")
-      .def_readonly("lp_margin", &StaticHover::lp_margin, "the LP's optimum at `direction` (certify=True)")
-      .def_readonly("certified", &StaticHover::certified);
+      .def_readonly("input", &StaticHover::input, "an input at the margin with F u = f_h direction (the exact LP's when certified)")
+      .def_readonly("lp_margin", &StaticHover::lp_margin, "the exact LP's optimum at `direction` (certify=True; NaN if it failed)")
+      .def_readonly("certified", &StaticHover::certified, "lp_margin equals margin within 1e-9 max u_max (certify=True)");
   m.def("static_hover", [](const Platform& p, const py::object& failed, bool certify) {
         const auto f = to_indices(failed, static_cast<int>(p.rotors.size()), "failed");
         py::gil_scoped_release release;

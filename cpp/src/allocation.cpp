@@ -10,6 +10,8 @@
 
 #include <Eigen/SVD>
 
+#include "invalid_argument.hpp"
+
 namespace gtmr {
 
 Mat3X force_matrix(const Platform& p) {
@@ -37,7 +39,7 @@ Mat6X wrench_matrix(const Platform& p) {
   return W;
 }
 
-RowSpace row_space(const MatX& A, double rel_tol) {
+RowSpace row_space(const MatX& A, double rel_tol, double scale) {
   const Eigen::Index k = A.rows(), n = A.cols();
   if (k > 6) throw std::invalid_argument("row_space: " + std::to_string(k) + " rows; expected at most 6");
   using Small = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 6, 6>;
@@ -67,7 +69,7 @@ RowSpace row_space(const MatX& A, double rel_tol) {
     rs.U = qr.householderQ() * blocks;
     V = svd.matrixV();
   }
-  const double smax = rs.singular_values[0];
+  const double smax = std::max(rs.singular_values[0], scale);
   int r = 0;
   if (smax > 0.0)
     for (Eigen::Index i = 0; i < rs.singular_values.size(); ++i)
@@ -92,44 +94,45 @@ MatX orthogonal_completion(const MatX& rows, Eigen::Index n) {
   return Q;
 }
 
-int wide_rank(const MatX& A, double rel_tol) {
+int wide_rank(const MatX& A, double rel_tol, double scale = 0.0) {
   Eigen::JacobiSVD<MatX> svd(A);
   const VecX& s = svd.singularValues();
+  const double smax = s.size() > 0 ? std::max(s[0], scale) : 0.0;
   int rank = 0;
-  if (s.size() > 0 && s[0] > 0.0)
+  if (smax > 0.0)
     for (Eigen::Index i = 0; i < s.size(); ++i)
-      if (s[i] > rel_tol * s[0]) ++rank;
+      if (s[i] > rel_tol * smax) ++rank;
   return rank;
 }
 
 }  // namespace
 
-int numerical_rank(const MatX& A, double rel_tol) {
+int numerical_rank(const MatX& A, double rel_tol, double scale) {
   if (A.size() == 0) return 0;
-  if (A.rows() <= 6) return row_space(A, rel_tol).rank;
-  if (A.cols() <= 6) return row_space(A.transpose(), rel_tol).rank;
-  return wide_rank(A, rel_tol);
+  if (A.rows() <= 6) return row_space(A, rel_tol, scale).rank;
+  if (A.cols() <= 6) return row_space(A.transpose(), rel_tol, scale).rank;
+  return wide_rank(A, rel_tol, scale);
 }
 
-MatX kernel_basis(const MatX& A, double rel_tol) {
+MatX kernel_basis(const MatX& A, double rel_tol, double scale) {
   if (A.rows() == 0) return MatX::Identity(A.cols(), A.cols());
   if (A.rows() <= 6) {
-    const RowSpace rs = row_space(A, rel_tol);
+    const RowSpace rs = row_space(A, rel_tol, scale);
     return orthogonal_completion(rs.basis, A.cols()).rightCols(A.cols() - rs.rank);
   }
   const Eigen::JacobiSVD<MatX> svd(A, Eigen::ComputeFullV);
-  return svd.matrixV().rightCols(A.cols() - wide_rank(A, rel_tol));
+  return svd.matrixV().rightCols(A.cols() - wide_rank(A, rel_tol, scale));
 }
 
-MatX row_space_basis(const MatX& A, double rel_tol) {
+MatX row_space_basis(const MatX& A, double rel_tol, double scale) {
   if (A.rows() == 0) return MatX(A.cols(), 0);
-  if (A.rows() <= 6) return row_space(A, rel_tol).basis.transpose();
+  if (A.rows() <= 6) return row_space(A, rel_tol, scale).basis.transpose();
   const Eigen::JacobiSVD<MatX> svd(A, Eigen::ComputeFullV);
-  return svd.matrixV().leftCols(wide_rank(A, rel_tol));
+  return svd.matrixV().leftCols(wide_rank(A, rel_tol, scale));
 }
 
-MatX echelon_kernel_basis(const MatX& A, double rel_tol) {
-  MatX R = kernel_basis(A, rel_tol).transpose();  // k x n, rows span Ker A
+MatX echelon_kernel_basis(const MatX& A, double rel_tol, double scale) {
+  MatX R = kernel_basis(A, rel_tol, scale).transpose();  // k x n, rows span Ker A
   const Eigen::Index k = R.rows(), n = R.cols();
   Eigen::Index row = 0;
   for (Eigen::Index col = 0; col < n && row < k; ++col) {
@@ -147,6 +150,32 @@ MatX echelon_kernel_basis(const MatX& A, double rel_tol) {
   return R.transpose();
 }
 
+detail::Ranks detail::ranks(const Mat3X& F, const Mat3X& M, const VecX& working) {
+  const VecX keep = (working.array() != 0.0).cast<double>();
+  Mat6X W(6, F.cols());
+  W << F * keep.asDiagonal(), M * keep.asDiagonal();
+  return {numerical_rank(W.topRows<3>(), kRankTolerance, 1.0), numerical_rank(W.bottomRows<3>(), kRankTolerance, 1.0),
+          numerical_rank(W, kRankTolerance, 1.0)};
+}
+
+detail::Normalized detail::normalize(const Platform& p, const std::vector<int>& failed) {
+  validate(p);
+  Normalized out;
+  out.scales = platform_scales(p);
+  const Platform q = normalized(p, out.scales);
+  const int n = static_cast<int>(q.rotors.size());
+  out.F = force_matrix(q);
+  out.M = moment_matrix(q);
+  out.u_max.resize(n);
+  for (int i = 0; i < n; ++i) out.u_max[i] = q.rotors[static_cast<std::size_t>(i)].u_max;
+  for (int i : failed) {
+    if (i < 0 || i >= n) detail::invalid("failed rotor " + std::to_string(i), "a rotor index in 0.." + std::to_string(n - 1));
+    out.u_max[i] = 0.0;
+  }
+  out.hover_force = q.mass * q.g;
+  return out;
+}
+
 Allocation allocation(const Platform& p) {
   validate(p);
   Allocation a;
@@ -154,10 +183,14 @@ Allocation allocation(const Platform& p) {
   a.M = moment_matrix(p);
   a.W.resize(6, a.F.cols());
   a.W << a.F, a.M;
-  a.rank_F = numerical_rank(a.F);
-  a.rank_W = numerical_rank(a.W);
+  // Decisions in the platform's units (docs/model.md section 8.2).
+  const detail::Normalized q = detail::normalize(p);
+  const Mat3X& Mq = q.M;
+  const detail::Ranks r = detail::ranks(q.F, q.M, q.u_max);
+  a.rank_F = r.F;
+  a.rank_W = r.W;
   a.fully_actuated = a.rank_W == 6;
-  const RowSpace rs = row_space(a.M);
+  const RowSpace rs = row_space(Mq, kRankTolerance, 1.0);
   a.rank_M = rs.rank;
   a.T = orthogonal_completion(rs.basis, a.M.cols());
   a.A = a.T.leftCols(rs.rank);

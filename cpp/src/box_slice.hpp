@@ -32,7 +32,8 @@ using SmallVec = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 3, 1>;
 using FreeVec = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxFree, 1>;
 
 // The constraints restricted to the free inputs (lo < hi): N x = c with
-// orthonormal rows (N = V_r^T of the SVD), r = rank.
+// orthonormal rows (N = V_r^T of the SVD), r = rank. M is that of a normalized
+// platform (allocation.hpp): the rank counts singular values above kRankTolerance.
 struct SliceSystem {
   std::vector<int> free;  // input indices with lo < hi
   int rank = 0;
@@ -64,7 +65,7 @@ inline SliceSystem slice_system(const MatX& M, const VecX& lo, const VecX& hi) {
                                   std::to_string(kMaxNonbasic) + " free rotors beyond the rank");
     return s;
   }
-  const RowSpace rs = row_space(Mf);
+  const RowSpace rs = row_space(Mf, kRankTolerance, 1.0);  // normalized platforms: reference scale 1
   s.rank = rs.rank;
   if (nf - s.rank > kMaxNonbasic)
     throw std::invalid_argument("zero-moment slice with " + std::to_string(nf) + " free rotors and rank " +

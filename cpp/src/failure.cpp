@@ -25,42 +25,42 @@ std::vector<std::vector<int>> failure_sets(int n, int k) {
   }
 }
 
-FailureCase analyze_failure(const Platform& p, const std::vector<int>& failed, int tilt_grid) {
+FailureCase detail::analyze_failure(const Normalized& q, const std::vector<int>& failed, int tilt_grid) {
   FailureCase c;
   c.failed = failed;
-  VecX lo, hi;
-  input_bounds(p, failed, lo, hi);
-  const VecX working = (hi.array() > 0.0).cast<double>();
-  const Mat6X W = wrench_matrix(p) * working.asDiagonal();  // failed columns vanish
-  c.rank_F = numerical_rank(W.topRows<3>());
-  c.rank_M = numerical_rank(W.bottomRows<3>());
-  c.rank_W = numerical_rank(W);
-  const StaticHover sh = static_hover(p, failed, false);
+  VecX umax = q.u_max;
+  for (int i : failed) umax[i] = 0.0;
+  const Ranks r = ranks(q.F, q.M, umax);  // failed columns vanish
+  c.rank_F = r.F;
+  c.rank_M = r.M;
+  c.rank_W = r.W;
+  const StaticHover sh = static_hover(q.F, q.M, umax, q.hover_force);
   c.hoverable = sh.hoverable;
-  c.hover_margin = sh.margin;
-  const Polytope z0 = zero_moment_polytope(p, failed);
-  c.z0_volume = z0.volume;
-  c.max_force = z0.vertices.cols() > 0 ? z0.vertices.colwise().norm().maxCoeff() : 0.0;
-  const double fh = hover_force(p);
-  c.level_hover = level_hover(z0, fh);
-  const TiltLimits t = tilt_limits(z0, fh, tilt_grid);
+  c.hover_margin = sh.margin * q.scales.input;
+  const Polytope z0 = zero_moment_polytope(q.F, q.M, umax);
+  const double f = q.scales.force;
+  c.z0_volume = z0.volume * f * f * f;
+  c.max_force = z0.vertices.cols() > 0 ? z0.vertices.colwise().norm().maxCoeff() * f : 0.0;
+  c.level_hover = level_hover(z0, q.hover_force);
+  const TiltLimits t = tilt_limits(z0, q.hover_force, tilt_grid);
   c.tilt_max = t.tilt_max;
   c.tilt_omni = t.tilt_omni;
   return c;
 }
 
-bool robust_to_failures(const Platform& p, int k) {
-  validate(p);
-  const Mat3X F = force_matrix(p), M = moment_matrix(p);
-  const double fh = hover_force(p);
-  VecX lo, umax;
-  input_bounds(p, {}, lo, umax);
-  for (const auto& s : failure_sets(static_cast<int>(p.rotors.size()), k)) {
-    VecX bounds = umax;
+FailureCase analyze_failure(const Platform& p, const std::vector<int>& failed, int tilt_grid) {
+  return detail::analyze_failure(detail::normalize(p, failed), failed, tilt_grid);
+}
+
+bool detail::robust_to_failures(const Normalized& q, int k) {
+  for (const auto& s : failure_sets(static_cast<int>(q.u_max.size()), k)) {
+    VecX bounds = q.u_max;
     for (int i : s) bounds[i] = 0.0;
-    if (!detail::static_hover(F, M, bounds, fh).hoverable) return false;
+    if (!static_hover(q.F, q.M, bounds, q.hover_force).hoverable) return false;
   }
   return true;
 }
+
+bool robust_to_failures(const Platform& p, int k) { return detail::robust_to_failures(detail::normalize(p), k); }
 
 }  // namespace gtmr

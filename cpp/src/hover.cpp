@@ -9,6 +9,7 @@
 #include <CGAL/QP_models.h>
 
 #include "box_slice.hpp"
+#include "invalid_argument.hpp"
 #include "gtmr/allocation.hpp"
 #include "gtmr/zero_moment.hpp"
 
@@ -23,52 +24,100 @@ double polytope_scale(const Polytope& p) {
   return p.vertices.cols() > 0 ? std::max(p.vertices.cwiseAbs().maxCoeff(), 1e-300) : 1e-300;
 }
 
-// Distance from the origin to a convex polytope, and the nearest point's direction.
-double origin_distance(const Polytope& p, Vec3& nearest) {
-  if (p.dimension < 0) return kInf;
-  if (p.dimension == 0) { nearest = p.vertices.col(0); return nearest.norm(); }
-  const double tol = kGeometryTolerance * polytope_scale(p);
-  if (max_violation(p, Vec3::Zero()) <= tol) { nearest = Vec3::Zero(); return 0.0; }
+// Working-rotor bounds of the shrunk slice S(t) = { u : t <= u_i <= u_max,i - t (working),
+// u_i = 0 (failed), M u = 0 } (docs/model.md section 4.2).
+void shrunk_bounds(const VecX& umax, double t, VecX& lo, VecX& hi) {
+  const Eigen::Index n = umax.size();
+  lo = VecX::Zero(n);
+  hi = VecX::Zero(n);
+  for (Eigen::Index i = 0; i < n; ++i)
+    if (umax[i] > 0.0) { lo[i] = t; hi[i] = umax[i] - t; }
+}
+
+// Bland's pivoting rule: CGAL's default pricing can cycle on the degenerate programs of
+// flat or nearly flat slices (seen: a QP that never returned); Bland's terminates.
+CGAL::Quadratic_program_options bland() {
+  CGAL::Quadratic_program_options options;
+  options.set_pricing_strategy(CGAL::QP_BLAND);
+  return options;
+}
+
+// The subspaces of the rank decisions for the working rotors (docs/model.md section 8.2):
+// N, orthonormal rows spanning Im M^T (zero on failed rotors), and Q, an orthonormal basis
+// of F Ker M, the span of every zero-moment force. Equalities are imposed in them, so
+// that rounding (a noise entry of M, a force rounded off a flat Z0) is never structure.
+struct Subspaces {
+  MatX N;  // rank M x n
+  MatX Q;  // 3 x dim Z0
+};
+
+Subspaces zero_moment_subspaces(const Mat3X& F, const Mat3X& M, const VecX& umax) {
+  const VecX working = (umax.array() > 0.0).cast<double>();
+  const MatX Mw = M * working.asDiagonal(), Fw = F * working.asDiagonal();
+  const RowSpace moments = row_space(Mw, kRankTolerance, 1.0);
+  // Ker Mw holds the failed rotors' directions too; Fw maps them to 0.
+  const RowSpace span = row_space(Fw * kernel_basis(Mw, kRankTolerance, 1.0), kRankTolerance, 1.0);
+  return {moments.basis, span.U.leftCols(span.rank)};
+}
+
+// The input of S(t) with the smallest |F u|, from CGAL's exact QP solver (exact
+// arithmetic on the double data): min |f|^2 s.t. F u - f = 0, N u = 0, lo <= u <= hi.
+// Returns false when S(t) is empty.
+bool nearest_force_input(const Mat3X& F, const MatX& N, const VecX& lo, const VecX& hi, VecX& u) {
+  const int n = static_cast<int>(lo.size()), r = static_cast<int>(N.rows());
+  using Program = CGAL::Quadratic_program<double>;
+  Program qp(CGAL::EQUAL, false, 0.0, false, 0.0);
+  for (int k = 0; k < r; ++k) {
+    for (int i = 0; i < n; ++i) qp.set_a(i, k, N(k, i));
+    qp.set_b(k, 0.0);
+  }
+  for (int k = 0; k < 3; ++k) {
+    for (int i = 0; i < n; ++i) qp.set_a(i, r + k, F(k, i));
+    qp.set_a(n + k, r + k, -1.0);
+    qp.set_b(r + k, 0.0);
+    qp.set_d(n + k, n + k, 2.0);  // CGAL's objective is x^T D x with 2D given: f^T f
+  }
+  for (int i = 0; i < n; ++i) {
+    qp.set_l(i, true, lo[i]);
+    qp.set_u(i, true, hi[i]);
+  }
+  const CGAL::Quadratic_program_solution<CGAL::Gmpzf> s = CGAL::solve_quadratic_program(qp, CGAL::Gmpzf(), bland());
+  if (!s.is_optimal()) return false;
+  u.resize(n);
+  auto it = s.variable_values_begin();
+  for (int i = 0; i < n; ++i, ++it) u[i] = CGAL::to_double(*it);
+  return true;
+}
+
+// The vertex of S(t) with the smallest |F u| (false when S(t) has no vertex).
+bool nearest_vertex_input(const Mat3X& F, const Mat3X& M, const VecX& lo, const VecX& hi, VecX& u) {
   double best = kInf;
-  auto consider = [&](const Vec3& x) {
-    if (x.norm() < best) { best = x.norm(); nearest = x; }
-  };
-  for (const auto& e : p.edges) {
-    const Vec3 a = p.vertices.col(e[0]), b = p.vertices.col(e[1]);
-    const Vec3 d = b - a;
-    const double L2 = d.squaredNorm();
-    const double s = L2 > 0.0 ? std::clamp(-a.dot(d) / L2, 0.0, 1.0) : 0.0;
-    consider(a + s * d);
-  }
-  // Facet interiors: the foot of the perpendicular, when inside the facet polygon.
-  for (std::size_t k = 0; k < p.facets.size(); ++k) {
-    const auto& f = p.facets[k];
-    if (f.size() < 3) continue;
-    Vec3 a;
-    if (p.dimension == 3) a = p.A.row(static_cast<Eigen::Index>(k)).transpose();
-    else a = p.A.row(0).transpose();
-    const Vec3 foot = a * a.dot(p.vertices.col(f[0]));
-    bool inside = true;
-    for (std::size_t j = 0; j < f.size() && inside; ++j) {
-      const Vec3 v = p.vertices.col(f[j]), w = p.vertices.col(f[(j + 1) % f.size()]);
-      inside = a.dot((w - v).cross(foot - v)) >= -tol * (w - v).norm();
-    }
-    if (inside) consider(foot);
-  }
+  for_each_slice_vertex(M, lo, hi, [&](const VecX& v) {
+    const double d = (F * v).norm();
+    if (d < best) { best = d; u = v; }
+  });
+  return std::isfinite(best);
+}
+
+// max |F u| over the vertices of S(t) (-inf when empty), and the vertex.
+double farthest_vertex_input(const Mat3X& F, const Mat3X& M, const VecX& lo, const VecX& hi, VecX& u) {
+  double best = -kInf;
+  for_each_slice_vertex(M, lo, hi, [&](const VecX& v) {
+    const double d = (F * v).norm();
+    if (d > best) { best = d; u = v; }
+  });
   return best;
 }
 
-// Vertices of the zero-moment polytope with the working inputs in [t, u_max - t].
-Polytope shrunk_zero_moment(const Mat3X& F, const Mat3X& M, const VecX& umax, const std::vector<char>& working, double t) {
-  const Eigen::Index n = umax.size();
-  VecX lo = VecX::Zero(n), hi = VecX::Zero(n);
-  for (Eigen::Index i = 0; i < n; ++i)
-    if (working[static_cast<std::size_t>(i)]) { lo[i] = t; hi[i] = umax[i] - t; }
-  std::vector<Vec3> pts;
-  for_each_slice_vertex(M, lo, hi, [&](const VecX& u) { pts.push_back(F * u); });
-  Mat3X P(3, static_cast<Eigen::Index>(pts.size()));
-  for (std::size_t i = 0; i < pts.size(); ++i) P.col(static_cast<Eigen::Index>(i)) = pts[i];
-  return convex_hull(P);
+// The point u of the segment [near, far] with |F u| = f_h, given |F near| <= f_h
+// (up to rounding); the end nearest to f_h when the segment does not reach it.
+VecX hover_input_on_segment(const Mat3X& F, const VecX& near, const VecX& far, double fh) {
+  const Vec3 a = F * near, d = F * (far - near);
+  const double A = d.squaredNorm(), B = 2.0 * a.dot(d), C = a.squaredNorm() - fh * fh;
+  if (C >= 0.0 || !(A > 0.0)) return near;
+  // C < 0: exactly one root in s > 0 (the quadratic is convex and negative at 0).
+  const double s = 2.0 * (-C) / (B + std::sqrt(std::max(B * B - 4.0 * A * C, 0.0)));
+  return near + std::clamp(s, 0.0, 1.0) * (far - near);
 }
 
 }  // namespace
@@ -81,21 +130,81 @@ bool level_hover(const Polytope& z0, double fh) {
 }
 
 StaticHover static_hover(const Platform& p, const std::vector<int>& failed, bool certify) {
-  validate(p);
-  VecX lo, umax;
-  input_bounds(p, failed, lo, umax);
-  StaticHover out = detail::static_hover(force_matrix(p), moment_matrix(p), umax, hover_force(p));
-  if (certify) out.certified = hover_lp(p, failed, hover_force(p) * out.direction, out.lp_margin, out.input);
+  const detail::Normalized q = detail::normalize(p, failed);
+  StaticHover out = detail::static_hover(q.F, q.M, q.u_max, q.hover_force, certify);
+  const double s = q.scales.input;
+  out.margin *= s;
+  out.lp_margin *= s;
+  out.input *= s;
   return out;
 }
 
-StaticHover detail::static_hover(const Mat3X& F, const Mat3X& M, const VecX& umax, double fh) {
+StaticHover detail::static_hover(const Mat3X& F, const Mat3X& M, const VecX& umax, double fh, bool certify) {
+  StaticHover out = static_hover_parametric(F, M, umax, fh);
+  if (!certify) return out;
+  // Certified: the exact LP at the returned attitude reaches the returned margin.
+  const double tol = 1e-9 * umax.maxCoeff();
+  auto certify_with_lp = [&](StaticHover& h) {
+    double t = 0.0;
+    VecX u;
+    const bool solved = h.input.size() > 0 && hover_lp(F, M, umax, fh * h.direction, t, u);
+    h.lp_margin = solved ? t : kNaN;
+    h.certified = solved && std::abs(t - h.margin) <= tol;
+    if (h.certified) h.input = u;
+  };
+  certify_with_lp(out);
+  if (out.certified || out.input.size() == 0) return out;
+  StaticHover fallback = static_hover_bisection(F, M, umax, fh);
+  certify_with_lp(fallback);
+  return fallback;
+}
+
+StaticHover detail::static_hover_bisection(const Mat3X& F_raw, const Mat3X& M, const VecX& umax, double fh) {
   const int n = static_cast<int>(umax.size());
-  std::vector<char> working(static_cast<std::size_t>(n));
+  StaticHover out;
+  out.rank_M = detail::slice_system(M, VecX::Zero(n), umax).rank;
+  double umax_max = 0.0, t_hi = kInf;
+  for (int i = 0; i < n; ++i)
+    if (umax[i] > 0.0) { umax_max = std::max(umax_max, umax[i]); t_hi = std::min(t_hi, 0.5 * umax[i]); }
+  // Forces in the span of Z0, moments in the rank-decided rows (docs/model.md 8.2).
+  const Subspaces sub = zero_moment_subspaces(F_raw, M, umax);
+  const Mat3X F = sub.Q * (sub.Q.transpose() * F_raw);
+  if (umax_max == 0.0 || sub.Q.cols() == 0) { out.margin = -kInf; return out; }
+  VecX lo, hi, u_near, u_far;
+  // Some u in S(t) has |F u| = f_h iff min |F u| <= f_h <= max |F u| over S(t) (S(t) is convex).
+  auto feasible = [&](double t) {
+    shrunk_bounds(umax, t, lo, hi);
+    if (!nearest_force_input(F, sub.N, lo, hi, u_near) || (F * u_near).norm() > fh) return false;
+    return farthest_vertex_input(F, M, lo, hi, u_far) >= fh;
+  };
+  // Below t = 0 the nearest force is 0 and the farthest grows like |t| when F Ker M != 0:
+  // double the lower end until it is feasible.
+  double a = -umax_max, b = t_hi;
+  for (int k = 0; k < 64 && !feasible(a); ++k) a *= 2.0;
+  if (!feasible(a)) { out.margin = -kInf; return out; }
+  if (feasible(b)) {
+    a = b;
+  } else {
+    while (b - a > 4e-16 * umax_max) {
+      const double t = 0.5 * (a + b);
+      if (t <= a || t >= b) break;
+      (feasible(t) ? a : b) = t;
+    }
+    feasible(a);
+  }
+  out.margin = std::abs(a) <= kGeometryTolerance * umax_max ? 0.0 : a;
+  out.input = hover_input_on_segment(F, u_near, u_far, fh);
+  const Vec3 f = F * out.input;
+  if (f.norm() > 0.0) out.direction = f.normalized();
+  out.hoverable = out.rank_M == 3 && out.margin > kGeometryTolerance * umax_max;
+  return out;
+}
+
+StaticHover detail::static_hover_parametric(const Mat3X& F_raw, const Mat3X& M, const VecX& umax, double fh) {
+  const int n = static_cast<int>(umax.size());
   double umax_max = 0.0, t_hi = kInf;
   int n_working = 0;
   for (int i = 0; i < n; ++i) {
-    working[static_cast<std::size_t>(i)] = umax[i] > 0.0;
     if (umax[i] > 0.0) {
       ++n_working;
       umax_max = std::max(umax_max, umax[i]);
@@ -103,21 +212,27 @@ StaticHover detail::static_hover(const Mat3X& F, const Mat3X& M, const VecX& uma
     }
   }
   StaticHover out;
-  if (n_working == 0) {
-    out.margin = -0.0;
+  // Forces in the span of Z0, moments in the rank-decided rows (docs/model.md 8.2).
+  const Subspaces sub = zero_moment_subspaces(F_raw, M, umax);
+  const Mat3X F = sub.Q * (sub.Q.transpose() * F_raw);
+  if (n_working == 0 || sub.Q.cols() == 0) {  // no zero-moment force at all
+    out.margin = -kInf;
+    out.rank_M = static_cast<int>(sub.N.rows());
     return out;
   }
-  const double t_lo = -umax_max;
+  // docs/model.md section 4.2: margin = min(t_far, t_near) where S(t) shrinks with t,
+  // t_far = sup{t : max |F u| over S(t) >= f_h} and t_near = sup{t : min |F u| over S(t) <= f_h}.
+  const double t_lo = -kInf;  // the bounds may widen without limit (docs/model.md 4.2)
   const double slack = 1e-12 * umax_max;  // rounding of the basic solutions
   constexpr double kFlat = 1e-12;         // |d u_B / d t| - 1 below this: the bound does not move with t
 
-  // Farthest-force limit: sup t with max |F u| over the shrunk slice >= f_h.
-  // The free inputs of the slice are the working rotors: its rank is rank M over them.
+  // t_far, exactly: every vertex of S(t) is a basic solution, affine in t on the range
+  // where it is feasible, so t_far is the largest t at which one of them has |F u| >= f_h:
+  // one quadratic per basic solution and bound pattern.
   const detail::SliceSystem sys = detail::slice_system(M, VecX::Zero(n), umax);
   out.rank_M = sys.rank;
-  double best = -kInf;
-  bool best_at_end = false;  // the best t is the end of a vertex's range with |F u| > f_h there
-  Vec3 best_dir = Vec3::UnitZ();
+  double t_far = -kInf;
+  VecX u_far = VecX::Zero(n);
   using Forces = Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, detail::kMaxFree>;
   Forces G;
   detail::FreeVec c0, c1;
@@ -140,9 +255,10 @@ StaticHover detail::static_hover(const Mat3X& F, const Mat3X& M, const VecX& uma
     const unsigned long count = 1ul << m;
     for (unsigned long pattern = 0; pattern < count; ++pattern) {
       if (pattern > 0) {
-        const int j = __builtin_ctzl(pattern);
+        const int j = __builtin_ctzl(pattern);  // Gray code: input j moves to the other bound
+        const bool to_upper = ((pattern ^ (pattern >> 1)) >> j) & 1ul;
         const double um = umax[nonbasic(j)];
-        const double dc0 = c0[j] == 0.0 ? um : -um, dc1 = c1[j] > 0.0 ? -2.0 : 2.0;
+        const double dc0 = to_upper ? um : -um, dc1 = to_upper ? -2.0 : 2.0;
         c0[j] += dc0;
         c1[j] += dc1;
         a0.noalias() -= b.K.col(j) * dc0;
@@ -166,106 +282,150 @@ StaticHover detail::static_hover(const Mat3X& F, const Mat3X& M, const VecX& uma
         else if (k2 < -kFlat) lo_t = std::max(lo_t, r2 / k2);
         else if (r2 < 0.0) hi_t = -kInf;
       }
-      if (lo_t > hi_t || hi_t <= best) continue;
+      if (lo_t > hi_t || hi_t <= t_far) continue;
       // Largest t in [lo_t, hi_t] with |f0 + t f1| >= f_h.
       const double A = f1.squaredNorm(), B = 2.0 * f0.dot(f1), C = f0.squaredNorm() - fh * fh;
-      const double q_end = (A * hi_t + B) * hi_t + C;
       double t_star;
-      bool at_end = false;
-      if (q_end >= 0.0) {
+      if ((A * hi_t + B) * hi_t + C >= 0.0) {
         t_star = hi_t;
-        at_end = q_end > 1e-12 * fh * fh;
-      } else if (A > 0.0) {
+      } else if (A > 0.0) {  // below f_h at hi_t: the smaller root, if in range
         const double disc = std::max(B * B - 4.0 * A * C, 0.0);
         t_star = B > 0.0 ? (-B - std::sqrt(disc)) / (2.0 * A) : 2.0 * C / (-B + std::sqrt(disc));
-        if (t_star < lo_t) continue;
       } else if (B < 0.0) {
         t_star = -C / B;
-        if (t_star < lo_t) continue;
       } else {
         continue;
       }
-      if (t_star > best) {
-        best = t_star;
-        best_at_end = at_end;
-        const Vec3 f = f0 + t_star * f1;
-        if (f.norm() > 0.0) best_dir = f.normalized();
-      }
+      if (t_star < lo_t || t_star <= t_far) continue;
+      t_far = t_star;
+      for (int j = 0; j < m; ++j) u_far[nonbasic(j)] = c0[j] + t_star * c1[j];
+      for (int j = 0; j < r; ++j) u_far[basic(j)] = a0[j] + t_star * a1[j];
     }
   });
-  double margin = std::isfinite(best) ? best : t_lo;
+  if (!std::isfinite(t_far)) {  // no widening of the bounds reaches f_h: F Ker M = {0}
+    out.margin = -kInf;
+    return out;
+  }
   // Snap rounding noise around a margin of exactly zero (degenerate slices).
-  if (std::abs(margin) <= kGeometryTolerance * umax_max) margin = 0.0;
-  Vec3 dir = best_dir;
+  if (std::abs(t_far) <= kGeometryTolerance * umax_max) t_far = 0.0;
+  for (int i = 0; i < n; ++i)
+    if (umax[i] > 0.0) u_far[i] = std::clamp(u_far[i], t_far, umax[i] - t_far);
 
-  // Nearest-force limit: min |F u| over the shrunk slice <= f_h. Where the
-  // farthest force equals f_h at the margin this holds by itself; it can only
-  // bind where the slice ends with every force above f_h (high thrust-to-weight).
-  if (margin > 0.0 && best_at_end) {
-    Vec3 nearest;
-    if (origin_distance(shrunk_zero_moment(F, M, umax, working, margin), nearest) > fh) {
-      double a = 0.0, bnd = margin;
-      for (int it = 0; it < 60 && bnd - a > 1e-13 * umax_max; ++it) {
-        const double mid = 0.5 * (a + bnd);
-        if (origin_distance(shrunk_zero_moment(F, M, umax, working, mid), nearest) <= fh) a = mid;
-        else bnd = mid;
+  // t_near: for t <= 0 the input u = 0 lies in S(t). Above, the nearest force of S(t_far)
+  // decides (a vertex when one is inside the ball, else the exact QP; at the end of the
+  // slice, where rounding can empty S(t_far), u_far itself). When it is farther than
+  // f_h, t_near < t_far is the root of the nondecreasing min |F u| over S(t), found by
+  // safeguarded regula falsi on exact QPs (docs/model.md section 4.2).
+  double margin = t_far;
+  VecX u_near = VecX::Zero(n), lo, hi, u_t;
+  if (t_far > 0.0) {
+    shrunk_bounds(umax, t_far, lo, hi);
+    double d_near = kInf;
+    if (nearest_vertex_input(F, M, lo, hi, u_near)) d_near = (F * u_near).norm();
+    if (d_near > fh) {
+      if (nearest_force_input(F, sub.N, lo, hi, u_t)) u_near = u_t;
+      else if (!std::isfinite(d_near)) u_near = u_far;
+      d_near = std::min(d_near, (F * u_near).norm());
+    }
+    if (d_near > fh * (1.0 + 1e-14)) {
+      double a = 0.0, b = t_far, ga = -fh, gb = d_near - fh;
+      VecX u_a = VecX::Zero(n);
+      int side = 0;
+      for (int it = 0; it < 200 && b - a > 4e-16 * umax_max; ++it) {
+        // Illinois regula falsi, with a bisection step when the bracket shrinks too slowly.
+        double t = (it % 4 == 3) ? 0.5 * (a + b) : (a * gb - b * ga) / (gb - ga);
+        if (!(t > a && t < b)) t = 0.5 * (a + b);
+        shrunk_bounds(umax, t, lo, hi);
+        if (!nearest_force_input(F, sub.N, lo, hi, u_t)) {  // empty by rounding: beyond the slice
+          b = t;
+          continue;
+        }
+        const double g = (F * u_t).norm() - fh;
+        if (g <= 0.0) {
+          a = t, ga = g, u_a = u_t;
+          if (side == -1) gb *= 0.5;
+          side = -1;
+          if (g == 0.0) break;
+        } else {
+          b = t, gb = g;
+          if (side == 1) ga *= 0.5;
+          side = 1;
+        }
       }
       margin = a;
-      origin_distance(shrunk_zero_moment(F, M, umax, working, margin), nearest);
-      if (nearest.norm() > 0.0) dir = nearest.normalized();
+      u_near = u_a;
     }
   }
+  // The hover input at the margin: on the segment from the nearest to the farthest input,
+  // both in S(margin) (S(t_far) lies in S(margin)), where |F u| = f_h.
+  out.input = hover_input_on_segment(F, u_near, u_far, fh);
+  const Vec3 f = F * out.input;
+  if (f.norm() > 0.0) out.direction = f.normalized();
   out.margin = margin;
-  out.direction = dir;
   out.hoverable = out.rank_M == 3 && margin > kGeometryTolerance * umax_max;
   return out;
 }
 
 bool hover_lp(const Platform& p, const std::vector<int>& failed, const Vec3& force, double& t, VecX& u) {
-  validate(p);
-  const int n = static_cast<int>(p.rotors.size());
-  VecX lo, umax;
-  input_bounds(p, failed, lo, umax);
-  const Mat3X F = force_matrix(p), M = moment_matrix(p);
+  for (int k = 0; k < 3; ++k)
+    if (!std::isfinite(force[k]))
+      detail::invalid("force[" + std::to_string(k) + "] = " + detail::number_text(force[k]), "a finite force [N]");
+  const detail::Normalized q = detail::normalize(p, failed);
+  if (!detail::hover_lp(q.F, q.M, q.u_max, force / q.scales.force, t, u)) return false;
+  t *= q.scales.input;
+  u *= q.scales.input;
+  return true;
+}
+
+bool detail::hover_lp(const Mat3X& F, const Mat3X& M, const VecX& umax, const Vec3& force, double& t, VecX& u) {
+  const int n = static_cast<int>(umax.size());
+  std::vector<int> work;
+  for (int i = 0; i < n; ++i)
+    if (umax[i] > 0.0) work.push_back(i);
+  const int nw = static_cast<int>(work.size());
+  if (nw == 0) return false;
+  Mat3X Fw(3, nw);
+  for (int j = 0; j < nw; ++j) Fw.col(j) = F.col(work[static_cast<std::size_t>(j)]);
+  // The equalities in the subspaces of the rank decisions: N u = 0 and Q^T F u = Q^T force;
+  // a force farther than the rank tolerance from the span of Z0 is unattainable.
+  const Subspaces sub = zero_moment_subspaces(F, M, umax);
+  const MatX& Q = sub.Q;
+  if ((force - Q * (Q.transpose() * force)).norm() > 1e-9 * std::max(1.0, force.norm())) return false;
+  const MatX QF = Q.transpose() * Fw;
+  const VecX Qf = Q.transpose() * force;
+
   using Program = CGAL::Quadratic_program<double>;
   Program lp(CGAL::SMALLER, false, 0.0, false, 0.0);
-  const int T = n;  // variable index of t
-  double umax_max = 0.0, t_hi = kInf;
+  const int T = nw;  // variable index of t
+  double t_hi = kInf;
   int row = 0;
-  for (int k = 0; k < 3; ++k, ++row) {
-    for (int i = 0; i < n; ++i) lp.set_a(i, row, M(k, i));
+  for (Eigen::Index k = 0; k < sub.N.rows(); ++k, ++row) {
+    for (int j = 0; j < nw; ++j) lp.set_a(j, row, sub.N(k, work[static_cast<std::size_t>(j)]));
     lp.set_b(row, 0.0);
     lp.set_r(row, CGAL::EQUAL);
   }
-  for (int k = 0; k < 3; ++k, ++row) {
-    for (int i = 0; i < n; ++i) lp.set_a(i, row, F(k, i));
-    lp.set_b(row, force[k]);
+  for (Eigen::Index k = 0; k < QF.rows(); ++k, ++row) {
+    for (int j = 0; j < nw; ++j) lp.set_a(j, row, QF(k, j));
+    lp.set_b(row, Qf[k]);
     lp.set_r(row, CGAL::EQUAL);
   }
-  for (int i = 0; i < n; ++i) {
-    if (umax[i] == 0.0) {
-      lp.set_l(i, true, 0.0);
-      lp.set_u(i, true, 0.0);
-      continue;
-    }
-    umax_max = std::max(umax_max, umax[i]);
-    t_hi = std::min(t_hi, 0.5 * umax[i]);
-    lp.set_a(T, row, 1.0);  // t - u_i <= 0
-    lp.set_a(i, row, -1.0);
+  for (int j = 0; j < nw; ++j) {
+    const double ub = umax[work[static_cast<std::size_t>(j)]];
+    t_hi = std::min(t_hi, 0.5 * ub);
+    lp.set_a(T, row, 1.0);  // t - u_j <= 0
+    lp.set_a(j, row, -1.0);
     lp.set_b(row++, 0.0);
-    lp.set_a(T, row, 1.0);  // t + u_i <= u_max
-    lp.set_a(i, row, 1.0);
-    lp.set_b(row++, umax[i]);
+    lp.set_a(T, row, 1.0);  // t + u_j <= u_max
+    lp.set_a(j, row, 1.0);
+    lp.set_b(row++, ub);
   }
-  if (umax_max == 0.0) return false;
-  lp.set_l(T, true, -umax_max);
-  lp.set_u(T, true, t_hi);
+  lp.set_u(T, true, t_hi);  // t is free below: the bounds may widen without limit
   lp.set_c(T, -1.0);
-  const CGAL::Quadratic_program_solution<CGAL::Gmpzf> s = CGAL::solve_linear_program(lp, CGAL::Gmpzf());
+  const CGAL::Quadratic_program_solution<CGAL::Gmpzf> s = CGAL::solve_linear_program(lp, CGAL::Gmpzf(), bland());
   if (!s.is_optimal()) return false;
-  u.resize(n);
+  u = VecX::Zero(n);
   auto it = s.variable_values_begin();
-  for (int i = 0; i < n; ++i, ++it) u[i] = CGAL::to_double(*it);
+  for (int j = 0; j < nw; ++j, ++it) u[work[static_cast<std::size_t>(j)]] = CGAL::to_double(*it);
   t = CGAL::to_double(*it);
   return true;
 }

@@ -1,5 +1,6 @@
 #include "gtmr/platform.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -59,6 +60,16 @@ void validate(const Platform& p) {
   }
   require_positive(p.mass, "mass");
   require_positive(p.g, "g");
+  double force = 0.0, length = 0.0;
+  for (const Rotor& r : p.rotors) {
+    force = std::max(force, r.c_f * r.u_max);
+    length = std::max({length, r.position.stableNorm(), r.kappa / r.c_f});
+  }
+  const std::string range = detail::number_text(kMinScale) + ".." + detail::number_text(kMaxScale);
+  if (!(force >= kMinScale && force <= kMaxScale))
+    detail::invalid("force scale max c_f u_max", detail::number_text(force), range + " N");
+  if (!(length == 0.0 || (length >= kMinScale && length <= kMaxScale)))
+    detail::invalid("length scale max(|position|, kappa / c_f)", detail::number_text(length), "0 or " + range + " m");
   if (!p.inertia.allFinite())
     for (int i = 0; i < 3; ++i)
       for (int j = 0; j < 3; ++j) require_finite(p.inertia(i, j), "inertia[" + std::to_string(i) + "][" + std::to_string(j) + "]");
@@ -111,9 +122,43 @@ Platform make_gtmr(const GtmrSpec& s) {
   return p;
 }
 
+namespace {
+// The power of two 2^e with x = m 2^e, m in [0.5, 1): dividing by it is exact.
+double binary_scale(double x) {
+  int e = 0;
+  std::frexp(x, &e);
+  return std::ldexp(1.0, e);
+}
+}  // namespace
+
+PlatformScales platform_scales(const Platform& p) {
+  double force = 0.0, length = 0.0, input = 0.0;
+  for (const Rotor& r : p.rotors) {
+    force = std::max(force, r.c_f * r.u_max);
+    length = std::max({length, r.position.stableNorm(), r.kappa / r.c_f});
+    input = std::max(input, r.u_max);
+  }
+  // Powers of two, so that normalizing and rescaling add no rounding at all.
+  return {force > 0.0 ? binary_scale(force) : 1.0, length > 0.0 ? binary_scale(length) : 1.0,
+          input > 0.0 ? binary_scale(input) : 1.0};
+}
+
+Platform normalized(const Platform& p, const PlatformScales& s) {
+  Platform q = p;
+  for (Rotor& r : q.rotors) {
+    r.position /= s.length;
+    r.u_max /= s.input;
+    r.c_f *= s.input / s.force;
+    r.kappa *= s.input / (s.force * s.length);
+  }
+  q.mass = p.mass / s.force;
+  return q;
+}
+
 Mat3X unit_axes(const Platform& p) {
   Mat3X Z(3, static_cast<Eigen::Index>(p.rotors.size()));
-  for (std::size_t i = 0; i < p.rotors.size(); ++i) Z.col(static_cast<Eigen::Index>(i)) = p.rotors[i].axis.normalized();
+  // stableNormalized: an axis like [0, 0, 1e200] must not overflow to a zero vector.
+  for (std::size_t i = 0; i < p.rotors.size(); ++i) Z.col(static_cast<Eigen::Index>(i)) = p.rotors[i].axis.stableNormalized();
   return Z;
 }
 

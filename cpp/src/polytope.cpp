@@ -549,18 +549,41 @@ std::vector<Vec3> hull_points(const Mat3X& points, const char* what) {
 
 }  // namespace
 
+namespace {
+// The power of two near the points' largest coordinate: hulls are built in units of it
+// (exactly, as the scaling is by a power of two), so that no tolerance or intermediate
+// product depends on the units of the input.
+double point_scale(const Mat3X& points) {
+  const double m = points.cwiseAbs().maxCoeff();
+  if (!(m > 0.0) || !std::isfinite(m)) return 1.0;
+  int e = 0;
+  std::frexp(m, &e);
+  return std::ldexp(1.0, e);
+}
+}  // namespace
+
+Polytope scaled(const Polytope& poly, double factor) {
+  Polytope out = poly;
+  out.vertices *= factor;
+  out.b *= factor;
+  out.volume *= factor * factor * factor;
+  return out;
+}
+
 Polytope convex_hull(const Mat3X& points) {
   if (points.cols() == 0) return Polytope{};
-  const std::vector<Vec3> P = hull_points(points, "convex_hull");
+  const double s = point_scale(points);
+  const std::vector<Vec3> P = hull_points(points / s, "convex_hull");
   const Frame f = affine_frame(P);
-  return f.dim == 3 ? solid_polytope(P, f) : flat_polytope(P, f);
+  return scaled(f.dim == 3 ? solid_polytope(P, f) : flat_polytope(P, f), s);
 }
 
 double convex_hull_volume(const Mat3X& points) {
   if (points.cols() == 0) return 0.0;
-  const std::vector<Vec3> P = hull_points(points, "convex_hull_volume");
+  const double s = point_scale(points);
+  const std::vector<Vec3> P = hull_points(points / s, "convex_hull_volume");
   if (affine_frame(P).dim < 3) return 0.0;
-  return hull_surface(P).volume;  // 0 when CGAL finds the points flat
+  return hull_surface(P).volume * s * s * s;  // 0 when CGAL finds the points flat
 }
 
 double max_violation(const Polytope& poly, const Vec3& x) {

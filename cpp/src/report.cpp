@@ -102,33 +102,46 @@ Report analyze(const Platform& platform, const ReportOptions& o) {
     return false;
   };
 
+  // Every decision on the normalized platform, every result rescaled (docs/model.md 8.2).
+  const detail::Normalized q = detail::normalize(p);
+  const double f = q.scales.force, L = q.scales.length, us = q.scales.input;
+  const double f3 = f * f * f, fl3 = f3 * L * L * L;
   Report r;
   const int n = static_cast<int>(p.rotors.size());
-  const Allocation a = allocation(p);
-  r.rank_F = a.rank_F;
-  r.rank_M = a.rank_M;
-  r.rank_W = a.rank_W;
-  r.fully_actuated = a.fully_actuated;
-  VecX umax(n);
-  for (int i = 0; i < n; ++i) umax[i] = p.rotors[static_cast<std::size_t>(i)].u_max;
-  if (need({"force_volume"})) r.force_volume = zonotope_volume(a.F * umax.asDiagonal());
-  if (need({"moment_volume"})) r.moment_volume = zonotope_volume(a.M * umax.asDiagonal());
-  if (need({"wrench_volume"})) r.wrench_volume = zonotope_volume(a.W * umax.asDiagonal());
-  if (full) r.force_zonotope = zonotope3(a.F * umax.asDiagonal());
+  const detail::Ranks ranks = detail::ranks(q.F, q.M, q.u_max);
+  r.rank_F = ranks.F;
+  r.rank_M = ranks.M;
+  r.rank_W = ranks.W;
+  r.fully_actuated = ranks.W == 6;
+  // Volumes of sets that are flat up to rounding are 0, not the rounding's volume.
+  const Mat3X GF = q.F * q.u_max.asDiagonal(), GM = q.M * q.u_max.asDiagonal();
+  if (need({"force_volume"})) r.force_volume = ranks.F == 3 ? zonotope_volume(GF) * f3 : 0.0;
+  if (need({"moment_volume"})) r.moment_volume = ranks.M == 3 ? zonotope_volume(GM) * fl3 : 0.0;
+  if (need({"wrench_volume"})) {
+    Mat6X GW(6, n);
+    GW << GF, GM;
+    r.wrench_volume = ranks.W == 6 ? zonotope_volume(GW) * f3 * fl3 : 0.0;
+  }
+  if (full) {
+    r.force_zonotope = zonotope3(GF);
+    r.force_zonotope.vertices *= f;
+    r.force_zonotope.b *= f;
+  }
 
   r.hover_force = hover_force(p);
-  const double fh = r.hover_force;
+  const double fh = q.hover_force;  // normalized
   if (need({"z0_volume", "z0_vertices", "level_hover", "max_force", "hover_volume", "cap_volume", "tilt_max",
             "tilt_omni", "roll_min", "roll_max", "pitch_min", "pitch_max"})) {
-    r.z0 = zero_moment_polytope(p);
+    const Polytope z0 = detail::zero_moment_polytope(q.F, q.M, q.u_max);
+    r.z0 = scaled(z0, f);
     r.z0_volume = r.z0.volume;
     r.z0_vertices = static_cast<int>(r.z0.vertices.cols());
     r.max_force = r.z0.vertices.cols() > 0 ? r.z0.vertices.colwise().norm().maxCoeff() : 0.0;
-    r.level_hover = level_hover(r.z0, fh);
-    if (need({"hover_volume"})) r.hover_volume = hover_volume(r.z0, fh);
-    if (need({"cap_volume"})) r.cap_volume = cap_volume(r.z0, fh);
+    r.level_hover = level_hover(z0, fh);
+    if (need({"hover_volume"})) r.hover_volume = hover_volume(z0, fh) * f3;
+    if (need({"cap_volume"})) r.cap_volume = cap_volume(z0, fh) * f3;
     if (need({"tilt_max", "tilt_omni", "roll_min", "roll_max", "pitch_min", "pitch_max"})) {
-      const TiltLimits t = tilt_limits(r.z0, fh, o.tilt_grid);
+      const TiltLimits t = tilt_limits(z0, fh, o.tilt_grid);
       r.tilt_max = t.tilt_max;
       r.tilt_omni = t.tilt_omni;
       r.tilt_max_azimuth = t.tilt_max_azimuth;
@@ -140,7 +153,7 @@ Report analyze(const Platform& platform, const ReportOptions& o) {
     }
     if (full && o.tilt_samples > 0) {
       r.tilt_psi = VecX::LinSpaced(o.tilt_samples, -M_PI, M_PI - 2.0 * M_PI / o.tilt_samples);
-      r.tilt_delta = tilt_curve(r.z0, fh, r.tilt_psi);
+      r.tilt_delta = tilt_curve(z0, fh, r.tilt_psi);
     }
   }
   if (need({"z0_volume_thesis"})) {
@@ -152,21 +165,21 @@ Report analyze(const Platform& platform, const ReportOptions& o) {
     }
   }
   if (need({"hoverable", "hover_margin"})) {
-    const StaticHover sh = static_hover(p, {}, full && o.certify);
+    const StaticHover sh = detail::static_hover(q.F, q.M, q.u_max, fh, full && o.certify);
     r.hoverable = sh.hoverable;
-    r.hover_margin = sh.margin;
+    r.hover_margin = sh.margin * us;
     r.hover_direction = sh.direction;
-    if (sh.certified) r.hover_input = sh.input;
+    if (sh.certified) r.hover_input = sh.input * us;
     if (full && o.certify && r.level_hover) {
       double t;
       VecX u;
-      if (hover_lp(p, {}, Vec3(0, 0, fh), t, u)) r.level_input = u;
+      if (detail::hover_lp(q.F, q.M, q.u_max, Vec3(0, 0, fh), t, u)) r.level_input = u * us;
     }
   }
   // Failure table (full report) and robustness flags.
   if (full) {
     for (int k = 1; k <= std::min(o.failures, n); ++k)
-      for (const auto& s : failure_sets(n, k)) r.failures.push_back(analyze_failure(p, s, o.tilt_grid));
+      for (const auto& s : failure_sets(n, k)) r.failures.push_back(detail::analyze_failure(q, s, o.tilt_grid));
   }
   auto robust_from_table = [&](int k) -> std::optional<bool> {
     bool any = false, all = true;
@@ -177,11 +190,11 @@ Report analyze(const Platform& platform, const ReportOptions& o) {
   };
   if (need({"robust1"})) {
     r.robust1 = robust_from_table(1);
-    if (!r.robust1) r.robust1 = n >= 1 ? robust_to_failures(p, 1) : false;
+    if (!r.robust1) r.robust1 = n >= 1 ? detail::robust_to_failures(q, 1) : false;
   }
   if (need({"robust2"}) && (!full || o.failures >= 2 || o.robust2)) {
     r.robust2 = robust_from_table(2);
-    if (!r.robust2) r.robust2 = n >= 2 ? robust_to_failures(p, 2) : false;
+    if (!r.robust2) r.robust2 = n >= 2 ? detail::robust_to_failures(q, 2) : false;
   }
   return r;
 }

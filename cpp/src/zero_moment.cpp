@@ -38,13 +38,15 @@ void for_each_slice_vertex(const MatX& M, const VecX& lo, const VecX& hi,
         uB[j] -= K[k][j] * uN[k];
       }
     }
-    // Gray code: one nonbasic input flips between its bounds per step.
+    // Gray code: one nonbasic input flips between its bounds per step. The bound it
+    // sits at is kept as a bit: lo + (hi - lo) - (hi - lo) need not round back to lo.
     const unsigned long count = 1ul << m;
     for (unsigned long p = 0; p < count; ++p) {
       if (p > 0) {
         const int k = __builtin_ctzl(p);
-        const double delta = (uN[k] == lo[ni[k]]) ? step[k] : -step[k];
-        uN[k] += delta;
+        const bool to_upper = ((p ^ (p >> 1)) >> k) & 1ul;
+        const double delta = to_upper ? step[k] : -step[k];
+        uN[k] = to_upper ? hi[ni[k]] : lo[ni[k]];
         for (int j = 0; j < r; ++j) uB[j] -= K[k][j] * delta;
       }
       bool ok = true;
@@ -62,34 +64,22 @@ void for_each_slice_vertex(const MatX& M, const VecX& lo, const VecX& hi,
   });
 }
 
-void input_bounds(const Platform& p, const std::vector<int>& failed, VecX& lo, VecX& hi) {
-  const int n = static_cast<int>(p.rotors.size());
-  lo = VecX::Zero(n);
-  hi.resize(n);
-  for (int i = 0; i < n; ++i) hi[i] = p.rotors[static_cast<std::size_t>(i)].u_max;
-  for (int i : failed) {
-    if (i < 0 || i >= n)
-      throw std::invalid_argument("failed rotor " + std::to_string(i) + ": expected a rotor index in 0.." + std::to_string(n - 1));
-    hi[i] = 0.0;
-  }
-}
-
-Mat3X zero_moment_points(const Platform& p, const std::vector<int>& failed) {
-  validate(p);
-  VecX lo, hi;
-  input_bounds(p, failed, lo, hi);
-  const Mat3X F = force_matrix(p);
-  const Mat3X M = moment_matrix(p);
-  std::vector<Vec3> pts;
-  if (numerical_rank(M * hi.asDiagonal()) == 0) {
+Mat3X detail::zero_moment_points(const Mat3X& F, const Mat3X& M, const VecX& u_max) {
+  const VecX lo = VecX::Zero(u_max.size());
+  if (numerical_rank(M * u_max.asDiagonal(), kRankTolerance, 1.0) == 0) {
     // No moment at all: Z0 is the force zonotope.
-    const Zonotope3 z = zonotope3(F * hi.asDiagonal());
-    return z.vertices;
+    return zonotope3(F * u_max.asDiagonal()).vertices;
   }
-  for_each_slice_vertex(M, lo, hi, [&](const VecX& u) { pts.push_back(F * u); });
+  std::vector<Vec3> pts;
+  for_each_slice_vertex(M, lo, u_max, [&](const VecX& u) { pts.push_back(F * u); });
   Mat3X out(3, static_cast<Eigen::Index>(pts.size()));
   for (std::size_t i = 0; i < pts.size(); ++i) out.col(static_cast<Eigen::Index>(i)) = pts[i];
   return out;
+}
+
+Mat3X zero_moment_points(const Platform& p, const std::vector<int>& failed) {
+  const detail::Normalized q = detail::normalize(p, failed);
+  return detail::zero_moment_points(q.F, q.M, q.u_max) * q.scales.force;
 }
 
 namespace {
@@ -225,29 +215,28 @@ bool solid_slice_image(const Mat3X& F, const Mat3X& M, const VecX& lo, const Vec
 
 }  // namespace
 
-Polytope zero_moment_polytope(const Platform& p, const std::vector<int>& failed) {
-  validate(p);
-  VecX lo, hi;
-  input_bounds(p, failed, lo, hi);
-  const Mat3X F = force_matrix(p), M = moment_matrix(p);
+Polytope detail::zero_moment_polytope(const Mat3X& F, const Mat3X& M, const VecX& u_max) {
+  const VecX lo = VecX::Zero(u_max.size());
   Polytope z0;
-  if (numerical_rank(M * hi.asDiagonal()) > 0 && solid_slice_image(F, M, lo, hi, z0)) return z0;
-  return convex_hull(zero_moment_points(p, failed));
+  if (numerical_rank(M * u_max.asDiagonal(), kRankTolerance, 1.0) > 0 && solid_slice_image(F, M, lo, u_max, z0)) return z0;
+  return convex_hull(zero_moment_points(F, M, u_max));
+}
+
+Polytope zero_moment_polytope(const Platform& p, const std::vector<int>& failed) {
+  const detail::Normalized q = detail::normalize(p, failed);
+  return scaled(detail::zero_moment_polytope(q.F, q.M, q.u_max), q.scales.force);
 }
 
 namespace {
 
-// The thesis's points F w_S (3 x 2^k); false when 1_n is not in Ker M.
-bool thesis_points(const Platform& p, Mat3X& pts) {
-  validate(p);
-  const Mat3X F = force_matrix(p);
-  const Mat3X M = moment_matrix(p);
-  const int n = static_cast<int>(p.rotors.size());
-  VecX umax(n);
-  for (int i = 0; i < n; ++i) umax[i] = p.rotors[static_cast<std::size_t>(i)].u_max;
-  const double mscale = std::max(M.cwiseAbs().maxCoeff(), 1e-300);
-  if ((M * VecX::Ones(n)).cwiseAbs().maxCoeff() > 1e-9 * mscale * n) return false;  // 1_n not in Ker M
-  const MatX E = echelon_kernel_basis(M);
+// The thesis's points F w_S (3 x 2^k) of a normalized platform; false when 1_n is not in Ker M.
+bool thesis_points(const detail::Normalized& q, Mat3X& pts) {
+  const Mat3X& F = q.F;
+  const Mat3X& M = q.M;
+  const VecX& umax = q.u_max;
+  const int n = static_cast<int>(umax.size());
+  if ((M * VecX::Ones(n)).cwiseAbs().maxCoeff() > 1e-9 * n) return false;  // 1_n not in Ker M
+  const MatX E = echelon_kernel_basis(M, kRankTolerance, 1.0);
   std::vector<VecX> cols;
   for (Eigen::Index j = 0; j < E.cols(); ++j) {
     VecX c = E.col(j).array() - E.col(j).minCoeff();
@@ -256,6 +245,7 @@ bool thesis_points(const Platform& p, Mat3X& pts) {
     cols.push_back(c / ratio);
   }
   const int k = static_cast<int>(cols.size());
+  if (k > 20) return false;  // 2^k subset sums: beyond any platform the construction was meant for
   pts.resize(3, 1l << k);
   for (long s = 0; s < (1l << k); ++s) {
     VecX w = VecX::Zero(n);
@@ -271,13 +261,16 @@ bool thesis_points(const Platform& p, Mat3X& pts) {
 }  // namespace
 
 Polytope zero_moment_polytope_thesis(const Platform& p) {
+  const detail::Normalized q = detail::normalize(p);
   Mat3X pts;
-  return thesis_points(p, pts) ? convex_hull(pts) : Polytope{};
+  return thesis_points(q, pts) ? scaled(convex_hull(pts), q.scales.force) : Polytope{};
 }
 
 double zero_moment_volume_thesis(const Platform& p) {
+  const detail::Normalized q = detail::normalize(p);
+  const double f = q.scales.force;
   Mat3X pts;
-  return thesis_points(p, pts) ? convex_hull_volume(pts) : std::numeric_limits<double>::quiet_NaN();
+  return thesis_points(q, pts) ? convex_hull_volume(pts) * f * f * f : std::numeric_limits<double>::quiet_NaN();
 }
 
 }  // namespace gtmr

@@ -11,6 +11,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <limits>
 #include <stdexcept>
 #include <vector>
 
@@ -78,7 +79,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   CHECK(std::isfinite(gtmr::hover_volume(z0, fh)) && std::isfinite(gtmr::cap_volume(z0, fh)));
   const gtmr::TiltLimits t = gtmr::tilt_limits(z0, fh, 8);
   CHECK(gtmr::level_hover(z0, fh) == !std::isnan(t.tilt_max));
-  CHECK(std::isfinite(gtmr::static_hover(p, failed).margin));
+  const double margin = gtmr::static_hover(p, failed).margin;  // -inf: no widening helps
+  CHECK(std::isfinite(margin) || margin == -std::numeric_limits<double>::infinity());
   // A point set of its own: the hull must take any finite coordinates.
   const int m = in.small(0, 12);
   gtmr::Mat3X pts(3, m);

@@ -8,7 +8,12 @@ import math
 
 import gtmr_core
 import numpy as np
+import pytest
 from hypothesis import strategies as st
+from scipy.optimize import linprog
+
+from conftest import force_moment
+from hover_reference import hover_margin_reference
 
 KINDS = ("gtmr", "gtmr_extreme", "random", "parallel", "coincident", "in_plane", "mixed")
 SCALES = (1e-4, 1e-2, 1.0, 1e2, 1e4)
@@ -56,6 +61,29 @@ def platform_cases(draw, max_n: int = 16):
     return p, sorted(failed)
 
 
+def physical_scales(p: gtmr_core.Platform) -> tuple[float, float, float]:
+    """(force, length, input) scales of docs/model.md 8.2: max c_f u_max [N],
+    max(|p_i|, kappa_i / c_f,i) [m] (1 when all are 0), max u_max."""
+    length = max(float(np.linalg.norm(p.positions, axis=1).max()), float(np.max(p.kappa / p.c_f)))
+    return float(np.max(p.c_f * p.u_max)), length or 1.0, float(p.u_max.max())
+
+
+def max_level_force(p: gtmr_core.Platform, failed: list[int]) -> float:
+    """max s such that some u in [0, u_max] (0 for failed rotors) has M u = 0, F u = s e3 [N]
+    (scipy's HiGHS LP, in units of the platform's scales: HiGHS's tolerances are absolute);
+    -inf when only s < 0 or nothing is attainable."""
+    force, length, scale = physical_scales(p)
+    F, M = force_moment(p)
+    F, M = F * scale / force, M * scale / (force * length)
+    hi = np.where(np.isin(np.arange(p.n), failed), 0.0, p.u_max) / scale
+    # Variables (u, s): maximise s subject to M u = 0, F_xy u = 0, F_z u - s = 0.
+    A_eq = np.vstack([np.hstack([M, np.zeros((3, 1))]), np.hstack([F, -np.array([[0.0], [0.0], [1.0]])])])
+    c = np.zeros(p.n + 1)
+    c[-1] = -1.0
+    res = linprog(c, A_eq=A_eq, b_eq=np.zeros(6), bounds=[(0.0, h) for h in hi] + [(None, None)], method="highs")
+    return -res.fun * force if res.status == 0 else -math.inf
+
+
 def _close(a: float, b: float, rel: float = 1e-7, scale: float = 0.0) -> bool:
     return abs(a - b) <= rel * max(abs(a), abs(b), scale) + 1e-300
 
@@ -84,6 +112,10 @@ def check_platform(p: gtmr_core.Platform, failed: list[int]) -> None:
     eps = 1e-9 * max(z0.volume, 1e-300) + 1e-14 * scale**3
     assert 0.0 <= hv <= cv + eps and cv <= z0.volume + eps
     level = gtmr_core.level_hover(z0, fh)
+    # Level hover against scipy: the largest zero-moment force along e3, away from the boundary.
+    f_level = max_level_force(p, failed)
+    if abs(f_level - fh) > 1e-7 * scale:
+        assert level == (f_level > fh), (level, f_level, fh)
     lim = gtmr_core.tilt_limits(z0, fh, 16)
     psi = np.linspace(-math.pi, math.pi, 13)
     curve = gtmr_core.tilt_curve(z0, fh, psi)
@@ -95,7 +127,13 @@ def check_platform(p: gtmr_core.Platform, failed: list[int]) -> None:
     else:
         assert np.isnan(curve).all() and math.isnan(lim.tilt_max)
     sh = gtmr_core.static_hover(p, failed)
-    assert math.isfinite(sh.margin) and sh.hoverable == (sh.rank_M == 3 and sh.margin > 1e-10 * p.u_max.max())
+    # Finite, or -inf when no widening of the bounds helps (docs/model.md 4.2).
+    assert (math.isfinite(sh.margin) or sh.margin == -math.inf) and sh.hoverable == (
+        sh.rank_M == 3 and sh.margin > 1e-10 * p.u_max.max())
+    if n <= 8:  # the reference enumerates every basic solution
+        ref = hover_margin_reference(p, failed)
+        umax = np.where(np.isin(np.arange(n), failed), 0.0, p.u_max).max()
+        assert sh.margin == ref or abs(sh.margin - ref) <= 1e-7 * max(umax, abs(ref)), (sh.margin, ref)
     th = gtmr_core.zero_moment_polytope_thesis(p)
     if th.dimension >= 0 and not failed:
         assert th.volume <= z0.volume * (1 + 1e-7) + 1e-12 * scale**3
@@ -108,9 +146,10 @@ def check_platform(p: gtmr_core.Platform, failed: list[int]) -> None:
             r = gtmr_core.analyze(p, failed=failed, failures=1 if n <= 8 else 0, tilt_samples=24, certify=False)
             d = r.to_dict()
             for name in ("force_volume", "moment_volume", "wrench_volume", "z0_volume", "max_force", "hover_volume",
-                         "cap_volume", "hover_margin"):
+                         "cap_volume"):
                 assert math.isfinite(d[name]), name
-            assert r.level_hover == (not math.isnan(r.tilt_max))
+            assert r.hover_margin == sh.margin or abs(r.hover_margin - sh.margin) <= 1e-12 * p.u_max.max()
+            assert r.level_hover == level
             assert r.z0_volume == z0.volume or _close(r.z0_volume, z0.volume, 1e-9, 1e-14 * scale**3)
 
 
@@ -127,7 +166,8 @@ def check_geometry(p: gtmr_core.Platform, failed: list[int], z0: gtmr_core.Polyt
     mscale = max(np.abs(M).max(), 1e-300)
     assert np.abs(M @ K).max(initial=0.0) <= 1e-8 * mscale and np.abs(M @ E).max(initial=0.0) <= 1e-7 * mscale * n
     gtmr_core.validate(p)
-    assert gtmr_core.hover_force(p) == fh and gtmr_core.max_total_thrust(p) > 0.0
+    assert gtmr_core.hover_force(p) == pytest.approx(p.mass * p.g, rel=1e-15) and fh == gtmr_core.hover_force(p)
+    assert gtmr_core.max_total_thrust(p) == pytest.approx(float(np.sum(p.c_f * p.u_max)), rel=1e-12)
     pts = gtmr_core.zero_moment_points(p, failed)
     assert np.isfinite(pts).all() and gtmr_core.convex_hull_volume(pts) == gtmr_core.convex_hull(pts).volume
     d = np.array([0.3, -0.2, 1.0])
@@ -156,8 +196,12 @@ def check_geometry(p: gtmr_core.Platform, failed: list[int], z0: gtmr_core.Polyt
     t_lp, u_lp = gtmr_core.hover_lp(p, failed, np.array([0.0, 0.0, fh]))
     umax = p.u_max.max()
     if t_lp is not None:  # exact LP: u in the box (up to -t), zero moment, the hover force
-        assert np.isfinite(u_lp).all() and np.abs(M @ u_lp).max() <= 1e-8 * mscale * umax * n
-        assert np.abs(F @ u_lp - [0.0, 0.0, fh]).max() <= 1e-8 * max(fh, 1e-300) + 1e-8 * scale
+        # Zero moment and the force up to the rank tolerance of the platform's scales (the LP
+        # imposes them in the rank-decided subspaces), for inputs as large as the LP's.
+        force, length, _ = physical_scales(p)
+        size = max(float(np.abs(u_lp).max()), umax) / umax
+        assert np.isfinite(u_lp).all() and np.abs(M @ u_lp).max() <= 1e-8 * force * length * size * n
+        assert np.abs(F @ u_lp - [0.0, 0.0, fh]).max() <= 1e-8 * max(fh, force * size) * n
     if z0.dimension == 3:  # away from the boundary, the polytope and the exact LP agree
         f = np.array([0.0, 0.0, fh])
         if z0.contains(f, -1e-8 * scale):
@@ -187,22 +231,33 @@ def check_relabel_and_rotation(p: gtmr_core.Platform, seed: int) -> None:
     perm = rng.permutation(p.n)
     q = gtmr_core.Platform(p.positions[perm], p.axes[perm], np.array(p.spins)[perm], c_f=p.c_f[perm],
                            kappa=p.kappa[perm], u_max=p.u_max[perm], mass=p.mass, inertia=p.inertia, g=p.g)
-    names = ["force_volume", "z0_volume", "max_force", "hover_volume", "cap_volume", "tilt_max",
-             "tilt_omni", "level_hover", "hoverable", "rank_W"]
+    # Every metric but the thesis's approximation, whose echelon kernel basis (thesis (3.6))
+    # is defined by the rotor order.
+    names = [m for m in gtmr_core.METRICS if m != "z0_volume_thesis"]
     r1 = gtmr_core.analyze(p, metrics=names)
     r2 = gtmr_core.analyze(q, metrics=names)
     # Volumes agree to the precision of the closed-form ball integral (about 1e-9 of the volume).
     fscale = float(np.linalg.norm(gtmr_core.force_matrix(p) * p.u_max, axis=0).sum())
-    vscale = fscale**3
+    lscale = max(float(np.linalg.norm(p.positions, axis=1).max()), float((p.kappa / p.c_f).max()), 1e-300)
+    vscale = {"force_volume": fscale**3, "moment_volume": (fscale * lscale) ** 3,
+              "wrench_volume": fscale**6 * lscale**3}
 
     def tol(name: str) -> float:
         # Absolute floors at the natural scales: values at rounding level are equal.
-        return 1e-8 * vscale if "volume" in name else 1e-9 * fscale if name == "max_force" else 1e-7
+        if "volume" in name:
+            return 1e-8 * vscale.get(name, fscale**3)
+        if name == "max_force":
+            return 1e-9 * fscale
+        if name == "hover_margin":
+            return 1e-9 * p.u_max.max()
+        return 1e-7
     for name in names:
         v1, v2 = r1.metric(name), r2.metric(name)
-        if name in ("level_hover", "hoverable", "rank_W"):
-            continue  # decisions at a tolerance boundary may flip with the rounding of a relabelled sum
-        if math.isnan(v1) or math.isnan(v2):
+        if math.isnan(v1) or math.isnan(v2):  # undefined (tilt without level hover) on both or neither
+            assert math.isnan(v1) and math.isnan(v2), (name, v1, v2)
+            continue
+        if gtmr_core.metric_info(name).unit == "1" or v1 == v2:  # counts and flags: equal
+            assert v1 == v2, (name, v1, v2)
             continue
         assert abs(v1 - v2) <= 1e-6 * max(abs(v1), abs(v2)) + tol(name), (name, v1, v2)
     yaw = rng.uniform(-math.pi, math.pi)
@@ -212,5 +267,6 @@ def check_relabel_and_rotation(p: gtmr_core.Platform, seed: int) -> None:
     for name in ("force_volume", "z0_volume", "max_force", "hover_volume", "cap_volume", "tilt_max", "tilt_omni"):
         v1, v3 = r1.metric(name), r3.metric(name)
         if math.isnan(v1) or math.isnan(v3):
+            assert math.isnan(v1) and math.isnan(v3), (name, v1, v3)
             continue
         assert abs(v1 - v3) <= 1e-6 * max(abs(v1), abs(v3)) + tol(name), (name, v1, v3)

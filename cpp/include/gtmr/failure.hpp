@@ -3,6 +3,7 @@
 
 #include <vector>
 
+#include "gtmr/allocation.hpp"
 #include "gtmr/platform.hpp"
 
 namespace gtmr {
@@ -27,5 +28,11 @@ FailureCase analyze_failure(const Platform& platform, const std::vector<int>& fa
 
 // True when the platform stays statically hoverable for every failure set of size k.
 bool robust_to_failures(const Platform& platform, int k);
+
+namespace detail {
+// The same on a normalized platform (results in physical units).
+FailureCase analyze_failure(const Normalized& platform, const std::vector<int>& failed, int tilt_grid);
+bool robust_to_failures(const Normalized& platform, int k);
+}  // namespace detail
 
 }  // namespace gtmr

@@ -17,21 +17,28 @@ double hover_force(const Platform& platform);
 // f_h e3 in Z0 (within kGeometryTolerance of its size).
 bool level_hover(const Polytope& z0, double hover_force);
 
-// Static hoverability (Michieletto, Ryll, Franchi): rank M = 3 over the working
-// rotors and an input u with 0 < u_i < u_max,i, M u = 0, |F u| = f_h. The margin
-// is the largest t such that t <= u_i <= u_max,i - t, M u = 0, |F u| = f_h is
-// feasible (negative: by how much the bounds would have to widen). It is
-// computed exactly: every vertex of the shrunk slice is affine in t, so the
-// largest t at which the farthest zero-moment force still reaches f_h follows
-// from one quadratic per basic solution; when the nearest force exceeds f_h
-// instead (high thrust-to-weight), bisection on the exact nearest distance.
+// Static hoverability (Michieletto, Ryll, Franchi; docs/model.md section 4.2):
+// rank M = 3 over the working rotors and a positive margin. The margin is the
+// largest t such that some u with t <= u_i <= u_max,i - t (working rotors),
+// u_i = 0 (failed rotors), M u = 0 has |F u| = f_h: the hover force at some
+// attitude. Negative: by how much every bound would have to widen; -inf when no
+// widening helps (F Ker M = {0} over the working rotors, e.g. no rotor working).
+//
+// The shrunk slice S(t) decreases with t, so the margin is min(t_far, t_near):
+// t_far, where the farthest force of S(t) falls below f_h, exactly from the
+// vertices of S(t) (affine in t per basic solution: one quadratic each); t_near,
+// where the nearest force (CGAL's exact QP) rises above f_h, by regula falsi
+// when it binds (high thrust-to-weight).
 struct StaticHover {
   bool hoverable = false;
   int rank_M = 0;              // over the working rotors
   double margin = 0.0;         // [unit input]
   Vec3 direction = Vec3::UnitZ();  // body direction of the hover force at the margin
-  // With `certify`: an input achieving the margin, from an exact LP (CGAL's
-  // solver) at `direction`, and the LP's optimum (equals `margin`).
+  // An input at the margin: M u = 0, margin <= u_i <= u_max,i - margin, F u = f_h
+  // direction (empty when no force reaches f_h). With `certify`, the exact LP (CGAL)
+  // at `direction` gives `lp_margin`; `certified` when it equals `margin` within
+  // 1e-9 max u_max, and `input` is then the LP's. Otherwise an independent
+  // bisection on t over exact queries replaces the result (certified if its LP agrees).
   VecX input;
   double lp_margin = 0.0;
   bool certified = false;
@@ -40,14 +47,26 @@ struct StaticHover {
 StaticHover static_hover(const Platform& platform, const std::vector<int>& failed = {}, bool certify = false);
 
 namespace detail {
-// The same from the allocation matrices and bounds (u_max,i = 0 for failed
-// rotors), so that loops over failure sets build F and M once.
-StaticHover static_hover(const Mat3X& F, const Mat3X& M, const VecX& u_max, double hover_force);
+// The same on a normalized platform (allocation.hpp: matrices, bounds with failed
+// rotors at 0, f_h), so that loops over failure sets build F and M once. The margin
+// is in normalized input units.
+StaticHover static_hover(const Mat3X& F, const Mat3X& M, const VecX& u_max, double hover_force, bool certify = false);
+// The exact method above without the certificate.
+StaticHover static_hover_parametric(const Mat3X& F, const Mat3X& M, const VecX& u_max, double hover_force);
+// The certification fallback: bisection on t, each step deciding exactly whether
+// min |F u| <= f_h <= max |F u| over S(t) (QP and vertices). About 100 QPs.
+StaticHover static_hover_bisection(const Mat3X& F, const Mat3X& M, const VecX& u_max, double hover_force);
+// hover_lp on a normalized platform (force in normalized units).
+bool hover_lp(const Mat3X& F, const Mat3X& M, const VecX& u_max, const Vec3& force, double& t, VecX& u);
 }  // namespace detail
 
 // Exact LP (CGAL, exact arithmetic): max t s.t. M u = 0, F u = force,
-// t <= u_i <= u_max,i - t for working rotors, u_i = 0 for failed ones.
-// Returns false when infeasible for every t >= -max u_max.
+// t <= u_i <= u_max,i - t for working rotors, u_i = 0 for failed ones. The
+// equalities are taken in the subspaces of the rank decisions (docs/model.md 4.2):
+// rows spanning Im M^T, and F u = force within the span of Z0 (a force off that
+// span by more than 1e-9 of the force scale is unattainable). Returns false when
+// infeasible for every t. Throws std::invalid_argument for a
+// non-finite force.
 bool hover_lp(const Platform& platform, const std::vector<int>& failed, const Vec3& force, double& t, VecX& u);
 
 // vol(Z0 intersected with {f_z >= f_h}) [N^3].

@@ -52,8 +52,30 @@ struct GtmrSpec {
 // Throws std::invalid_argument on invalid parameters.
 Platform make_gtmr(const GtmrSpec& spec);
 
-// Throws std::invalid_argument naming the first invalid field and its accepted range.
+// Throws std::invalid_argument naming the first invalid field and its accepted range,
+// including scales outside [kMinScale, kMaxScale].
 void validate(const Platform& platform);
+
+// Physical scales of a platform (docs/model.md section 8.2). Every analysis runs on the
+// platform in units of them (`normalized`) and rescales its results, so that ranks and
+// geometric decisions never mistake rounding for structure and every metric scales
+// exactly with the units of the input.
+// Each scale is the power of two 2^e with the quantity in [2^(e-1), 2^e), so that
+// normalizing and rescaling are exact.
+struct PlatformScales {
+  double force = 1.0;   // of max_i c_f,i u_max,i [N]
+  double length = 1.0;  // of max_i max(|p_i|, kappa_i / c_f,i) [m]; 1 when every one is 0
+  double input = 1.0;   // of max_i u_max,i [unit input]
+};
+// The quantities accepted by validate() (length also 0): results grow up to
+// force^6 length^3 (the wrench volume), which must stay a finite double.
+constexpr double kMinScale = 1e-30, kMaxScale = 1e30;
+
+PlatformScales platform_scales(const Platform& platform);
+// The platform in units of its scales: positions / length, u_max / input,
+// c_f input / force, kappa input / (force length), mass / force (so f_h / force);
+// hence F and M are multiplied by input / force and input / (force length).
+Platform normalized(const Platform& platform, const PlatformScales& scales);
 
 // Unit thrust axis of every rotor as the columns of a 3 x n matrix.
 Mat3X unit_axes(const Platform& platform);

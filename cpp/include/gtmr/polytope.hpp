@@ -35,7 +35,11 @@ struct Polytope {
 // The convex hull of the columns of `points` (3 x N). N = 0 gives an empty polytope.
 Polytope convex_hull(const Mat3X& points);
 // Its volume alone, without the facet structure: equal to convex_hull(points).volume.
+// Both work in units of the largest coordinate, so they scale exactly with the input.
 double convex_hull_volume(const Mat3X& points);
+
+// The polytope scaled by `factor` > 0 about the origin (vertices, offsets, volume).
+Polytope scaled(const Polytope& polytope, double factor);
 
 // Largest signed violation max_k (a_k . x - b_k) (<= 0 inside).
 double max_violation(const Polytope& polytope, const Vec3& x);

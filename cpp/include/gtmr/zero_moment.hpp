@@ -23,9 +23,6 @@ namespace gtmr {
 void for_each_slice_vertex(const MatX& M, const VecX& lo, const VecX& hi,
                            const std::function<void(const VecX&)>& visit);
 
-// Input bounds of a platform with the rotors in `failed` (0-based) forced to 0.
-void input_bounds(const Platform& platform, const std::vector<int>& failed, VecX& lo, VecX& hi);
-
 // The forces F u of the vertices of the zero-moment slice (3 x V, with repeats).
 Mat3X zero_moment_points(const Platform& platform, const std::vector<int>& failed = {});
 
@@ -39,5 +36,12 @@ Polytope zero_moment_polytope(const Platform& platform, const std::vector<int>& 
 Polytope zero_moment_polytope_thesis(const Platform& platform);
 // Its volume alone (NaN when the construction does not apply), without the facets.
 double zero_moment_volume_thesis(const Platform& platform);
+
+namespace detail {
+// The same for a normalized platform (allocation.hpp): bounds 0 <= u <= u_max
+// (0 for failed rotors), ranks decided with the reference scale 1.
+Mat3X zero_moment_points(const Mat3X& F, const Mat3X& M, const VecX& u_max);
+Polytope zero_moment_polytope(const Mat3X& F, const Mat3X& M, const VecX& u_max);
+}  // namespace detail
 
 }  // namespace gtmr
