@@ -1,6 +1,8 @@
 """Hover, cap and ball volumes, the tilt curve and static hoverability against
 Monte Carlo, scipy hulls, sampled curves and brute-force LPs."""
 
+from __future__ import annotations
+
 import itertools
 import math
 
@@ -10,6 +12,7 @@ import pytest
 from conftest import force_moment, gtmr, random_platform, z0_points_bruteforce
 from hypothesis import given
 from hypothesis import strategies as st
+from scipy.linalg import null_space
 from scipy.optimize import linprog
 from scipy.spatial import ConvexHull, HalfspaceIntersection
 
@@ -111,6 +114,36 @@ def sampled_tilt(hull: ConvexHull, fh: float, psi: float, step: float) -> float:
     return delta[bad[0]] if len(bad) else math.pi
 
 
+def tilt_curve_numpy(hull: ConvexHull, fh: float, psi: np.ndarray) -> np.ndarray:
+    """delta_max(psi) [rad] from scipy's H-representation (a . f + c <= 0, unit a): along
+    d(delta) = sin(delta) [cos psi, sin psi, 0] + cos(delta) e3 each facet reads
+    R cos(delta - phi) <= -c / f_h and is violated on an arc (phi - w, phi + w); the curve is the
+    first arc start at delta >= 0, capped at pi. psi [rad], f_h [N]."""
+    a, c = hull.equations[:, :3], hull.equations[:, 3]
+    ac = np.cos(psi)[:, None] * a[None, :, 0] + np.sin(psi)[:, None] * a[None, :, 1]  # (psi, facet)
+    R = np.hypot(ac, a[None, :, 2])
+    h = -c[None, :] / fh
+    with np.errstate(invalid="ignore", divide="ignore"):
+        w = np.arccos(np.clip(h / R, -1.0, 1.0))
+    start = np.mod(np.arctan2(ac, a[None, :, 2]) - w, 2 * np.pi)
+    start = np.where(R > h, start, np.inf)  # facets the arc never crosses
+    return np.minimum(start.min(axis=1), np.pi)
+
+
+def max_level_force(p: gtmr_core.Platform, failed=()) -> float:
+    """The largest s [N] with F u = s e3, M u = 0, 0 <= u <= u_max (failed rotors at 0), by
+    scipy's LP: level hover holds iff s >= f_h (Z0 is convex and holds u = 0)."""
+    F, M = force_moment(p)
+    n = p.n
+    A_eq = np.vstack([np.column_stack([M, np.zeros(3)]), np.column_stack([F, -np.eye(3)[:, 2]])])
+    bounds = [(0.0, 0.0) if i in failed else (0.0, float(p.u_max[i])) for i in range(n)] + [(None, None)]
+    c = np.zeros(n + 1)
+    c[n] = -1.0
+    res = linprog(c, A_eq=A_eq, b_eq=np.zeros(6), bounds=bounds, method="highs")
+    assert res.status == 0, res.message
+    return float(-res.fun)
+
+
 @pytest.mark.parametrize("alpha,beta,kappa", [(35, 10, 0.0), (33, 2, 0.016), (20, -15, 0.05)])
 def test_tilt_curve_bounds_and_approaches_sampling(alpha, beta, kappa):
     p = gtmr(6, alpha, beta, kappa=kappa, arm_length=0.25 if kappa else 1.0)
@@ -123,14 +156,25 @@ def test_tilt_curve_bounds_and_approaches_sampling(alpha, beta, kappa):
     for psi, e in zip(psis, exact):
         s = sampled_tilt(hull, fh, psi, step)
         assert s - step - 1e-9 <= e <= s + 1e-9
-    lim = gtmr_core.tilt_limits(z0, fh)
-    dense = gtmr_core.tilt_curve(z0, fh, np.linspace(-math.pi, math.pi, 20001))
-    assert lim.tilt_max >= dense.max() - 1e-12
-    assert lim.tilt_max <= dense.max() + 1e-5
-    assert lim.tilt_omni <= dense.min() + 1e-12
-    assert lim.tilt_omni >= dense.min() - 1e-6
-    assert gtmr_core.tilt_limit(z0, fh, lim.tilt_max_azimuth) == pytest.approx(lim.tilt_max, abs=1e-12)
-    assert gtmr_core.tilt_limit(z0, fh, lim.tilt_omni_azimuth) == pytest.approx(lim.tilt_omni, abs=1e-9)
+    np.testing.assert_allclose(exact, tilt_curve_numpy(hull, fh, psis), rtol=0, atol=1e-9)
+    dense = tilt_curve_numpy(hull, fh, np.linspace(-math.pi, math.pi, 20001))
+    assert_tilt_limits_exact(gtmr_core.tilt_limits(z0, fh), hull, fh, dense)
+
+
+def assert_tilt_limits_exact(lim: gtmr_core.TiltLimits, hull: ConvexHull, fh: float, dense: np.ndarray) -> None:
+    """The reported extremes [rad] are attained at their azimuths and no point of `dense` (the
+    numpy curve on any grid) beats them; roll and pitch are the curve on the body axes."""
+    def ref(psi: float) -> float:
+        return float(tilt_curve_numpy(hull, fh, np.array([psi]))[0])
+
+    assert ref(lim.tilt_max_azimuth) == pytest.approx(lim.tilt_max, abs=1e-9)
+    assert dense.max() <= lim.tilt_max + 1e-8  # a kink within the 1e-9 rad refinement costs ~1e-9
+    assert ref(lim.tilt_omni_azimuth) == pytest.approx(lim.tilt_omni, abs=1e-9)
+    assert dense.min() >= lim.tilt_omni - 1e-8
+    assert lim.roll_max == pytest.approx(ref(math.pi / 2), abs=1e-9)
+    assert lim.roll_min == pytest.approx(-ref(-math.pi / 2), abs=1e-9)
+    assert lim.pitch_max == pytest.approx(ref(math.pi), abs=1e-9)  # R = Ry(theta): psi = 180 deg
+    assert lim.pitch_min == pytest.approx(-ref(0.0), abs=1e-9)
 
 
 def test_roll_and_pitch_are_the_tilt_curve_on_the_axes():
@@ -156,7 +200,10 @@ def test_tilt_symmetry_and_level_hover(n, alpha, beta, kappa, psi):
     z0 = gtmr_core.zero_moment_polytope(p)
     fh = p.hover_force
     d = gtmr_core.tilt_limit(z0, fh, psi)
-    assert gtmr_core.level_hover(z0, fh) == (not math.isnan(d))
+    top = max_level_force(p)
+    if abs(top - fh) > 1e-9 * fh:  # at the boundary itself rounding decides either way
+        assert gtmr_core.level_hover(z0, fh) == (top > fh)
+        assert math.isnan(d) == (top < fh)
     if not math.isnan(d):
         # Shifting the rotor numbering by two maps the GTMR onto itself rotated by 4 pi / n.
         assert gtmr_core.tilt_limit(z0, fh, psi + 4 * math.pi / n) == pytest.approx(d, abs=1e-7)
@@ -232,39 +279,75 @@ def test_margin_with_failures_against_lp(rng):
         assert lp_margin(p, failed, p.hover_force * sh.direction) == pytest.approx(sh.margin, abs=1e-7)
 
 
-def farthest_force_bruteforce(F, M, umax, working, t):
-    """max |F u| over {M u = 0, t <= u_i <= u_max,i - t (working), u_i = 0 (failed)}: every
-    basic solution, solved with numpy's least squares."""
-    idx = [i for i in range(len(umax)) if working[i]]
-    lo, hi = np.full(len(idx), t), umax[idx] - t
-    Mw, Fw, k = M[:, idx], F[:, idx], len(idx)
-    r = np.linalg.matrix_rank(Mw)
-    best = -1.0
-    for basis in itertools.combinations(range(k), r):
-        if np.linalg.matrix_rank(Mw[:, basis]) < r:
-            continue
-        rest = [j for j in range(k) if j not in basis]
-        for upper in itertools.product([False, True], repeat=len(rest)):
-            x = np.zeros(k)
-            x[rest] = np.where(upper, hi[rest], lo[rest])
-            xb = np.linalg.lstsq(Mw[:, basis], -Mw[:, rest] @ x[rest], rcond=None)[0]
-            x[list(basis)] = xb
-            if np.abs(Mw @ x).max() <= 1e-9 and (x >= lo - 1e-12).all() and (x <= hi + 1e-12).all():
-                best = max(best, float(np.linalg.norm(Fw @ x)))
-    return best
+def slice_force_extremes(F: np.ndarray, M: np.ndarray, lo: np.ndarray, hi: np.ndarray,
+                         tol: float = 1e-12) -> tuple[float, float]:
+    """(min |F u|, max |F u|) [N] over the slice {M u = 0, lo <= u <= hi} (inputs in units of u),
+    (inf, -inf) when it is empty.
+
+    Brute force over the faces of the box: each choice of free coordinates, the others at a
+    bound. Free coordinates with a unique solution of M u = 0 give the vertices (the maximum of
+    the convex |F u| is at one); otherwise the face's least-squares |F u| over its affine hull is
+    a candidate for the minimum (the minimiser lies on the smallest face containing one, where it
+    is unique). numpy only, independent of the core's LP and vertex code.
+    """
+    k = len(lo)
+    if np.any(lo > hi + tol):
+        return math.inf, -math.inf
+    scale = max(1.0, float(np.abs(M).max(initial=0.0)))
+    nearest, farthest = math.inf, -math.inf
+    for free_mask in itertools.product((False, True), repeat=k):
+        free = np.flatnonzero(free_mask)
+        fixed = np.flatnonzero(np.logical_not(free_mask))
+        at_hi = np.array(list(itertools.product((False, True), repeat=len(fixed))), dtype=bool)
+        V = np.where(at_hi.reshape(2 ** len(fixed), len(fixed)), hi[fixed], lo[fixed])  # one row per pattern
+        rhs = -V @ M[:, fixed].T
+        f = V @ F[:, fixed].T
+        if len(free) == 0:
+            ok = np.linalg.norm(rhs, axis=1) <= tol * scale
+            vertex = True
+        else:
+            Mf, Ff = M[:, free], F[:, free]
+            x = rhs @ np.linalg.pinv(Mf).T
+            ok = np.linalg.norm(x @ Mf.T - rhs, axis=1) <= tol * scale
+            K = null_space(Mf, rcond=1e-12)
+            vertex = K.shape[1] == 0
+            if not vertex:  # move within the face's affine hull to the least |F u|
+                x = x - ((x @ Ff.T + f) @ np.linalg.pinv(Ff @ K, rcond=1e-12).T) @ K.T
+            ok &= np.all((x >= lo[free] - tol) & (x <= hi[free] + tol), axis=1)
+            f = f + x @ Ff.T
+        if ok.any():
+            norms = np.linalg.norm(f[ok], axis=1)
+            nearest = min(nearest, float(norms.min()))
+            if vertex:
+                farthest = max(farthest, float(norms.max()))
+    return nearest, farthest
 
 
-def margin_bruteforce(p, failed):
-    """The static-hover margin for t <= 0 (where u = 0 is in the slice, so only the farthest
-    force can bind) by bisection on t."""
-    F, M, umax = gtmr_core.force_matrix(p), gtmr_core.moment_matrix(p), np.asarray(p.u_max)
-    working = [i not in failed for i in range(p.n)]
-    lo, hi = -umax.max(), 0.0
-    if farthest_force_bruteforce(F, M, umax, working, hi) >= p.hover_force:
-        return None  # positive margins: see the LP tests
-    for _ in range(45):
+def margin_bruteforce(p: gtmr_core.Platform, failed=()) -> float:
+    """The static-hover margin [units of u] by bisection on t, from its definition: the largest t
+    with some u, t <= u_i <= u_max,i - t (working), u_i = 0 (failed), M u = 0, |F u| = f_h.
+    The slice's forces form a convex set, so |F u| = f_h is reachable iff min |F u| <= f_h <=
+    max |F u|; both bounds only tighten as t grows, so feasibility is monotone in t. -inf when
+    no t works."""
+    F, M = force_moment(p)
+    working = [i for i in range(p.n) if i not in failed]
+    F, M, umax = F[:, working], M[:, working], np.asarray(p.u_max, float)[working]
+    fh = p.hover_force
+
+    def feasible(t: float) -> bool:
+        nearest, farthest = slice_force_extremes(F, M, np.full(len(working), t), umax - t)
+        return farthest >= fh and nearest <= fh
+
+    lo, hi = -float(umax.max()), 0.5 * float(umax.min()) * (1 + 1e-12)  # above hi the box is empty
+    for _ in range(60):  # a negative margin can lie below -u_max: widen until feasible
+        if feasible(lo):
+            break
+        lo, hi = 2 * lo, lo
+    else:
+        return -math.inf
+    while hi - lo > 1e-12:
         mid = 0.5 * (lo + hi)
-        lo, hi = (mid, hi) if farthest_force_bruteforce(F, M, umax, working, mid) >= p.hover_force else (lo, mid)
+        lo, hi = (mid, hi) if feasible(mid) else (lo, mid)
     return lo
 
 
@@ -281,16 +364,43 @@ def test_margin_of_symmetric_failures_is_symmetric():
         assert max(m) - min(m) <= 1e-9, (n, a, b, m)
 
 
-@pytest.mark.parametrize("alpha,beta,kappa,failed", [(50, 0, 0.064, [0]), (50, 0, 0.064, [2]), (49.6, -17.36, 0.0, [1]),
-                                                     (33.45, 1.18, 0.0, [3]), (20, 10, 0.0, [0])])
-def test_negative_margin_against_bruteforce(alpha, beta, kappa, failed):
-    p = gtmr(6, alpha, beta, kappa=kappa)
+def random_with_twr(seed: int, n: int, twr: float) -> gtmr_core.Platform:
+    """random_platform(default_rng(seed), n) with the given thrust-to-weight ratio."""
+    p0 = random_platform(np.random.default_rng(seed), n)
+    return gtmr_core.Platform(p0.positions, p0.axes, p0.spins, c_f=p0.c_f, kappa=p0.kappa, u_max=p0.u_max,
+                              thrust_to_weight=twr)
+
+
+MARGIN_BUG = pytest.mark.xfail(strict=True, reason="hover margin bug on irregular platforms, fixed by the core rewrite")
+MARGIN_CASES = [
+    # GTMR, negative margins (only the farthest force binds)
+    pytest.param(lambda: gtmr(6, 50, 0, kappa=0.064), [0], id="gtmr-50-0-drag-fail1"),
+    pytest.param(lambda: gtmr(6, 50, 0, kappa=0.064), [2], id="gtmr-50-0-drag-fail3"),
+    pytest.param(lambda: gtmr(6, 49.6, -17.36), [1], id="gtmr-49.6--17.36-fail2"),
+    # GTMR, margin 0: no zero-moment input keeps every working rotor above 0
+    pytest.param(lambda: gtmr(6, 33.45, 1.18), [3], id="gtmr-33.45-1.18-fail4"),
+    pytest.param(lambda: gtmr(6, 20, 10), [0], id="gtmr-20-10-fail1"),
+    pytest.param(lambda: gtmr(6, math.degrees(0.6), math.degrees(0.17), thrust_to_weight=10.0), [0],
+                 id="gtmr-twr10-fail1"),
+    # GTMR, positive margins: the farthest force binds, or the nearest (high thrust-to-weight)
+    pytest.param(lambda: gtmr(6, 35, 10), [], id="gtmr-35-10"),
+    pytest.param(lambda: gtmr(6, 33, 2, arm_length=0.25, kappa=0.016), [0], id="gtmr-33-2-drag-fail1"),
+    pytest.param(lambda: gtmr(6, math.degrees(0.6), math.degrees(0.17), thrust_to_weight=10.0), [],
+                 id="gtmr-twr10"),
+    # irregular platforms
+    pytest.param(lambda: random_with_twr(3, 6, 6.0), [0], id="random3-twr6-fail1"),
+    pytest.param(lambda: random_with_twr(5, 6, 6.0), [], id="random5-twr6"),
+    pytest.param(lambda: random_with_twr(0, 6, 6.0), [], id="random0-twr6", marks=MARGIN_BUG),
+    pytest.param(lambda: random_with_twr(0, 6, 2.0), [0], id="random0-twr2-fail1", marks=MARGIN_BUG),
+]
+
+
+@pytest.mark.parametrize("make,failed", MARGIN_CASES)
+def test_margin_against_bruteforce(make, failed):
+    p = make()
     ref = margin_bruteforce(p, failed)
-    m = gtmr_core.static_hover(p, failed).margin
-    if ref is None:
-        assert m >= -1e-12
-    else:
-        assert m == pytest.approx(ref, abs=1e-9)
+    assert math.isfinite(ref)
+    assert gtmr_core.static_hover(p, failed).margin == pytest.approx(ref, abs=1e-9)
 
 
 def test_planar_hexarotor_not_hoverable_after_any_failure():
@@ -311,28 +421,64 @@ def test_tilted_hexarotor_is_robust_to_one_failure():
     assert gtmr_core.robust_to_failures(p, 1)
 
 
-def test_level_hover_matches_lp(rng):
-    for alpha in (10, 35, 50, 55, 60):
+def test_level_hover_matches_lp():
+    """Thesis (3.9)-(3.10): for the GTMR with even n the largest level zero-moment force is
+    e3^T F 1 u_max = n cos(alpha) cos(beta); f_h = 3, so the boundary is at alpha = 59.49 deg."""
+    for alpha in (10, 35, 50, 55, 59.4, 59.6, 60):
         p = gtmr(6, alpha, 10)
         z0 = gtmr_core.zero_moment_polytope(p)
-        lp = lp_margin(p, [], np.array([0, 0, p.hover_force]))
-        assert gtmr_core.level_hover(z0, p.hover_force) == (lp >= -1e-9)
+        top = max_level_force(p)
+        assert top == pytest.approx(6 * math.cos(math.radians(alpha)) * math.cos(math.radians(10)), rel=1e-9)
+        assert gtmr_core.level_hover(z0, p.hover_force) == (top > p.hover_force)
+
+
+def rotation_onto_e3(v: np.ndarray) -> np.ndarray:
+    """The rotation matrix about the axis v x e3 taking the direction of v onto e3 (Rodrigues)."""
+    v = v / np.linalg.norm(v)
+    axis = np.cross(v, [0.0, 0.0, 1.0])
+    s, c = np.linalg.norm(axis), v[2]
+    if s < 1e-12:
+        return np.eye(3) if c > 0 else np.diag([1.0, -1.0, -1.0])
+    k = axis / s
+    K = np.array([[0.0, -k[2], k[1]], [k[2], 0.0, -k[0]], [-k[1], k[0], 0.0]])
+    return np.eye(3) + s * K + (1 - c) * K @ K
 
 
 @pytest.mark.parametrize("seed", range(12))
-def test_tilt_max_is_exact_on_random_platforms(seed):
-    """The exact candidates find the maximum even with the coarsest safety grid."""
+def test_tilt_limits_are_exact_on_random_platforms(seed):
+    """Irregular platforms, f_h between 30 % and 95 % of the largest level zero-moment force
+    (so every seed has level hover): the core's curve, extremes and roll/pitch limits, with the
+    coarsest and the default safety grid, against the numpy curve of scipy's hull."""
     rng = np.random.default_rng(seed)
-    p0 = random_platform(rng, int(rng.integers(6, 11)))
-    p = gtmr_core.Platform(p0.positions, p0.axes, p0.spins, c_f=p0.c_f, kappa=p0.kappa, u_max=p0.u_max,
-                           thrust_to_weight=float(rng.choice([1.5, 3.0, 10.0])))
+    for _ in range(5):  # a few random platforms have Z0 = {0}: draw again
+        p0 = random_platform(rng, int(rng.integers(6, 9)))
+        pts = z0_points_bruteforce(p0)
+        if np.linalg.matrix_rank(pts, tol=1e-9) == 3:
+            break
+    else:
+        pytest.fail("no random platform with a solid Z0 in 5 draws")
+    # Most random platforms have no upward zero-moment force at all: choose the body frame so
+    # that e3 points at the centroid of Z0's vertices, an interior point.
+    R = rotation_onto_e3(pts.mean(axis=0))
+    p1 = gtmr_core.Platform(p0.positions @ R.T, p0.axes @ R.T, p0.spins, c_f=p0.c_f, kappa=p0.kappa,
+                            u_max=p0.u_max)
+    fh = float(rng.uniform(0.3, 0.95)) * max_level_force(p1)
+    total = float(np.sum(p0.c_f * p0.u_max))
+    p = gtmr_core.Platform(p1.positions, p1.axes, p1.spins, c_f=p1.c_f, kappa=p1.kappa, u_max=p1.u_max,
+                           thrust_to_weight=total / fh)
+    assert p.hover_force == pytest.approx(fh, rel=1e-12)
     z0 = gtmr_core.zero_moment_polytope(p)
-    fh = p.hover_force
-    if not gtmr_core.level_hover(z0, fh):
-        return
-    dense = gtmr_core.tilt_curve(z0, fh, np.linspace(-math.pi, math.pi, 100001))
+    assert gtmr_core.level_hover(z0, fh)  # every seed is exercised
+    hull = ConvexHull(pts @ R.T)  # Z0 rotates with the body frame
+    psis = np.linspace(-math.pi, math.pi, 721)
+    ref = tilt_curve_numpy(hull, fh, psis)
+    # The reference itself: just inside the hull below its curve, outside above it.
+    def force(delta: np.ndarray) -> np.ndarray:
+        return fh * np.column_stack([np.sin(delta) * np.cos(psis), np.sin(delta) * np.sin(psis), np.cos(delta)])
+
+    assert inside(hull, force(ref - 1e-7), tol=1e-12).all()
+    assert not inside(hull, force(ref + 1e-7), tol=1e-12)[ref < math.pi].any()
+    np.testing.assert_allclose(gtmr_core.tilt_curve(z0, fh, psis), ref, rtol=0, atol=1e-9)
+    dense = tilt_curve_numpy(hull, fh, np.linspace(-math.pi, math.pi, 20001))
     for grid in (8, 36):
-        lim = gtmr_core.tilt_limits(z0, fh, grid)
-        assert lim.tilt_max >= dense.max() - 1e-12
-        assert lim.tilt_max <= dense.max() + 1e-4
-        assert lim.tilt_omni <= dense.min() + 1e-12
+        assert_tilt_limits_exact(gtmr_core.tilt_limits(z0, fh, grid), hull, fh, dense)
