@@ -7,9 +7,13 @@ was: no output file created, no existing output overwritten.
 
 from __future__ import annotations
 
-import os
+import contextlib
+import ctypes
+import re
+import socket
 import subprocess
 import sys
+from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
@@ -199,23 +203,89 @@ def test_every_command_is_in_the_matrix():
     assert {m[0] for m in MATRIX} == set(COMMANDS)
 
 
-@pytest.mark.skipif(hasattr(os, "geteuid") and os.geteuid() == 0, reason="root reads files without permission")
+class _CapHeader(ctypes.Structure):
+    _fields_ = [("version", ctypes.c_uint32), ("pid", ctypes.c_int)]
+
+
+class _CapData(ctypes.Structure):
+    _fields_ = [("effective", ctypes.c_uint32), ("permitted", ctypes.c_uint32), ("inheritable", ctypes.c_uint32)]
+
+
+@contextlib.contextmanager
+def _file_modes_enforced() -> Iterator[None]:
+    """Root (as in CI) reads any file through CAP_DAC_OVERRIDE / CAP_DAC_READ_SEARCH: lower
+    both in this thread's effective set (Linux capset) for the block, then restore them."""
+    libc = ctypes.CDLL(None, use_errno=True)
+    header = _CapHeader(0x20080522, 0)  # _LINUX_CAPABILITY_VERSION_3, this thread
+    data = (_CapData * 2)()
+    if libc.capget(ctypes.byref(header), data) != 0:
+        raise OSError(ctypes.get_errno(), "capget")
+    saved = data[0].effective
+    data[0].effective &= ~((1 << 1) | (1 << 2))
+    if libc.capset(ctypes.byref(header), data) != 0:
+        raise OSError(ctypes.get_errno(), "capset")
+    try:
+        yield
+    finally:
+        data[0].effective = saved
+        if libc.capset(ctypes.byref(header), data) != 0:
+            raise OSError(ctypes.get_errno(), "capset (restore)")
+
+
+def _readable(path: Path) -> bool:
+    try:
+        path.open("rb").close()
+    except OSError:
+        return False
+    return True
+
+
 @pytest.mark.parametrize("command", PLATFORM_COMMANDS)
 def test_unreadable_platform_file(tmp_path, monkeypatch, command):
+    """A file without read permission, unreadable even for root (CI runs as root)."""
     monkeypatch.chdir(tmp_path)
     _prepare(tmp_path)
     locked = tmp_path / "locked.toml"
     locked.write_text(GOOD_PLATFORM)
     locked.chmod(0)
-    before = _snapshot_names(tmp_path)
-    r = CliRunner().invoke(cli, _arguments(command, ["--platform", "locked.toml"]))
-    assert r.exit_code == 2 and r.stderr.count("\n") == 1 and "--platform" in r.stderr, r.stderr
-    assert "permission denied" in r.stderr
-    assert _snapshot_names(tmp_path) == before
+    before = _snapshot_except(tmp_path, locked)
+    with contextlib.ExitStack() as stack:
+        if _readable(locked):
+            if not sys.platform.startswith("linux"):
+                pytest.skip("a privileged user reads files without permission; capabilities are Linux only")
+            stack.enter_context(_file_modes_enforced())
+        assert not _readable(locked)  # the premise: the CLI meets a file it cannot open
+        r = CliRunner().invoke(cli, _arguments(command, ["--platform", "locked.toml"]))
+    assert r.exit_code == 2, (r.exit_code, r.stdout, r.stderr)
+    assert r.stderr.startswith("gtmr: error: ") and r.stderr.count("\n") == 1, r.stderr
+    assert "--platform" in r.stderr and "locked.toml" in r.stderr, r.stderr
+    assert re.search(r"not readable|permission denied", r.stderr, re.IGNORECASE), r.stderr
+    assert r.stdout == "" and "Traceback" not in r.stderr
+    assert _snapshot_except(tmp_path, locked) == before
 
 
-def _snapshot_names(directory: Path) -> list:
-    return sorted(str(p.relative_to(directory)) for p in directory.rglob("*"))
+@pytest.mark.xfail(strict=True, reason="gtmr_cli: OSErrors other than the four _parse_toml handles (here ENXIO) "
+                                       "reach the generic handler, whose message does not name --platform")
+@pytest.mark.skipif(not hasattr(socket, "AF_UNIX"), reason="needs Unix-domain sockets")
+def test_platform_file_that_is_a_socket(tmp_path, monkeypatch):
+    """open() fails on a Unix-domain socket for every user, root included (ENXIO)."""
+    monkeypatch.chdir(tmp_path)
+    _prepare(tmp_path)
+    with socket.socket(socket.AF_UNIX) as sock:
+        sock.bind("socket.toml")  # relative: socket paths are limited to about 100 bytes
+        before = _snapshot_except(tmp_path, tmp_path / "socket.toml")
+        r = CliRunner().invoke(cli, _arguments("analyze", ["--platform", "socket.toml"]))
+        assert _snapshot_except(tmp_path, tmp_path / "socket.toml") == before
+    assert r.exit_code == 2, (r.exit_code, r.stdout, r.stderr)
+    assert r.stderr.startswith("gtmr: error: ") and r.stderr.count("\n") == 1, r.stderr
+    assert r.stdout == "" and "Traceback" not in r.stderr
+    assert "--platform" in r.stderr and "socket.toml" in r.stderr, r.stderr
+
+
+def _snapshot_except(directory: Path, special: Path) -> dict:
+    """_snapshot without the one file that cannot be read."""
+    return {str(p.relative_to(directory)): (None if p.is_dir() else p.read_bytes())
+            for p in sorted(directory.rglob("*")) if p != special}
 
 
 @pytest.mark.parametrize(("command", "extra", "option"), [
