@@ -126,32 +126,38 @@ TEST_CASE("a failing QP stops the run with HPIPM's status and no NaN") {
   CHECK(r.inputs.allFinite());
 }
 
-TEST_CASE("invalid NMPC and simulation options throw invalid_argument") {
+TEST_CASE("invalid NMPC and simulation options throw invalid_argument naming the value") {
+  // Each check fails when nothing throws, when another type is thrown, or when the message
+  // does not name the bad option and its value ("name = value: expected range").
   const Platform p = physical(33);
   NmpcOptions o;
   o.model = 3;
   CHECK_THROWS_AS(NmpcSolver(p, o), std::invalid_argument);
+  CHECK_THROWS_WITH(NmpcSolver(p, o), Catch::StartsWith("model = 3: expected 1"));
   o = NmpcOptions();
   o.horizon = 0;
   CHECK_THROWS_AS(NmpcSolver(p, o), std::invalid_argument);
+  CHECK_THROWS_WITH(validate(o), Catch::StartsWith("horizon = 0: expected") && Catch::Contains("1..10000"));
   o = NmpcOptions();
   o.dt = -0.1;
   CHECK_THROWS_AS(NmpcSolver(p, o), std::invalid_argument);
+  CHECK_THROWS_WITH(validate(o), Catch::StartsWith("dt = -0.1: expected"));
   o = NmpcOptions();
   o.qp_mode = "fastest";
   CHECK_THROWS_AS(NmpcSolver(p, o), std::invalid_argument);
+  CHECK_THROWS_WITH(validate(o), Catch::StartsWith("qp_mode = 'fastest': expected") &&
+                                     Catch::Contains("auto, speed_abs, speed, balance, robust"));
   CHECK_THROWS_AS(NmpcSolver(p, NmpcOptions(), {6}), std::invalid_argument);
+  CHECK_THROWS_WITH(NmpcSolver(p, NmpcOptions(), {6}), Catch::StartsWith("failed rotor = 6: expected") &&
+                                                           Catch::Contains("0..5"));
+  CHECK_NOTHROW(validate(NmpcOptions()));  // the defaults are valid, so each check above tests one field
+  CHECK_NOTHROW(validate(SimulationOptions(), p));
   SimulationOptions s;
   s.failed_rotor = 6;
   CHECK_THROWS_AS(simulate(p, s), std::invalid_argument);
+  CHECK_THROWS_WITH(simulate(p, s), Catch::StartsWith("failed_rotor = 6: expected") && Catch::Contains("0..5"));
   s = SimulationOptions();
   s.duration = std::nan("");
   CHECK_THROWS_AS(simulate(p, s), std::invalid_argument);
-  try {
-    o = NmpcOptions();
-    o.horizon = 0;
-    validate(o);
-  } catch (const std::invalid_argument& e) {
-    CHECK(std::string(e.what()).find("horizon = 0") != std::string::npos);
-  }
+  CHECK_THROWS_WITH(simulate(p, s), Catch::StartsWith("duration = nan: expected"));
 }
