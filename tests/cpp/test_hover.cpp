@@ -25,15 +25,15 @@ double deg(double r) { return r * 180.0 / M_PI; }
 TEST_CASE("MODEL.md section 9: static metrics of the reference hexarotor") {
   const Platform p = hexa(35, 10);
   const Report r = analyze(p);
-  CHECK(r.hover_force == Approx(3.0));
-  CHECK(r.z0_volume == Approx(5.516206).margin(5e-7));
-  CHECK(r.max_force == Approx(4.840244).margin(5e-7));
-  CHECK(r.hover_volume == Approx(1.356533).margin(5e-7));
-  CHECK(r.cap_volume == Approx(1.5013).margin(5e-5));
-  CHECK(deg(r.tilt_max) == Approx(20.1349).margin(5e-5));
-  CHECK(deg(r.tilt_omni) == Approx(13.1431).margin(5e-5));
-  CHECK(deg(r.roll_max) == Approx(13.1431).margin(5e-5));
-  CHECK(deg(r.roll_min) == Approx(-19.5705).margin(5e-5));
+  CHECK(r.hover_force == Approx(3.0).epsilon(1e-14));
+  CHECK(r.z0_volume == Approx(5.516206).epsilon(0).margin(5e-7));
+  CHECK(r.max_force == Approx(4.840244).epsilon(0).margin(5e-7));
+  CHECK(r.hover_volume == Approx(1.356533).epsilon(0).margin(5e-7));
+  CHECK(r.cap_volume == Approx(1.5013).epsilon(0).margin(5e-5));
+  CHECK(deg(r.tilt_max) == Approx(20.1349).epsilon(0).margin(5e-5));
+  CHECK(deg(r.tilt_omni) == Approx(13.1431).epsilon(0).margin(5e-5));
+  CHECK(deg(r.roll_max) == Approx(13.1431).epsilon(0).margin(5e-5));
+  CHECK(deg(r.roll_min) == Approx(-19.5705).epsilon(0).margin(5e-5));
   CHECK(r.level_hover);
   CHECK(r.hoverable);
   CHECK(r.z0_volume / r.force_volume <= 1.0);
@@ -44,13 +44,34 @@ TEST_CASE("z0 share at alpha 34, beta 10") {
   CHECK(std::round(1e4 * r.z0_volume / r.force_volume) == 6916);
 }
 
-TEST_CASE("level hover iff the tilt curve is defined") {
-  for (double a : {10.0, 35.0, 55.0, 60.0}) {
-    const Platform p = hexa(a, 10);
-    const Polytope z0 = zero_moment_polytope(p);
-    const bool level = level_hover(z0, hover_force(p));
-    CHECK(level == !std::isnan(tilt_limit(z0, hover_force(p), 0.3)));
-  }
+TEST_CASE("level hover and the tilt curve's domain against thesis (3.9)-(3.10)") {
+  // 1_n is in Ker M for the even-n GTMR, so the largest level zero-moment force is the
+  // all-u_max input's e3^T F 1 u_max = n cos(alpha) cos(beta) (c_f = u_max = 1): written out
+  // here, not read from Z0; f_h = n c_f u_max / TWR (MODEL.md section 4).
+  int level = 0, not_level = 0;
+  for (int n : {4, 6, 8})
+    for (double twr : {1.5, 2.0, 3.0})
+      for (double a : {10.0, 35.0, 55.0, 59.0, 60.0, 70.0})
+        for (double b : {-20.0, 0.0, 10.0}) {
+          GtmrSpec s;
+          s.n = n;
+          s.alpha = a * M_PI / 180.0;
+          s.beta = b * M_PI / 180.0;
+          s.kappa = 0.02;
+          s.thrust_to_weight = twr;
+          const Platform p = make_gtmr(s);
+          const double fh = n / twr;
+          const double top = n * std::cos(s.alpha) * std::cos(s.beta);
+          INFO("n " << n << " TWR " << twr << " alpha " << a << " beta " << b);
+          CHECK(hover_force(p) == Approx(fh).epsilon(1e-14));
+          if (std::abs(top - fh) < 1e-9 * fh) continue;  // on the boundary rounding decides either way
+          const Polytope z0 = zero_moment_polytope(p);
+          CHECK(level_hover(z0, fh) == (top > fh));
+          CHECK(std::isnan(tilt_limit(z0, fh, 0.3)) == (top < fh));
+          ++(top > fh ? level : not_level);
+        }
+  CHECK(level > 20);  // both outcomes are exercised
+  CHECK(not_level > 20);
 }
 
 TEST_CASE("planar hexarotor: hoverable, not after any single failure") {
@@ -66,22 +87,23 @@ TEST_CASE("tilted hexarotor with drag: robust to one failure") {
   const FailureCase c = analyze_failure(p, {2});
   CHECK(c.rank_M == 3);
   CHECK(c.hoverable);
-  CHECK(c.hover_margin > 0.0);
+  CHECK(c.hover_margin == Approx(0.000814333749).epsilon(0).margin(1e-9));  // numpy brute force (tests/python)
 }
 
 TEST_CASE("single failures of a symmetric hexarotor have one margin (degenerate slices)") {
   // Many singular bases and bounds meeting at t = 0: rounding must not lose the optimum.
   const Platform p = hexa(50, 0, 0.064);
   const double m2 = static_hover(p, {2}).margin;
-  CHECK(m2 == Approx(-0.0023353255531892714).margin(1e-9));  // numpy brute force (tests/python)
-  for (int i = 0; i < 6; ++i) CHECK(static_hover(p, {i}).margin == Approx(m2).margin(1e-12));
+  CHECK(m2 == Approx(-0.0023353255531892714).epsilon(0).margin(1e-9));  // numpy brute force (tests/python)
+  for (int i = 0; i < 6; ++i) CHECK(static_hover(p, {i}).margin == Approx(m2).epsilon(0).margin(1e-12));
 }
 
 TEST_CASE("static hover margin is certified by the exact LP") {
   const Platform p = hexa(35, 10);
   const StaticHover s = static_hover(p, {}, true);
   REQUIRE(s.certified);
-  CHECK(s.lp_margin == Approx(s.margin).margin(1e-9));
+  CHECK(s.margin == Approx(0.380196497728866).epsilon(0).margin(1e-9));  // numpy brute force (tests/python)
+  CHECK(s.lp_margin == Approx(s.margin).epsilon(0).margin(1e-9));
   CHECK((moment_matrix(p) * s.input).norm() < 1e-9);
 }
 
@@ -93,7 +115,8 @@ TEST_CASE("the high thrust-to-weight margin is limited by the smallest force") {
   const Platform p = make_gtmr(s);
   const StaticHover h = static_hover(p, {}, true);
   REQUIRE(h.certified);
-  CHECK(h.lp_margin == Approx(h.margin).margin(1e-9));
+  CHECK(h.margin == Approx(0.122934967665084).epsilon(0).margin(1e-9));  // numpy brute force (tests/python)
+  CHECK(h.lp_margin == Approx(h.margin).epsilon(0).margin(1e-9));
   // All rotors at the margin t give at least |F 1| t: so t <= f_h / |F 1|.
   CHECK(h.margin <= hover_force(p) / (force_matrix(p) * VecX::Ones(6)).norm() + 1e-12);
 }
