@@ -279,48 +279,57 @@ def test_margin_with_failures_against_lp(rng):
         assert lp_margin(p, failed, p.hover_force * sh.direction) == pytest.approx(sh.margin, abs=1e-7)
 
 
-def slice_force_extremes(F: np.ndarray, M: np.ndarray, lo: np.ndarray, hi: np.ndarray,
-                         tol: float = 1e-12) -> tuple[float, float]:
-    """(min |F u|, max |F u|) [N] over the slice {M u = 0, lo <= u <= hi} (inputs in units of u),
-    (inf, -inf) when it is empty.
-
-    Brute force over the faces of the box: each choice of free coordinates, the others at a
+class SliceForces:
+    """min |F u| and max |F u| [N] over the slice {M u = 0, lo <= u <= hi} (u in input units),
+    by brute force over the faces of the box: each choice of free coordinates, the others at a
     bound. Free coordinates with a unique solution of M u = 0 give the vertices (the maximum of
-    the convex |F u| is at one); otherwise the face's least-squares |F u| over its affine hull is
-    a candidate for the minimum (the minimiser lies on the smallest face containing one, where it
-    is unique). numpy only, independent of the core's LP and vertex code.
-    """
-    k = len(lo)
-    if np.any(lo > hi + tol):
-        return math.inf, -math.inf
-    scale = max(1.0, float(np.abs(M).max(initial=0.0)))
-    nearest, farthest = math.inf, -math.inf
-    for free_mask in itertools.product((False, True), repeat=k):
-        free = np.flatnonzero(free_mask)
-        fixed = np.flatnonzero(np.logical_not(free_mask))
-        at_hi = np.array(list(itertools.product((False, True), repeat=len(fixed))), dtype=bool)
-        V = np.where(at_hi.reshape(2 ** len(fixed), len(fixed)), hi[fixed], lo[fixed])  # one row per pattern
-        rhs = -V @ M[:, fixed].T
-        f = V @ F[:, fixed].T
-        if len(free) == 0:
-            ok = np.linalg.norm(rhs, axis=1) <= tol * scale
-            vertex = True
-        else:
+    the convex |F u| is at one); otherwise the face's least |F u| over its affine hull is a
+    candidate for the minimum (the minimiser lies on the smallest face containing one, and is
+    unique there). numpy only, independent of the core's LP and vertex code. The matrices of
+    each face do not depend on the bounds and are factored once."""
+
+    def __init__(self, F: np.ndarray, M: np.ndarray, tol: float = 1e-12) -> None:
+        self.F, self.M, self.tol = F, M, tol
+        self.scale = max(1.0, float(np.abs(M).max(initial=0.0)))
+        self.faces = []
+        for free_mask in itertools.product((False, True), repeat=F.shape[1]):
+            free = np.flatnonzero(free_mask)
+            fixed = np.flatnonzero(np.logical_not(free_mask))
+            at_hi = np.array(list(itertools.product((False, True), repeat=len(fixed))), dtype=bool)
+            at_hi = at_hi.reshape(2 ** len(fixed), len(fixed))  # one row per bound pattern
             Mf, Ff = M[:, free], F[:, free]
-            x = rhs @ np.linalg.pinv(Mf).T
-            ok = np.linalg.norm(x @ Mf.T - rhs, axis=1) <= tol * scale
-            K = null_space(Mf, rcond=1e-12)
-            vertex = K.shape[1] == 0
-            if not vertex:  # move within the face's affine hull to the least |F u|
-                x = x - ((x @ Ff.T + f) @ np.linalg.pinv(Ff @ K, rcond=1e-12).T) @ K.T
-            ok &= np.all((x >= lo[free] - tol) & (x <= hi[free] + tol), axis=1)
-            f = f + x @ Ff.T
-        if ok.any():
-            norms = np.linalg.norm(f[ok], axis=1)
-            nearest = min(nearest, float(norms.min()))
-            if vertex:
-                farthest = max(farthest, float(norms.max()))
-    return nearest, farthest
+            K = null_space(Mf, rcond=1e-12) if len(free) else np.zeros((0, 0))
+            to_least = np.linalg.pinv(Ff @ K, rcond=1e-12).T @ K.T if K.shape[1] else None
+            self.faces.append((free, fixed, at_hi, Mf, Ff, np.linalg.pinv(Mf).T if len(free) else None, to_least))
+
+    def extremes(self, lo: np.ndarray, hi: np.ndarray, nearest: bool = True) -> tuple[float, float]:
+        """(min |F u|, max |F u|) [N], (inf, -inf) for an empty slice; without `nearest` the
+        minimum is not computed (inf)."""
+        tol = self.tol
+        if np.any(lo > hi + tol):
+            return math.inf, -math.inf
+        least, most = math.inf, -math.inf
+        for free, fixed, at_hi, Mf, Ff, solve, to_least in self.faces:
+            if to_least is not None and not nearest:
+                continue
+            V = np.where(at_hi, hi[fixed], lo[fixed])
+            rhs = -V @ self.M[:, fixed].T
+            f = V @ self.F[:, fixed].T
+            if solve is None:
+                ok = np.linalg.norm(rhs, axis=1) <= tol * self.scale
+            else:
+                x = rhs @ solve
+                ok = np.linalg.norm(x @ Mf.T - rhs, axis=1) <= tol * self.scale
+                if to_least is not None:  # move within the face's affine hull to the least |F u|
+                    x = x - (x @ Ff.T + f) @ to_least
+                ok &= np.all((x >= lo[free] - tol) & (x <= hi[free] + tol), axis=1)
+                f = f + x @ Ff.T
+            if ok.any():
+                norms = np.linalg.norm(f[ok], axis=1)
+                least = min(least, float(norms.min()))
+                if to_least is None:
+                    most = max(most, float(norms.max()))
+        return least, most
 
 
 def margin_bruteforce(p: gtmr_core.Platform, failed=()) -> float:
@@ -331,12 +340,14 @@ def margin_bruteforce(p: gtmr_core.Platform, failed=()) -> float:
     no t works."""
     F, M = force_moment(p)
     working = [i for i in range(p.n) if i not in failed]
-    F, M, umax = F[:, working], M[:, working], np.asarray(p.u_max, float)[working]
+    umax = np.asarray(p.u_max, float)[working]
+    forces = SliceForces(F[:, working], M[:, working])
     fh = p.hover_force
 
     def feasible(t: float) -> bool:
-        nearest, farthest = slice_force_extremes(F, M, np.full(len(working), t), umax - t)
-        return farthest >= fh and nearest <= fh
+        # For t <= 0 the slice holds u = 0: the nearest force is 0.
+        least, most = forces.extremes(np.full(len(working), t), umax - t, nearest=t > 0)
+        return most >= fh and (t <= 0 or least <= fh)
 
     lo, hi = -float(umax.max()), 0.5 * float(umax.min()) * (1 + 1e-12)  # above hi the box is empty
     for _ in range(60):  # a negative margin can lie below -u_max: widen until feasible
@@ -372,6 +383,9 @@ def random_with_twr(seed: int, n: int, twr: float) -> gtmr_core.Platform:
 
 
 MARGIN_BUG = pytest.mark.xfail(strict=True, reason="hover margin bug on irregular platforms, fixed by the core rewrite")
+# The core searches t in [-max u_max, max u_max / 2] and reports the lower end when even that
+# is too little; the definition (MODEL.md section 4) has no floor.
+MARGIN_FLOOR = pytest.mark.xfail(strict=True, reason="the core floors the margin at -max u_max; the definition has none")
 MARGIN_CASES = [
     # GTMR, negative margins (only the farthest force binds)
     pytest.param(lambda: gtmr(6, 50, 0, kappa=0.064), [0], id="gtmr-50-0-drag-fail1"),
@@ -390,8 +404,11 @@ MARGIN_CASES = [
     # irregular platforms
     pytest.param(lambda: random_with_twr(3, 6, 6.0), [0], id="random3-twr6-fail1"),
     pytest.param(lambda: random_with_twr(5, 6, 6.0), [], id="random5-twr6"),
-    pytest.param(lambda: random_with_twr(0, 6, 6.0), [], id="random0-twr6", marks=MARGIN_BUG),
-    pytest.param(lambda: random_with_twr(0, 6, 2.0), [0], id="random0-twr2-fail1", marks=MARGIN_BUG),
+    pytest.param(lambda: random_with_twr(0, 6, 6.0), [], id="random0-twr6", marks=MARGIN_BUG),  # core low
+    pytest.param(lambda: random_with_twr(5, 7, 8.0), [], id="random5-n7-twr8", marks=MARGIN_BUG),  # core high
+    # below -u_max: a 1-D slice, u = s k with |F u| = f_h fixing s, margin -1.0670521 in closed form
+    pytest.param(lambda: gtmr(6, 20, 15, arm_length=0.5, kappa=0.05, thrust_to_weight=1.5), [1, 3],
+                 id="gtmr-20-15-fail2,4", marks=MARGIN_FLOOR),
 ]
 
 
