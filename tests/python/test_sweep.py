@@ -1,9 +1,10 @@
-"""Design-space sweeps: the engine against point-by-point analyze() calls, the
+"""Design-space sweeps: the engine against independent numpy/scipy computations, the
 thesis's peak counts, the files (NetCDF, CSV, zarr), the command line and its
 errors, and interrupting and resuming a sweep."""
 
 from __future__ import annotations
 
+import itertools
 import math
 import os
 import random
@@ -18,7 +19,10 @@ import numpy as np
 import pytest
 import xarray as xr
 from click.testing import CliRunner
+from conftest import force_moment, z0_points_bruteforce
 from scipy import ndimage
+from scipy.spatial import ConvexHull
+from test_hover_tilt import clipped_volume_scipy, margin_bruteforce, max_level_force, tilt_curve_numpy
 
 from gtmr_cli.grid_io import open_grid
 from gtmr_cli.main import cli
@@ -47,16 +51,121 @@ def analyze_point(n: int, alpha_deg: float, beta_deg: float, metrics=ALL, **kw) 
 # Engine
 
 
-def test_small_sweep_equals_point_by_point_calls():
+def rank(A: np.ndarray) -> int:
+    """Singular values above 1e-10 times the largest (numpy)."""
+    sv = np.linalg.svd(A, compute_uv=False)
+    return int(np.sum(sv > 1e-10 * sv.max())) if sv.size and sv.max() > 0 else 0
+
+
+def zonotope_volume_numpy(G: np.ndarray) -> float:
+    """MODEL.md (3.3)-(3.4): the sum over d-subsets of generators (columns) of |det|."""
+    d = G.shape[0]
+    return float(sum(abs(np.linalg.det(G[:, list(c)])) for c in itertools.combinations(range(G.shape[1]), d)))
+
+
+def tilt_extremes_numpy(hull: ConvexHull, fh: float) -> tuple[float, float]:
+    """(max, min) [rad] over psi of the numpy tilt curve: a grid of 20001 azimuths, refined
+    to 3e-7 rad around every sampled local extreme within 1e-3 of the best."""
+    psi = np.linspace(-math.pi, math.pi, 20001)
+    d = tilt_curve_numpy(hull, fh, psi)
+    step = psi[1] - psi[0]
+    out = []
+    for sign in (1.0, -1.0):
+        v = sign * d
+        peaks = np.flatnonzero((v >= np.roll(v, 1)) & (v >= np.roll(v, -1)) & (v >= v.max() - 1e-3))
+        best = max(float((sign * tilt_curve_numpy(hull, fh, np.linspace(psi[i] - step, psi[i] + step, 2001))).max())
+                   for i in peaks)
+        out.append(sign * best)
+    return out[0], out[1]
+
+
+def independent_metrics(p: gtmr_core.Platform, failed=(), margin: bool = False) -> dict[str, float]:
+    """Metrics of MODEL.md computed in numpy/scipy (brute-force slice vertices, scipy hulls and
+    LPs, the numpy tilt curve), none by the core; a metric is left out where the reference
+    cannot decide it (f_h within rounding of the largest level force, tilt of a flat Z0)."""
+    F, M = force_moment(p)
+    working = [i for i in range(p.n) if i not in failed]
+    W = np.vstack([F, M])[:, working]
+    out = {"rank_F": rank(F[:, working]), "rank_M": rank(M[:, working]), "rank_W": rank(W),
+           "force_volume": zonotope_volume_numpy((F * p.u_max)[:, working]),
+           "moment_volume": zonotope_volume_numpy((M * p.u_max)[:, working])}
+    out["fully_actuated"] = float(out["rank_W"] == 6)
+    out["wrench_volume"] = zonotope_volume_numpy(W * p.u_max[working]) if len(working) >= 6 else 0.0
+    pts = z0_points_bruteforce(p, failed)
+    dim = rank(pts - pts[0]) if len(pts) > 1 else 0
+    hull = ConvexHull(pts) if dim == 3 else None
+    out["z0_volume"] = hull.volume if hull else 0.0
+    if hull:
+        out["z0_vertices"] = float(len(hull.vertices))
+    out["max_force"] = float(np.linalg.norm(pts, axis=1).max())
+    fh, top = p.hover_force, max_level_force(p, failed)
+    if abs(top - fh) > 1e-9 * fh:
+        level = top > fh
+        out["level_hover"] = float(level)
+        tilt = ["tilt_max", "tilt_omni", "roll_min", "roll_max", "pitch_min", "pitch_max"]
+        if not level:
+            out.update(dict.fromkeys(tilt, math.nan))
+            out["hover_volume"] = 0.0
+        elif hull:
+            out["hover_volume"] = clipped_volume_scipy(hull, fh)
+            out["tilt_max"], out["tilt_omni"] = tilt_extremes_numpy(hull, fh)
+
+            def curve(psi: float) -> float:
+                return float(tilt_curve_numpy(hull, fh, np.array([psi]))[0])
+
+            out["roll_max"], out["roll_min"] = curve(math.pi / 2), -curve(-math.pi / 2)
+            out["pitch_max"], out["pitch_min"] = curve(math.pi), -curve(0.0)  # R = Ry(theta): psi = 180 deg
+        elif dim == 1:  # a vertical segment: no tilt at all
+            out.update(dict.fromkeys(tilt, 0.0))
+            out["hover_volume"] = 0.0
+    if margin:
+        out["hover_margin"] = margin_bruteforce(p, failed)
+        out["hoverable"] = float(out["rank_M"] == 3 and out["hover_margin"] > 1e-10 * p.u_max.max())
+    return out
+
+
+# Tolerances against the references: exact formulas and hulls to rounding; the tilt extremes
+# to the refinement of tilt_extremes_numpy; the margin to its bisection.
+TOLERANCE = {"force_volume": 1e-12, "moment_volume": 1e-12, "wrench_volume": 1e-12, "z0_volume": 1e-9,
+             "max_force": 1e-12, "hover_volume": 1e-9, "tilt_max": 1e-6, "tilt_omni": 1e-6, "roll_min": 1e-9,
+             "roll_max": 1e-9, "pitch_min": 1e-9, "pitch_max": 1e-9, "hover_margin": 1e-9}
+
+
+def assert_metrics(values: dict[str, float], expected: dict[str, float], where: object) -> None:
+    """Every expected metric in `values`: NaN for NaN, else within TOLERANCE (exact for counts and flags)."""
+    for name, ref in expected.items():
+        got = values[name]
+        if math.isnan(ref):
+            assert math.isnan(got), (where, name, got)
+        else:
+            tol = TOLERANCE.get(name, 0.0)
+            assert got == pytest.approx(ref, rel=tol, abs=tol), (where, name, got, ref)
+
+
+def test_small_sweep_against_independent_computations():
+    """Every point of a 5 x 4 grid, all metrics the numpy/scipy references decide, on the row
+    the grid order says."""
     alphas, betas = [-60.0, -10.0, 0.0, 35.0, 80.0], [-45.0, 0.0, 10.0, 70.0]
     grid = gtmr_core.SweepGrid([("alpha", np.radians(alphas)), ("beta", np.radians(betas))], n=6)
     values = gtmr_core.sweep(grid, threads=2)
     assert values.shape == (20, len(ALL))
-    expected = np.array([analyze_point(6, a, b) for a in alphas for b in betas])
-    assert same(values, expected)
+    counts = dict.fromkeys(ALL, 0)
+    for k, (a, b) in enumerate(itertools.product(alphas, betas)):
+        p = gtmr_core.make_gtmr(6, math.radians(a), math.radians(b))
+        expected = independent_metrics(p, margin=True)
+        assert_metrics(dict(zip(ALL, values[k])), expected, (a, b))
+        for name in expected:
+            counts[name] += 1
+    # What the references decided: the boundary point (alpha = -60, beta = 0, where
+    # n cos(alpha) cos(beta) = f_h) and the flat Z0 of alpha = 0 drop out of some.
+    assert min(counts[m] for m in ("rank_F", "force_volume", "z0_volume", "max_force")) == 20
+    assert counts["level_hover"] == 19 and counts["tilt_omni"] == 19 and counts["hover_volume"] == 19
+    assert counts["hover_margin"] == counts["hoverable"] == 20
 
 
-def test_sweep_over_rotors_kappa_twr_and_failures_equals_point_calls():
+def test_sweep_over_rotors_kappa_twr_and_failures():
+    """A 6-axis grid against the numpy/scipy references: Z0's volume and the tilt everywhere,
+    the margin and robust1 at a few points (their brute force is slow)."""
     sets = [[], [0], [1, 3]]
     axes = [("rotors", [4, 6]), ("kappa", [0.0, 0.05]), ("thrust_to_weight", [1.5, 3.0]),
             ("failed", [0, 1, 2]), ("alpha", np.radians([20.0, 40.0])), ("beta", np.radians([-5.0, 15.0]))]
@@ -64,18 +173,26 @@ def test_sweep_over_rotors_kappa_twr_and_failures_equals_point_calls():
     grid = gtmr_core.SweepGrid(axes, n=6, arm_length=0.5, failure_sets=sets)
     values = gtmr_core.sweep(grid, metrics, threads=3)
     assert grid.shape == (2, 2, 2, 3, 2, 2)
-    k = 0
-    for n in (4, 6):
-        for kappa in (0.0, 0.05):
-            for twr in (1.5, 3.0):
-                for s in sets:
-                    for a in (20.0, 40.0):
-                        for b in (-5.0, 15.0):
-                            p = gtmr_core.make_gtmr(n, math.radians(a), math.radians(b), arm_length=0.5,
-                                                    kappa=kappa, thrust_to_weight=twr)
-                            r = gtmr_core.analyze(p, metrics=metrics, failed=s or None)
-                            assert same(values[k], np.array([r.metric(m) for m in metrics])), (n, kappa, twr, s, a, b)
-                            k += 1
+    with_margin = {(4, 0.05, 3.0, 0, 40.0, 15.0), (6, 0.05, 3.0, 0, 20.0, 15.0), (6, 0.05, 1.5, 0, 40.0, -5.0),
+                   (6, 0.05, 3.0, 1, 40.0, 15.0), (6, 0.05, 3.0, 2, 20.0, 15.0)}
+    tilted, robust = 0, []
+    points = itertools.product((4, 6), (0.0, 0.05), (1.5, 3.0), range(3), (20.0, 40.0), (-5.0, 15.0))
+    for k, (n, kappa, twr, s, a, b) in enumerate(points):
+        p = gtmr_core.make_gtmr(n, math.radians(a), math.radians(b), arm_length=0.5, kappa=kappa,
+                                thrust_to_weight=twr)
+        ref = independent_metrics(p, sets[s], margin=(n, kappa, twr, s, a, b) in with_margin)
+        expected = {m: ref[m] for m in ("z0_volume", "tilt_omni", "hover_margin") if m in ref}
+        tilted += "tilt_omni" in expected and not math.isnan(expected["tilt_omni"])
+        if "hover_margin" in ref:  # robust1: hoverable after any one more failure
+            working = [j for j in range(n) if j not in sets[s]]
+            single = [margin_bruteforce(p, [*sets[s], i]) for i in working]
+            hoverable = [m > 1e-10 and rank(force_moment(p)[1][:, [j for j in working if j != i]]) == 3
+                         for i, m in zip(working, single)]
+            expected["robust1"] = float(all(hoverable))
+            robust.append(expected["robust1"])
+        assert_metrics(dict(zip(metrics, values[k])), expected, (n, kappa, twr, sets[s], a, b))
+    assert tilted == 32  # the tilt reference decided a number (16 solid Z0, 16 vertical segments)
+    assert sorted(robust) == [0.0, 0.0, 0.0, 0.0, 1.0]
 
 
 def test_chunks_and_threads_give_identical_numbers():
