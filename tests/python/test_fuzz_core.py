@@ -7,6 +7,7 @@ import os
 import gtmr_core
 import numpy as np
 import pytest
+from conftest import force_moment
 from fuzz_platforms import check_platform, check_relabel_and_rotation, platform_cases
 from hypothesis import given, settings
 from hypothesis import strategies as st
@@ -38,9 +39,22 @@ def test_nmpc_and_sweep_on_any_platform(case):
     x0 = np.zeros(12)
     solver.initialize(x0)
     step = solver.feedback(x0)
-    assert isinstance(step.ok, bool) and gtmr_core.qp_status_name(step.status)
+    # ok needs HPIPM's success, or its iteration or step limit within the accepted residual
+    # (and a finite solution, which the report does not show).
+    accepted = step.status == 0 or (step.status in (1, 2) and step.qp_residual <= solver.options.qp_accept_residual)
+    assert accepted or not step.ok, (step.status, step.qp_residual)
+    assert step.status_name == gtmr_core.qp_status_name(step.status)
     u = solver.input()
     assert np.isfinite(u).all() and (u >= -1e-9 * u_max).all() and (u <= u_max * (1 + 1e-9)).all()
+    # Where the least-norm hover input is an admissible equilibrium, starting in hover at the
+    # reference costs nothing: the controller keeps exactly that input.
+    u_h = solver.hover_input()
+    F, M = force_moment(p)
+    w_h = np.r_[0.0, 0.0, p.mass * p.g, 0.0, 0.0, 0.0]
+    if (np.abs(np.vstack([F, M]) @ u_h - w_h).max() <= 1e-9 * p.mass * p.g
+            and (u_h >= 0).all() and (u_h <= u_max).all()):
+        assert step.ok
+        np.testing.assert_allclose(u, u_h, rtol=0, atol=1e-5 * u_max.max())  # HPIPM's tolerance
     result = gtmr_core.simulate(p, gtmr_core.SimulationOptions(duration=0.06))
     assert np.isfinite(result.states).all() and np.isfinite(result.inputs).all()
     assert np.isfinite(result.final_state).all()
