@@ -1,10 +1,16 @@
 """The gtmr CLI: analyze and polytope output, JSON, and one-line errors (exit 2)."""
 
+import itertools
 import json
+import math
 from pathlib import Path
 
+import gtmr_core
+import numpy as np
 import pytest
 from click.testing import CliRunner
+from conftest import force_moment, z0_points_bruteforce
+from test_hover_tilt import margin_bruteforce
 
 from gtmr_cli.main import cli
 
@@ -40,13 +46,29 @@ def test_analyze_json_values():
 
 
 def test_analyze_issue_example_with_two_failures():
+    """Every single and double failure in the JSON against the numpy brute force (margin,
+    hoverability, farthest zero-moment force); robust1 and robust2 follow from them."""
     r = run("analyze", "--rotors", "6", "--alpha", "33", "--beta", "2", "--arm", "0.25", "--kappa", "0.016",
             "--twr", "2", "--failures", "2", "--json")
     assert r.exit_code == 0
     d = json.loads(r.stdout)
-    assert len(d["failures"]) == 6 + 15
-    assert d["metrics"]["robust1"] is True and d["metrics"]["robust2"] in (True, False)
-    assert all(v is not None for k, v in d["metrics"].items() if k != "robust2") or not d["metrics"]["level_hover"]
+    sets = [[i] for i in range(6)] + [list(c) for c in itertools.combinations(range(6), 2)]
+    assert [c["failed"] for c in d["failures"]] == [[i + 1 for i in s] for s in sets]  # 1-based on the CLI
+    p = gtmr_core.make_gtmr(6, math.radians(33), math.radians(2), arm_length=0.25, kappa=0.016, thrust_to_weight=2)
+    _, M = force_moment(p)
+    hoverable = []
+    for s, case in zip(sets, d["failures"]):
+        margin = margin_bruteforce(p, s)
+        working = [i for i in range(6) if i not in s]
+        hoverable.append(bool(np.linalg.matrix_rank(M[:, working]) == 3 and margin > 1e-10))
+        assert case["hover_margin"] == pytest.approx(margin, abs=1e-9), s
+        assert case["hoverable"] is hoverable[-1], s
+        farthest = np.linalg.norm(z0_points_bruteforce(p, s), axis=1).max()
+        assert case["max_force"] == pytest.approx(farthest, rel=1e-9, abs=1e-12), s
+    # Every single failure leaves it hoverable, of the pairs only the three opposite ones (1, 4), ...
+    assert all(hoverable[:6]) and sum(hoverable[6:]) == 3
+    assert d["metrics"]["robust1"] is True and d["metrics"]["robust2"] is False
+    assert None not in d["metrics"].values()  # level hover: every metric defined
 
 
 def test_analyze_platform_file_and_nan_as_null():
