@@ -9,6 +9,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 from scipy.optimize import linprog
 from scipy.spatial import ConvexHull
+from test_hover_tilt import max_level_force
 
 
 def extreme_points(pts: np.ndarray) -> tuple[int, np.ndarray, float]:
@@ -142,6 +143,12 @@ def test_thesis_volume_alone_equals_the_thesis_polytope(n, alpha, beta, kappa):
         assert v == th.volume == metric == gtmr_core.analyze(p).z0_volume_thesis
 
 
+# What the degenerate cases are: Z0's dimension, and whether f_h e3 is in it.
+DEGENERATE_DIMENSION = {"planar": 1, "alpha90": 2, "coincident": 1, "n1": 0, "n2": 1, "n3": 0, "all_failed": 0}
+DEGENERATE_LEVEL_HOVER = {"planar": True, "alpha90": False, "coincident": True, "n1": False, "n2": False,
+                          "n3": False}
+
+
 @pytest.mark.parametrize("case", ["planar", "alpha90", "coincident", "n1", "n2", "n3", "all_failed"])
 def test_degenerate_platforms_do_not_crash(case):
     if case == "planar":
@@ -155,14 +162,25 @@ def test_degenerate_platforms_do_not_crash(case):
     else:
         p, failed = gtmr(int(case[1]), 20, 10), []
     z0 = gtmr_core.zero_moment_polytope(p, failed)
-    assert z0.dimension <= 3 and z0.volume >= 0.0
+    # The brute-force slice vertices decide Z0's dimension, volume and farthest force.
+    pts = z0_points_bruteforce(p, failed)
+    dim = int(np.linalg.matrix_rank(pts - pts[0], tol=1e-9)) if len(pts) > 1 else 0
+    assert z0.dimension == DEGENERATE_DIMENSION[case] == dim
+    assert z0.volume == (pytest.approx(ConvexHull(pts).volume, rel=1e-9) if dim == 3 else 0.0)
     assert z0.contains(np.zeros(3))
     if case != "all_failed":
         r = gtmr_core.analyze(p, failures=2)
         d = r.to_dict()
         for name in ("force_volume", "z0_volume", "hover_volume", "cap_volume", "max_force", "hover_margin"):
             assert np.isfinite(d[name]), name
-        assert r.level_hover == (not np.isnan(r.tilt_max))
+        assert r.z0_volume == z0.volume
+        assert r.max_force == pytest.approx(np.linalg.norm(pts, axis=1).max(), rel=1e-9, abs=1e-15)
+        # Level hover by scipy's LP for the largest level zero-moment force (not by the tilt
+        # curve's NaN, which the core derives from the same test).
+        top = max_level_force(p)
+        assert abs(top - p.hover_force) > 1e-9 * p.hover_force  # no case sits on the boundary
+        assert r.level_hover == (top > p.hover_force) == DEGENERATE_LEVEL_HOVER[case]
+        assert np.isnan(r.tilt_max) == (top < p.hover_force)
 
 
 def test_slice_image_fast_path_equals_the_hull(rng):
