@@ -267,7 +267,10 @@ def test_static_margin_against_lp_over_directions(rng, twr):
             F, M = force_moment(p)
             np.testing.assert_allclose(M @ sh.input, 0.0, atol=1e-9)
             assert np.linalg.norm(F @ sh.input) == pytest.approx(fh, rel=1e-9)
-        assert sh.hoverable == (sh.rank_M == 3 and sh.margin > 1e-10 * p.u_max.max())
+        # The margin and hoverability by the brute force (not from the core's own margin and rank).
+        ref = margin_bruteforce(p)
+        assert sh.margin == pytest.approx(ref, abs=1e-9)
+        assert sh.hoverable == (np.linalg.matrix_rank(force_moment(p)[1]) == 3 and ref > 1e-10 * p.u_max.max())
 
 
 def test_margin_with_failures_against_lp(rng):
@@ -277,6 +280,7 @@ def test_margin_with_failures_against_lp(rng):
         sampled = max(lp_margin(p, failed, p.hover_force * d) for d in fibonacci_sphere(400))
         assert sampled <= sh.margin + 1e-9
         assert lp_margin(p, failed, p.hover_force * sh.direction) == pytest.approx(sh.margin, abs=1e-7)
+        assert sh.margin == pytest.approx(margin_bruteforce(p, failed), abs=1e-9)
 
 
 class SliceForces:
