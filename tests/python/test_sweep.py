@@ -283,9 +283,15 @@ def test_netcdf_has_degrees_units_and_descriptions(small_nc):
     # Flags are 0/1 integers; tilt is NaN without level hover.
     for flag in ("level_hover", "hoverable", "fully_actuated", "robust1", "robust2"):
         assert ds[flag].dtype == np.int8 and set(np.unique(ds[flag].values)) <= {0, 1}
-    no_hover = ds.level_hover.values == 0
-    assert no_hover.any() and np.isnan(ds.tilt_max.values[no_hover]).all()
-    assert not np.isnan(ds.tilt_max.values[~no_hover]).any()
+    # Level hover by thesis (3.9)-(3.10), n cos(alpha) cos(beta) >= f_h = 3, away from the
+    # boundary (alpha = +-60, beta = 0), and NaN tilt exactly where it fails.
+    top = 6 * np.cos(np.radians(ds.alpha.values))[:, None] * np.cos(np.radians(ds.beta.values))[None, :]
+    decided = np.abs(top - 3.0) > 1e-9
+    no_hover = top < 3.0
+    assert (no_hover & decided).sum() == 16 and (~no_hover & decided).sum() == 175 - 16 - 2
+    assert np.array_equal(ds.level_hover.values[decided] == 0, no_hover[decided])
+    assert np.isnan(ds.tilt_max.values[no_hover & decided]).all()
+    assert not np.isnan(ds.tilt_max.values[~no_hover & decided]).any()
 
 
 def test_file_values_equal_point_calls_in_cli_units(small_nc):
