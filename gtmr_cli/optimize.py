@@ -8,12 +8,27 @@ any one/two rotor failures), ``fully_actuated``; ``--min-tilt DEG`` asks for
 tilt_omni >= DEG (hover tilted by DEG toward every azimuth). The refinement
 treats infeasible points as a barrier, so the answer is always feasible; it is
 reported with its value and the margin of every constraint.
+
+The answer is printed to ANGLE_DECIMALS (4) decimals of a degree, so it is
+chosen on that lattice: the refined point is rounded and, when the rounded
+design violates a constraint, stepped into the feasible set by the fewest
+lattice steps of 0.0001 deg (at most STEP_IN_LIMIT of them, 0.001 deg) - the
+design printed is the design that satisfies the constraints. When the objective
+still grows across a neighbouring infeasible lattice point, the optimum lies on
+a constraint boundary: ``status`` is ``boundary`` for the closed constraints
+(hover, --min-tilt: the maximiser lies on the boundary itself) and
+``supremum_not_attained`` (``infimum_not_attained`` with --minimize) for the
+strict ones (hoverable, robust1, robust2, fully_actuated are open conditions - a
+hover margin > 0, a rank - so no feasible design reaches the supremum; the
+report gives the value approached).
 """
 
 from __future__ import annotations
 
 import dataclasses
 import math
+from collections.abc import Callable
+from typing import Any
 
 import click
 import gtmr_core
@@ -27,6 +42,13 @@ from gtmr_cli.report_format import ANGLE_METRICS, cli_unit, dumps
 # --require NAME -> the flag metric it needs
 REQUIREMENTS = {"hover": "level_hover", "level_hover": "level_hover", "hoverable": "hoverable",
                 "robust1": "robust1", "robust2": "robust2", "fully_actuated": "fully_actuated"}
+# Flags that are strict inequalities (a hover margin > 0, rank W = 6): their feasible sets
+# are open, so a supremum on their boundary is not attained.
+OPEN_CONSTRAINTS = {"hoverable", "robust1", "robust2", "fully_actuated"}
+
+ANGLE_DECIMALS = 4                       # the answer is printed (and chosen) to 1e-4 deg
+ANGLE_QUANTUM = 10.0 ** -ANGLE_DECIMALS  # [deg], one lattice step
+STEP_IN_LIMIT = 10                       # lattice steps searched into the feasible set (0.001 deg)
 
 
 @dataclasses.dataclass
@@ -63,12 +85,16 @@ class Problem:
                               certify=False, failed=self.failed or None)
         return {m: _cli(m, r.metric(m)) for m in self.metrics}
 
+    def violated(self, values: dict) -> list:
+        """Names of the constraints (flag metrics, ``min_tilt``) that `values` violate."""
+        out = [m for m in self.requires if values[m] != 1.0]
+        # No tolerance: the margin printed for a returned design is never negative.
+        if self.min_tilt is not None and not values["tilt_omni"] >= self.min_tilt:
+            out.append("min_tilt")
+        return out
+
     def feasible(self, values: dict) -> bool:
-        if not all(values[m] == 1.0 for m in self.requires):
-            return False
-        if self.min_tilt is not None and not values["tilt_omni"] >= self.min_tilt - 1e-12:
-            return False
-        return bool(np.isfinite(values[self.objective]))
+        return not self.violated(values) and bool(np.isfinite(values[self.objective]))
 
     def score(self, values: dict) -> float:
         """The value to maximise (objective, or its negative with minimize)."""
@@ -92,6 +118,9 @@ class Result:
     evaluations: int
     ties: list               # other maximisers with the same value (symmetric designs)
     feasible_share: float
+    status: str = "optimal"  # "optimal", "boundary", "supremum_not_attained" / "infimum_..." (see settle)
+    active: list = dataclasses.field(default_factory=list)  # constraints the optimum presses against
+    refined: dict = dataclasses.field(default_factory=dict)  # the refinement's point off the lattice
 
 
 def coarse_grid(p: Problem, step: float, threads: int = 0):
@@ -119,7 +148,7 @@ def _feasible_mask(p: Problem, grid: dict) -> np.ndarray:
     for m in p.requires:
         mask &= grid[m] == 1.0
     if p.min_tilt is not None:
-        mask &= grid["tilt_omni"] >= p.min_tilt - 1e-12
+        mask &= grid["tilt_omni"] >= p.min_tilt
     return mask
 
 
@@ -212,6 +241,109 @@ def constraint_margins(p: Problem, alpha: float, beta: float, values: dict) -> d
     return out
 
 
+def _name(constraint: str) -> str:
+    """The --require name of a flag metric (level_hover is --require hover)."""
+    return "hover" if constraint == "level_hover" else constraint
+
+
+def margins_hold(margins: dict) -> bool:
+    """Every margin on the feasible side: > 0 for the strict constraints, >= 0 for the others."""
+    return all(v > 0.0 if name in OPEN_CONSTRAINTS else v >= 0.0 for name, (v, _, _) in margins.items())
+
+
+def _ranked(items: list, score: Callable[[Any], float], angles: Callable[[Any], tuple]) -> list:
+    """`items` best first; designs whose scores tie (symmetric designs) put alpha >= 0, then beta >= 0,
+    first so that the answer does not depend on the order of the search."""
+    if not items:
+        return []
+    top = max(score(x) for x in items)
+    tol = 1e-9 * max(1.0, abs(top))
+    return sorted(items, key=lambda x: (score(x) < top - tol, angles(x)[0] < -1e-6, angles(x)[1] < -1e-6,
+                                        -score(x)))
+
+
+@dataclasses.dataclass
+class Settled:
+    """A design on the printed lattice that satisfies every constraint (see settle)."""
+
+    alpha: float      # [deg], a multiple of ANGLE_QUANTUM unless the angle is fixed
+    beta: float       # [deg]
+    values: dict      # metric values there, CLI units
+    margins: dict     # constraint -> (margin, unit, meaning), every one on the feasible side
+    steps: int        # lattice steps from the rounded refined point (0: rounding kept it feasible)
+    status: str       # "optimal", "boundary", "supremum_not_attained" ("infimum_..." with minimize)
+    active: list      # constraints violated by a better neighbouring lattice point
+
+
+def _lattice_ring(p: Problem, alpha: float, beta: float, r: int) -> list:
+    """The lattice points at Chebyshev distance `r` steps from (alpha, beta) [deg], inside the
+    ranges, moving only the free angles."""
+    free_a, free_b = p.alpha[1] - p.alpha[0] > 1e-12, p.beta[1] - p.beta[0] > 1e-12
+    alpha, beta = round(alpha, ANGLE_DECIMALS), round(beta, ANGLE_DECIMALS)  # the lattice point nearest
+    di = range(-r, r + 1) if free_a else (0,)
+    dj = range(-r, r + 1) if free_b else (0,)
+    out = []
+    for i in di:
+        for j in dj:
+            if max(abs(i), abs(j)) != r:
+                continue
+            a = round(alpha + i * ANGLE_QUANTUM, ANGLE_DECIMALS) if free_a else p.alpha[0]
+            b = round(beta + j * ANGLE_QUANTUM, ANGLE_DECIMALS) if free_b else p.beta[0]
+            if p.alpha[0] - 1e-12 <= a <= p.alpha[1] + 1e-12 and p.beta[0] - 1e-12 <= b <= p.beta[1] + 1e-12:
+                out.append((a + 0.0, b + 0.0))  # + 0.0: no negative zero
+    return out
+
+
+def settle(p: Problem, alpha: float, beta: float) -> Settled | None:
+    """The design to report for the refined point (alpha, beta) [deg]: the best design on the
+    lattice of the printed precision (ANGLE_QUANTUM = 0.0001 deg) that satisfies every constraint,
+    searched in rings of growing distance from the rounded point, at most STEP_IN_LIMIT steps
+    (0.001 deg) into the feasible set; None when there is none that close.
+
+    The reported design is then exactly the one printed: re-analysed at the printed angles it
+    satisfies its constraints. Its status is ``optimal`` unless a neighbouring lattice point
+    scores better but violates a constraint - then the optimum presses against that constraint:
+    ``boundary`` for closed constraints, ``supremum_not_attained`` (``infimum_not_attained`` when
+    minimising) when one of them is strict (OPEN_CONSTRAINTS): every feasible design can then be
+    improved by moving closer to the boundary.
+    """
+    cache: dict = {}
+
+    def values_at(a: float, b: float) -> dict:
+        if (a, b) not in cache:
+            cache[(a, b)] = p.evaluate(a, b)
+        return cache[(a, b)]
+
+    for r in range(STEP_IN_LIMIT + 1):
+        ring = [(a, b, values_at(a, b)) for a, b in _lattice_ring(p, alpha, beta, r)]
+        feasible = [x for x in ring if p.feasible(x[2])]
+        for a, b, v in _ranked(feasible, lambda x: p.score(x[2]), lambda x: (x[0], x[1])):
+            margins = constraint_margins(p, a, b, v)
+            if margins_hold(margins):
+                status, active = _boundary_status(p, a, b, v, values_at)
+                return Settled(a, b, v, margins, r, status, active)
+    return None
+
+
+def _boundary_status(p: Problem, alpha: float, beta: float, values: dict,
+                     values_at: Callable[[float, float], dict]) -> tuple:
+    """(status, active constraints) of a settled design: the constraints violated by a neighbouring
+    lattice point whose score is higher (by more than rounding noise, 1e-12 relative)."""
+    score = p.score(values)
+    noise = 1e-12 * max(1.0, abs(score))
+    active: set = set()
+    for a, b in _lattice_ring(p, alpha, beta, 1):
+        v = values_at(a, b)
+        if p.score(v) > score + noise:  # NaN (objective undefined) never compares greater
+            active.update(p.violated(v))
+    names = sorted(_name(c) for c in active)
+    if not names:
+        return "optimal", names
+    if active & OPEN_CONSTRAINTS:
+        return ("infimum" if p.minimize else "supremum") + "_not_attained", names
+    return "boundary", names
+
+
 def solve(p: Problem, *, step: float = 5.0, starts: int = 4, threads: int = 0) -> Result:
     """Coarse sweep, then refinement from the best feasible grid maxima; UserError when nothing is feasible."""
     a, b, grid = coarse_grid(p, step, threads)
@@ -226,25 +358,52 @@ def solve(p: Problem, *, step: float = 5.0, starts: int = 4, threads: int = 0) -
         ra, rb, vals, n = refine(p, float(a[i]), float(b[j]), step)
         total += n
         results.append((p.score(vals), ra, rb, vals))
-    results.sort(key=lambda r: -r[0])
-    top = results[0][0]
-    tol = 1e-9 * max(1.0, abs(top))
-    # Symmetric designs tie: report the one with alpha >= 0 (then beta >= 0) first.
-    results.sort(key=lambda r: (r[0] < top - tol, r[1] < -1e-6, r[2] < -1e-6, -r[0]))
-    best_score, ra, rb, vals = results[0]
-    ties = [(x, y) for s, x, y, _ in results[1:] if abs(s - best_score) <= tol
-            and (abs(x - ra) > 1e-3 or abs(y - rb) > 1e-3)]
+    results = _ranked(results, lambda r: r[0], lambda r: (r[1], r[2]))
+    # The first refined point that has a feasible design on the printed lattice near it.
+    for k, (best_score, ra, rb, vals) in enumerate(results):
+        best = settle(p, ra, rb)
+        if best is not None:
+            break
+    else:
+        raise UserError(f"no design printed to {ANGLE_QUANTUM:g} deg satisfies the constraints "
+                        f"({_constraint_text(p)}) near the optimum found: the feasible set there is thinner "
+                        "than that; narrow --alpha/--beta or relax the constraints")
+    tol = 1e-9 * max(1.0, abs(best_score))
+    ties = []
+    for s, x, y, _ in results[k + 1:]:
+        if abs(s - best_score) <= tol and (abs(x - ra) > 1e-3 or abs(y - rb) > 1e-3):
+            tie = settle(p, x, y)
+            if tie is not None:
+                ties.append((tie.alpha, tie.beta))
     flat = int(np.argmax(np.where(mask, score, -np.inf)))
     ci, cj = np.unravel_index(flat, score.shape)
     infeasible = np.argwhere(~mask)
     dist = None
     if len(infeasible):
-        d = np.hypot(a[infeasible[:, 0]] - ra, b[infeasible[:, 1]] - rb)
+        d = np.hypot(a[infeasible[:, 0]] - best.alpha, b[infeasible[:, 1]] - best.beta)
         dist = float(d.min())
-    return Result(alpha=ra, beta=rb, value=vals[p.objective], values=vals,
+    return Result(alpha=best.alpha, beta=best.beta, value=best.values[p.objective], values=best.values,
                   coarse={"alpha": float(a[ci]), "beta": float(b[cj]), "value": float(grid[p.objective][ci, cj])},
-                  margins=constraint_margins(p, ra, rb, vals), distance_to_infeasible=dist, evaluations=total,
-                  ties=ties, feasible_share=float(mask.mean()))
+                  margins=best.margins, distance_to_infeasible=dist, evaluations=total, ties=ties,
+                  feasible_share=float(mask.mean()), status=best.status, active=best.active,
+                  refined={"alpha": ra, "beta": rb, "value": vals[p.objective],
+                           "distance_deg": math.hypot(ra - best.alpha, rb - best.beta),
+                           "lattice_steps": best.steps})
+
+
+def status_text(res: Result, objective: str, unit: str, minimize: bool = False) -> str:
+    """One line on whether the optimum is attained (Result.status), for people."""
+    if res.status == "optimal":
+        return "status: optimal (no constraint active at the printed precision)"
+    where = ", ".join(res.active)
+    steps = res.refined.get("lattice_steps", 0)
+    inside = (f"this is the best design on the {ANGLE_QUANTUM:g} deg grid"
+              + (f" (stepped {steps * ANGLE_QUANTUM:g} deg into the feasible set)" if steps else ""))
+    if res.status == "boundary":
+        return f"status: on the boundary of {where}, where the optimum lies; {inside}"
+    bound = "infimum <=" if minimize else "supremum >="
+    return (f"status: {res.status.split('_')[0]} not attained - {objective} improves toward the boundary of "
+            f"{where} (a strict condition); {inside}; {bound} {res.refined['value']:.10g} {unit}")
 
 
 def _constraint_text(p: Problem) -> str:
@@ -299,7 +458,13 @@ Examples:
 @click.option("--json", "as_json", is_flag=True, help="Print JSON.")
 def optimize(rotors, platform_file, objective, minimize, requires, min_tilt, alpha, beta, step, arm, kappa, twr,
              mass, cf, umax, threads, as_json):
-    """Find the (alpha, beta) that maximises a metric under constraints."""
+    """Find the (alpha, beta) that maximises a metric under constraints.
+
+    The angles are printed to 0.0001 deg and the design printed satisfies every
+    constraint (stepped up to 0.001 deg into the feasible set if rounding left it);
+    the status line says whether the optimum is interior, on the boundary of a
+    constraint, or a supremum that no feasible design attains (strict constraints
+    such as robust1)."""
     from gtmr_cli.sweep import gtmr_base, resolve_metric
 
     try:
@@ -347,13 +512,15 @@ def optimize(rotors, platform_file, objective, minimize, requires, min_tilt, alp
             "margins": {k: {"value": v, "unit": u, "meaning": m} for k, (v, u, m) in res.margins.items()},
             "distance_to_infeasible_deg": res.distance_to_infeasible, "coarse": res.coarse,
             "equivalent_optima_deg": res.ties, "feasible_share": res.feasible_share,
-            "evaluations": res.evaluations}))
+            "evaluations": res.evaluations, "status": res.status, "active_constraints": res.active,
+            "angle_resolution_deg": ANGLE_QUANTUM, "refined": res.refined}))
         return
     click.echo(f"{'minimum' if minimize else 'maximum'} of {obj} for n = {base['n']}, constraints: {_constraint_text(p)}")
     click.echo(f"  alpha = {res.alpha:.4f} deg, beta = {res.beta:.4f} deg")
     click.echo(f"  {obj} = {res.value:.10g} {unit}   (best grid point {res.coarse['value']:.6g} at "
                f"alpha = {res.coarse['alpha']:g}, beta = {res.coarse['beta']:g}; {res.evaluations} refinement "
                "evaluations)")
+    click.echo("  " + status_text(res, obj, unit, minimize))
     for name, (v, u, meaning) in res.margins.items():
         click.echo(f"  margin {name}: {v:.6g} {u} ({meaning})")
     if res.distance_to_infeasible is not None and (p.requires or p.min_tilt is not None):
