@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import json
 import math
+import os
 import sys
 from pathlib import Path
 from typing import Any
@@ -67,6 +68,18 @@ def _figure_format(path: str, option: str) -> None:
     suffix = Path(path).suffix.lower().lstrip(".")
     if suffix not in ("png", "pdf", "svg", "jpg", "jpeg"):
         raise UserError(f"{option} {path}: unknown image type '.{suffix}'; expected .png, .pdf, .svg or .jpg")
+
+
+def _output_directory(path: str, option: str) -> Path:
+    """Check a directory that a batch writes into before any work: it may be missing (the run
+    creates it, as --plots of gtmr sweep does), but its parent must exist and be writable, and
+    it must not be a file."""
+    d = check_output_target(path, option, directory_ok=True)
+    if d.exists() and not d.is_dir():
+        raise UserError(f"{option} {d}: exists and is not a directory")
+    if d.is_dir() and not os.access(d, os.W_OK):
+        raise UserError(f"{option} {d}: directory is not writable")
+    return d
 
 
 def series_columns(result: gtmr_core.SimulationResult) -> dict:
@@ -506,13 +519,20 @@ def run_batch(path: str, base: dict, overrides: dict, params: dict, out: str | N
               series_dir: str | None, quiet: bool, as_json: bool) -> None:
     if out is not None:
         _table_format(out, "--out")
-    for d, opt in ((plot_dir, "--plot-dir"), (series_dir, "--series-dir")):
-        if d is not None and not Path(d).is_dir():
-            raise UserError(f"{opt} {d}: no such directory")
+    dirs = [_output_directory(d, opt) for d, opt in ((plot_dir, "--plot-dir"), (series_dir, "--series-dir"))
+            if d is not None]
     cases = load_batch(path, base, params, overrides)
     names = [c["name"] for c in cases]
     if len(set(names)) != len(names):
         raise UserError(f"{path}: case names must be unique")
+    # Every case's platform and options before the first run, so a bad case creates nothing.
+    for c in cases:
+        try:
+            build_options(c, build_platform(c))
+        except UserError as e:
+            raise UserError(f"case '{c['name']}': {e.format_message()}") from None
+    for d in dirs:
+        d.mkdir(exist_ok=True)
     rows = []
     bar = None if quiet else click.progressbar(length=len(cases), label="simulating", file=sys.stderr, show_pos=True)
     try:
@@ -616,9 +636,10 @@ Examples:
 @click.option("--plot", type=click.Path(dir_okay=False), default=None,
               help="Figure: 3-D path, positions, angles, inputs (.png, .pdf, .svg).")
 @click.option("--batch", type=click.Path(dir_okay=False), default=None, help="TOML file of cases ([[cases]]).")
-@click.option("--plot-dir", type=click.Path(file_okay=False), default=None, help="Batch: one figure per case here.")
+@click.option("--plot-dir", type=click.Path(file_okay=False), default=None,
+              help="Batch: one figure per case in this directory (created if missing).")
 @click.option("--series-dir", type=click.Path(file_okay=False), default=None,
-              help="Batch: one time-series CSV per case here.")
+              help="Batch: one time-series CSV per case in this directory (created if missing).")
 @click.option("--json", "as_json", is_flag=True, help="Print the summary as JSON (degrees, milliseconds).")
 @click.option("--quiet", "-q", is_flag=True, help="No progress bar.")
 @click.pass_context

@@ -173,3 +173,52 @@ def test_console_script_prints_no_traceback():
                        capture_output=True, text=True, timeout=120, check=False)
     assert r.returncode == 2 and r.stdout == ""
     assert r.stderr.startswith("gtmr: error:") and "Traceback" not in r.stderr
+
+
+TWO_CASES = "[defaults]\nalpha = 33.0\nbeta = 2.0\n[[cases]]\nname = 'tilt'\nphi = -15.0\n[[cases]]\nname = 'move'\n" \
+            "pos = [0.2, 0.0, 0.0]\nmodel = 2\n"
+
+
+def test_batch_creates_the_plot_and_series_directories(capsys, tmp_path, monkeypatch):
+    """--plot-dir and --series-dir are created when missing (as --plots of gtmr sweep), with a
+    trailing slash as in the README, and hold one file per case."""
+    monkeypatch.chdir(tmp_path)
+    Path("cases.toml").write_text(TWO_CASES)
+    code, _, err = gtmr(capsys, "--batch", "cases.toml", "--duration", 0.2, "--out", "rows.csv",
+                        "--plot-dir", "figures/", "--series-dir", "series", "-q")
+    assert code == 0, err
+    assert sorted(p.name for p in Path("figures").iterdir()) == ["move.png", "tilt.png"]
+    assert sorted(p.name for p in Path("series").iterdir()) == ["move.csv", "tilt.csv"]
+    assert all(p.read_bytes().startswith(b"\x89PNG") for p in Path("figures").iterdir())
+    _, header, data = read_csv("series/tilt.csv")
+    assert data.shape[0] == 10 and "phi" in header  # 0.2 s at dt = 0.02 s: one row per control step
+    # An existing directory is used as it is; other files in it stay.
+    Path("figures/notes.txt").write_text("mine")
+    code, _, err = gtmr(capsys, "--batch", "cases.toml", "--duration", 0.2, "--plot-dir", "figures", "-q")
+    assert code == 0, err
+    assert Path("figures/notes.txt").read_text() == "mine"
+
+
+@pytest.mark.parametrize("option", ["--plot-dir", "--series-dir"])
+@pytest.mark.parametrize("target, words", [
+    ("nowhere/figs", "directory nowhere does not exist"),
+    ("afile", "is a file"),
+])
+def test_batch_output_directories_are_checked_before_work(capsys, tmp_path, monkeypatch, option, target, words):
+    monkeypatch.chdir(tmp_path)
+    Path("cases.toml").write_text(TWO_CASES)
+    Path("afile").write_text("keep")
+    before = sorted(str(p) for p in tmp_path.rglob("*"))
+    code, out, err = gtmr(capsys, "--batch", "cases.toml", "--duration", 0.2, "--out", "rows.csv", option, target)
+    assert code == 2 and out == "" and err.count("\n") == 1 and option in err and words in err, err
+    assert sorted(str(p) for p in tmp_path.rglob("*")) == before
+
+
+def test_a_bad_case_fails_before_anything_is_written(capsys, tmp_path, monkeypatch):
+    """The second case is invalid: no directory, figure or table from the first one."""
+    monkeypatch.chdir(tmp_path)
+    Path("cases.toml").write_text(TWO_CASES + "[[cases]]\nname = 'bad'\nfail_rotor = 9\n")
+    code, _, err = gtmr(capsys, "--batch", "cases.toml", "--duration", 0.2, "--out", "rows.csv",
+                        "--plot-dir", "figures", "-q")
+    assert code == 2 and "case 'bad'" in err and "--fail-rotor" in err, err
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["cases.toml"]
