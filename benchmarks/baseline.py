@@ -144,24 +144,28 @@ class Slice:
         U, s, _ = np.linalg.svd(M) if M.size else (np.eye(3), np.zeros(0), None)
         r = int(np.sum(s > RANK_TOL * s[0])) if s.size and s[0] > 0 else 0
         Mr = U[:, :r].T @ M  # r independent rows with the same kernel
-        u0, u1 = [], []
-        for basis in itertools.combinations(range(n), r):
-            B = list(basis)
-            rest = [i for i in range(n) if i not in basis]
-            if r and abs(np.linalg.det(Mr[:, B])) <= 1e-12 * max(1.0, np.abs(Mr).max()) ** r:
-                continue
-            bits = np.array(list(itertools.product((0.0, 1.0), repeat=n - r)), dtype=float).reshape(2 ** (n - r), n - r)
-            # Nonbasic inputs at t (bit 0) or u_max - t (bit 1): bits u_max + t (1 - 2 bits).
-            a0 = np.zeros((len(bits), n))
-            a1 = np.zeros((len(bits), n))
-            a0[:, rest], a1[:, rest] = bits * self.u_max[rest], 1.0 - 2.0 * bits
-            if r:
-                K = np.linalg.solve(Mr[:, B], Mr[:, rest])  # u_B = -K u_N
-                a0[:, B], a1[:, B] = -a0[:, rest] @ K.T, -a1[:, rest] @ K.T
-            u0.append(a0)
-            u1.append(a1)
-        self.u0 = np.vstack(u0) if u0 else np.zeros((0, n))
-        self.u1 = np.vstack(u1) if u1 else np.zeros((0, n))
+        bases = np.array(list(itertools.combinations(range(n), r)), dtype=int).reshape(-1, r)
+        rest = np.array([[i for i in range(n) if i not in b] for b in bases], dtype=int).reshape(len(bases), n - r)
+        bits = np.array(list(itertools.product((0.0, 1.0), repeat=n - r))).reshape(2 ** (n - r), n - r)
+        if r:
+            MB = np.transpose(Mr[:, bases], (1, 0, 2))                  # (bases, r, r)
+            ok = np.abs(np.linalg.det(MB)) > 1e-12 * max(1.0, np.abs(Mr).max()) ** r
+            bases, rest, MB = bases[ok], rest[ok], MB[ok]
+            K = np.linalg.solve(MB, np.transpose(Mr[:, rest], (1, 0, 2)))  # u_B = -K u_N, (bases, r, n - r)
+        nb, npat = len(bases), len(bits)
+        # Nonbasic inputs at t (bit 0) or u_max - t (bit 1): bits u_max + t (1 - 2 bits).
+        uN0 = bits[None] * self.u_max[rest][:, None, :]                  # (bases, patterns, n - r)
+        uN1 = np.broadcast_to(1.0 - 2.0 * bits, uN0.shape)
+        u0 = np.zeros((nb, npat, n))
+        u1 = np.zeros((nb, npat, n))
+        rows = np.arange(nb)[:, None, None]
+        pats = np.arange(npat)[None, :, None]
+        u0[rows, pats, rest[:, None, :]] = uN0
+        u1[rows, pats, rest[:, None, :]] = uN1
+        if r:
+            u0[rows, pats, bases[:, None, :]] = -np.einsum("brk,bpk->bpr", K, uN0)
+            u1[rows, pats, bases[:, None, :]] = -np.einsum("brk,bpk->bpr", K, uN1)
+        self.u0, self.u1 = u0.reshape(-1, n), u1.reshape(-1, n)
         self.slack = 1e-12 * max(1.0, float(self.u_max.max()))  # rounding of the basic solutions
 
     def vertices(self, t: float = 0.0) -> np.ndarray:
@@ -222,6 +226,14 @@ def unique_points(points: np.ndarray, tol: float = 1e-9) -> np.ndarray:
     return pts[first]
 
 
+def extreme_count(verts: np.ndarray, A: np.ndarray, b: np.ndarray, scale: float, tol: float = 1e-9) -> int:
+    """How many of Qhull's hull vertices are extreme points: those where the facet planes
+    through them span the space (Qhull may keep a point inside an edge as a vertex)."""
+    active = np.abs(verts @ A.T - b) <= tol * scale          # (vertices, facets)
+    s = np.linalg.svd(active[:, :, None] * A[None], compute_uv=False)  # singular values of each active set
+    return int(np.sum(s[:, -1] > RANK_TOL * s[:, 0]))
+
+
 def hull_of(points: np.ndarray) -> Hull:
     """Convex hull of (N, 3) points (near-duplicates merged); flat sets are hulled in their
     affine hull (Qhull)."""
@@ -240,7 +252,8 @@ def hull_of(points: np.ndarray) -> Hull:
             dim = 2  # numerically flat after all
         else:
             A, b = h.equations[:, :3], -h.equations[:, 3]
-            return Hull(3, float(h.volume), len(h.vertices), pts[h.vertices], A, b, np.zeros((0, 3)), np.zeros(0),
+            return Hull(3, float(h.volume), extreme_count(pts[h.vertices], A, b, scale), pts[h.vertices], A, b,
+                        np.zeros((0, 3)), np.zeros(0),
                         pts[h.simplices], np.arange(len(h.simplices)))
     basis, normal = Vt[:dim], Vt[dim:]  # in-plane directions, normals of the affine hull
     E, e = normal, normal @ centre
@@ -250,14 +263,16 @@ def hull_of(points: np.ndarray) -> Hull:
         A2, b2 = h2.equations[:, :2], -h2.equations[:, 2]
         A, b = A2 @ basis, b2 + A2 @ basis @ centre
         verts = pts[h2.vertices]
+        count = extreme_count(y[h2.vertices], A2, b2, scale)
     elif dim == 1:
         lo, hi = int(np.argmin(y[:, 0])), int(np.argmax(y[:, 0]))
         A = np.vstack([basis, -basis])
         b = np.array([y[hi, 0], -y[lo, 0]]) + A @ centre
         verts = pts[[lo, hi]]
+        count = 2
     else:
-        A, b, verts = np.zeros((0, 3)), np.zeros(0), pts[:1]
-    return Hull(dim, 0.0, len(verts), verts, A, b, E, e)
+        A, b, verts, count = np.zeros((0, 3)), np.zeros(0), pts[:1], 1
+    return Hull(dim, 0.0, count, verts, A, b, E, e)
 
 
 def hull_volume(points: np.ndarray) -> float:
@@ -453,7 +468,8 @@ def tilt_limits(h: Hull, fh: float, grid: int = 3600) -> dict:
     curve = tilt_curve(h, fh, psi)
     step = 2 * math.pi / grid
     best = float(curve.max())
-    for i in np.argsort(curve)[::-1][:8]:  # refine around the best grid azimuths (Brent, bounded)
+    peaks = np.flatnonzero((curve >= np.roll(curve, 1)) & (curve >= np.roll(curve, -1)))
+    for i in peaks[np.argsort(curve[peaks])[::-1][:8]]:  # refine the best grid peaks (bounded Brent)
         res = optimize.minimize_scalar(lambda x: -float(tilt_curve(h, fh, np.array([x]))[0]),
                                        bounds=(psi[i] - step, psi[i] + step), method="bounded",
                                        options={"xatol": 1e-11})
@@ -580,3 +596,63 @@ def report(af: Airframe, failures: int = 2, failure_details: bool = False, tilt_
         out[f"robust{k}"] = int(bool(cases) and all(c["hoverable"] for c in cases))
     timer.lap("failure cases (robust1, robust2)", t)
     return out
+
+
+# ------------------------------------------------------------------------------------------------
+# Checking gtmr against the baseline
+
+# Tolerances, |gtmr - baseline| <= abs + rel |baseline|: volumes and forces in their units,
+# angles [rad], margins [unit input]; counts and flags must be equal.
+TOLERANCE = {"volume": (1e-9, 1e-8), "force": (1e-9, 1e-9), "angle": (1e-8, 0.0), "margin": (1e-9, 0.0)}
+KIND = {"force_volume": "volume", "moment_volume": "volume", "wrench_volume": "volume", "z0_volume": "volume",
+        "z0_volume_thesis": "volume", "hover_volume": "volume", "cap_volume": "volume", "max_force": "force",
+        "hover_margin": "margin", **dict.fromkeys(("tilt_max", "tilt_omni", "roll_min", "roll_max", "pitch_min",
+                                                  "pitch_max"), "angle")}
+BORDER = 1e-7  # a flag whose deciding number is this close to its threshold may go either way
+
+
+def _differs(name: str, ours: float, ref: float) -> bool:
+    if math.isnan(ours) or math.isnan(ref):
+        return math.isnan(ours) != math.isnan(ref)
+    if name not in KIND:
+        return ours != ref
+    tol_abs, tol_rel = TOLERANCE[KIND[name]]
+    return abs(ours - ref) > tol_abs + tol_rel * abs(ref)
+
+
+def compare(ours: dict, ref: dict, names: tuple[str, ...] = METRIC_ORDER) -> tuple[list[str], list[str]]:
+    """(disagreements, borderline cases) between gtmr's metrics `ours` and the baseline's `ref`.
+
+    Flags decided within BORDER of their threshold (level hover: the LP scale; hoverable,
+    robust: a margin) are listed as borderline instead, and so are the angles that depend on them.
+    """
+    level_border = abs(ref.get("level_scale", 2.0) - 1.0) < BORDER
+    fail_margins = [c["hover_margin"] for c in ref.get("failures", {}).values()]
+    border = {"level_hover": level_border, "hoverable": abs(ref["hover_margin"]) < BORDER,
+              **dict.fromkeys(("tilt_max", "tilt_omni", "roll_min", "roll_max", "pitch_min", "pitch_max"),
+                              level_border),
+              "robust1": any(abs(m) < BORDER for m in fail_margins),
+              "robust2": any(abs(m) < BORDER for m in fail_margins)}
+    bad, near = [], []
+    for name in names:
+        a, b = float(ours[name]), float(ref[name])
+        if _differs(name, a, b):
+            (near if border.get(name) else bad).append(f"{name}: gtmr {a:.12g}, baseline {b:.12g}")
+    return bad, near
+
+
+def compare_failures(cases: list, ref: dict) -> list[str]:
+    """Disagreements between gtmr's FailureCase list and the baseline's failure cases (same keys)."""
+    bad = []
+    for c in cases:
+        r = ref["failures"].get(tuple(c.failed))
+        if r is None:
+            bad.append(f"failure set {c.failed}: missing in the baseline")
+            continue
+        for name, value in r.items():
+            a = float(getattr(c, name))
+            if name == "hoverable" and abs(r["hover_margin"]) < BORDER:
+                continue  # decided within BORDER of the threshold
+            if _differs(name, a, float(value)):
+                bad.append(f"failure set {list(c.failed)} {name}: gtmr {a:.12g}, baseline {float(value):.12g}")
+    return bad

@@ -1,36 +1,58 @@
-"""Speed of the exact static analysis against baselines in the same process.
+"""Speed of gtmr's exact static analysis against full-strength baselines, in one process,
+one thread on each side, after checking that both sides compute the same numbers.
 
-For n = 6 and n = 8 GTMRs over a set of (alpha, beta) configurations, times per
-configuration (medians):
+    python benchmarks/bench_static.py                 # n = 6 and 8, 16 configurations each
+    python benchmarks/bench_static.py --rotors 6 --repeat 3 --configs 4
 
-* Z0 exact (vertices, H-representation, volume): gtmr_core.zero_moment_polytope
-  vs a vectorised numpy vertex enumeration + scipy ConvexHull, and vs pycapacity's
-  iterative_convex_hull_method with the zero-moment equality constraint (+ a scipy
-  hull of its vertices for the volume);
-* the full report (every metric of MODEL.md section 10 and a 1-degree tilt curve)
-  vs a numpy/scipy implementation of the same quantities.
+For n = 6 and n = 8 GTMRs (kappa = 0.01, normalised model, TWR 2) over (alpha, beta)
+configurations it times, per configuration, the median over --repeat calls, and prints
+the median over configurations and the ratio baseline / gtmr:
 
-Targets (2-core machine): Z0 <= 10 us, >= 10x scipy, >= 150x pycapacity; full
-report <= 50 us. Run:  python benchmarks/bench_static.py   (pip install ".[bench]")
+1. Z0 (vertices, H-representation, volume): gtmr_core.zero_moment_polytope against
+   * pycddlib: float double description of {0 <= u <= u_max, M u = 0} (M u = 0 as
+     linearity rows), mapped by F, scipy (Qhull) hull - NOTES.md's fastest scripted path;
+   * numpy: vectorised basic solutions of the slice, then the same hull;
+   * pycapacity: iterative_convex_hull_method with the equality M u = 0 (tol 1e-9), the
+     same hull for the volume;
+   each baseline's near-duplicate vertices merged (degenerate slices repeat them), as the
+   vertex count needs.
+2. The 24 metrics of a sweep point: gtmr_core.analyze(p, metrics=all) against
+   benchmarks/baseline.py's report (every metric at full strength: hover margin at any
+   attitude, robust1/robust2 from the margins of every failure set with F u kept, exact
+   cap volume and tilt).
+3. The full report: the 24 metrics, the 360-azimuth tilt curve and every single and
+   double failure case (ranks, level hover, hoverability and margin, max |f|, Z0 volume,
+   tilt extremes): gtmr_core.analyze(p, failures=2, tilt_samples=360) against the same.
+
+Before any timing, every output is compared (volumes to 1e-8 relative, angles to 1e-8 rad,
+margins to 1e-9, counts and flags exactly); a disagreement stops the run with exit code 1.
 """
 
 from __future__ import annotations
 
-import itertools
+import os
+
+# One thread on each side: numpy's BLAS must not fan out behind the baseline's back.
+for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_var, "1")
+
+import argparse
 import math
 import statistics
+import sys
 import time
+from typing import Callable
 
+import baseline as bl
 import gtmr_core
 import numpy as np
-from scipy.optimize import linprog
-from scipy.spatial import ConvexHull, HalfspaceIntersection
 
-CONFIGS = [(a, b) for a in (15.0, 25.0, 35.0, 45.0) for b in (-20.0, 2.0, 10.0, 30.0)]
+CONFIGS = [(a, b) for a in (15.0, 25.0, 35.0, 45.0) for b in (-20.0, 2.0, 10.0, 30.0)]  # (alpha, beta) [deg]
+KAPPA = 0.01  # drag coefficient [N m per unit input]
 
 
-def median_time(fn, repeats: int) -> float:
-    """Median wall time of fn() [s] over `repeats` calls (after one warm-up)."""
+def median_time(fn: Callable[[], object], repeats: int) -> float:
+    """Median wall time of fn() [s] over `repeats` calls, after one warm-up call."""
     fn()
     times = []
     for _ in range(repeats):
@@ -40,117 +62,155 @@ def median_time(fn, repeats: int) -> float:
     return statistics.median(times)
 
 
-# ---------------------------------------------------------------- numpy/scipy baseline
-
-def matrices(p):
-    return np.asarray(gtmr_core.force_matrix(p)), np.asarray(gtmr_core.moment_matrix(p)), np.asarray(p.u_max)
+# ------------------------------------------------------------------------------------------------
+# Z0 baselines: each returns the hull (volume, vertices, H-representation)
 
 
-def scipy_z0(F: np.ndarray, M: np.ndarray, umax: np.ndarray):
-    """Z0 by vectorised enumeration of basic solutions and a scipy (qhull) hull."""
-    n = F.shape[1]
-    patterns = np.array(list(itertools.product((0.0, 1.0), repeat=n - 3)))
-    pts = []
-    for basis in itertools.combinations(range(n), 3):
-        B = M[:, basis]
-        if abs(np.linalg.det(B)) < 1e-12:
-            continue
-        rest = [i for i in range(n) if i not in basis]
-        uN = patterns * umax[rest]
-        uB = -np.linalg.solve(B, M[:, rest] @ uN.T).T
-        ok = np.all((uB >= -1e-12) & (uB <= umax[list(basis)] + 1e-12), axis=1)
-        pts.append(uB[ok] @ F[:, basis].T + uN[ok] @ F[:, rest].T)
-    hull = ConvexHull(np.vstack(pts))
-    return hull
+def z0_pycddlib(af: bl.Airframe) -> bl.Hull:
+    """pycddlib float vertex enumeration of the slice, F, Qhull."""
+    return bl.hull_of(bl.slice_vertices(af.M, np.zeros(af.n), af.u_max) @ af.F.T)
 
 
-def scipy_report(p) -> dict:
-    """The same metrics with numpy/scipy: hulls, halfspace intersection, LPs, sampled tilt bisection."""
-    F, M, umax = matrices(p)
-    n = F.shape[1]
-    fh = p.hover_force
-    out = {"rank_F": np.linalg.matrix_rank(F), "rank_M": np.linalg.matrix_rank(M),
-           "rank_W": np.linalg.matrix_rank(np.vstack([F, M]))}
-    G = F * umax
-    out["force_volume"] = sum(abs(np.linalg.det(G[:, list(c)])) for c in itertools.combinations(range(n), 3))
-    Mg = M * umax
-    out["moment_volume"] = sum(abs(np.linalg.det(Mg[:, list(c)])) for c in itertools.combinations(range(n), 3))
-    W = np.vstack([F, M]) * umax
-    out["wrench_volume"] = sum(abs(np.linalg.det(W[:, list(c)])) for c in itertools.combinations(range(n), 6))
-    hull = scipy_z0(F, M, umax)
-    out["z0_volume"], out["z0_vertices"] = hull.volume, len(hull.vertices)
-    V = hull.points[hull.vertices]
-    out["max_force"] = np.linalg.norm(V, axis=1).max()
-    A, b = hull.equations[:, :3], -hull.equations[:, 3]
-    out["level_hover"] = bool(np.all(A @ [0, 0, fh] <= b + 1e-12))
-    hs = np.vstack([hull.equations, [0.0, 0.0, -1.0, fh]])
-    c = linprog([0, 0, 0, -1], A_ub=np.column_stack([hs[:, :3], np.linalg.norm(hs[:, :3], axis=1)]), b_ub=-hs[:, 3],
-                bounds=[(None, None)] * 3 + [(0, None)], method="highs")
-    out["hover_volume"] = (ConvexHull(HalfspaceIntersection(hs, c.x[:3]).intersections).volume
-                           if c.status == 0 and c.x[3] > 1e-9 else 0.0)
-    rng = np.random.default_rng(0)  # cap volume by Monte Carlo (no closed form in scipy)
-    lo, hi = V.min(axis=0), V.max(axis=0)
-    x = rng.uniform(lo, hi, size=(20000, 3))
-    inside = np.all(x @ A.T <= b, axis=1) & (np.linalg.norm(x, axis=1) >= fh)
-    out["cap_volume"] = inside.mean() * np.prod(hi - lo)
-    # Tilt curve: bisection on delta per azimuth (1 degree), to 1e-9 rad.
-    psi = np.radians(np.arange(-180.0, 180.0, 1.0))
-    lo_d, hi_d = np.zeros_like(psi), np.full_like(psi, math.pi)
-    if out["level_hover"]:
-        for _ in range(32):
-            mid = 0.5 * (lo_d + hi_d)
-            d = np.stack([np.sin(mid) * np.cos(psi), np.sin(mid) * np.sin(psi), np.cos(mid)], axis=1) * fh
-            ok = np.all(d @ A.T <= b + 1e-12, axis=1)
-            lo_d, hi_d = np.where(ok, mid, lo_d), np.where(ok, hi_d, mid)
-        out["tilt_max"], out["tilt_omni"] = lo_d.max(), lo_d.min()
-    # Hoverability and robustness by LPs: max t with t <= u_i <= u_max - t at the best sampled attitude.
-    def margin(failed):
-        work = [i for i in range(n) if i not in failed]
-        res = linprog(np.r_[np.zeros(n), -1.0],
-                      A_ub=np.vstack([np.c_[-np.eye(n)[work], np.ones(len(work))], np.c_[np.eye(n)[work], np.ones(len(work))]]),
-                      b_ub=np.r_[np.zeros(len(work)), umax[work]], A_eq=np.c_[M, np.zeros(3)], b_eq=np.zeros(3),
-                      bounds=[(0, 0) if i in failed else (None, None) for i in range(n)] + [(None, None)], method="highs")
-        return -res.fun if res.status == 0 else -1.0
-    out["hoverable"] = margin([]) > 0 and out["max_force"] > fh
-    out["robust1"] = all(margin([i]) > 0 for i in range(n))
-    out["robust2"] = all(margin(list(s)) > 0 for s in itertools.combinations(range(n), 2))
-    return out
+def z0_numpy(af: bl.Airframe) -> bl.Hull:
+    """Vectorised basic solutions of the slice, F, Qhull."""
+    return bl.hull_of(bl.Slice(af.M, af.u_max).vertices() @ af.F.T)
 
 
-# ---------------------------------------------------------------- pycapacity
-
-def pycapacity_z0(F: np.ndarray, M: np.ndarray, umax: np.ndarray) -> float:
+def z0_pycapacity(af: bl.Airframe) -> bl.Hull:
+    """pycapacity's iterative convex hull method with the equality M u = 0, then Qhull."""
     from pycapacity.algorithms import iterative_convex_hull_method
 
-    verts, *_ = iterative_convex_hull_method(np.eye(3), F, np.zeros(F.shape[1]), umax, 1e-6, G_eq=M, h_eq=np.zeros(3))
-    return ConvexHull(np.asarray(verts).T).volume
+    verts = iterative_convex_hull_method(np.eye(3), af.F, np.zeros(af.n), af.u_max, 1e-9, G_eq=af.M,
+                                         h_eq=np.zeros(3))[0]
+    return bl.hull_of(np.asarray(verts).T)
 
 
-def main() -> None:
-    all_metrics = list(gtmr_core.METRICS)
-    print(f"{'n':>2}  {'quantity':<34} {'gtmr [us]':>10} {'scipy [us]':>11} {'ratio':>7} {'pycapacity [us]':>16} {'ratio':>7}")
-    for n in (6, 8):
-        platforms = [gtmr_core.make_gtmr(n, math.radians(a), math.radians(b), kappa=0.01) for a, b in CONFIGS]
-        reps = 200 if n == 6 else 40
-        t_z0 = statistics.median(median_time(lambda p=p: gtmr_core.zero_moment_polytope(p), reps) for p in platforms)
-        t_sc = statistics.median(median_time(lambda p=p: scipy_z0(*matrices(p)), max(reps // 20, 3)) for p in platforms)
-        try:
-            t_pc = statistics.median(median_time(lambda p=p: pycapacity_z0(*matrices(p)), 2) for p in platforms[:4])
-        except ImportError:
-            t_pc = float("nan")
-        for p in platforms[:3]:  # same answer
-            assert abs(gtmr_core.zero_moment_polytope(p).volume - scipy_z0(*matrices(p)).volume) < 1e-9
-        print(f"{n:>2}  {'Z0 (vertices, H-rep, volume)':<34} {t_z0 * 1e6:>10.1f} {t_sc * 1e6:>11.1f} {t_sc / t_z0:>7.1f}x"
-              f" {t_pc * 1e6:>16.1f} {t_pc / t_z0:>7.1f}x")
-        t_metrics = statistics.median(median_time(lambda p=p: gtmr_core.analyze(p, metrics=all_metrics), reps // 2)
-                                      for p in platforms)
-        t_full = statistics.median(median_time(lambda p=p: gtmr_core.analyze(p, failures=0, robust2=True, tilt_samples=360,
-                                                                             certify=False), reps // 2) for p in platforms)
-        t_sr = statistics.median(median_time(lambda p=p: scipy_report(p), 2) for p in platforms[:6])
-        print(f"{n:>2}  {'all metrics (sweep evaluation)':<34} {t_metrics * 1e6:>10.1f} {t_sr * 1e6:>11.1f} {t_sr / t_metrics:>7.1f}x")
-        print(f"{n:>2}  {'full report + 1-degree tilt curve':<34} {t_full * 1e6:>10.1f} {t_sr * 1e6:>11.1f} {t_sr / t_full:>7.1f}x")
-    print("targets: Z0 <= 10 us (>= 10x scipy, >= 150x pycapacity); full report with tilt curve <= 50 us")
+def check_z0(configs: list, platforms: list, airframes: list, methods: dict) -> list[str]:
+    """Disagreements in Z0 volume and vertex count between gtmr and each baseline."""
+    bad = []
+    for (a, b), p, af in zip(configs, platforms, airframes):
+        z = gtmr_core.zero_moment_polytope(p)
+        for name, fn in methods.items():
+            h = fn(af)
+            if abs(h.volume - z.volume) > 1e-9 + 1e-8 * z.volume or h.vertices != len(z.vertices):
+                bad.append(f"n={af.n} alpha={a:g} beta={b:g} Z0 {name}: volume {h.volume:.12g} vs gtmr {z.volume:.12g}, "
+                           f"vertices {h.vertices} vs {len(z.vertices)}")
+    return bad
+
+
+# ------------------------------------------------------------------------------------------------
+# Reports
+
+
+def gtmr_metrics(r: gtmr_core.Report) -> dict:
+    return {m: r.metric(m) for m in gtmr_core.METRICS}
+
+
+def check_reports(configs: list, platforms: list, airframes: list) -> tuple[list[str], list[str]]:
+    """(disagreements, borderline cases) of the full report: metrics, tilt curve, failure cases."""
+    bad, near = [], []
+    for (a, b), p, af in zip(configs, platforms, airframes):
+        where = f"n={af.n} alpha={a:g} beta={b:g}"
+        full = gtmr_core.analyze(p, failures=2, tilt_samples=360, certify=False)
+        ref = bl.report(af, failures=2, failure_details=True, tilt_psi=np.asarray(full.tilt_psi))
+        x, y = bl.compare(gtmr_metrics(full), ref)
+        # The sweep evaluation (metrics only) must give the same numbers as the full report.
+        x += [f"metrics-only analyze differs in {m}" for m, v in
+              gtmr_metrics(gtmr_core.analyze(p, metrics=list(gtmr_core.METRICS))).items()
+              if not (v == gtmr_metrics(full)[m] or (math.isnan(v) and math.isnan(gtmr_metrics(full)[m])))]
+        x += bl.compare_failures(full.failures, ref)
+        curve = np.asarray(full.tilt_delta)
+        if len(curve) and not np.allclose(curve, ref["tilt_curve"], rtol=0, atol=1e-8, equal_nan=True):
+            x.append(f"tilt curve: max |difference| {np.nanmax(np.abs(curve - ref['tilt_curve'])):.2e} rad")
+        bad += [f"{where} {s}" for s in x]
+        near += [f"{where} {s}" for s in y]
+    return bad, near
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--rotors", type=int, nargs="+", default=[6, 8], help="rotor counts (default 6 8)")
+    ap.add_argument("--configs", type=int, default=len(CONFIGS), help=f"configurations per rotor count (<= {len(CONFIGS)})")
+    ap.add_argument("--repeat", type=int, default=5, help="timed calls per configuration, median kept (baseline: "
+                                                          "at most this, at least 3 for Z0 and 2 for reports)")
+    args = ap.parse_args()
+    configs = CONFIGS[:max(1, min(args.configs, len(CONFIGS)))]
+    try:
+        import pycapacity  # noqa: F401
+        has_pycapacity = True
+    except ImportError:
+        has_pycapacity = False
+    z0_methods = {"pycddlib": z0_pycddlib, "numpy": z0_numpy}
+    if has_pycapacity:
+        z0_methods["pycapacity"] = z0_pycapacity
+    names = list(gtmr_core.METRICS)
+
+    print(f"gtmr static analysis vs full-strength baselines: 1 thread each, {len(configs)} (alpha, beta) "
+          f"configurations per n, kappa = {KAPPA}, median over configurations of the median of --repeat "
+          f"{args.repeat} calls   [load {os.getloadavg()[0]:.2f}]")
+    rows, notes = [], []
+    for n in args.rotors:
+        platforms = [gtmr_core.make_gtmr(n, math.radians(a), math.radians(b), kappa=KAPPA) for a, b in configs]
+        airframes = [bl.gtmr_airframe(n, math.radians(a), math.radians(b), kappa=KAPPA) for a, b in configs]
+        for p, af in zip(platforms, airframes):  # the baseline builds its own matrices: the same ones
+            assert np.allclose(gtmr_core.force_matrix(p), af.F, atol=1e-14)
+            assert np.allclose(gtmr_core.moment_matrix(p), af.M, atol=1e-14)
+
+        # Outputs first: no ratio is printed for numbers that disagree.
+        bad = check_z0(configs, platforms, airframes, z0_methods)
+        rep_bad, near = check_reports(configs, platforms, airframes)
+        bad += rep_bad
+        if bad:
+            print(f"n = {n}: gtmr and the baseline DISAGREE ({len(bad)}):", *bad[:40], sep="\n  ")
+            return 1
+        print(f"n = {n}: outputs checked on {len(configs)} configurations: Z0 (volume, vertex count) against "
+              f"{', '.join(z0_methods)}; 24 metrics, 360-point tilt curve and {n * (n + 1) // 2} "
+              "failure cases against baseline.py - all agree"
+              + (f"; borderline (either answer right): {'; '.join(near)}" if near else ""))
+
+        reps = args.repeat
+        t_z0 = statistics.median(median_time(lambda p=p: gtmr_core.zero_moment_polytope(p), reps * 40)
+                                 for p in platforms)
+        row = {"n": n, "what": "Z0 (vertices, H-rep, volume)", "gtmr": t_z0}
+        for name, fn in z0_methods.items():
+            row[name] = statistics.median(median_time(lambda af=af, fn=fn: fn(af), max(3, reps))
+                                          for af in airframes)
+        rows.append(row)
+        t_m = statistics.median(median_time(lambda p=p: gtmr_core.analyze(p, metrics=names), reps * 4)
+                                for p in platforms)
+        b_m = statistics.median(median_time(lambda af=af: bl.report(af, failures=2), max(2, reps // 2))
+                                for af in airframes)
+        rows.append({"n": n, "what": "24 metrics (a sweep point)", "gtmr": t_m, "baseline.py": b_m})
+        timer = bl.Timer()
+        for af in airframes:
+            bl.report(af, failures=2, timer=timer)
+        share = sorted(timer.seconds.items(), key=lambda kv: -kv[1])
+        total = sum(timer.seconds.values())
+        notes.append(f"n = {n}: baseline.py's 24 metrics spend " + ", ".join(
+            f"{100 * v / total:.0f}% on {k}" for k, v in share[:4]) + " (the honest cost of full strength)")
+        psi = np.asarray(gtmr_core.analyze(platforms[0], failures=0, tilt_samples=360, metrics=["tilt_max"]).tilt_psi)
+        t_f = statistics.median(median_time(lambda p=p: gtmr_core.analyze(p, failures=2, tilt_samples=360,
+                                                                          certify=False), reps * 4)
+                                for p in platforms)
+        b_f = statistics.median(median_time(lambda af=af, psi=psi: bl.report(af, failures=2, failure_details=True,
+                                                                    tilt_psi=psi), max(2, reps // 2))
+                                for af in airframes)
+        rows.append({"n": n, "what": "full report (+ tilt curve, failure cases)", "gtmr": t_f, "baseline.py": b_f})
+
+    print(f"\n{'n':>2}  {'quantity':<42} {'gtmr':>10}  baseline: time, ratio baseline / gtmr (same outputs)")
+    for r in rows:
+        others = [(k, v) for k, v in r.items() if k not in ("n", "what", "gtmr")]
+        text = "   ".join(f"{k} {fmt(v)} = {v / r['gtmr']:.0f}x" for k, v in others)
+        print(f"{r['n']:>2}  {r['what']:<42} {fmt(r['gtmr']):>10}  {text}")
+    print(*notes, sep="\n")
+    print(f"[load {os.getloadavg()[0]:.2f}]")
+    return 0
+
+
+def fmt(seconds: float) -> str:
+    """A duration in us or ms."""
+    return f"{seconds * 1e6:.1f} us" if seconds < 1e-3 else f"{seconds * 1e3:.2f} ms"
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(main())
