@@ -1,308 +1,193 @@
-"""Speed of `gtmr sweep` against a numpy/scipy baseline, and Dask scaling.
+"""Speed of `gtmr sweep` against a full-strength numpy/scipy baseline with the same number
+of threads, after checking both compute the same numbers; and Dask scaling.
 
-    python benchmarks/bench_sweep.py            # everything (a few minutes on 2 cores)
-    python benchmarks/bench_sweep.py --quick    # smaller baseline sample and Dask grid
+    python benchmarks/bench_sweep.py                 # a few minutes on 2 cores
+    python benchmarks/bench_sweep.py --quick         # smaller sample, 1-degree Dask grid, 1 repeat
+    python benchmarks/bench_sweep.py --sample 200 --repeat 5 --no-dask
 
-Prints, all measured in this one process (ratios, not absolute claims):
+The grid is the README's default sweep (`gtmr sweep --rotors 6`): GTMR n = 6, alpha and beta
+from -90 to 90 deg in 1-deg steps (181 x 181 = 32761 points), every one of the 24 metrics,
+normalised model (l = 1, c_f = u_max = 1, kappa = 0, TWR 2). It prints, all measured in this
+one process, medians over --repeat runs:
 
-1. the full default sweep of the README (`gtmr sweep --rotors 6`: 181 x 181 points,
-   every metric, NetCDF written) - wall time of the engine + file, and of the whole
-   command line in a subprocess (imports, heat maps included);
-2. the same metrics computed by a plain numpy/scipy implementation (below) on a
-   random subsample of the grid, extrapolated to the whole grid, and the ratio;
-3. Dask with 2 local workers against 1 on a grid 4x finer (0.5 deg steps), each
-   worker one process with one C++ thread, clusters started before the clock.
+1. the gtmr sweep engine (gtmr_core.sweep) on the whole grid with 1 and with 2 C++ threads;
+   the default sweep in-process with its NetCDF file, and the command line in a subprocess
+   (start-up and imports included; absolute times, no ratio);
+2. the baseline (benchmarks/baseline.py: every metric from its definition at full strength -
+   hover margin at any attitude, robust1/robust2 from every failure set's margin with
+   F u = force kept, exact cap volume and tilt) on a random sample of --sample grid points,
+   with 1 and with 2 worker processes, extrapolated to the grid; gtmr's own 1-thread time on
+   the same points (gtmr_core.analyze per point);
+3. the check, BEFORE any ratio: the baseline's numbers at the sample points against the
+   sweep's (volumes to 1e-8 relative, angles to 1e-8 rad, margins to 1e-9, counts and flags
+   exactly; flags decided within 1e-7 of their threshold are listed as borderline). Exit
+   code 1 on any disagreement;
+4. the ratios baseline / gtmr: 1 thread vs 1 process and 2 threads vs 2 processes on the
+   whole grid (extrapolated), and 1 vs 1 on the same sample points;
+5. Dask with 2 local workers against 1 on a grid 4x finer (0.5-deg steps), each worker one
+   process with one C++ thread, clusters started before the clock.
 """
 
 from __future__ import annotations
 
-import argparse
-import itertools
-import math
 import os
+
+# One thread per process on the baseline's side: numpy's BLAS must not add threads.
+for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_var, "1")
+
+import argparse
+import math
+import multiprocessing
+import statistics
 import subprocess
 import sys
 import tempfile
 import time
 from pathlib import Path
 
+import baseline as bl
 import gtmr_core
 import numpy as np
-from scipy import linalg
-from scipy.optimize import linprog
-from scipy.spatial import ConvexHull, HalfspaceIntersection, QhullError
 
 from gtmr_cli.grid_io import write_grid
 from gtmr_cli.sweep import gtmr_plan, run_sweep, to_dataset
 
-# ------------------------------------------------------------------------------------------
-# The numpy/scipy baseline: the same metrics the way one would write them without gtmr
-# (SVD ranks, determinant sums, vertex enumeration + Qhull, HiGHS LPs, sampled tilt and
-# Monte Carlo cap volume). Approximations are marked; they only make the baseline cheaper.
+DEG = np.arange(-90.0, 91.0)  # the default grid's alpha and beta values [deg]
+NAMES = list(gtmr_core.METRICS)
 
 
-def gtmr_matrices(n: int, alpha: float, beta: float, arm: float = 1.0, kappa: float = 0.0):
-    """F, M (3 x n) of the GTMR of MODEL.md section 1, c_f = u_max = 1."""
-    def rx(a):
-        c, s = math.cos(a), math.sin(a)
-        return np.array([[1, 0, 0], [0, c, -s], [0, s, c]])
-
-    def ry(a):
-        c, s = math.cos(a), math.sin(a)
-        return np.array([[c, 0, s], [0, 1, 0], [-s, 0, c]])
-
-    def rz(a):
-        c, s = math.cos(a), math.sin(a)
-        return np.array([[c, -s, 0], [s, c, 0], [0, 0, 1]])
-
-    F, M = np.zeros((3, n)), np.zeros((3, n))
-    for i in range(1, n + 1):
-        Rz = rz((i - 1) * 2 * math.pi / n)
-        p = Rz @ np.array([arm, 0, 0])
-        z = Rz @ ry(beta) @ rx((-1) ** i * alpha) @ np.array([0, 0, 1.0])
-        spin = 1 if i % 2 == 1 else -1
-        F[:, i - 1] = z
-        M[:, i - 1] = np.cross(p, z) + spin * kappa * z
-    return F, M
+def load() -> str:
+    return f"[load {os.getloadavg()[0]:.2f}]"
 
 
-def rank(A: np.ndarray) -> int:
-    s = np.linalg.svd(A, compute_uv=False)
-    return int(np.sum(s > 1e-10 * s[0])) if s.size and s[0] > 0 else 0
+def baseline_point(point: tuple[float, float], timer: bl.Timer | None = None) -> dict:
+    """The baseline's metrics at one grid point (alpha, beta) [deg], plus what the check needs."""
+    af = bl.gtmr_airframe(6, math.radians(point[0]), math.radians(point[1]))
+    r = bl.report(af, failures=2, timer=timer)
+    return {**{m: r[m] for m in NAMES}, "level_scale": r["level_scale"],
+            "failures": {s: {"hover_margin": c["hover_margin"]} for s, c in r["failures"].items()}}
 
 
-def det_volume(G: np.ndarray) -> float:
-    d = G.shape[0]
-    if G.shape[1] < d:
-        return 0.0
-    subsets = np.array(list(itertools.combinations(range(G.shape[1]), d)))
-    return float(np.abs(np.linalg.det(np.transpose(G[:, subsets], (1, 0, 2)))).sum())
+def timed_baseline(points: list, processes: int, pool: multiprocessing.pool.Pool,
+                   timer: bl.Timer) -> tuple[float, list]:
+    """(wall time [s], results) of the baseline over the points, in this process (timer: where
+    the time goes) or on the pool's worker processes."""
+    t0 = time.perf_counter()
+    if processes == 1:
+        results = [baseline_point(p, timer) for p in points]
+    else:
+        results = pool.map(baseline_point, points, chunksize=1)  # points differ in cost: small chunks
+    return time.perf_counter() - t0, results
 
 
-def slice_vertices(M: np.ndarray, failed=()) -> np.ndarray:
-    """Vertices of {u in [0,1]^n : M u = 0, u_failed = 0} by enumeration of bases."""
-    n = M.shape[1]
-    work = [i for i in range(n) if i not in failed]
-    r = rank(M[:, work])
-    out = []
-    for free in itertools.combinations(work, r):
-        B = M[:, free]
-        if rank(B) < r:
-            continue
-        fixed = [i for i in work if i not in free]
-        for bits in itertools.product((0.0, 1.0), repeat=len(fixed)):
-            u = np.zeros(n)
-            u[fixed] = bits
-            rhs = -M[:, fixed] @ np.array(bits) if fixed else np.zeros(3)
-            sol, *_ = np.linalg.lstsq(B, rhs, rcond=None)
-            if np.linalg.norm(B @ sol - rhs) > 1e-9:
-                continue
-            u[list(free)] = sol
-            if np.all(u >= -1e-9) and np.all(u <= 1 + 1e-9):
-                out.append(u)
-    return np.array(out) if out else np.zeros((1, n))
+def bench_engine(repeat: int) -> tuple[dict, np.ndarray]:
+    """Median wall time [s] of the engine on the default grid per thread count, and its values."""
+    plan = gtmr_plan(6)
+    grid = plan.grid()
+    times, values = {}, {}
+    for threads in (1, 2):
+        runs = []
+        for _ in range(repeat):
+            t0 = time.perf_counter()
+            values[threads] = gtmr_core.sweep(grid, plan.metrics, threads=threads)
+            runs.append(time.perf_counter() - t0)
+        times[threads] = statistics.median(runs)
+        print(f"gtmr sweep engine, 181 x 181, {len(plan.metrics)} metrics, {threads} C++ thread{'s' * (threads > 1)}: "
+              f"{times[threads]:.2f} s median of {repeat} ({plan.size / times[threads]:.0f} points/s)   {load()}")
+    if not np.array_equal(values[1], values[2], equal_nan=True):
+        raise SystemExit("the sweep with 1 and 2 threads gives different numbers")
+    return times, values[2]
 
 
-def hull(points: np.ndarray):
-    try:
-        return ConvexHull(points)
-    except (QhullError, ValueError):
-        return None
-
-
-def hover_lp(F, M, force, failed=()) -> float:
-    """max t: M u = 0, F u = force, t <= u_i <= 1 - t (failed rotors 0); -inf when infeasible."""
-    n = F.shape[1]
-    c = np.zeros(n + 1)
-    c[-1] = -1.0
-    A_eq = np.hstack([np.vstack([M, F]), np.zeros((6, 1))])
-    b_eq = np.concatenate([np.zeros(3), force])
-    A_ub, b_ub = [], []
-    for i in range(n):
-        if i in failed:
-            continue
-        row = np.zeros(n + 1)
-        row[i], row[-1] = -1, 1
-        A_ub.append(row)
-        b_ub.append(0.0)
-        row = np.zeros(n + 1)
-        row[i], row[-1] = 1, 1
-        A_ub.append(row)
-        b_ub.append(1.0)
-    bounds = [(0, 0) if i in failed else (None, None) for i in range(n)] + [(-1, 1)]
-    res = linprog(c, A_ub=np.array(A_ub), b_ub=b_ub, A_eq=A_eq, b_eq=b_eq, bounds=bounds, method="highs")
-    return -res.fun if res.status == 0 else -math.inf
-
-
-def clipped_volume(h, fh: float) -> float:
-    """vol(hull with f_z >= fh) by half-space intersection."""
-    if h is None or h.points[h.vertices][:, 2].max() <= fh + 1e-12:
-        return 0.0
-    halfspaces = np.vstack([h.equations, [0, 0, -1, fh]])
-    # Chebyshev centre as the interior point.
-    A, b = halfspaces[:, :3], -halfspaces[:, 3]
-    norm = np.linalg.norm(A, axis=1)
-    res = linprog([0, 0, 0, -1], A_ub=np.column_stack([A, norm]), b_ub=b, bounds=[(None, None)] * 3 + [(0, None)],
-                  method="highs")
-    if res.status != 0 or res.x[3] < 1e-12:
-        return 0.0
-    try:
-        return float(ConvexHull(HalfspaceIntersection(halfspaces, res.x[:3]).intersections).volume)
-    except QhullError:
-        return 0.0
-
-
-def tilt_sampled(h, fh: float, azimuths: int = 72, steps: int = 30):
-    """tilt_max, tilt_omni, roll/pitch ranges by bisection on delta per sampled azimuth (approximate)."""
-    if h is None:
-        return (math.nan,) * 6
-    A, b = h.equations[:, :3], -h.equations[:, 3]
-
-    def inside(f):
-        return np.all(A @ f <= b + 1e-9)
-
-    if not inside(np.array([0, 0, fh])):
-        return (math.nan,) * 6
-
-    def limit(psi):
-        lo, hi = 0.0, math.pi
-        for _ in range(steps):
-            mid = (lo + hi) / 2
-            d = np.array([math.sin(mid) * math.cos(psi), math.sin(mid) * math.sin(psi), math.cos(mid)])
-            lo, hi = (mid, hi) if inside(fh * d) else (lo, mid)
-        return lo
-
-    curve = np.array([limit(p) for p in np.linspace(-math.pi, math.pi, azimuths, endpoint=False)])
-    return (curve.max(), curve.min(), -limit(-math.pi / 2), limit(math.pi / 2), -limit(0.0), limit(math.pi))
-
-
-def cap_volume_mc(h, fh: float, samples: int = 20000, seed: int = 1) -> float:
-    """vol(hull outside the f_h ball), Monte Carlo (approximate)."""
-    if h is None:
-        return 0.0
-    pts = h.points[h.vertices]
-    lo, hi = pts.min(axis=0), pts.max(axis=0)
-    x = np.random.default_rng(seed).uniform(lo, hi, size=(samples, 3))
-    inside = np.all(x @ h.equations[:, :3].T + h.equations[:, 3] <= 1e-12, axis=1)
-    outside_ball = np.linalg.norm(x, axis=1) > fh
-    return float(np.prod(hi - lo) * np.mean(inside & outside_ball))
-
-
-def rref_kernel(M: np.ndarray) -> np.ndarray:
-    """Kernel basis in echelon form (first rows the identity), as SageMath returns it."""
-    K = linalg.null_space(M)
-    k = K.shape[1]
-    top = K[:k, :]
-    if abs(np.linalg.det(top)) < 1e-12:
-        return K
-    return K @ np.linalg.inv(top)
-
-
-def thesis_z0_volume(F: np.ndarray, M: np.ndarray) -> float:
-    B = rref_kernel(M)
-    B = B - B.min(axis=0)
-    B = B / B.max(axis=0)
-    sums = []
-    for bits in itertools.product((0, 1), repeat=B.shape[1]):
-        w = B @ np.array(bits, dtype=float)
-        if w.max() > 1:
-            w = w / w.max()
-        sums.append(F @ w)
-    h = hull(np.array(sums))
-    return h.volume if h is not None else 0.0
-
-
-def baseline_point(n: int, alpha: float, beta: float, twr: float = 2.0) -> dict:
-    """Every metric of MODEL.md section 10 at one GTMR configuration, numpy/scipy only."""
-    F, M = gtmr_matrices(n, alpha, beta)
-    W = np.vstack([F, M])
-    fh = n / twr
-    out = {"rank_F": rank(F), "rank_M": rank(M), "rank_W": rank(W)}
-    out["fully_actuated"] = out["rank_W"] == 6
-    out["force_volume"] = det_volume(F)
-    out["moment_volume"] = det_volume(M)
-    out["wrench_volume"] = det_volume(W)
-    V = slice_vertices(M)
-    h = hull(V @ F.T)
-    out["z0_volume"] = h.volume if h is not None else 0.0
-    out["z0_vertices"] = len(h.vertices) if h is not None else len(V)
-    out["z0_volume_thesis"] = thesis_z0_volume(F, M)
-    out["max_force"] = float(np.linalg.norm(V @ F.T, axis=1).max())
-    out["level_hover"] = hover_lp(F, M, np.array([0, 0, fh])) > -1e-9
-    margin = hover_lp(F, M, np.array([0, 0, fh]))  # at level attitude only (approximate)
-    out["hover_margin"] = margin
-    out["hoverable"] = margin > 1e-9 and out["rank_M"] == 3
-    out["hover_volume"] = clipped_volume(h, fh)
-    out["cap_volume"] = cap_volume_mc(h, fh)
-    keys = ("tilt_max", "tilt_omni", "roll_min", "roll_max", "pitch_min", "pitch_max")
-    out.update(zip(keys, tilt_sampled(h, fh)))
-    for k, name in ((1, "robust1"), (2, "robust2")):
-        out[name] = all(hover_lp(F, M, np.array([0, 0, fh]), failed=s) > 1e-9
-                        for s in itertools.combinations(range(n), k))
-    return out
-
-
-# ------------------------------------------------------------------------------------------
-
-
-def bench_default(tmp: Path) -> float:
+def bench_default(tmp: Path, repeat: int) -> None:
+    """The default sweep in-process with its NetCDF file (what `gtmr sweep --no-plots` does after start-up)."""
     import xarray  # noqa: F401 - imported before the clock: the command line imports it while the engine runs
 
     plan = gtmr_plan(6)
-    t0 = time.perf_counter()
-    run = run_sweep(plan)
-    ds = to_dataset(plan, run.values)
-    write_grid(ds, tmp / "default.nc")
-    wall = time.perf_counter() - t0
-    print(f"default sweep in-process, 181 x 181, {len(plan.metrics)} metrics, NetCDF written: {wall:.2f} s wall "
-          f"(engine {run.seconds:.2f} s, {plan.size / run.seconds:.0f} points/s)")
-    return wall
+    runs = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        run = run_sweep(plan)
+        write_grid(to_dataset(plan, run.values), tmp / "default.nc")
+        runs.append(time.perf_counter() - t0)
+    print(f"default sweep in-process (all cores), NetCDF written: {statistics.median(runs):.2f} s median of {repeat}")
 
 
 def bench_cli(tmp: Path) -> None:
+    """The whole command in a subprocess, without and with the heat maps (absolute wall times)."""
     for extra, what in ((["--no-plots"], "NetCDF only"), ([], "NetCDF and heat maps")):
         t0 = time.perf_counter()
-        subprocess.run([sys.executable, "-m", "gtmr_cli", "sweep", "--rotors", "6", "-q", *extra], cwd=tmp,
-                       check=True)
+        subprocess.run([sys.executable, "-m", "gtmr_cli", "sweep", "--rotors", "6", "-q", *extra], cwd=tmp, check=True)
         wall = time.perf_counter() - t0
         maps = len(list((tmp / "gtmr_sweep_n6_plots").glob("*.png")))
         print(f"`gtmr sweep --rotors 6 {' '.join(extra)}` as a command ({what}"
-              + (f", {maps} maps" if not extra else "") + f", Python start-up and imports included): "
-              f"{wall:.2f} s wall" + ("   target <= 3 s" if extra else "")
-              + f"   [load {os.getloadavg()[0]:.2f}]")
+              + (f", {maps} maps" if not extra else "") + f", start-up and imports included): {wall:.2f} s   {load()}")
 
 
-def bench_baseline(sample: int, engine_wall: float) -> None:
-    deg = np.arange(-90.0, 91.0)
+def bench_baseline(sample: int, repeat: int, engine: dict, values: np.ndarray) -> None:
+    """Baseline on a random sample with 1 and 2 processes; check against the sweep; ratios."""
     rng = np.random.default_rng(0)
-    pts = rng.choice(deg, size=(sample, 2))
-    t0 = time.perf_counter()
-    results = [baseline_point(6, math.radians(a), math.radians(b)) for a, b in pts]
-    per_point = (time.perf_counter() - t0) / sample
-    total = per_point * 181 * 181
-    # The core on the very same points, one thread, for a per-point comparison.
-    names = list(gtmr_core.METRICS)
-    t0 = time.perf_counter()
-    ours = []
-    for a, b in pts:
-        r = gtmr_core.analyze(gtmr_core.make_gtmr(6, math.radians(a), math.radians(b)), metrics=names, failures=0,
-                              tilt_samples=0, certify=False)
-        ours.append([r.metric(m) for m in names])
-    engine_point = (time.perf_counter() - t0) / sample
-    ours = np.array(ours)
-    print(f"numpy/scipy baseline: {1e3 * per_point:.1f} ms per point on {sample} random points, "
-          f"extrapolated to 181 x 181: {total:.0f} s ({total / 60:.1f} min)")
-    print(f"  ratio baseline / gtmr sweep (wall, default sweep): {total / engine_wall:.0f}x;  per point, "
-          f"one thread each: {per_point / engine_point:.0f}x")
-    for name in ("force_volume", "z0_volume", "hover_volume", "tilt_omni"):
-        mine = ours[:, names.index(name)]
-        theirs = np.array([r[name] for r in results], dtype=float)
-        ok = np.isfinite(mine) & np.isfinite(theirs)
-        err = np.max(np.abs(mine[ok] - theirs[ok])) if ok.any() else float("nan")
-        print(f"  check {name:<13} max |gtmr - baseline| = {err:.2e} over {ok.sum()} points")
+    flat = rng.choice(len(DEG) ** 2, size=sample, replace=False)
+    points = [(float(DEG[i // len(DEG)]), float(DEG[i % len(DEG)])) for i in flat]  # row-major: alpha, beta
+
+    walls: dict = {1: [], 2: []}
+    timer = bl.Timer()
+    ctx = multiprocessing.get_context("fork")
+    with ctx.Pool(2) as pool:
+        pool.map(baseline_point, points[:2])  # workers started and warmed up before the clock
+        results = None
+        for _ in range(repeat):
+            for procs in (1, 2):
+                wall, res = timed_baseline(points, procs, pool, timer)
+                walls[procs].append(wall)
+                results = results or res
+
+    # The check, before any ratio: the baseline against the sweep's own numbers at the same points.
+    bad, near = [], []
+    for (a, b), i, ref in zip(points, flat, results):
+        ours = dict(zip(NAMES, values[i]))
+        x, y = bl.compare(ours, ref)
+        bad += [f"alpha={a:g} beta={b:g} {s}" for s in x]
+        near += [f"alpha={a:g} beta={b:g} {s}" for s in y]
+    if bad:
+        print(f"gtmr and the baseline DISAGREE at {len(bad)} values:", *bad[:40], sep="\n  ")
+        raise SystemExit(1)
+    print(f"outputs checked: all 24 metrics at the {sample} sample points agree with the sweep"
+          + (f" (borderline, either answer right: {'; '.join(near)})" if near else ""))
+
+    # gtmr on the same points, one thread (analyze = the sweep's per-point evaluation).
+    platforms = [gtmr_core.make_gtmr(6, math.radians(a), math.radians(b)) for a, b in points]
+    gruns = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        for p in platforms:
+            gtmr_core.analyze(p, metrics=NAMES)
+        gruns.append(time.perf_counter() - t0)
+    g_point = statistics.median(gruns) / sample
+
+    size = len(DEG) ** 2
+    print(f"baseline (benchmarks/baseline.py, full strength) on {sample} random grid points, median of {repeat}:")
+    for procs in (1, 2):
+        per = statistics.median(walls[procs]) / sample
+        print(f"  {procs} process{'es' * (procs > 1)}: {1e3 * per:.2f} ms per point, extrapolated to 181 x 181: "
+              f"{per * size:.0f} s ({per * size / 60:.1f} min)")
+    print(f"gtmr on the same points, 1 thread (analyze per point): {1e6 * g_point:.0f} us per point")
+    print("Ratios baseline / gtmr (same metrics, same definitions, outputs checked):")
+    for t in (1, 2):
+        per = statistics.median(walls[t]) / sample
+        print(f"  default 181 x 181 sweep, {t} thread{'s' * (t > 1)} vs {t} process{'es' * (t > 1)}: "
+              f"{per * size / engine[t]:.0f}x   (gtmr {engine[t]:.2f} s, baseline {per * size:.0f} s extrapolated)")
+    per1 = statistics.median(walls[1]) / sample
+    print(f"  same {sample} points, 1 thread vs 1 process: {per1 / g_point:.0f}x")
+    total = sum(timer.seconds.values())
+    share = sorted(timer.seconds.items(), key=lambda kv: -kv[1])
+    print("  the baseline's time goes to " + ", ".join(f"{k} {100 * v / total:.0f}%" for k, v in share[:4])
+          + " (the honest cost of computing them at full strength)")
 
 
-def bench_dask(step: float) -> None:
+def bench_dask(step: float, repeat: int) -> None:
+    """Dask with 2 local workers against 1, one C++ thread per worker."""
     import logging
 
     from distributed import LocalCluster
@@ -313,28 +198,37 @@ def bench_dask(step: float) -> None:
     for workers in (1, 2):
         with LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None,
                           silence_logs=logging.ERROR) as cluster:
-            t0 = time.perf_counter()
-            run = run_sweep(plan, scheduler=cluster.scheduler_address, threads=1)
-            times[workers] = time.perf_counter() - t0
-            print(f"Dask, {workers} worker{'s' if workers > 1 else ''}, {len(deg)} x {len(deg)} "
-                  f"({run.chunks} chunks): {times[workers]:.1f} s   [load {os.getloadavg()[0]:.2f}]")
-    print(f"  scaling 2 vs 1 workers: {times[1] / times[2]:.2f}x   target >= 1.7x")
+            runs = []
+            for _ in range(repeat):
+                t0 = time.perf_counter()
+                run = run_sweep(plan, scheduler=cluster.scheduler_address, threads=1)
+                runs.append(time.perf_counter() - t0)
+            times[workers] = statistics.median(runs)
+            print(f"Dask, {workers} worker{'s' * (workers > 1)}, {len(deg)} x {len(deg)} ({run.chunks} chunks): "
+                  f"{times[workers]:.1f} s median of {repeat}   {load()}")
+    print(f"  scaling 2 vs 1 workers: {times[1] / times[2]:.2f}x")
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--quick", action="store_true", help="baseline on 20 points, Dask on the 1-deg grid")
-    ap.add_argument("--no-dask", action="store_true")
+    ap.add_argument("--quick", action="store_true", help="sample 30, repeat 1, Dask on the 1-deg grid, no CLI runs")
+    ap.add_argument("--sample", type=int, default=100, help="baseline sample points (default 100)")
+    ap.add_argument("--repeat", type=int, default=3, help="runs per timing, median kept (default 3)")
+    ap.add_argument("--dask-repeat", type=int, default=1, help="runs per Dask timing (default 1)")
+    ap.add_argument("--no-dask", action="store_true", help="skip the Dask scaling")
+    ap.add_argument("--no-cli", action="store_true", help="skip the command-line and NetCDF timings")
     args = ap.parse_args()
+    sample, repeat = (30, 1) if args.quick else (args.sample, args.repeat)
     cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
-    print(f"gtmr sweep benchmark, {cores} cores, load average {os.getloadavg()[0]:.2f}")
-    with tempfile.TemporaryDirectory() as d:
-        tmp = Path(d)
-        wall = bench_default(tmp)
-        bench_cli(tmp)
-        bench_baseline(20 if args.quick else 100, wall)
+    print(f"gtmr sweep benchmark, {cores} cores   {load()}")
+    engine, values = bench_engine(repeat)
+    if not (args.quick or args.no_cli):
+        with tempfile.TemporaryDirectory() as d:
+            bench_default(Path(d), repeat)
+            bench_cli(Path(d))
+    bench_baseline(sample, repeat, engine, values)
     if not args.no_dask:
-        bench_dask(1.0 if args.quick else 0.5)
+        bench_dask(1.0 if args.quick else 0.5, args.dask_repeat)
 
 
 if __name__ == "__main__":
