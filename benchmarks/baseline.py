@@ -10,21 +10,26 @@ How each metric is computed (f_h the hover force [N], U the input box):
 
 * ranks: singular values above 1e-10 times the largest (gtmr's RANK_TOLERANCE);
 * zonotope volumes: sum of |det| over d-subsets of the generators;
-* Z0: vertices of the slice {u in U : M u = 0} by pycddlib (float double
-  description, M u = 0 as linearity rows), mapped by F, then a scipy (Qhull) hull:
-  volume, vertex count, H-representation; flat sets are handled in their affine hull;
+* Z0: vertices of the slice {u in U : M u = 0} as basic solutions (below), mapped by F,
+  near-duplicates merged, then a scipy (Qhull) hull: volume, H-representation and the
+  vertex count (hull vertices where the facet normals through them span R^3); flat sets
+  in their affine hull. pycddlib's float double description (slice_vertices) is faster
+  at one slice but only accurate to about 1e-9; bench_static times it separately;
 * level hover: the HiGHS LP max s with F u = s f_h e3, M u = 0, u in U (level iff s >= 1);
 * hover margin: the largest t such that some u with t <= u_i <= u_max,i - t,
   M u = 0 has |F u| = f_h at SOME attitude. The shrunk slice S_t only gets smaller
   as t grows and F S_t is convex and connected, so t is feasible iff
-  min |F u| <= f_h <= max |F u| over S_t; bisection on t (to 1e-12), each step a
-  pycddlib vertex enumeration of S_t (the max) and, only where every vertex is
-  beyond f_h, an SLSQP nearest-point problem (the min). Range [-max u_max, min u_max / 2]
-  (negative: how far the bounds would have to widen), as gtmr reports it;
+  min |F u| <= f_h <= max |F u| over S_t: bisection on t (to 1e-13) over
+  [-max u_max, min u_max / 2] (negative: how far the bounds would have to widen, as gtmr
+  reports it). Each step takes the vertices of S_t as basic solutions - rank M inputs
+  solve M u = 0, the others sit at a bound; affine in t, so factorised once, which over
+  many t beats pycddlib (whose float arithmetic also gave up on some shrunk slices) -
+  for the max, and only where every vertex is beyond f_h an SLSQP nearest point for the min;
 * hoverable: rank M = 3 and margin > 1e-10 max u_max; robust1/robust2: hoverable
   with every failure set of that size removed (the failed rotors' columns dropped,
   F u = force kept: the full margin above, per failure set);
-* hover volume: pycddlib's vertices of Z0's H-representation plus f_z >= f_h, Qhull volume;
+* hover volume: Qhull volume of Z0's vertices with f_z >= f_h and the points where its
+  boundary edges cross f_z = f_h;
 * cap volume: vol Z0 - vol(Z0 inside the ball of radius f_h); the ball part as a sum
   of cones from the origin over Z0's triangulated facets, each facet's integral of
   min(1, f_h/|x|)^3 reduced to its edges (in polar coordinates about the foot of
@@ -34,7 +39,7 @@ How each metric is computed (f_h the hover force [N], U the input box):
   f_h (a.c sin delta + a_z cos delta) <= b, c = [cos psi, sin psi, 0]; delta_max(psi) is
   the first delta >= 0 where some facet fails (closed form per facet, pi if none).
   tilt_max: max over a 3600-azimuth grid refined by bounded Brent (to 1e-11 rad) around
-  the best grid points; tilt_omni: the angular distance from e3 to the nearest
+  the best grid peaks; tilt_omni: the angular distance from e3 to the nearest
   spherical cap {|f| = f_h, a.f > b}; roll and pitch: delta_max at psi = +-90, 0, 180 deg;
 * thesis Z0 volume: the echelon kernel basis (own row reduction), shifted and
   scaled as MODEL.md section 3 says, hull of the subset sums.
@@ -187,6 +192,13 @@ def slice_vertices(M: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
     if gen.size == 0:
         return np.zeros((0, n))
     return gen[gen[:, 0] > 0.5, 1:]  # bounded slice: vertices only (rows starting with 1)
+
+
+def slice_forces(af: Airframe) -> np.ndarray:
+    """(V, 3) forces F u at the vertices of {0 <= u <= u_max, M u = 0}, from the basic solutions
+    (pycddlib's float path is 3x faster but only good to about 1e-9, and raised "numerical
+    inconsistency" on some shrunk slices)."""
+    return Slice(af.M, af.u_max).vertices() @ af.F.T
 
 
 @dataclass
@@ -532,7 +544,7 @@ def failure_case(af: Airframe, failed: tuple[int, ...], details: bool = False) -
     ok, margin, rank_m = hoverable(w)
     out = {"hoverable": int(ok), "hover_margin": margin, "rank_M": rank_m}
     if details:
-        P = Slice(w.M, w.u_max).vertices() @ w.F.T
+        P = slice_forces(w)
         z0 = hull_of(P)
         out.update(rank_F=numerical_rank(w.F), rank_W=numerical_rank(np.vstack([w.F, w.M])), z0_volume=z0.volume,
                    max_force=float(np.linalg.norm(P, axis=1).max()), level_hover=int(level_scale(w) >= 1.0 - 1e-9))
@@ -560,7 +572,7 @@ def report(af: Airframe, failures: int = 2, failure_details: bool = False, tilt_
     out["moment_volume"] = zonotope_volume(M * af.u_max)
     out["wrench_volume"] = zonotope_volume(W * af.u_max)
     t = timer.lap("ranks, zonotopes", t)
-    P = Slice(M, af.u_max).vertices() @ F.T
+    P = slice_forces(af)
     z0 = hull_of(P)
     out["z0_volume"], out["z0_vertices"] = z0.volume, z0.vertices
     out["max_force"] = float(np.linalg.norm(P, axis=1).max())
