@@ -235,13 +235,17 @@ def main() -> int:
 
     print("NMPC: GTMR n = 6, alpha 33 deg, beta 2 deg, Model 1, N = 20, dt = 0.02 s, level hover -> phi = -15 deg, "
           f"{args.duration:g} s closed loop; 1 thread each   [load {os.getloadavg()[0]:.2f}]")
-    rti = [gtmr_loop(p, args.duration, 1) for _ in range(args.repeat)]
-    sqp = [gtmr_loop(p, args.duration, args.sqp_iterations) for _ in range(args.repeat)]
-    steps = len(rti[0].times)
     s0 = gtmr_core.NmpcSolver(p, nmpc_options())
     s0.set_reference([0.0, 0.0, 0.0], ETA_REF)
     ocp = IpoptNmpc(p, nmpc_options(), np.asarray(s0.hover_input()))
-    ipo = [ipopt_loop(p, steps, ocp) for _ in range(args.ipopt_repeat)]
+    rti, sqp, ipo = [], [], []
+    for k in range(max(args.repeat, args.ipopt_repeat)):  # interleaved: a busy spell hits every side
+        if k < args.repeat:
+            rti.append(gtmr_loop(p, args.duration, 1))
+            sqp.append(gtmr_loop(p, args.duration, args.sqp_iterations))
+        if k < args.ipopt_repeat:
+            ipo.append(ipopt_loop(p, len(rti[0].times), ocp))
+    steps = len(rti[0].times)
 
     # Checks first: the same problem, the same flight.
     picks = rti[0].states[np.linspace(0, steps - 1, 8).astype(int)]

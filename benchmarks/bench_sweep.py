@@ -85,14 +85,15 @@ def bench_engine(repeat: int) -> tuple[dict, np.ndarray]:
     """Median wall time [s] of the engine on the default grid per thread count, and its values."""
     plan = gtmr_plan(6)
     grid = plan.grid()
-    times, values = {}, {}
-    for threads in (1, 2):
-        runs = []
-        for _ in range(repeat):
+    runs: dict = {1: [], 2: []}
+    values = {}
+    for _ in range(repeat):  # interleaved, so that a busy spell on the machine hits both
+        for threads in (1, 2):
             t0 = time.perf_counter()
             values[threads] = gtmr_core.sweep(grid, plan.metrics, threads=threads)
-            runs.append(time.perf_counter() - t0)
-        times[threads] = statistics.median(runs)
+            runs[threads].append(time.perf_counter() - t0)
+    times = {t: statistics.median(r) for t, r in runs.items()}
+    for threads in (1, 2):
         print(f"gtmr sweep engine, 181 x 181, {len(plan.metrics)} metrics, {threads} C++ thread{'s' * (threads > 1)}: "
               f"{times[threads]:.2f} s median of {repeat} ({plan.size / times[threads]:.0f} points/s)   {load()}")
     if not np.array_equal(values[1], values[2], equal_nan=True):
@@ -211,10 +212,11 @@ def bench_dask(step: float, repeat: int) -> None:
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--quick", action="store_true", help="sample 30, repeat 1, Dask on the 1-deg grid, no CLI runs")
+    ap.add_argument("--quick", action="store_true",
+                    help="sample 30, repeat 1, Dask on the 1-deg grid once, no CLI runs")
     ap.add_argument("--sample", type=int, default=100, help="baseline sample points (default 100)")
     ap.add_argument("--repeat", type=int, default=3, help="runs per timing, median kept (default 3)")
-    ap.add_argument("--dask-repeat", type=int, default=1, help="runs per Dask timing (default 1)")
+    ap.add_argument("--dask-repeat", type=int, default=3, help="runs per Dask timing, median kept (default 3)")
     ap.add_argument("--no-dask", action="store_true", help="skip the Dask scaling")
     ap.add_argument("--no-cli", action="store_true", help="skip the command-line and NetCDF timings")
     args = ap.parse_args()
@@ -228,7 +230,7 @@ def main() -> None:
             bench_cli(Path(d))
     bench_baseline(sample, repeat, engine, values)
     if not args.no_dask:
-        bench_dask(1.0 if args.quick else 0.5, args.dask_repeat)
+        bench_dask(1.0 if args.quick else 0.5, 1 if args.quick else args.dask_repeat)
 
 
 if __name__ == "__main__":
