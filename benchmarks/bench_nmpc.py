@@ -20,9 +20,9 @@ simulate records it, IPOPT's nlpsol call), over every step of --duration:
   warm-started from the shifted previous solution and multipliers).
 
 Checks before any ratio (exit code 1 if one fails): the same problem - at 8 states along the
-flight, gtmr's SQP and IPOPT run to convergence (HPIPM and IPOPT tolerance 1e-10) return the
-same first input (<= 1e-6 u_max) and predicted inputs (<= 1e-5 u_max); the timed runs use the
-default tolerances (1e-6 both);
+flight, gtmr's SQP and IPOPT run to convergence (HPIPM's robust mode at tolerance 1e-10,
+IPOPT at 1e-12) return the same predicted inputs over the whole horizon (<= 1e-6 u_max); the
+timed runs use the default settings (tolerance 1e-6 both, HPIPM's speed_abs mode);
 the closed loops fly the same flight (gtmr SQP vs IPOPT within 0.01 deg and 0.1 mm at every
 step; RTI vs IPOPT within 0.1 deg and 5 mm - RTI takes one iteration per step, by design) and
 all reach the reference.
@@ -199,12 +199,13 @@ def ipopt_loop(p: gtmr_core.Platform, steps: int, ocp: IpoptNmpc) -> Loop:
 
 
 def check_same_ocp(p: gtmr_core.Platform, u_hover: np.ndarray, states: np.ndarray) -> tuple[float, float]:
-    """Largest differences [unit input] between gtmr's SQP and IPOPT, both run to convergence at
-    tolerance 1e-10 (HPIPM and IPOPT) from cold starts at states along the flight: (first input,
-    any predicted input)."""
+    """Largest differences [unit input] between gtmr's SQP and IPOPT, both run to convergence
+    (HPIPM robust mode at 1e-10, IPOPT at 1e-12) from cold starts at states along the flight:
+    (first input, any predicted input)."""
     opts = nmpc_options()
-    opts.qp_tolerance = 1e-10
-    ocp = IpoptNmpc(p, opts, u_hover, tol=1e-10)
+    # HPIPM's fast default mode solves each QP to about 1e-5 N here; its robust mode gets to 1e-9.
+    opts.qp_mode, opts.qp_tolerance, opts.qp_max_iterations = "robust", 1e-10, 200
+    ocp = IpoptNmpc(p, opts, u_hover, tol=1e-12)
     first = horizon = 0.0
     for x in states:
         s = gtmr_core.NmpcSolver(p, opts)
@@ -256,7 +257,7 @@ def main() -> int:
     pos = {name: float(np.abs(lp[0].states[:, 0:3] - ref.states[:, 0:3]).max()) for name, lp in (("rti", rti), ("sqp", sqp))}
     final_phi = math.degrees(float(ref.states[-1, 3]))
     problems = []
-    if du0 > 1e-6 * U_MAX or du > 1e-5 * U_MAX:
+    if du > 1e-6 * U_MAX:
         problems.append(f"gtmr's converged SQP and IPOPT solve differently: first inputs {du0:.2e} N apart, "
                         f"predicted inputs {du:.2e} N")
     if att["sqp"] > 0.01 or pos["sqp"] > 1e-4:
@@ -268,7 +269,7 @@ def main() -> int:
     if problems:
         print("CHECK FAILED:", *problems, sep="\n  ")
         return 1
-    print(f"checked: at 8 states of the flight gtmr's SQP and IPOPT, run to convergence (tol 1e-10), give the same "
+    print(f"checked: at 8 states of the flight gtmr's SQP and IPOPT, run to convergence, give the same "
           f"inputs (first input within {du0:.0e} N, the whole horizon within {du:.0e} N; u_max {U_MAX:.3f} N); "
           f"over all {steps} steps the closed loops fly the same flight "
           f"(gtmr SQP vs IPOPT: {att['sqp']:.4f} deg, {1e3 * pos['sqp']:.3f} mm; RTI vs IPOPT: "
