@@ -227,7 +227,8 @@ def unique_points(points: np.ndarray, tol: float = 1e-9) -> np.ndarray:
     if len(pts) < 2:
         return pts
     scale = max(1.0, float(np.abs(pts).max()))
-    _, first = np.unique(np.round(pts / (tol * scale)), axis=0, return_index=True)
+    keys = np.ascontiguousarray(np.round(pts / (tol * scale)).astype(np.int64))
+    _, first = np.unique(keys.view(np.dtype((np.void, 24))).ravel(), return_index=True)
     pts = pts[np.sort(first)]  # repeats on a grid first (the points themselves stay unrounded)
     pairs = cKDTree(pts).query_pairs(tol * scale, output_type="ndarray")  # then neighbours across the grid
     if len(pairs) == 0:
@@ -255,8 +256,7 @@ def hull_of(points: np.ndarray) -> Hull:
         return Hull(-1, 0.0, 0, z, z, np.zeros(0), z, np.zeros(0))
     centre = pts.mean(axis=0)
     scale = max(1.0, float(np.abs(pts).max()))
-    _, s, Vt = np.linalg.svd(pts - centre)
-    dim = int(np.sum(s > 1e-9 * scale))
+    dim = int(np.sum(np.linalg.svd(pts - centre, compute_uv=False) > 1e-9 * scale))
     if dim == 3:
         try:
             h = ConvexHull(pts)
@@ -267,6 +267,7 @@ def hull_of(points: np.ndarray) -> Hull:
             return Hull(3, float(h.volume), extreme_count(pts[h.vertices], A, b, scale), pts[h.vertices], A, b,
                         np.zeros((0, 3)), np.zeros(0),
                         pts[h.simplices], np.arange(len(h.simplices)))
+    Vt = np.linalg.svd(pts - centre)[2]
     basis, normal = Vt[:dim], Vt[dim:]  # in-plane directions, normals of the affine hull
     E, e = normal, normal @ centre
     y = (pts - centre) @ basis.T

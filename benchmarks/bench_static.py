@@ -14,8 +14,9 @@ the median over configurations and the ratio baseline / gtmr:
    * numpy: vectorised basic solutions of the slice, then the same hull;
    * pycapacity: iterative_convex_hull_method with the equality M u = 0 (tol 1e-9), the
      same hull for the volume;
-   each baseline's near-duplicate vertices merged (degenerate slices repeat them), as the
-   vertex count needs.
+   each baseline's near-duplicate vertices merged (degenerate slices repeat them) and only
+   extreme points counted, as a correct vertex count needs; and, as the floor, the
+   pycddlib path computing the volume alone (gtmr's time is the same full Z0 call).
 2. The 24 metrics of a sweep point: gtmr_core.analyze(p, metrics=all) against
    benchmarks/baseline.py's report (every metric at full strength: hover margin at any
    attitude, robust1/robust2 from the margins of every failure set with F u kept, exact
@@ -46,6 +47,7 @@ from typing import Callable
 import baseline as bl
 import gtmr_core
 import numpy as np
+from scipy.spatial import ConvexHull
 
 CONFIGS = [(a, b) for a in (15.0, 25.0, 35.0, 45.0) for b in (-20.0, 2.0, 10.0, 30.0)]  # (alpha, beta) [deg]
 KAPPA = 0.01  # drag coefficient [N m per unit input]
@@ -71,6 +73,11 @@ def z0_pycddlib(af: bl.Airframe) -> bl.Hull:
     return bl.hull_of(bl.slice_vertices(af.M, np.zeros(af.n), af.u_max) @ af.F.T)
 
 
+def z0_pycddlib_volume(af: bl.Airframe) -> float:
+    """NOTES.md's minimal path: pycddlib, F, Qhull volume - no vertex clean-up, no facets (the floor)."""
+    return float(ConvexHull(bl.slice_vertices(af.M, np.zeros(af.n), af.u_max) @ af.F.T).volume)
+
+
 def z0_numpy(af: bl.Airframe) -> bl.Hull:
     """Vectorised basic solutions of the slice, F, Qhull."""
     return bl.hull_of(bl.Slice(af.M, af.u_max).vertices() @ af.F.T)
@@ -92,6 +99,8 @@ def check_z0(configs: list, platforms: list, airframes: list, methods: dict) -> 
         z = gtmr_core.zero_moment_polytope(p)
         for name, fn in methods.items():
             h = fn(af)
+            if isinstance(h, float):  # volume only
+                h = bl.Hull(3, h, len(z.vertices), *(np.zeros((0, 3)), np.zeros(0)) * 3)
             if abs(h.volume - z.volume) > 1e-9 + 1e-8 * z.volume or h.vertices != len(z.vertices):
                 bad.append(f"n={af.n} alpha={a:g} beta={b:g} Z0 {name}: volume {h.volume:.12g} vs gtmr {z.volume:.12g}, "
                            f"vertices {h.vertices} vs {len(z.vertices)}")
@@ -141,6 +150,7 @@ def main() -> int:
     except ImportError:
         has_pycapacity = False
     z0_methods = {"pycddlib": z0_pycddlib, "numpy": z0_numpy}
+    floor = {"pycddlib, volume only": z0_pycddlib_volume}
     if has_pycapacity:
         z0_methods["pycapacity"] = z0_pycapacity
     names = list(gtmr_core.METRICS)
@@ -157,7 +167,7 @@ def main() -> int:
             assert np.allclose(gtmr_core.moment_matrix(p), af.M, atol=1e-14)
 
         # Outputs first: no ratio is printed for numbers that disagree.
-        bad = check_z0(configs, platforms, airframes, z0_methods)
+        bad = check_z0(configs, platforms, airframes, {**z0_methods, **floor})
         rep_bad, near = check_reports(configs, platforms, airframes)
         bad += rep_bad
         if bad:
@@ -176,6 +186,8 @@ def main() -> int:
             row[name] = statistics.median(median_time(lambda af=af, fn=fn: fn(af), max(3, reps))
                                           for af in airframes)
         rows.append(row)
+        vol = statistics.median(median_time(lambda af=af: z0_pycddlib_volume(af), max(3, reps)) for af in airframes)
+        rows.append({"n": n, "what": "  Z0 volume alone (the floor)", "gtmr": t_z0, "pycddlib + Qhull": vol})
         t_m = statistics.median(median_time(lambda p=p: gtmr_core.analyze(p, metrics=names), reps * 4)
                                 for p in platforms)
         b_m = statistics.median(median_time(lambda af=af: bl.report(af, failures=2), max(2, reps // 2))
