@@ -53,11 +53,15 @@ import time
 from collections import defaultdict
 from dataclasses import dataclass, field
 
-import cdd
 import numpy as np
 from scipy import integrate, linalg, optimize, sparse
 from scipy.sparse import csgraph
 from scipy.spatial import ConvexHull, QhullError, cKDTree
+
+try:
+    import cdd  # pycddlib: only slice_vertices needs it (bench_static's Z0 comparison)
+except ImportError:
+    cdd = None
 
 RANK_TOL = 1e-10    # relative singular-value threshold (gtmr's RANK_TOLERANCE)
 HOVER_TOL = 1e-10   # hoverable: margin above this times max u_max (gtmr's GEOMETRY_TOLERANCE)
@@ -183,6 +187,9 @@ class Slice:
 def slice_vertices(M: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
     """(V, n) vertices of {u : lo <= u <= hi, M u = 0} by pycddlib's float double description
     (the fast path of NOTES.md; it can raise on nearly degenerate input)."""
+    if cdd is None:
+        raise ImportError("pycddlib is not installed: apt-get install libcdd-dev libgmp-dev, then "
+                          "CFLAGS=-I/usr/include/cdd pip install pycddlib==3.0.2")
     n = M.shape[1]
     eye = np.eye(n)
     rows = np.vstack([np.column_stack([-lo, eye]), np.column_stack([hi, -eye]),

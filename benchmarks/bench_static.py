@@ -149,8 +149,13 @@ def main() -> int:
         has_pycapacity = True
     except ImportError:
         has_pycapacity = False
-    z0_methods = {"pycddlib": z0_pycddlib, "numpy": z0_numpy}
-    floor = {"pycddlib, volume only": z0_pycddlib_volume}
+    z0_methods = {"pycddlib": z0_pycddlib, "numpy": z0_numpy} if bl.cdd else {"numpy": z0_numpy}
+    floor = {"pycddlib, volume only": z0_pycddlib_volume} if bl.cdd else {}
+    if bl.cdd is None:
+        print("pycddlib is not installed: its columns are left out (CFLAGS=-I/usr/include/cdd pip install "
+              "pycddlib==3.0.2 after apt-get install libcdd-dev libgmp-dev)")
+    if not has_pycapacity:
+        print("pycapacity is not installed: its column is left out")
     if has_pycapacity:
         z0_methods["pycapacity"] = z0_pycapacity
     names = list(gtmr_core.METRICS)
@@ -186,8 +191,9 @@ def main() -> int:
             row[name] = statistics.median(median_time(lambda af=af, fn=fn: fn(af), max(3, reps))
                                           for af in airframes)
         rows.append(row)
-        vol = statistics.median(median_time(lambda af=af: z0_pycddlib_volume(af), max(3, reps)) for af in airframes)
-        rows.append({"n": n, "what": "  Z0 volume alone (the floor)", "gtmr": t_z0, "pycddlib + Qhull": vol})
+        if floor:
+            vol = statistics.median(median_time(lambda af=af: z0_pycddlib_volume(af), max(3, reps)) for af in airframes)
+            rows.append({"n": n, "what": "  Z0 volume alone (the floor)", "gtmr": t_z0, "pycddlib + Qhull": vol})
         t_m = statistics.median(median_time(lambda p=p: gtmr_core.analyze(p, metrics=names), reps * 4)
                                 for p in platforms)
         b_m = statistics.median(median_time(lambda af=af: bl.report(af, failures=2), max(2, reps // 2))
