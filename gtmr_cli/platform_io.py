@@ -82,6 +82,8 @@ def _parse_toml(p: Path) -> dict:
         raise UserError(f"{p}: not a text file") from None
     except tomllib.TOMLDecodeError as e:
         raise UserError(f"{p}: invalid TOML: {e}") from None
+    except OSError as e:  # a socket, a device, ...: whatever the system says, in one line
+        raise UserError(f"{p}: cannot be read ({e.strerror or e})") from None
 
 
 def read_toml(path: str | Path, option: str = "--platform") -> dict:

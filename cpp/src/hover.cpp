@@ -42,24 +42,6 @@ CGAL::Quadratic_program_options bland() {
   return options;
 }
 
-// The subspaces of the rank decisions for the working rotors (docs/model.md section 8.2):
-// N, orthonormal rows spanning Im M^T (zero on failed rotors), and Q, an orthonormal basis
-// of F Ker M, the span of every zero-moment force. Equalities are imposed in them, so
-// that rounding (a noise entry of M, a force rounded off a flat Z0) is never structure.
-struct Subspaces {
-  MatX N;  // rank M x n
-  MatX Q;  // 3 x dim Z0
-};
-
-Subspaces zero_moment_subspaces(const Mat3X& F, const Mat3X& M, const VecX& umax) {
-  const VecX working = (umax.array() > 0.0).cast<double>();
-  const MatX Mw = M * working.asDiagonal(), Fw = F * working.asDiagonal();
-  const RowSpace moments = row_space(Mw, kRankTolerance, 1.0);
-  // Ker Mw holds the failed rotors' directions too; Fw maps them to 0.
-  const RowSpace span = row_space(Fw * kernel_basis(Mw, kRankTolerance, 1.0), kRankTolerance, 1.0);
-  return {moments.basis, span.U.leftCols(span.rank)};
-}
-
 // The input of S(t) with the smallest |F u|, from CGAL's exact QP solver (exact
 // arithmetic on the double data): min |f|^2 s.t. F u - f = 0, N u = 0, lo <= u <= hi.
 // Returns false when S(t) is empty.
@@ -167,8 +149,8 @@ StaticHover detail::static_hover_bisection(const Mat3X& F_raw, const Mat3X& M, c
   for (int i = 0; i < n; ++i)
     if (umax[i] > 0.0) { umax_max = std::max(umax_max, umax[i]); t_hi = std::min(t_hi, 0.5 * umax[i]); }
   // Forces in the span of Z0, moments in the rank-decided rows (docs/model.md 8.2).
-  const Subspaces sub = zero_moment_subspaces(F_raw, M, umax);
-  const Mat3X F = sub.Q * (sub.Q.transpose() * F_raw);
+  const detail::ZeroMomentSubspaces sub = detail::zero_moment_subspaces(F_raw, M, umax);
+  const Mat3X F = detail::in_span(sub, F_raw);
   if (umax_max == 0.0 || sub.Q.cols() == 0) { out.margin = -kInf; return out; }
   VecX lo, hi, u_near, u_far;
   // Some u in S(t) has |F u| = f_h iff min |F u| <= f_h <= max |F u| over S(t) (S(t) is convex).
@@ -213,8 +195,8 @@ StaticHover detail::static_hover_parametric(const Mat3X& F_raw, const Mat3X& M, 
   }
   StaticHover out;
   // Forces in the span of Z0, moments in the rank-decided rows (docs/model.md 8.2).
-  const Subspaces sub = zero_moment_subspaces(F_raw, M, umax);
-  const Mat3X F = sub.Q * (sub.Q.transpose() * F_raw);
+  const detail::ZeroMomentSubspaces sub = detail::zero_moment_subspaces(F_raw, M, umax);
+  const Mat3X F = detail::in_span(sub, F_raw);
   if (n_working == 0 || sub.Q.cols() == 0) {  // no zero-moment force at all
     out.margin = -kInf;
     out.rank_M = static_cast<int>(sub.N.rows());
@@ -388,7 +370,7 @@ bool detail::hover_lp(const Mat3X& F, const Mat3X& M, const VecX& umax, const Ve
   for (int j = 0; j < nw; ++j) Fw.col(j) = F.col(work[static_cast<std::size_t>(j)]);
   // The equalities in the subspaces of the rank decisions: N u = 0 and Q^T F u = Q^T force;
   // a force farther than the rank tolerance from the span of Z0 is unattainable.
-  const Subspaces sub = zero_moment_subspaces(F, M, umax);
+  const detail::ZeroMomentSubspaces sub = detail::zero_moment_subspaces(F, M, umax);
   const MatX& Q = sub.Q;
   if ((force - Q * (Q.transpose() * force)).norm() > 1e-9 * std::max(1.0, force.norm())) return false;
   const MatX QF = Q.transpose() * Fw;

@@ -64,8 +64,23 @@ void for_each_slice_vertex(const MatX& M, const VecX& lo, const VecX& hi,
   });
 }
 
-Mat3X detail::zero_moment_points(const Mat3X& F, const Mat3X& M, const VecX& u_max) {
+detail::ZeroMomentSubspaces detail::zero_moment_subspaces(const Mat3X& F, const Mat3X& M, const VecX& u_max) {
+  const VecX working = (u_max.array() > 0.0).cast<double>();
+  const MatX Mw = M * working.asDiagonal(), Fw = F * working.asDiagonal();
+  const RowSpace moments = row_space(Mw, kRankTolerance, 1.0);
+  // Ker Mw holds the failed rotors' directions too; Fw maps them to 0.
+  const RowSpace span = row_space(Fw * kernel_basis(Mw, kRankTolerance, 1.0), kRankTolerance, 1.0);
+  return {moments.basis, span.U.leftCols(span.rank)};
+}
+
+Mat3X detail::in_span(const ZeroMomentSubspaces& s, const Mat3X& F) {
+  if (s.Q.cols() == 3) return F;  // every direction: nothing to remove (and no rounding added)
+  return s.Q * (s.Q.transpose() * F);
+}
+
+Mat3X detail::zero_moment_points(const Mat3X& F_raw, const Mat3X& M, const VecX& u_max) {
   const VecX lo = VecX::Zero(u_max.size());
+  const Mat3X F = in_span(zero_moment_subspaces(F_raw, M, u_max), F_raw);
   if (numerical_rank(M * u_max.asDiagonal(), kRankTolerance, 1.0) == 0) {
     // No moment at all: Z0 is the force zonotope.
     return zonotope3(F * u_max.asDiagonal()).vertices;
@@ -219,7 +234,10 @@ Polytope detail::zero_moment_polytope(const Mat3X& F, const Mat3X& M, const VecX
   const VecX lo = VecX::Zero(u_max.size());
   Polytope z0;
   if (numerical_rank(M * u_max.asDiagonal(), kRankTolerance, 1.0) > 0 && solid_slice_image(F, M, lo, u_max, z0)) return z0;
-  return convex_hull(zero_moment_points(F, M, u_max));
+  const Mat3X points = zero_moment_points(F, M, u_max);
+  // All zero-moment forces exactly 0 (F Ker M = {0}): the point {0}, not a hull of rounding.
+  if (points.cols() > 0 && points.cwiseAbs().maxCoeff() == 0.0) return convex_hull(points.leftCols(1));
+  return convex_hull(points);
 }
 
 Polytope zero_moment_polytope(const Platform& p, const std::vector<int>& failed) {

@@ -1,4 +1,6 @@
 #include <cmath>
+#include <random>
+#include <vector>
 
 #include <catch2/catch.hpp>
 
@@ -119,4 +121,63 @@ TEST_CASE("the high thrust-to-weight margin is limited by the smallest force") {
   CHECK(h.lp_margin == Approx(h.margin).epsilon(0).margin(1e-9));
   // All rotors at the margin t give at least |F 1| t: so t <= f_h / |F 1|.
   CHECK(h.margin <= hover_force(p) / (force_matrix(p) * VecX::Ones(6)).norm() + 1e-12);
+}
+
+TEST_CASE("the parametric margin equals the bisection over exact queries on irregular platforms") {
+  // Two computations of docs/model.md 4.2 that share only the definition: quadratic roots per
+  // basic solution plus regula falsi on QPs, against bisection on t deciding
+  // min |F u| <= f_h <= max |F u| over S(t) from scratch at every step.
+  std::mt19937 rng(20261215);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  int positive = 0, negative = 0;
+  for (int k = 0; k < 40; ++k) {
+    Platform p;
+    const int n = 6 + k % 3;
+    for (int i = 0; i < n; ++i) {
+      Rotor r;
+      r.position = Vec3(2 * unit(rng) - 1, 2 * unit(rng) - 1, 0.4 * unit(rng) - 0.2);
+      const double tilt = 0.7 * unit(rng), azimuth = 2 * M_PI * unit(rng);
+      r.axis = Vec3(std::sin(tilt) * std::cos(azimuth), std::sin(tilt) * std::sin(azimuth), std::cos(tilt));
+      r.spin = unit(rng) < 0.5 ? 1 : -1;
+      r.c_f = 0.5 + unit(rng);
+      r.kappa = 0.1 * unit(rng);
+      r.u_max = 0.5 + 1.5 * unit(rng);
+      p.rotors.push_back(r);
+    }
+    p.mass = max_total_thrust(p) / ((1.5 + 6.5 * unit(rng)) * p.g);
+    const std::vector<int> failed = k % 4 == 3 ? std::vector<int>{k % n} : std::vector<int>{};
+    const detail::Normalized q = detail::normalize(p, failed);
+    const StaticHover a = detail::static_hover_parametric(q.F, q.M, q.u_max, q.hover_force);
+    const StaticHover b = detail::static_hover_bisection(q.F, q.M, q.u_max, q.hover_force);
+    if (std::isinf(b.margin)) {
+      CHECK(a.margin == b.margin);
+      continue;
+    }
+    CHECK(a.margin == Approx(b.margin).epsilon(0).margin(1e-9));
+    CHECK(a.hoverable == b.hoverable);
+    (a.margin > 0 ? positive : negative) += 1;
+    const StaticHover c = static_hover(p, failed, true);
+    CHECK(c.certified);
+    CHECK(c.margin == Approx(a.margin * q.scales.input).epsilon(0).margin(1e-12));
+  }
+  CHECK(positive > 5);
+  CHECK(negative > 5);
+}
+
+TEST_CASE("no zero-moment force at all: the margin is -inf and Z0 the origin") {
+  // Tangential axes (alpha = 90) of a quadrotor with drag: rank M = 3 leaves the one kernel
+  // direction 1_4, whose force sums the tangents to 0 (F Ker M = {0}); rounding must not
+  // make a solid Z0 of it.
+  GtmrSpec s;
+  s.n = 4;
+  s.alpha = M_PI / 2;
+  s.beta = 0.6;
+  s.kappa = 0.02;
+  const Platform p = make_gtmr(s);
+  CHECK(std::isinf(static_hover(p).margin));
+  CHECK(static_hover(p).margin < 0);
+  const Polytope z0 = zero_moment_polytope(p);
+  CHECK(z0.dimension == 0);
+  CHECK(z0.vertices.cols() == 1);
+  CHECK(z0.vertices.norm() == 0.0);
 }

@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 from hypothesis import strategies as st
 from scipy.optimize import linprog
+from scipy.spatial import ConvexHull, QhullError
 
 from conftest import force_moment
 from hover_reference import hover_margin_reference
@@ -82,6 +83,26 @@ def max_level_force(p: gtmr_core.Platform, failed: list[int]) -> float:
     c[-1] = -1.0
     res = linprog(c, A_eq=A_eq, b_eq=np.zeros(6), bounds=[(0.0, h) for h in hi] + [(None, None)], method="highs")
     return -res.fun * force if res.status == 0 else -math.inf
+
+
+def vertex_count_is_well_posed(z0: gtmr_core.Polytope, rel: float = 1e-6) -> bool:
+    """Whether every vertex of a solid Z0 stands out of the hull of the others by more than
+    `rel` of the diameter (scipy's hull of the other vertices): near-degenerate designs
+    (alpha or beta 1e-3 degrees from 90) have vertices within rounding of an edge or face,
+    and their count is then not a property of the platform but of the rounding."""
+    V = np.asarray(z0.vertices)
+    if z0.dimension < 3 or len(V) < 5:
+        return z0.dimension < 3 or len(V) == 4
+    diam = float(np.ptp(V, axis=0).max())
+    for k in range(len(V)):
+        others = np.delete(V, k, axis=0)
+        try:
+            eq = ConvexHull(others).equations
+        except QhullError:
+            return False
+        if (eq[:, :3] @ V[k] + eq[:, 3]).max() <= rel * diam:
+            return False
+    return True
 
 
 def _close(a: float, b: float, rel: float = 1e-7, scale: float = 0.0) -> bool:
@@ -255,6 +276,8 @@ def check_relabel_and_rotation(p: gtmr_core.Platform, seed: int) -> None:
         v1, v2 = r1.metric(name), r2.metric(name)
         if math.isnan(v1) or math.isnan(v2):  # undefined (tilt without level hover) on both or neither
             assert math.isnan(v1) and math.isnan(v2), (name, v1, v2)
+            continue
+        if name == "z0_vertices" and v1 != v2 and not vertex_count_is_well_posed(gtmr_core.zero_moment_polytope(p)):
             continue
         if gtmr_core.metric_info(name).unit == "1" or v1 == v2:  # counts and flags: equal
             assert v1 == v2, (name, v1, v2)

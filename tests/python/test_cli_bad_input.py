@@ -264,8 +264,6 @@ def test_unreadable_platform_file(tmp_path, monkeypatch, command):
     assert _snapshot_except(tmp_path, locked) == before
 
 
-@pytest.mark.xfail(strict=True, reason="gtmr_cli: OSErrors other than the four _parse_toml handles (here ENXIO) "
-                                       "reach the generic handler, whose message does not name --platform")
 @pytest.mark.skipif(not hasattr(socket, "AF_UNIX"), reason="needs Unix-domain sockets")
 def test_platform_file_that_is_a_socket(tmp_path, monkeypatch):
     """open() fails on a Unix-domain socket for every user, root included (ENXIO)."""

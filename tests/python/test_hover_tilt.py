@@ -376,7 +376,8 @@ def test_margin_of_symmetric_failures_is_symmetric():
         a, b = rng.uniform(-90, 90, 2)
         p = gtmr(n, a, b, kappa=float(rng.choice([0.0, 0.01, 0.064])), thrust_to_weight=float(rng.choice([1.2, 2, 3])))
         m = [gtmr_core.static_hover(p, [i]).margin for i in range(n)]
-        assert max(m) - min(m) <= 1e-9, (n, a, b, m)
+        # -inf for all when no widening helps (n = 4: three working rotors, rank M = 3)
+        assert max(m) - min(m) <= 1e-9 or max(m) == -math.inf, (n, a, b, m)
 
 
 def random_with_twr(seed: int, n: int, twr: float) -> gtmr_core.Platform:
@@ -386,10 +387,6 @@ def random_with_twr(seed: int, n: int, twr: float) -> gtmr_core.Platform:
                               thrust_to_weight=twr)
 
 
-MARGIN_BUG = pytest.mark.xfail(strict=True, reason="hover margin bug on irregular platforms, fixed by the core rewrite")
-# The core searches t in [-max u_max, max u_max / 2] and reports the lower end when even that
-# is too little; the definition (MODEL.md section 4) has no floor.
-MARGIN_FLOOR = pytest.mark.xfail(strict=True, reason="the core floors the margin at -max u_max; the definition has none")
 MARGIN_CASES = [
     # GTMR, negative margins (only the farthest force binds)
     pytest.param(lambda: gtmr(6, 50, 0, kappa=0.064), [0], id="gtmr-50-0-drag-fail1"),
@@ -408,11 +405,11 @@ MARGIN_CASES = [
     # irregular platforms
     pytest.param(lambda: random_with_twr(3, 6, 6.0), [0], id="random3-twr6-fail1"),
     pytest.param(lambda: random_with_twr(5, 6, 6.0), [], id="random5-twr6"),
-    pytest.param(lambda: random_with_twr(0, 6, 6.0), [], id="random0-twr6", marks=MARGIN_BUG),  # core low
-    pytest.param(lambda: random_with_twr(5, 7, 8.0), [], id="random5-n7-twr8", marks=MARGIN_BUG),  # core high
+    pytest.param(lambda: random_with_twr(0, 6, 6.0), [], id="random0-twr6"),  # the first core was low
+    pytest.param(lambda: random_with_twr(5, 7, 8.0), [], id="random5-n7-twr8"),  # ... and high
     # below -u_max: a 1-D slice, u = s k with |F u| = f_h fixing s, margin -1.0670521 in closed form
     pytest.param(lambda: gtmr(6, 20, 15, arm_length=0.5, kappa=0.05, thrust_to_weight=1.5), [1, 3],
-                 id="gtmr-20-15-fail2,4", marks=MARGIN_FLOOR),
+                 id="gtmr-20-15-fail2,4"),  # the first core floored it at -max u_max
 ]
 
 

@@ -171,8 +171,9 @@ def test_degenerate_platforms_do_not_crash(case):
     if case != "all_failed":
         r = gtmr_core.analyze(p, failures=2)
         d = r.to_dict()
-        for name in ("force_volume", "z0_volume", "hover_volume", "cap_volume", "max_force", "hover_margin"):
+        for name in ("force_volume", "z0_volume", "hover_volume", "cap_volume", "max_force"):
             assert np.isfinite(d[name]), name
+        assert np.isfinite(d["hover_margin"]) or d["hover_margin"] == -np.inf  # -inf: no widening helps
         assert r.z0_volume == z0.volume
         assert r.max_force == pytest.approx(np.linalg.norm(pts, axis=1).max(), rel=1e-9, abs=1e-15)
         # Level hover by scipy's LP for the largest level zero-moment force (not by the tilt

@@ -38,6 +38,20 @@ Polytope zero_moment_polytope_thesis(const Platform& platform);
 double zero_moment_volume_thesis(const Platform& platform);
 
 namespace detail {
+// The subspaces of the rank decisions for the working rotors of a normalized platform
+// (docs/model.md section 8.2): N, orthonormal rows spanning Im M^T (zero on failed
+// rotors), and Q, an orthonormal basis of F Ker M, the span of every zero-moment force.
+// Equalities are imposed in them, so that rounding (a noise entry of M, a force rounded
+// off a flat Z0) is never structure.
+struct ZeroMomentSubspaces {
+  MatX N;  // rank M x n
+  MatX Q;  // 3 x dim Z0
+};
+ZeroMomentSubspaces zero_moment_subspaces(const Mat3X& F, const Mat3X& M, const VecX& u_max);
+// F with its columns projected onto span Q when dim Z0 < 3 (F itself otherwise): the
+// zero-moment forces of a flat (or point) Z0 are then exactly flat, not rounding-solid.
+Mat3X in_span(const ZeroMomentSubspaces& subspaces, const Mat3X& F);
+
 // The same for a normalized platform (allocation.hpp): bounds 0 <= u <= u_max
 // (0 for failed rotors), ranks decided with the reference scale 1.
 Mat3X zero_moment_points(const Mat3X& F, const Mat3X& M, const VecX& u_max);
