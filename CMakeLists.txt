@@ -1,5 +1,14 @@
 cmake_minimum_required(VERSION 3.18...4.5)
-project(gtmr VERSION 0.1.0 LANGUAGES CXX)
+# One version: pyproject.toml's, handed over by scikit-build-core; plain CMake builds
+# read it from pyproject.toml themselves.
+if(DEFINED SKBUILD_PROJECT_VERSION)
+  set(GTMR_VERSION "${SKBUILD_PROJECT_VERSION}")
+else()
+  file(STRINGS "${CMAKE_CURRENT_SOURCE_DIR}/pyproject.toml" _version_line REGEX "^version = ")
+  string(REGEX REPLACE "^version = \"([^\"]+)\".*" "\\1" GTMR_VERSION "${_version_line}")
+endif()
+string(REGEX MATCH "^[0-9]+(\\.[0-9]+)*" _numeric_version "${GTMR_VERSION}")  # CMake wants numbers only
+project(gtmr VERSION ${_numeric_version} LANGUAGES CXX)
 
 # Build options. `pip install .` (scikit-build-core) turns the Python module on;
 # a plain CMake build gives the C++ library and, with GTMR_BUILD_TESTS, its tests.

@@ -33,13 +33,15 @@ py::dict failure_dict(const FailureCase& c) {
   return d;
 }
 
+// A metric as the Python value its kind calls for: flags bool (None when not evaluated),
+// counts int, reals and angles float.
 py::object metric_py(const Report& r, const MetricInfo& m) {
-  const double v = metric_value(r, m.name);
-  if (m.unit == "1" && m.name != "z0_vertices" && m.name.rfind("rank_", 0) != 0) {
+  const double v = m.value(r);
+  if (m.kind == MetricKind::flag) {
     if (std::isnan(v)) return py::none();
     return py::bool_(v != 0.0);
   }
-  if (m.name == "z0_vertices" || m.name.rfind("rank_", 0) == 0) return py::int_(static_cast<long>(v));
+  if (m.kind == MetricKind::count) return py::int_(static_cast<long>(v));
   return py::float_(v);
 }
 
@@ -126,13 +128,19 @@ void bind_analysis(py::module_& m) {
   m.def("robust_to_failures", &robust_to_failures, py::arg("platform"), py::arg("k"),
         "Statically hoverable after every failure set of size k.");
 
-  py::class_<MetricInfo>(m, "MetricInfo", "Name, SI unit, description and angle flag of a metric (MODEL.md section 10).")
+  py::class_<MetricInfo>(m, "MetricInfo",
+                         "A metric of the registry (metrics.hpp, docs/model.md section 10): name, SI unit, kind, "
+                         "description and the analysis stages it needs.")
       .def_readonly("name", &MetricInfo::name)
-      .def_readonly("unit", &MetricInfo::unit)
+      .def_readonly("unit", &MetricInfo::unit, "SI unit; 'rad' for angles, '1' for counts and flags")
+      .def_property_readonly("kind", [](const MetricInfo& i) { return std::string(metric_kind_name(i.kind)); },
+                             "'count', 'flag', 'real' or 'angle'")
       .def_readonly("description", &MetricInfo::description)
-      .def_readonly("is_angle", &MetricInfo::is_angle)
+      .def_property_readonly("stages", [](const MetricInfo& i) { return stage_names(i.stages); },
+                             "the parts of analyze() the metric needs")
+      .def_property_readonly("is_angle", &MetricInfo::is_angle, "kind == 'angle'")
       .def("__repr__", [](const MetricInfo& i) { return "MetricInfo(" + i.name + " [" + i.unit + "])"; });
-  m.def("metric_infos", &metric_infos, "The metrics of MODEL.md section 10, in order.");
+  m.def("metric_infos", &metric_infos, "The metrics of the registry (docs/model.md section 10), in order.");
   m.def("metric_info", &metric_info, py::arg("name"), "The MetricInfo of a metric name; ValueError lists the known names.");
   {
     py::list names;

@@ -71,6 +71,27 @@ MatX3 rows_of(const Mat3X& cols) { return cols.transpose(); }
 
 }  // namespace
 
+py::tuple platform_state(const Platform& p) {
+  const auto n = static_cast<Eigen::Index>(p.rotors.size());
+  MatX3 P(n, 3), Z(n, 3);
+  VecX s(n), cf(n), kp(n), um(n);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const Rotor& r = p.rotors[static_cast<std::size_t>(i)];
+    P.row(i) = r.position.transpose();
+    Z.row(i) = r.axis.transpose();  // as given, not normalised: the round trip is exact
+    s[i] = r.spin;
+    cf[i] = r.c_f;
+    kp[i] = r.kappa;
+    um[i] = r.u_max;
+  }
+  return py::make_tuple(P, Z, s, cf, kp, um, p.mass, p.inertia, p.g);
+}
+
+Platform platform_from_state(const py::tuple& t) {
+  if (py::len(t) != 9) throw py::value_error("Platform state: expected 9 fields");
+  return platform_from_arrays(t[0], t[1], t[2], t[3], t[4], t[5], t[6], 2.0, t[7], t[8].cast<double>());
+}
+
 void bind_platform(py::module_& m) {
   m.def("rot_x", &rot_x, py::arg("angle"), "Rotation about x by `angle` [rad], thesis (2.1).");
   m.def("rot_y", &rot_y, py::arg("angle"), "Rotation about y by `angle` [rad], thesis (2.2).");
@@ -95,6 +116,7 @@ g         : [m/s^2]
       .def(py::init(&platform_from_arrays), py::arg("positions"), py::arg("axes"), py::arg("spins"),
            py::arg("c_f") = 1.0, py::arg("kappa") = 0.0, py::arg("u_max") = 1.0, py::arg("mass") = py::none(),
            py::arg("thrust_to_weight") = 2.0, py::arg("inertia") = py::none(), py::arg("g") = 9.81)
+      .def(py::pickle(&platform_state, &platform_from_state))
       .def_property_readonly("n", [](const Platform& p) { return p.rotors.size(); }, "Rotor count.")
       .def_property_readonly("positions", [](const Platform& p) {
         MatX3 P(static_cast<Eigen::Index>(p.rotors.size()), 3);

@@ -60,6 +60,50 @@ std::vector<int> to_ints(const py::object& obj, const char* name) {
   return out;
 }
 
+// The grid as plain Python values (the state of its pickle and what files record):
+// axes as [(name, [values])], the GTMR base, the platform's state or None, the sets.
+py::dict grid_state(const SweepGrid& g) {
+  py::list axes;
+  for (const SweepAxis& a : g.axes) axes.append(py::make_tuple(a.name, a.values));
+  py::dict base;
+  const GtmrSpec& s = g.base;
+  base["n"] = s.n;
+  base["alpha"] = s.alpha;
+  base["beta"] = s.beta;
+  base["arm_length"] = s.arm_length;
+  base["c_f"] = s.c_f;
+  base["kappa"] = s.kappa;
+  base["u_max"] = s.u_max;
+  base["mass"] = std::isnan(s.mass) ? py::object(py::none()) : py::object(py::float_(s.mass));
+  base["thrust_to_weight"] = s.thrust_to_weight;
+  base["inertia"] = s.inertia;
+  base["g"] = s.g;
+  py::dict d;
+  d["axes"] = axes;
+  d["base"] = base;
+  d["platform"] = g.platform ? py::object(platform_state(*g.platform)) : py::object(py::none());
+  d["failure_sets"] = g.failure_sets;
+  d["failed"] = g.failed;
+  return d;
+}
+
+SweepGrid grid_from_state(const py::dict& d) {
+  for (const char* key : {"axes", "base", "platform", "failure_sets", "failed"})
+    if (!d.contains(key)) throw py::value_error(std::string("SweepGrid state: missing '") + key + "'");
+  const py::dict base = d["base"];
+  SweepGrid g;
+  g.axes = to_axes(d["axes"]);
+  g.base = to_gtmr_spec(base["n"].cast<int>(), base["alpha"].cast<double>(), base["beta"].cast<double>(),
+                        base["arm_length"].cast<double>(), base["c_f"].cast<double>(), base["kappa"].cast<double>(),
+                        base["u_max"].cast<double>(), base["mass"], base["thrust_to_weight"].cast<double>(),
+                        base["inertia"], base["g"].cast<double>());
+  if (!d["platform"].is_none()) g.platform = platform_from_state(d["platform"]);
+  g.failure_sets = to_sets(d["failure_sets"]);
+  g.failed = to_ints(d["failed"], "failed");
+  validate(g);
+  return g;
+}
+
 py::list axes_list(const SweepGrid& g) {
   py::list out;
   for (const SweepAxis& a : g.axes) {
@@ -102,6 +146,9 @@ failed        : rotors (0-based) off at every point when there is no 'failed' ax
            py::arg("mass") = py::none(), py::arg("thrust_to_weight") = 2.0, py::arg("inertia") = py::none(),
            py::arg("g") = 9.81, py::arg("platform") = py::none(), py::arg("failure_sets") = py::none(),
            py::arg("failed") = py::none())
+      .def(py::pickle(&grid_state, [](const py::dict& d) { return grid_from_state(d); }))
+      .def("to_dict", &grid_state, "The grid as plain Python values (axes, base, platform state, failure sets).")
+      .def_static("from_dict", &grid_from_state, py::arg("state"), "The grid of a to_dict() result (validated).")
       .def_property_readonly("axes", &axes_list, "[(name, values)] in grid order.")
       .def_property_readonly("axis_names", [](const SweepGrid& g) {
         std::vector<std::string> names;

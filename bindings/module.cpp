@@ -1,8 +1,13 @@
-// gtmr_core: Python bindings of the gtmr C++ library. Names mirror the C++ API;
-// SI units and radians; std::invalid_argument becomes ValueError.
+// gtmr_core._core: Python bindings of the gtmr C++ library, re-exported by the
+// package gtmr_core. Names mirror the C++ API; SI units and radians;
+// std::invalid_argument becomes ValueError.
 #include "bindings.hpp"
 
-PYBIND11_MODULE(gtmr_core, m) {
+#ifndef GTMR_VERSION
+#error "GTMR_VERSION must be defined by the build (the version in pyproject.toml)"
+#endif
+
+PYBIND11_MODULE(_core, m) {
   m.doc() =
       "gtmr_core - exact static analysis of multirotors with tilted propellers.\n\n"
       "Platforms, allocation matrices, force/moment/wrench zonotopes, the zero-moment\n"
@@ -15,4 +20,5 @@ PYBIND11_MODULE(gtmr_core, m) {
   gtmr_bindings::bind_nmpc(m);
 #endif
   gtmr_bindings::bind_sweep(m);
+  m.attr("__version__") = GTMR_VERSION;
 }

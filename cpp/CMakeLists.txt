@@ -6,6 +6,7 @@ add_library(gtmr STATIC
   src/zero_moment.cpp
   src/hover.cpp
   src/failure.cpp
+  src/metrics.cpp
   src/report.cpp
   src/dynamics.cpp
   src/sweep.cpp

@@ -2,9 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
-#include <functional>
 #include <limits>
-#include <map>
 #include <stdexcept>
 
 #include "gtmr/allocation.hpp"
@@ -14,75 +12,10 @@
 namespace gtmr {
 
 namespace {
-
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-
-using Getter = std::function<double(const Report&)>;
-
-struct MetricEntry {
-  MetricInfo info;
-  Getter get;
-};
-
-double flag(const std::optional<bool>& b) { return b ? (*b ? 1.0 : 0.0) : kNaN; }
-
-const std::vector<MetricEntry>& metric_table() {
-  static const std::vector<MetricEntry> table = {
-      {{"rank_F", "1", "rank of the force matrix F", false}, [](const Report& r) { return double(r.rank_F); }},
-      {{"rank_M", "1", "rank of the moment matrix M", false}, [](const Report& r) { return double(r.rank_M); }},
-      {{"rank_W", "1", "rank of the wrench matrix W = [F; M]", false}, [](const Report& r) { return double(r.rank_W); }},
-      {{"fully_actuated", "1", "rank W = 6 (1 yes, 0 no)", false}, [](const Report& r) { return r.fully_actuated ? 1.0 : 0.0; }},
-      {{"force_volume", "N^3", "volume of the force zonotope F U", false}, [](const Report& r) { return r.force_volume; }},
-      {{"moment_volume", "N^3 m^3", "volume of the moment zonotope M U", false}, [](const Report& r) { return r.moment_volume; }},
-      {{"wrench_volume", "N^6 m^3", "6-D volume of the wrench zonotope W U", false}, [](const Report& r) { return r.wrench_volume; }},
-      {{"z0_volume", "N^3", "volume of the zero-moment force polytope Z0 (exact)", false}, [](const Report& r) { return r.z0_volume; }},
-      {{"z0_volume_thesis", "N^3", "volume of the thesis's inner approximation of Z0 (3.6)-(3.8)", false},
-       [](const Report& r) { return r.z0_volume_thesis; }},
-      {{"z0_vertices", "1", "number of vertices of Z0", false}, [](const Report& r) { return double(r.z0_vertices); }},
-      {{"level_hover", "1", "f_h e3 in Z0: level hover possible (1 yes, 0 no)", false}, [](const Report& r) { return r.level_hover ? 1.0 : 0.0; }},
-      {{"hoverable", "1", "statically hoverable (rank M = 3 and positive margin; 1 yes, 0 no)", false},
-       [](const Report& r) { return r.hoverable ? 1.0 : 0.0; }},
-      {{"hover_margin", "unit input", "largest t with t <= u_i <= u_max - t at a zero-moment hover at some attitude", false},
-       [](const Report& r) { return r.hover_margin; }},
-      {{"max_force", "N", "largest zero-moment force max |f| over Z0", false}, [](const Report& r) { return r.max_force; }},
-      {{"hover_volume", "N^3", "vol(Z0 with f_z >= f_h)", false}, [](const Report& r) { return r.hover_volume; }},
-      {{"cap_volume", "N^3", "vol(Z0 outside the ball of radius f_h)", false}, [](const Report& r) { return r.cap_volume; }},
-      {{"tilt_max", "rad", "largest hover tilt over all azimuths", true}, [](const Report& r) { return r.tilt_max; }},
-      {{"tilt_omni", "rad", "hover tilt reachable toward every azimuth", true}, [](const Report& r) { return r.tilt_omni; }},
-      {{"roll_min", "rad", "most negative hover roll reachable from level hover", true}, [](const Report& r) { return r.roll_min; }},
-      {{"roll_max", "rad", "largest hover roll reachable from level hover", true}, [](const Report& r) { return r.roll_max; }},
-      {{"pitch_min", "rad", "most negative hover pitch reachable from level hover", true}, [](const Report& r) { return r.pitch_min; }},
-      {{"pitch_max", "rad", "largest hover pitch reachable from level hover", true}, [](const Report& r) { return r.pitch_max; }},
-      {{"robust1", "1", "statically hoverable after any single rotor failure (1 yes, 0 no)", false},
-       [](const Report& r) { return flag(r.robust1); }},
-      {{"robust2", "1", "statically hoverable after any two rotor failures (1 yes, 0 no)", false},
-       [](const Report& r) { return flag(r.robust2); }},
-  };
-  return table;
-}
-
-const MetricEntry& metric_entry(const std::string& name) {
-  for (const MetricEntry& e : metric_table())
-    if (e.info.name == name) return e;
-  std::string known;
-  for (const MetricEntry& e : metric_table()) known += (known.empty() ? "" : ", ") + e.info.name;
-  throw std::invalid_argument("metric '" + name + "': expected one of " + known);
-}
-
 }  // namespace
 
-const std::vector<MetricInfo>& metric_infos() {
-  static const std::vector<MetricInfo> infos = [] {
-    std::vector<MetricInfo> v;
-    for (const MetricEntry& e : metric_table()) v.push_back(e.info);
-    return v;
-  }();
-  return infos;
-}
-
-const MetricInfo& metric_info(const std::string& name) { return metric_entry(name).info; }
-
-double metric_value(const Report& r, const std::string& name) { return metric_entry(name).get(r); }
+double metric_value(const Report& r, const std::string& name) { return metric_info(name).value(r); }
 
 Report analyze(const Platform& platform, const ReportOptions& o) {
   validate(platform);
@@ -93,14 +26,11 @@ Report analyze(const Platform& platform, const ReportOptions& o) {
   if (o.tilt_samples < 0)
     throw std::invalid_argument("tilt_samples = " + std::to_string(o.tilt_samples) + ": expected tilt_samples >= 0");
   if (o.tilt_grid < 8) throw std::invalid_argument("tilt_grid = " + std::to_string(o.tilt_grid) + ": expected tilt_grid >= 8");
-  for (const std::string& m : o.metrics) metric_info(m);
+  // The stages the requested metrics need (metrics.hpp); every stage for a full report.
   const bool full = o.metrics.empty();
-  auto need = [&](std::initializer_list<const char*> names) {
-    if (full) return true;
-    for (const char* n : names)
-      if (std::find(o.metrics.begin(), o.metrics.end(), n) != o.metrics.end()) return true;
-    return false;
-  };
+  unsigned stages = full ? ~0u : 0u;
+  for (const std::string& m : o.metrics) stages |= metric_info(m).stages;
+  auto need = [&](unsigned stage) { return (stages & stage) != 0; };
 
   // Every decision on the normalized platform, every result rescaled (docs/model.md 8.2).
   const detail::Normalized q = detail::normalize(p);
@@ -115,9 +45,9 @@ Report analyze(const Platform& platform, const ReportOptions& o) {
   r.fully_actuated = ranks.W == 6;
   // Volumes of sets that are flat up to rounding are 0, not the rounding's volume.
   const Mat3X GF = q.F * q.u_max.asDiagonal(), GM = q.M * q.u_max.asDiagonal();
-  if (need({"force_volume"})) r.force_volume = ranks.F == 3 ? zonotope_volume(GF) * f3 : 0.0;
-  if (need({"moment_volume"})) r.moment_volume = ranks.M == 3 ? zonotope_volume(GM) * fl3 : 0.0;
-  if (need({"wrench_volume"})) {
+  if (need(kStageForceZonotope)) r.force_volume = ranks.F == 3 ? zonotope_volume(GF) * f3 : 0.0;
+  if (need(kStageMomentZonotope)) r.moment_volume = ranks.M == 3 ? zonotope_volume(GM) * fl3 : 0.0;
+  if (need(kStageWrenchZonotope)) {
     Mat6X GW(6, n);
     GW << GF, GM;
     r.wrench_volume = ranks.W == 6 ? zonotope_volume(GW) * f3 * fl3 : 0.0;
@@ -130,17 +60,16 @@ Report analyze(const Platform& platform, const ReportOptions& o) {
 
   r.hover_force = hover_force(p);
   const double fh = q.hover_force;  // normalized
-  if (need({"z0_volume", "z0_vertices", "level_hover", "max_force", "hover_volume", "cap_volume", "tilt_max",
-            "tilt_omni", "roll_min", "roll_max", "pitch_min", "pitch_max"})) {
+  if (need(kStageZeroMoment)) {
     const Polytope z0 = detail::zero_moment_polytope(q.F, q.M, q.u_max);
     r.z0 = scaled(z0, f);
     r.z0_volume = r.z0.volume;
     r.z0_vertices = static_cast<int>(r.z0.vertices.cols());
     r.max_force = r.z0.vertices.cols() > 0 ? r.z0.vertices.colwise().norm().maxCoeff() : 0.0;
     r.level_hover = level_hover(z0, fh);
-    if (need({"hover_volume"})) r.hover_volume = hover_volume(z0, fh) * f3;
-    if (need({"cap_volume"})) r.cap_volume = cap_volume(z0, fh) * f3;
-    if (need({"tilt_max", "tilt_omni", "roll_min", "roll_max", "pitch_min", "pitch_max"})) {
+    if (need(kStageHoverVolume)) r.hover_volume = hover_volume(z0, fh) * f3;
+    if (need(kStageCapVolume)) r.cap_volume = cap_volume(z0, fh) * f3;
+    if (need(kStageTilt)) {
       const TiltLimits t = tilt_limits(z0, fh, o.tilt_grid);
       r.tilt_max = t.tilt_max;
       r.tilt_omni = t.tilt_omni;
@@ -156,7 +85,7 @@ Report analyze(const Platform& platform, const ReportOptions& o) {
       r.tilt_delta = tilt_curve(z0, fh, r.tilt_psi);
     }
   }
-  if (need({"z0_volume_thesis"})) {
+  if (need(kStageThesis)) {
     if (full) {
       r.z0_thesis = zero_moment_polytope_thesis(p);
       r.z0_volume_thesis = r.z0_thesis.dimension < 0 ? kNaN : r.z0_thesis.volume;
@@ -164,7 +93,7 @@ Report analyze(const Platform& platform, const ReportOptions& o) {
       r.z0_volume_thesis = zero_moment_volume_thesis(p);  // metrics only: no facets needed
     }
   }
-  if (need({"hoverable", "hover_margin"})) {
+  if (need(kStageStaticHover)) {
     const StaticHover sh = detail::static_hover(q.F, q.M, q.u_max, fh, full && o.certify);
     r.hoverable = sh.hoverable;
     r.hover_margin = sh.margin * us;
@@ -188,11 +117,11 @@ Report analyze(const Platform& platform, const ReportOptions& o) {
     if (!any) return std::nullopt;
     return all;
   };
-  if (need({"robust1"})) {
+  if (need(kStageRobust1)) {
     r.robust1 = robust_from_table(1);
     if (!r.robust1) r.robust1 = n >= 1 ? detail::robust_to_failures(q, 1) : false;
   }
-  if (need({"robust2"}) && (!full || o.failures >= 2 || o.robust2)) {
+  if (need(kStageRobust2) && (!full || o.failures >= 2 || o.robust2)) {
     r.robust2 = robust_from_table(2);
     if (!r.robust2) r.robust2 = n >= 2 ? detail::robust_to_failures(q, 2) : false;
   }

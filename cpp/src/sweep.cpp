@@ -206,6 +206,8 @@ SweepResult sweep(const SweepGrid& g, const SweepOptions& o, const SweepProgress
   res.values = RowMatrix::Constant(static_cast<Eigen::Index>(count), n_metrics, std::numeric_limits<double>::quiet_NaN());
   res.done.assign(count, 0);
 
+  std::vector<const MetricInfo*> infos;  // looked up once, not per point
+  for (const std::string& m : res.metrics) infos.push_back(&metric_info(m));
   ReportOptions ro;
   ro.metrics = res.metrics;  // explicit: no failure table, tilt curve or LP certificates
   ro.failures = 0;
@@ -237,7 +239,7 @@ SweepResult sweep(const SweepGrid& g, const SweepOptions& o, const SweepProgress
           local.failed = pp.failed;
           const Report r = analyze(platform_of(g, pp.spec), local);
           for (Eigen::Index j = 0; j < n_metrics; ++j)
-            res.values(static_cast<Eigen::Index>(row), j) = metric_value(r, res.metrics[static_cast<std::size_t>(j)]);
+            res.values(static_cast<Eigen::Index>(row), j) = infos[static_cast<std::size_t>(j)]->value(r);
         } catch (const std::exception& e) {
           throw std::runtime_error("sweep point " + std::to_string(index) + ": " + e.what());
         }

@@ -169,7 +169,9 @@ def check_platform(p: gtmr_core.Platform, failed: list[int]) -> None:
             for name in ("force_volume", "moment_volume", "wrench_volume", "z0_volume", "max_force", "hover_volume",
                          "cap_volume"):
                 assert math.isfinite(d[name]), name
-            assert r.hover_margin == sh.margin or abs(r.hover_margin - sh.margin) <= 1e-12 * p.u_max.max()
+            # The report computes on the platform without the failed rotors: rounding differs.
+            assert r.hover_margin == sh.margin or abs(r.hover_margin - sh.margin) <= 1e-9 * max(p.u_max.max(),
+                                                                                              abs(sh.margin))
             assert r.level_hover == level
             assert r.z0_volume == z0.volume or _close(r.z0_volume, z0.volume, 1e-9, 1e-14 * scale**3)
 

@@ -67,7 +67,8 @@ def test_nmpc_and_sweep_on_any_platform(case):
         r = gtmr_core.analyze(q, metrics=["z0_volume", "hover_margin", "tilt_max"])
         expected = np.array([r.z0_volume, r.hover_margin, r.tilt_max])
         assert np.array_equal(np.isnan(row), np.isnan(expected))
-        ok = ~np.isnan(row)
+        assert np.array_equal(np.isinf(row), np.isinf(expected)) and np.all(row[np.isinf(row)] == expected[np.isinf(row)])
+        ok = np.isfinite(row)
         assert np.allclose(row[ok], expected[ok], rtol=1e-7, atol=1e-9 * np.abs(expected[ok]).max(initial=1e-300))
 
 

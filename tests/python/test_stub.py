@@ -14,11 +14,12 @@ from pathlib import Path
 import gtmr_core
 import pytest
 
-STUB = Path(gtmr_core.__file__).with_name("gtmr_core.pyi")
+core = gtmr_core._core
+STUB = Path(core.__file__).with_name("_core.pyi")
 
 
 def public_names() -> set[str]:
-    return {n for n in dir(gtmr_core) if not n.startswith("_")}
+    return {n for n in dir(core) if not n.startswith("_")}
 
 
 def stub_module() -> ast.Module:
@@ -76,11 +77,11 @@ def test_stub_defines_exactly_the_public_names():
     assert sorted(ast.literal_eval(declared[0].value)) == sorted(public_names())
 
 
-@pytest.mark.parametrize("name", sorted(n for n in public_names() if isinstance(getattr(gtmr_core, n), type)))
+@pytest.mark.parametrize("name", sorted(n for n in public_names() if isinstance(getattr(core, n), type)))
 def test_stub_class_has_exactly_the_public_members(name):
     classes = stub_classes()
     assert name in classes
-    real = {n for n in vars(getattr(gtmr_core, name)) if not n.startswith("_")}
+    real = {n for n in vars(getattr(core, name)) if not n.startswith("_")}
     stub = {n for n in defined_names(classes[name].body) if not n.startswith("_")}
     assert sorted(real - stub) == [], f"{name} members missing from the stub"
     assert sorted(stub - real) == [], f"{name} members in the stub that the class lacks"
@@ -91,7 +92,7 @@ def test_stub_functions_have_the_runtime_parameters():
     stub_functions = {node.name: node for node in stub_module().body if isinstance(node, ast.FunctionDef)}
     pairs = []
     for name, fn in stub_functions.items():
-        pairs.append((name, getattr(gtmr_core, name), fn))
+        pairs.append((name, getattr(core, name), fn))
     for cname, cls in stub_classes().items():
         for node in cls.body:
             if not isinstance(node, ast.FunctionDef) or any(isinstance(d, ast.Name) and d.id == "property"
@@ -101,7 +102,7 @@ def test_stub_functions_have_the_runtime_parameters():
                 continue
             if any(isinstance(d, ast.Attribute) and d.attr == "setter" for d in node.decorator_list):
                 continue
-            pairs.append((f"{cname}.{node.name}", getattr(getattr(gtmr_core, cname), node.name), node))
+            pairs.append((f"{cname}.{node.name}", getattr(getattr(core, cname), node.name), node))
     assert len(pairs) > 60  # every function and method was seen
     mismatched = []
     for label, obj, fn in pairs:
@@ -114,7 +115,7 @@ def test_stub_functions_have_the_runtime_parameters():
 def test_public_callables_have_docstrings():
     undocumented = []
     for name in sorted(public_names()):
-        obj = getattr(gtmr_core, name)
+        obj = getattr(core, name)
         # pybind11 puts the signature first; a docstring must say more than that.
         lines = [ln for ln in (inspect.getdoc(obj) or "").splitlines() if ln.strip() and not ln.startswith(f"{name}(")]
         if callable(obj) and not lines:

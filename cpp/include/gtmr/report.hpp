@@ -1,6 +1,6 @@
-// One Report with every metric of MODEL.md section 10, named as there, in SI
-// units and radians, plus the objects behind them (polytopes, tilt curve,
-// failure table, hover inputs).
+// One Report with every metric of the registry (metrics.hpp, docs/model.md section
+// 10), named as there, in SI units and radians, plus the objects behind them
+// (polytopes, tilt curve, failure table, hover inputs).
 #pragma once
 
 #include <optional>
@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "gtmr/failure.hpp"
+#include "gtmr/metrics.hpp"
 #include "gtmr/platform.hpp"
 #include "gtmr/polytope.hpp"
 #include "gtmr/zonotope.hpp"
@@ -63,17 +64,8 @@ struct Report {
 
 Report analyze(const Platform& platform, const ReportOptions& options = {});
 
-// The metrics of MODEL.md section 10, in order.
-struct MetricInfo {
-  std::string name;
-  std::string unit;         // SI; "rad" for angles, "1" for counts and flags
-  std::string description;
-  bool is_angle;
-};
-const std::vector<MetricInfo>& metric_infos();
-// Throws std::invalid_argument for an unknown name (listing the known ones).
-const MetricInfo& metric_info(const std::string& name);
-// The value as a double (flags 0/1, NaN when not evaluated).
+// The value of a metric as a double (flags 0/1, NaN when not evaluated); the metrics
+// and their names are the registry of metrics.hpp.
 double metric_value(const Report& report, const std::string& name);
 
 }  // namespace gtmr

@@ -28,9 +28,13 @@ class Platform:
     inertia   : (3, 3) or its diagonal (3,) [kg m^2]; None: diag(0.029, 0.029, 0.055)
     g         : [m/s^2]
     """
+    def __getstate__(self) -> tuple:
+        ...
     def __init__(self, positions: typing.Any, axes: typing.Any, spins: typing.Any, c_f: typing.Any = 1.0, kappa: typing.Any = 0.0, u_max: typing.Any = 1.0, mass: typing.Any = None, thrust_to_weight: typing.SupportsFloat | typing.SupportsIndex = 2.0, inertia: typing.Any = None, g: typing.SupportsFloat | typing.SupportsIndex = 9.81) -> None:
         ...
     def __repr__(self) -> str:
+        ...
+    def __setstate__(self, arg0: tuple) -> None:
         ...
     @property
     def axes(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 3]"]:
@@ -213,7 +217,9 @@ class StaticHover:
     """
     @property
     def certified(self) -> bool:
-        ...
+        """
+        lp_margin equals margin within 1e-9 max u_max (certify=True)
+        """
     @property
     def direction(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
         """
@@ -225,17 +231,17 @@ class StaticHover:
     @property
     def input(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
         """
-        input at the margin from the exact LP (certify=True)
+        an input at the margin with F u = f_h direction (the exact LP's when certified)
         """
     @property
     def lp_margin(self) -> float:
         """
-        the LP's optimum at `direction` (certify=True)
+        the exact LP's optimum at `direction` (certify=True; NaN if it failed)
         """
     @property
     def margin(self) -> float:
         """
-        largest t with t <= u_i <= u_max - t feasible [unit input]
+        largest t with some u, t <= u_i <= u_max - t, M u = 0, |F u| = f_h [unit input]; -inf when no widening of the bounds gives one (docs/model.md 4.2)
         """
     @property
     def rank_M(self) -> int:
@@ -311,7 +317,7 @@ class FailureCase:
         ...
 class MetricInfo:
     """
-    Name, SI unit, description and angle flag of a metric (MODEL.md section 10).
+    A metric of the registry (metrics.hpp, docs/model.md section 10): name, SI unit, kind, description and the analysis stages it needs.
     """
     def __repr__(self) -> str:
         ...
@@ -320,13 +326,27 @@ class MetricInfo:
         ...
     @property
     def is_angle(self) -> bool:
-        ...
+        """
+        kind == 'angle'
+        """
+    @property
+    def kind(self) -> str:
+        """
+        'count', 'flag', 'real' or 'angle'
+        """
     @property
     def name(self) -> str:
         ...
     @property
+    def stages(self) -> list[str]:
+        """
+        the parts of analyze() the metric needs
+        """
+    @property
     def unit(self) -> str:
-        ...
+        """
+        SI unit; 'rad' for angles, '1' for counts and flags
+        """
 class Report:
     """
     Every metric of MODEL.md section 10 (SI units, radians).
@@ -374,7 +394,7 @@ class Report:
     @property
     def hover_margin(self) -> typing.Any:
         """
-        largest t with t <= u_i <= u_max - t at a zero-moment hover at some attitude [unit input]
+        largest t with t <= u_i <= u_max - t at a zero-moment hover at some attitude (-inf: unreachable) [unit input]
         """
     @property
     def hover_volume(self) -> typing.Any:
@@ -941,11 +961,24 @@ class SweepGrid:
     failure_sets  : lists of 0-based rotors the 'failed' axis selects from ([] = none).
     failed        : rotors (0-based) off at every point when there is no 'failed' axis.
     """
+    @staticmethod
+    def from_dict(state: dict) -> SweepGrid:
+        """
+        The grid of a to_dict() result (validated).
+        """
+    def __getstate__(self) -> dict:
+        ...
     def __init__(self, axes: typing.Any, *, n: typing.SupportsInt | typing.SupportsIndex = 6, alpha: typing.SupportsFloat | typing.SupportsIndex = 0.0, beta: typing.SupportsFloat | typing.SupportsIndex = 0.0, arm_length: typing.SupportsFloat | typing.SupportsIndex = 1.0, c_f: typing.SupportsFloat | typing.SupportsIndex = 1.0, kappa: typing.SupportsFloat | typing.SupportsIndex = 0.0, u_max: typing.SupportsFloat | typing.SupportsIndex = 1.0, mass: typing.Any = None, thrust_to_weight: typing.SupportsFloat | typing.SupportsIndex = 2.0, inertia: typing.Any = None, g: typing.SupportsFloat | typing.SupportsIndex = 9.81, platform: typing.Any = None, failure_sets: typing.Any = None, failed: typing.Any = None) -> None:
+        ...
+    def __setstate__(self, arg0: dict) -> None:
         ...
     def point(self, index: typing.SupportsInt | typing.SupportsIndex) -> tuple[Platform, list[int]]:
         """
         (Platform, failed rotors) at flat row-major index `index`.
+        """
+    def to_dict(self) -> dict:
+        """
+        The grid as plain Python values (axes, base, platform state, failure sets).
         """
     @property
     def axes(self) -> list:
@@ -1099,7 +1132,7 @@ def metric_info(name: str) -> MetricInfo:
     """
 def metric_infos() -> list[MetricInfo]:
     """
-    The metrics of MODEL.md section 10, in order.
+    The metrics of the registry (docs/model.md section 10), in order.
     """
 def moment_matrix(platform: Platform) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, n]"]:
     """
@@ -1229,3 +1262,4 @@ METRICS: tuple = ('rank_F', 'rank_M', 'rank_W', 'fully_actuated', 'force_volume'
 RANK_TOLERANCE: float = 1e-10
 STATE_NAMES: tuple = ('x', 'y', 'z', 'phi', 'theta', 'psi', 'vx', 'vy', 'vz', 'wx', 'wy', 'wz')
 SWEEP_AXES: tuple = ('alpha', 'beta', 'rotors', 'arm_length', 'kappa', 'thrust_to_weight', 'failed')
+__version__: str = '0.1.0'
