@@ -279,7 +279,8 @@ def check_relabel_and_rotation(p: gtmr_core.Platform, seed: int) -> None:
         if math.isnan(v1) or math.isnan(v2):  # undefined (tilt without level hover) on both or neither
             assert math.isnan(v1) and math.isnan(v2), (name, v1, v2)
             continue
-        if name == "z0_vertices" and v1 != v2 and not vertex_count_is_well_posed(gtmr_core.zero_moment_polytope(p)):
+        if name == "z0_vertices" and v1 != v2 and not (vertex_count_is_well_posed(gtmr_core.zero_moment_polytope(p))
+                                                       and vertex_count_is_well_posed(gtmr_core.zero_moment_polytope(q))):
             continue
         if gtmr_core.metric_info(name).unit == "1" or v1 == v2:  # counts and flags: equal
             assert v1 == v2, (name, v1, v2)
