@@ -4,7 +4,8 @@
 #     pip build the isolated build environment, which gets casadi from
 #     [build-system] requires; in a plain CMake build the active venv);
 #   * libhpipm / libblasfeo and their headers are the ones the casadi wheel ships.
-# The installed gtmr_core finds them at run time through an RPATH of $ORIGIN/casadi.
+# The installed gtmr_core._core finds them at run time through an RPATH of $ORIGIN/../casadi
+# (site-packages/gtmr_core/_core*.so next to site-packages/casadi).
 
 find_package(Python 3.9 REQUIRED COMPONENTS Interpreter)
 execute_process(
@@ -23,11 +24,12 @@ endif()
 message(STATUS "gtmr NMPC: casadi at ${GTMR_CASADI_DIR}")
 set(GTMR_CASADI_DIR "${GTMR_CASADI_DIR}" CACHE INTERNAL "casadi package directory (HPIPM, BLASFEO)")
 
-# Where an installed gtmr_core looks for libhpipm/libblasfeo: the casadi package beside it
-# (site-packages/casadi), then the casadi the build used, then the one the interpreter sees
-# without the environment variables of pip's build isolation (a venv with
-# --system-site-packages whose casadi is the system's).
-set(_rpath "$ORIGIN/casadi" "${GTMR_CASADI_DIR}")
+# Where an installed gtmr_core._core looks for libhpipm/libblasfeo: the casadi package beside
+# its package (site-packages/casadi; _core lives in site-packages/gtmr_core/), then the
+# casadi the build used, then the one the interpreter sees without the environment
+# variables of pip's build isolation (a venv with --system-site-packages whose casadi is
+# the system's).
+set(_rpath "$ORIGIN/../casadi" "${GTMR_CASADI_DIR}")
 execute_process(
   COMMAND "${Python_EXECUTABLE}" -E -c "import casadi, os; print(os.path.dirname(casadi.__file__), end='')"
   OUTPUT_VARIABLE _casadi_plain RESULT_VARIABLE _plain_rc ERROR_QUIET)
