@@ -114,12 +114,14 @@ int numerical_rank(const MatX& A, double rel_tol, double scale) {
   return wide_rank(A, rel_tol, scale);
 }
 
+MatX kernel_of(const RowSpace& rs) {
+  const Eigen::Index n = rs.basis.cols();
+  return orthogonal_completion(rs.basis, n).rightCols(n - rs.rank);
+}
+
 MatX kernel_basis(const MatX& A, double rel_tol, double scale) {
   if (A.rows() == 0) return MatX::Identity(A.cols(), A.cols());
-  if (A.rows() <= 6) {
-    const RowSpace rs = row_space(A, rel_tol, scale);
-    return orthogonal_completion(rs.basis, A.cols()).rightCols(A.cols() - rs.rank);
-  }
+  if (A.rows() <= 6) return kernel_of(row_space(A, rel_tol, scale));
   const Eigen::JacobiSVD<MatX> svd(A, Eigen::ComputeFullV);
   return svd.matrixV().rightCols(A.cols() - wide_rank(A, rel_tol, scale));
 }

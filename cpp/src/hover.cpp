@@ -71,16 +71,6 @@ bool nearest_force_input(const Mat3X& F, const MatX& N, const VecX& lo, const Ve
   return true;
 }
 
-// The vertex of S(t) with the smallest |F u| (false when S(t) has no vertex).
-bool nearest_vertex_input(const Mat3X& F, const Mat3X& M, const VecX& lo, const VecX& hi, VecX& u) {
-  double best = kInf;
-  for_each_slice_vertex(M, lo, hi, [&](const VecX& v) {
-    const double d = (F * v).norm();
-    if (d < best) { best = d; u = v; }
-  });
-  return std::isfinite(best);
-}
-
 // max |F u| over the vertices of S(t) (-inf when empty), and the vertex.
 double farthest_vertex_input(const Mat3X& F, const Mat3X& M, const VecX& lo, const VecX& hi, VecX& u) {
   double best = -kInf;
@@ -213,8 +203,8 @@ StaticHover detail::static_hover_parametric(const Mat3X& F_raw, const Mat3X& M, 
   // one quadratic per basic solution and bound pattern.
   const detail::SliceSystem sys = detail::slice_system(M, VecX::Zero(n), umax);
   out.rank_M = sys.rank;
-  double t_far = -kInf;
-  VecX u_far = VecX::Zero(n);
+  double t_far = -kInf, t_vertex_near = -kInf;
+  VecX u_far = VecX::Zero(n), u_vertex_near = VecX::Zero(n);
   using Forces = Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, detail::kMaxFree>;
   Forces G;
   detail::FreeVec c0, c1;
@@ -264,11 +254,34 @@ StaticHover detail::static_hover_parametric(const Mat3X& F_raw, const Mat3X& M, 
         else if (k2 < -kFlat) lo_t = std::max(lo_t, r2 / k2);
         else if (r2 < 0.0) hi_t = -kInf;
       }
-      if (lo_t > hi_t || hi_t <= t_far) continue;
-      // Largest t in [lo_t, hi_t] with |f0 + t f1| >= f_h.
+      if (lo_t > hi_t) continue;
       const double A = f1.squaredNorm(), B = 2.0 * f0.dot(f1), C = f0.squaredNorm() - fh * fh;
+      const double q_hi = (A * hi_t + B) * hi_t + C;  // |F u(hi_t)|^2 - f_h^2
+      // Near side, from the same basic solutions: the largest t in range with |F u(t)| <= f_h.
+      // Once it reaches t_far, min |F u| <= f_h holds at t_far (it rises with t) and no QP is needed.
+      if (hi_t > t_vertex_near) {
+        double t_in = -kInf;
+        if (q_hi <= 0.0) {
+          t_in = hi_t;
+        } else if (A > 0.0) {  // inside between the roots: the larger one, if in range
+          const double disc = B * B - 4.0 * A * C;
+          if (disc >= 0.0) {
+            const double root = B < 0.0 ? (-B + std::sqrt(disc)) / (2.0 * A) : 2.0 * C / (-B - std::sqrt(disc));
+            if (root >= lo_t && root <= hi_t) t_in = root;
+          }
+        } else if (B > 0.0 && -C / B >= lo_t && -C / B <= hi_t) {
+          t_in = -C / B;
+        }
+        if (t_in > t_vertex_near) {
+          t_vertex_near = t_in;
+          for (int j = 0; j < m; ++j) u_vertex_near[nonbasic(j)] = c0[j] + t_in * c1[j];
+          for (int j = 0; j < r; ++j) u_vertex_near[basic(j)] = a0[j] + t_in * a1[j];
+        }
+      }
+      if (hi_t <= t_far) continue;
+      // Far side: the largest t in [lo_t, hi_t] with |f0 + t f1| >= f_h.
       double t_star;
-      if ((A * hi_t + B) * hi_t + C >= 0.0) {
+      if (q_hi >= 0.0) {
         t_star = hi_t;
       } else if (A > 0.0) {  // below f_h at hi_t: the smaller root, if in range
         const double disc = std::max(B * B - 4.0 * A * C, 0.0);
@@ -293,20 +306,24 @@ StaticHover detail::static_hover_parametric(const Mat3X& F_raw, const Mat3X& M, 
   for (int i = 0; i < n; ++i)
     if (umax[i] > 0.0) u_far[i] = std::clamp(u_far[i], t_far, umax[i] - t_far);
 
-  // t_near: for t <= 0 the input u = 0 lies in S(t). Above, the nearest force of S(t_far)
-  // decides (a vertex when one is inside the ball, else the exact QP; at the end of the
-  // slice, where rounding can empty S(t_far), u_far itself). When it is farther than
-  // f_h, t_near < t_far is the root of the nondecreasing min |F u| over S(t), found by
-  // safeguarded regula falsi on exact QPs (docs/model.md section 4.2).
+  // t_near: for t <= 0 the input u = 0 lies in S(t). Above, a vertex inside the ball at
+  // some t >= t_far settles it (found in the pass above); otherwise the exact QP at t_far
+  // (at the end of the slice, where rounding can empty S(t_far), u_far itself) gives the
+  // nearest force, and when that is farther than f_h, t_near < t_far is the root of the
+  // nondecreasing min |F u| over S(t), found by safeguarded regula falsi on exact QPs
+  // (docs/model.md section 4.2).
   double margin = t_far;
   VecX u_near = VecX::Zero(n), lo, hi, u_t;
   if (t_far > 0.0) {
     shrunk_bounds(umax, t_far, lo, hi);
     double d_near = kInf;
-    if (nearest_vertex_input(F, M, lo, hi, u_near)) d_near = (F * u_near).norm();
+    if (t_vertex_near >= t_far - slack) {  // in S(t_vertex_near), inside S(t_far) up to rounding
+      u_near = u_vertex_near.cwiseMax(lo).cwiseMin(hi);
+      d_near = (F * u_near).norm();
+    }
     if (d_near > fh) {
       if (nearest_force_input(F, sub.N, lo, hi, u_t)) u_near = u_t;
-      else if (!std::isfinite(d_near)) u_near = u_far;
+      else u_near = u_far;
       d_near = std::min(d_near, (F * u_near).norm());
     }
     if (d_near > fh * (1.0 + 1e-14)) {

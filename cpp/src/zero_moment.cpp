@@ -69,7 +69,7 @@ detail::ZeroMomentSubspaces detail::zero_moment_subspaces(const Mat3X& F, const 
   const MatX Mw = M * working.asDiagonal(), Fw = F * working.asDiagonal();
   const RowSpace moments = row_space(Mw, kRankTolerance, 1.0);
   // Ker Mw holds the failed rotors' directions too; Fw maps them to 0.
-  const RowSpace span = row_space(Fw * kernel_basis(Mw, kRankTolerance, 1.0), kRankTolerance, 1.0);
+  const RowSpace span = row_space(Fw * kernel_of(moments), kRankTolerance, 1.0);
   return {moments.basis, span.U.leftCols(span.rank)};
 }
 

@@ -37,6 +37,8 @@ struct RowSpace {
   MatX from_rows;        // rank x rows(A): basis = from_rows A, so A x = y gives basis x = from_rows y
 };
 RowSpace row_space(const MatX& A, double rel_tol = kRankTolerance, double scale = 0.0);
+// Orthonormal basis (columns) of the kernel of the matrix whose row space `rs` is.
+MatX kernel_of(const RowSpace& rs);
 // Orthonormal basis (columns) of Ker A.
 MatX kernel_basis(const MatX& A, double rel_tol = kRankTolerance, double scale = 0.0);
 // Orthonormal basis (columns) of Im A^T, the orthogonal complement of Ker A.
