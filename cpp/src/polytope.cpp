@@ -692,7 +692,11 @@ namespace {
 
 // Integral of min(1, r/|x|)^3 over the triangle (foot, A, B) of a plane at
 // distance H from the origin, signed by the triangle's orientation; A and B are
-// in plane coordinates centred at the foot of the perpendicular.
+// in plane coordinates centred at the foot of the perpendicular. The primitives
+// take the coordinate s along the edge (the polar angle is atan2(s, d)) and write
+// asin(H sin(theta) / c) as an atan2, which stays accurate where its argument
+// nears 1 (foot close to the edge's line, far vertices): the asin there loses
+// half the digits.
 double edge_term(const Vec2& A, const Vec2& B, double H, double r) {
   Vec2 t = B - A;
   const double L = t.norm();
@@ -703,24 +707,26 @@ double edge_term(const Vec2& A, const Vec2& B, double H, double r) {
   const double d = q.norm();
   if (!(d > 1e-14 * (A.norm() + B.norm()))) return 0.0;
   const double sigma = (q.x() * t.y() - q.y() * t.x()) > 0.0 ? 1.0 : -1.0;
-  const double c = std::sqrt(H * H + d * d);
-  auto asin_term = [&](double th) { return std::asin(H * std::sin(th) / c) / H; };
-  auto outer = [&](double th, double rho0_sq) { return (0.5 * rho0_sq + r * r) * th - r * r * r * asin_term(th); };
+  const double c_sq = H * H + d * d;
+  auto angle = [&](double s) { return std::atan2(s, d); };
+  auto asin_term = [&](double s) { return std::atan2(H * s, d * std::sqrt(s * s + c_sq)) / H; };
   double value;
   if (r <= H) {
-    auto phi = [&](double th) { return r * r * r * (th / H - asin_term(th)); };
-    value = phi(std::atan2(sB, d)) - phi(std::atan2(sA, d));
+    auto phi = [&](double s) { return r * r * r * (angle(s) / H - asin_term(s)); };
+    value = phi(sB) - phi(sA);
   } else {
     const double rho0_sq = r * r - H * H;
-    const double rho0 = std::sqrt(rho0_sq);
-    const double thc = d < rho0 ? std::acos(d / rho0) : 0.0;
-    auto inner = [&](double th) { return 0.5 * d * d * std::tan(th); };
-    auto phi = [&](double th) {
-      if (std::abs(th) <= thc) return inner(th);
-      const double edge = th > 0.0 ? thc : -thc;
-      return inner(edge) + outer(th, rho0_sq) - outer(edge, rho0_sq);
+    const double c = std::sqrt(c_sq);
+    // The disk |x| <= r meets the edge's line where s = +-s_c.
+    const double s_c = c < r ? std::sqrt((r - c) * (r + c)) : 0.0;
+    auto inner = [&](double s) { return 0.5 * d * s; };
+    auto outer = [&](double s) { return (0.5 * rho0_sq + r * r) * angle(s) - r * r * r * asin_term(s); };
+    auto phi = [&](double s) {
+      if (std::abs(s) <= s_c) return inner(s);
+      const double edge = s > 0.0 ? s_c : -s_c;
+      return inner(edge) + outer(s) - outer(edge);
     };
-    value = phi(std::atan2(sB, d)) - phi(std::atan2(sA, d));
+    value = phi(sB) - phi(sA);
   }
   return sigma * value;
 }

@@ -10,6 +10,7 @@ import gtmr_core
 import numpy as np
 import pytest
 from conftest import force_moment, gtmr, random_platform, z0_points_bruteforce
+from fuzz_platforms import build
 from hypothesis import given
 from hypothesis import strategies as st
 from scipy.linalg import null_space
@@ -91,6 +92,64 @@ def test_hover_and_cap_volume(rng, alpha, beta, twr):
     assert abs(gtmr_core.cap_volume(z0, fh) - hit.mean() * box) <= 4 * sigma + 1e-9
     # A clipped polytope built explicitly has the same volume.
     assert gtmr_core.clip(z0, [0, 0, -1], -fh).volume == pytest.approx(gtmr_core.hover_volume(z0, fh), rel=1e-9, abs=1e-12)
+
+
+def cap_volume_radial(z0, fh: float, apex: np.ndarray, rows: int = 1200) -> float:
+    """vol(Z0 outside the ball of radius fh) when only the vertex `apex` lies outside it:
+    the integral over directions of (R(d)^3 - fh^3)/3, R the radial function from the
+    H-representation, by the midpoint rule in polar angles about the apex. The region lies
+    beyond the plane through the points where the apex's edges leave the ball (the sphere
+    bulges outwards), so the angle of those points bounds the integration domain."""
+    V, A, b = z0.vertices, z0.A, z0.b
+    k = int(np.argmin(np.linalg.norm(V - apex, axis=1)))
+    axis = apex / np.linalg.norm(apex)
+    exits = []
+    for i, j in z0.edges:
+        if k in (i, j):
+            w = V[j if i == k else i] - apex  # the point apex + t w with |.| = fh, t in (0, 1)
+            qa, qb, qc = w @ w, 2 * apex @ w, apex @ apex - fh**2
+            t = (-qb - math.sqrt(qb * qb - 4 * qa * qc)) / (2 * qa)
+            exits.append(apex + t * w)
+    theta_max = 1.2 * max(math.acos(min(1.0, e @ axis / np.linalg.norm(e))) for e in exits)
+    e1 = np.cross(axis, [1.0, 0.0, 0.0] if abs(axis[0]) < 0.9 else [0.0, 1.0, 0.0])
+    e1 /= np.linalg.norm(e1)
+    e2 = np.cross(axis, e1)
+    phi = (np.arange(2 * rows) + 0.5) * math.pi / rows
+    total = 0.0
+    for theta in (np.arange(rows) + 0.5) * theta_max / rows:
+        d = np.cos(theta) * axis + np.sin(theta) * (np.outer(np.cos(phi), e1) + np.outer(np.sin(phi), e2))
+        ad = d @ A.T
+        R = np.min(np.where(ad > 0, b / np.where(ad > 0, ad, 1.0), np.inf), axis=1)
+        total += np.maximum(R**3 - fh**3, 0.0).sum() / 3 * math.sin(theta)
+    return total * (theta_max / rows) * (math.pi / rows)
+
+
+@pytest.mark.parametrize("alpha,beta,arm,c_f,near", [(0, 0, 0.01, 100.0, 0.992), (20, -10, 1.0, 1.0, 0.995),
+                                                     (35, 10, 0.3, 5.0, 0.9999), (-50, 30, 2.0, 0.1, 0.98)])
+def test_cap_volume_when_hover_nears_the_maximum_force(alpha, beta, arm, c_f, near):
+    """A sliver of Z0 at its apex outside a ball nearly as large (f_h = `near` times the
+    largest zero-moment force): the closed form keeps its digits (its asin near 1 once lost
+    half of them, 2e-9 of vol(Z0) and 0.1 % of such a cap)."""
+    p = gtmr(6, alpha, beta, kappa=0.01 * arm * c_f, arm_length=arm, c_f=c_f)
+    largest = np.linalg.norm(gtmr_core.zero_moment_polytope(p).vertices, axis=1).max()
+    p = gtmr(6, alpha, beta, kappa=0.01 * arm * c_f, arm_length=arm, c_f=c_f, mass=near * largest / 9.81)
+    z0, fh = gtmr_core.zero_moment_polytope(p), p.hover_force
+    outside = z0.vertices[np.linalg.norm(z0.vertices, axis=1) > fh]
+    assert len(outside) == 1
+    reference = cap_volume_radial(z0, fh, outside[0])
+    # The quadrature's own error, and rounding of vol(Z0) - vol(Z0 and ball) in the closed form.
+    assert abs(gtmr_core.cap_volume(z0, fh) - reference) <= 2e-5 * reference + 1e-13 * z0.volume
+    assert gtmr_core.hover_volume(z0, fh) <= gtmr_core.cap_volume(z0, fh)
+
+
+def test_cap_volume_of_the_long_fuzz_run_case():
+    """The platform on which benchmarks/fuzz_long.py found cap_volume < hover_volume."""
+    p = build("gtmr", 6, 653275326, 0.01, 100.0, False, 1.01)
+    z0, fh = gtmr_core.zero_moment_polytope(p), p.hover_force
+    (apex,) = z0.vertices[np.linalg.norm(z0.vertices, axis=1) > fh]
+    reference = cap_volume_radial(z0, fh, apex)
+    assert abs(gtmr_core.cap_volume(z0, fh) - reference) <= 2e-5 * reference + 1e-13 * z0.volume
+    assert gtmr_core.hover_volume(z0, fh) <= gtmr_core.cap_volume(z0, fh)
 
 
 @given(alpha=st.floats(-85, 85), beta=st.floats(-85, 85), kappa=st.floats(0, 0.1), twr=st.floats(1.05, 6))
