@@ -1,5 +1,5 @@
 // Rigid-body dynamics, the NMPC solver and the closed-loop simulation
-// (dynamics.hpp, nmpc.hpp). SI units and radians; the simulation releases the GIL.
+// (dynamics.hpp, nmpc.hpp, simulation.hpp). SI units and radians; the simulation releases the GIL.
 #include <string>
 
 #include <pybind11/eigen.h>
@@ -9,6 +9,7 @@
 #include "convert.hpp"
 #include "gtmr/dynamics.hpp"
 #include "gtmr/nmpc.hpp"
+#include "gtmr/simulation.hpp"
 
 namespace py = pybind11;
 using namespace gtmr;

@@ -2,7 +2,9 @@ add_library(gtmr STATIC
   src/platform.cpp
   src/allocation.cpp
   src/zonotope.cpp
+  src/convex_hull.cpp
   src/polytope.cpp
+  src/ball_intersection.cpp
   src/zero_moment.cpp
   src/hover.cpp
   src/failure.cpp
@@ -13,6 +15,8 @@ add_library(gtmr STATIC
 )
 target_include_directories(gtmr PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
+# Internals (cpp/src/detail/, namespace gtmr::detail) are included as "detail/....hpp".
+target_include_directories(gtmr PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(gtmr PUBLIC Eigen3::Eigen CGAL::CGAL Threads::Threads)
 target_compile_options(gtmr PRIVATE -Wall -Wextra)
 add_library(gtmr::gtmr ALIAS gtmr)

@@ -61,8 +61,9 @@ target_link_libraries(gtmr_hpipm INTERFACE "${GTMR_HPIPM_LIBRARY}" "${GTMR_BLASF
 add_library(gtmr_nmpc STATIC
   "${_gen_dir}/gtmr_nmpc_model.h"
   generated_model.cpp
-  ../src/nmpc_qp.cpp
+  ../src/detail/nmpc_qp.cpp
   ../src/nmpc.cpp
+  ../src/simulation.cpp
 )
 target_include_directories(gtmr_nmpc PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}" "${CMAKE_CURRENT_SOURCE_DIR}/../src" "${_gen_dir}")
 target_link_libraries(gtmr_nmpc PUBLIC gtmr PRIVATE gtmr_nmpc_model gtmr_hpipm)

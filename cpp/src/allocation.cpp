@@ -10,7 +10,7 @@
 
 #include <Eigen/SVD>
 
-#include "invalid_argument.hpp"
+#include "detail/invalid_argument.hpp"
 
 namespace gtmr {
 

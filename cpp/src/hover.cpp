@@ -8,8 +8,8 @@
 #include <CGAL/QP_functions.h>
 #include <CGAL/QP_models.h>
 
-#include "box_slice.hpp"
-#include "invalid_argument.hpp"
+#include "detail/box_slice.hpp"
+#include "detail/invalid_argument.hpp"
 #include "gtmr/allocation.hpp"
 #include "gtmr/zero_moment.hpp"
 

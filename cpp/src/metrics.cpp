@@ -3,7 +3,7 @@
 #include <limits>
 
 #include "gtmr/report.hpp"
-#include "invalid_argument.hpp"
+#include "detail/invalid_argument.hpp"
 
 namespace gtmr {
 

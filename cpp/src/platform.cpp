@@ -6,7 +6,7 @@
 
 #include <Eigen/Eigenvalues>
 
-#include "invalid_argument.hpp"
+#include "detail/invalid_argument.hpp"
 
 namespace gtmr {
 

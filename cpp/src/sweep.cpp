@@ -12,7 +12,7 @@
 #include <thread>
 
 #include "gtmr/report.hpp"
-#include "invalid_argument.hpp"
+#include "detail/invalid_argument.hpp"
 
 namespace gtmr {
 

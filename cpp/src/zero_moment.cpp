@@ -5,7 +5,7 @@
 #include <limits>
 #include <numeric>
 
-#include "box_slice.hpp"
+#include "detail/box_slice.hpp"
 #include "gtmr/allocation.hpp"
 #include "gtmr/zonotope.hpp"
 

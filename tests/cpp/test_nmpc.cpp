@@ -6,6 +6,7 @@
 #include "gtmr/allocation.hpp"
 #include "gtmr/dynamics.hpp"
 #include "gtmr/nmpc.hpp"
+#include "gtmr/simulation.hpp"
 #include "gtmr/platform.hpp"
 
 using namespace gtmr;

@@ -1,4 +1,4 @@
-#include "nmpc_qp.hpp"
+#include "detail/nmpc_qp.hpp"
 
 #include <cstdint>
 #include <stdexcept>
