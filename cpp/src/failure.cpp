@@ -1,28 +1,20 @@
 #include "gtmr/failure.hpp"
 
-#include <numeric>
 #include <stdexcept>
 #include <string>
 
 #include "gtmr/allocation.hpp"
 #include "gtmr/hover.hpp"
 #include "gtmr/zero_moment.hpp"
+#include "detail/subsets.hpp"
 
 namespace gtmr {
 
 std::vector<std::vector<int>> failure_sets(int n, int k) {
   if (k < 0 || k > n) throw std::invalid_argument("failure set size " + std::to_string(k) + ": expected 0.." + std::to_string(n));
   std::vector<std::vector<int>> out;
-  std::vector<int> idx(static_cast<std::size_t>(k));
-  std::iota(idx.begin(), idx.end(), 0);
-  while (true) {
-    out.push_back(idx);
-    int i = k - 1;
-    while (i >= 0 && idx[static_cast<std::size_t>(i)] == n - k + i) --i;
-    if (i < 0) return out;
-    ++idx[static_cast<std::size_t>(i)];
-    for (int j = i + 1; j < k; ++j) idx[static_cast<std::size_t>(j)] = idx[static_cast<std::size_t>(j - 1)] + 1;
-  }
+  detail::for_each_subset(n, k, [&](const std::vector<int>& s) { out.push_back(s); });
+  return out;
 }
 
 FailureCase detail::analyze_failure(const Normalized& q, const std::vector<int>& failed, int tilt_grid) {

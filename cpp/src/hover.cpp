@@ -227,8 +227,9 @@ StaticHover detail::static_hover_parametric(const Mat3X& F_raw, const Mat3X& M, 
     const unsigned long count = 1ul << m;
     for (unsigned long pattern = 0; pattern < count; ++pattern) {
       if (pattern > 0) {
-        const int j = __builtin_ctzl(pattern);  // Gray code: input j moves to the other bound
-        const bool to_upper = ((pattern ^ (pattern >> 1)) >> j) & 1ul;
+        const detail::GrayStep g = detail::gray_step(pattern);  // input j moves to the other bound
+        const int j = g.bit;
+        const bool to_upper = g.to_upper;
         const double um = umax[nonbasic(j)];
         const double dc0 = to_upper ? um : -um, dc1 = to_upper ? -2.0 : 2.0;
         c0[j] += dc0;

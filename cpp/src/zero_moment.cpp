@@ -43,10 +43,10 @@ void for_each_slice_vertex(const MatX& M, const VecX& lo, const VecX& hi,
     const unsigned long count = 1ul << m;
     for (unsigned long p = 0; p < count; ++p) {
       if (p > 0) {
-        const int k = __builtin_ctzl(p);
-        const bool to_upper = ((p ^ (p >> 1)) >> k) & 1ul;
-        const double delta = to_upper ? step[k] : -step[k];
-        uN[k] = to_upper ? hi[ni[k]] : lo[ni[k]];
+        const detail::GrayStep g = detail::gray_step(p);
+        const int k = g.bit;
+        const double delta = g.to_upper ? step[k] : -step[k];
+        uN[k] = g.to_upper ? hi[ni[k]] : lo[ni[k]];
         for (int j = 0; j < r; ++j) uB[j] -= K[k][j] * delta;
       }
       bool ok = true;

@@ -3,34 +3,13 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
-#include <numeric>
 
 #include <Eigen/LU>
 
 #include "gtmr/allocation.hpp"
+#include "detail/subsets.hpp"
 
 namespace gtmr {
-
-namespace {
-
-
-// Calls f(indices) for every k-subset of {0..n-1} in lexicographic order.
-template <class F>
-void for_each_subset(int n, int k, F&& f) {
-  if (k > n || k < 0) return;
-  std::vector<int> idx(static_cast<std::size_t>(k));
-  std::iota(idx.begin(), idx.end(), 0);
-  while (true) {
-    f(idx);
-    int i = k - 1;
-    while (i >= 0 && idx[static_cast<std::size_t>(i)] == n - k + i) --i;
-    if (i < 0) return;
-    ++idx[static_cast<std::size_t>(i)];
-    for (int j = i + 1; j < k; ++j) idx[static_cast<std::size_t>(j)] = idx[static_cast<std::size_t>(j - 1)] + 1;
-  }
-}
-
-}  // namespace
 
 double zonotope_volume(const MatX& G) {
   const int d = static_cast<int>(G.rows()), n = static_cast<int>(G.cols());
@@ -45,7 +24,7 @@ double zonotope_volume(const MatX& G) {
     return vol;
   }
   MatX S(d, d);
-  for_each_subset(n, d, [&](const std::vector<int>& idx) {
+  detail::for_each_subset(n, d, [&](const std::vector<int>& idx) {
     for (int c = 0; c < d; ++c) S.col(c) = G.col(idx[static_cast<std::size_t>(c)]);
     vol += std::abs(S.partialPivLu().determinant());
   });

@@ -9,7 +9,6 @@
 
 #include <array>
 #include <cmath>
-#include <numeric>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -18,6 +17,7 @@
 
 #include "gtmr/allocation.hpp"
 #include "gtmr/types.hpp"
+#include "detail/subsets.hpp"
 
 namespace gtmr::detail {
 
@@ -89,7 +89,8 @@ struct SliceBasis {
   SmallVec x0;
 };
 
-// Calls visit(basis) for every nonsingular basis of the system.
+// Calls visit(basis) for every nonsingular basis of the system, the bases in the
+// lexicographic order of their basic inputs.
 template <class Visit>
 void for_each_basis(const SliceSystem& s, Visit&& visit) {
   if (s.empty) return;
@@ -97,15 +98,15 @@ void for_each_basis(const SliceSystem& s, Visit&& visit) {
   SliceBasis b;
   b.r = r;
   b.m = m;
-  std::iota(b.basic.begin(), b.basic.begin() + r, 0);
   SmallSquare NB(r, r);
   RowBlock NN(r, m);
   Eigen::PartialPivLU<SmallSquare> lu(r);
-  while (true) {
+  for_each_subset(nf, r, [&](const std::vector<int>& basic) {
     std::array<char, kMaxFree> is_basic{};
     for (int j = 0; j < r; ++j) {
-      NB.col(j) = s.N.col(b.basic[static_cast<std::size_t>(j)]);
-      is_basic[static_cast<std::size_t>(b.basic[static_cast<std::size_t>(j)])] = 1;
+      b.basic[static_cast<std::size_t>(j)] = basic[static_cast<std::size_t>(j)];
+      NB.col(j) = s.N.col(basic[static_cast<std::size_t>(j)]);
+      is_basic[static_cast<std::size_t>(basic[static_cast<std::size_t>(j)])] = 1;
     }
     for (int j = 0, k = 0; j < nf; ++j)
       if (!is_basic[static_cast<std::size_t>(j)]) b.nonbasic[static_cast<std::size_t>(k++)] = j;
@@ -139,13 +140,7 @@ void for_each_basis(const SliceSystem& s, Visit&& visit) {
       b.x0.resize(0);
     }
     if (regular) visit(static_cast<const SliceBasis&>(b));
-    // Next r-subset in lexicographic order.
-    int i = r - 1;
-    while (i >= 0 && b.basic[static_cast<std::size_t>(i)] == nf - r + i) --i;
-    if (i < 0) return;
-    ++b.basic[static_cast<std::size_t>(i)];
-    for (int j = i + 1; j < r; ++j) b.basic[static_cast<std::size_t>(j)] = b.basic[static_cast<std::size_t>(j - 1)] + 1;
-  }
+  });
 }
 
 }  // namespace gtmr::detail
