@@ -18,6 +18,8 @@
 #include <CGAL/convex_hull_2.h>
 #include <CGAL/property_map.h>
 
+#include "detail/h_representation.hpp"
+
 namespace gtmr {
 
 namespace {
@@ -122,15 +124,6 @@ Frame affine_frame(const std::vector<Vec3>& P) {
   return f;
 }
 
-void set_hrep(Polytope& poly, const std::vector<Vec3>& normals, const std::vector<double>& offsets) {
-  poly.A.resize(static_cast<Eigen::Index>(normals.size()), 3);
-  poly.b.resize(static_cast<Eigen::Index>(normals.size()));
-  for (std::size_t k = 0; k < normals.size(); ++k) {
-    poly.A.row(static_cast<Eigen::Index>(k)) = normals[k].transpose();
-    poly.b[static_cast<Eigen::Index>(k)] = offsets[k];
-  }
-}
-
 void set_vertices(Polytope& poly, const std::vector<Vec3>& V) {
   poly.vertices.resize(3, static_cast<Eigen::Index>(V.size()));
   for (std::size_t i = 0; i < V.size(); ++i) poly.vertices.col(static_cast<Eigen::Index>(i)) = V[i];
@@ -158,36 +151,13 @@ std::vector<int> drop_collinear(std::vector<int> loop, const std::vector<Vec3>& 
   return loop;
 }
 
-void finish_edges(Polytope& poly) {
-  std::vector<std::array<int, 2>> edges;
-  std::size_t count = 0;
-  for (const auto& f : poly.facets) count += f.size();
-  edges.reserve(count);
-  for (const auto& f : poly.facets)
-    for (std::size_t k = 0; k < f.size(); ++k) {
-      int a = f[k], b = f[(k + 1) % f.size()];
-      if (f.size() == 2 && k == 1) break;
-      edges.push_back({std::min(a, b), std::max(a, b)});
-    }
-  std::sort(edges.begin(), edges.end());
-  edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
-  poly.edges = edges;
-}
-
 Polytope flat_polytope(const std::vector<Vec3>& P, const Frame& f) {
   Polytope poly;
   poly.dimension = f.dim;
-  std::vector<Vec3> normals;
-  std::vector<double> offsets;
-  auto both = [&](const Vec3& a, double b_pos, double b_neg) {
-    normals.push_back(a);
-    offsets.push_back(b_pos);
-    normals.push_back(-a);
-    offsets.push_back(b_neg);
-  };
+  detail::HalfSpaces hrep;
   if (f.dim == 0) {
     set_vertices(poly, {P[0]});
-    for (int j = 0; j < 3; ++j) both(Vec3::Unit(j), P[0][j], -P[0][j]);
+    for (int j = 0; j < 3; ++j) hrep.add_slab(Vec3::Unit(j), P[0][j], P[0][j]);
   } else if (f.dim == 1) {
     std::size_t lo = 0, hi = 0;
     for (std::size_t i = 0; i < P.size(); ++i) {
@@ -196,14 +166,14 @@ Polytope flat_polytope(const std::vector<Vec3>& P, const Frame& f) {
       if (s > f.u.dot(P[hi])) hi = i;
     }
     set_vertices(poly, {P[lo], P[hi]});
-    both(f.u, f.u.dot(P[hi]), -f.u.dot(P[lo]));
+    hrep.add_slab(f.u, f.u.dot(P[lo]), f.u.dot(P[hi]));
     for (const Vec3& w : {f.v, f.n}) {  // the thin box around the (straight within tolerance) points
       double lo_w = std::numeric_limits<double>::infinity(), hi_w = -lo_w;
       for (const Vec3& p : P) {
         lo_w = std::min(lo_w, w.dot(p));
         hi_w = std::max(hi_w, w.dot(p));
       }
-      both(w, hi_w, -lo_w);
+      hrep.add_slab(w, lo_w, hi_w);
     }
     poly.facets.push_back({0, 1});
   } else {
@@ -227,20 +197,19 @@ Polytope flat_polytope(const std::vector<Vec3>& P, const Frame& f) {
       lo_n = std::min(lo_n, f.n.dot(p));
       hi_n = std::max(hi_n, f.n.dot(p));
     }
-    both(f.n, hi_n, -lo_n);  // the slab of the (flat within tolerance) points
+    hrep.add_slab(f.n, lo_n, hi_n);  // the slab of the (flat within tolerance) points
     // In-plane edge normals from the same plane coordinates the 2-D hull's exact
     // predicates saw, so that the H-representation agrees with the polygon.
     for (std::size_t k = 0; k < loop.size(); ++k) {
       const K::Point_2& a = pts2[static_cast<std::size_t>(loop[k])];
       const K::Point_2& b = pts2[static_cast<std::size_t>(loop[(k + 1) % loop.size()])];
       const Vec3 e = ((b.y() - a.y()) * f.u - (b.x() - a.x()) * f.v).normalized();
-      normals.push_back(e);
-      offsets.push_back(std::max(e.dot(V[k]), e.dot(V[(k + 1) % V.size()])));
+      hrep.add(e, std::max(e.dot(V[k]), e.dot(V[(k + 1) % V.size()])));
     }
     poly.facets.push_back(polygon);
   }
-  set_hrep(poly, normals, offsets);
-  finish_edges(poly);
+  hrep.write(poly.A, poly.b);
+  poly.edges = detail::facet_edges(poly.facets);
   return poly;
 }
 
@@ -325,7 +294,7 @@ HullEdges hull_edges(const std::vector<HullTriangle>& tris) {
 // Facet loops (indices into P) -> the polytope's vertices (the loops' corners,
 // renumbered), facets, H-representation and edges.
 void assemble(Polytope& poly, const std::vector<Vec3>& P, std::vector<std::vector<int>> loops,
-              const std::vector<Vec3>& normals, const std::vector<double>& offsets) {
+              const detail::HalfSpaces& hrep) {
   std::vector<int> corner(P.size(), -1);
   std::vector<Vec3> V;
   for (auto& loop : loops)
@@ -339,8 +308,8 @@ void assemble(Polytope& poly, const std::vector<Vec3>& P, std::vector<std::vecto
     }
   poly.facets = std::move(loops);
   set_vertices(poly, V);
-  set_hrep(poly, normals, offsets);
-  finish_edges(poly);
+  hrep.write(poly.A, poly.b);
+  poly.edges = detail::facet_edges(poly.facets);
 }
 
 // The exact faces of the hull of the (rounded) points: adjacent hull triangles join
@@ -366,8 +335,7 @@ Polytope exact_faces(const std::vector<Vec3>& P, const std::vector<HullTriangle>
   std::vector<int> root(tris.size());
   for (std::size_t k = 0; k < tris.size(); ++k) root[k] = find_root(parent, static_cast<int>(k));
   std::vector<std::vector<int>> loops;
-  std::vector<Vec3> normals;
-  std::vector<double> offsets;
+  detail::HalfSpaces hrep;
   // Each face's boundary: its directed edges whose reverse lies in another face.
   std::vector<std::vector<int>> boundary(tris.size());  // edge indices, by face root
   for (std::size_t i = 0; i < edges.size(); ++i) {
@@ -391,14 +359,13 @@ Polytope exact_faces(const std::vector<Vec3>& P, const std::vector<HullTriangle>
          v = next[static_cast<std::size_t>(v)])
       loop.push_back(v);
     const HullTriangle& t = tris[static_cast<std::size_t>(best[g])];
-    normals.push_back(t.n);
-    offsets.push_back(t.b);
+    hrep.add(t.n, t.b);
     loops.push_back(std::move(loop));
   }
   Polytope poly;
   poly.dimension = 3;
   poly.volume = volume;
-  assemble(poly, P, std::move(loops), normals, offsets);
+  assemble(poly, P, std::move(loops), hrep);
   return poly;
 }
 
@@ -460,8 +427,7 @@ Polytope solid_polytope(const std::vector<Vec3>& P, const Frame& frame) {
   Polytope poly;
   poly.dimension = 3;
   poly.volume = volume;
-  std::vector<Vec3> normals;
-  std::vector<double> offsets;
+  detail::HalfSpaces hrep;
   std::vector<std::vector<int>> loops;
   std::vector<int> root(tris.size());
   for (std::size_t k = 0; k < tris.size(); ++k) root[k] = find_root(parent, static_cast<int>(k));
@@ -523,14 +489,13 @@ Polytope solid_polytope(const std::vector<Vec3>& P, const Frame& frame) {
     using Traits2 = CGAL::Convex_hull_traits_adapter_2<K, CGAL::Pointer_property_map<K::Point_2>::type>;
     CGAL::convex_hull_2(idx.begin(), idx.end(), std::back_inserter(hull2), Traits2(CGAL::make_property_map(pts2)));
     std::vector<int> loop;
-    for (std::size_t h : hull2) loop.push_back(members[h]);
+    for (std::size_t c : hull2) loop.push_back(members[c]);
     loop = drop_collinear(std::move(loop), P);
     if (loop.size() < 3) continue;
-    normals.push_back(n);
-    offsets.push_back(b);
+    hrep.add(n, b);
     loops.push_back(std::move(loop));
   }
-  assemble(poly, P, std::move(loops), normals, offsets);
+  assemble(poly, P, std::move(loops), hrep);
   // The toleranced facets must close up (Euler's formula); in degenerate symmetric or
   // nearly flat sets they may not, and then the exact faces of the hull decide.
   if (poly.vertices.cols() - static_cast<Eigen::Index>(poly.edges.size()) +

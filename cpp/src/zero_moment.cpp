@@ -6,6 +6,7 @@
 #include <numeric>
 
 #include "detail/box_slice.hpp"
+#include "detail/h_representation.hpp"
 #include "gtmr/allocation.hpp"
 #include "gtmr/zonotope.hpp"
 
@@ -142,8 +143,7 @@ bool solid_slice_image(const Mat3X& F, const Mat3X& M, const VecX& lo, const Vec
 
   // u_i varies along g_i . f on the slice (u = u0 + K Fk^-1 (f - f0)): the normals.
   const MatX G = K * Fk.inverse();  // nf x 3
-  std::vector<Vec3> normals;
-  std::vector<double> offsets;
+  detail::HalfSpaces hrep;
   std::vector<std::vector<int>> facets;
   double volume = 0.0, surface = 0.0;
   Vec3 closure = Vec3::Zero();
@@ -178,12 +178,8 @@ bool solid_slice_image(const Mat3X& F, const Mat3X& M, const VecX& lo, const Vec
       }
       const double area = polygon_area(poly, a);
       if (!(area > 1e-12 * fscale * fscale * width * width)) continue;  // the box face only touches the slice
-      bool duplicate = false;  // two box faces on the same facet (degenerate slices)
-      for (std::size_t q = 0; q < normals.size() && !duplicate; ++q)
-        duplicate = normals[q].dot(a) > 1.0 - 1e-12 && std::abs(offsets[q] - b) <= 1e-10 * fscale * width;
-      if (duplicate) continue;
-      normals.push_back(a);
-      offsets.push_back(b);
+      if (hrep.contains(a, b, 1e-10 * fscale * width)) continue;  // two box faces on one facet (degenerate slices)
+      hrep.add(a, b);
       facets.push_back(on);
       volume += b * area / 3.0;  // cones from the origin
       closure += area * a;
@@ -210,20 +206,9 @@ bool solid_slice_image(const Mat3X& F, const Mat3X& M, const VecX& lo, const Vec
   out.volume = std::abs(volume);
   out.vertices.resize(3, V);
   for (int k = 0; k < V; ++k) out.vertices.col(k) = corners[static_cast<std::size_t>(k)];
-  out.A.resize(static_cast<Eigen::Index>(normals.size()), 3);
-  out.b.resize(static_cast<Eigen::Index>(normals.size()));
-  for (std::size_t q = 0; q < normals.size(); ++q) {
-    out.A.row(static_cast<Eigen::Index>(q)) = normals[q].transpose();
-    out.b[static_cast<Eigen::Index>(q)] = offsets[q];
-  }
+  hrep.write(out.A, out.b);
   out.facets = std::move(facets);
-  for (const auto& facet : out.facets)
-    for (std::size_t k = 0; k < facet.size(); ++k) {
-      const int a = facet[k], b = facet[(k + 1) % facet.size()];
-      out.edges.push_back({std::min(a, b), std::max(a, b)});
-    }
-  std::sort(out.edges.begin(), out.edges.end());
-  out.edges.erase(std::unique(out.edges.begin(), out.edges.end()), out.edges.end());
+  out.edges = detail::facet_edges(out.facets);
   // Euler's formula guards the incidences; otherwise fall back to the hull.
   return V - static_cast<int>(out.edges.size()) + static_cast<int>(out.facets.size()) == 2;
 }

@@ -7,6 +7,7 @@
 #include <Eigen/LU>
 
 #include "gtmr/allocation.hpp"
+#include "detail/h_representation.hpp"
 #include "detail/subsets.hpp"
 
 namespace gtmr {
@@ -80,11 +81,6 @@ std::vector<int> zonogon(const Vec3& nrm, const std::vector<int>& members, std::
   return out;
 }
 
-void push_halfspace(std::vector<Vec3>& normals, std::vector<double>& offsets, const Vec3& a, double b) {
-  normals.push_back(a);
-  offsets.push_back(b);
-}
-
 }  // namespace
 
 Zonotope3 zonotope3(const Mat3X& G) {
@@ -114,8 +110,7 @@ Zonotope3 zonotope3(const Mat3X& G) {
   z.dimension = m == 0 ? 0 : numerical_rank(Hm);
 
   VertexTable table;
-  std::vector<Vec3> normals;
-  std::vector<double> offsets;
+  detail::HalfSpaces hrep;
   auto support = [&](const Vec3& a) {
     double s = a.dot(center);
     for (const Vec3& h : H) s += std::abs(a.dot(h));
@@ -124,16 +119,13 @@ Zonotope3 zonotope3(const Mat3X& G) {
 
   if (z.dimension == 0) {
     table.points.push_back(center);
-    for (int j = 0; j < 3; ++j) {
-      push_halfspace(normals, offsets, Vec3::Unit(j), center[j]);
-      push_halfspace(normals, offsets, -Vec3::Unit(j), -center[j]);
-    }
+    for (int j = 0; j < 3; ++j) hrep.add_slab(Vec3::Unit(j), center[j], center[j]);
   } else if (z.dimension == 1) {
     const Vec3 u = H[0].normalized();
     table.points.push_back(center - H[0]);
     table.points.push_back(center + H[0]);
     Vec3 p1 = u.unitOrthogonal(), p2 = u.cross(p1);
-    for (const Vec3& a : {u, Vec3(-u), p1, Vec3(-p1), p2, Vec3(-p2)}) push_halfspace(normals, offsets, a, support(a));
+    for (const Vec3& a : {u, Vec3(-u), p1, Vec3(-p1), p2, Vec3(-p2)}) hrep.add(a, support(a));
     z.facets.push_back({0, 1});
   } else {
     // Plane or facet normals from pairs of non-parallel generators.
@@ -153,10 +145,10 @@ Zonotope3 zonotope3(const Mat3X& G) {
           std::vector<signed char> eps(static_cast<std::size_t>(m), 0);
           for (int k = 0; k < m; ++k) eps[static_cast<std::size_t>(k)] = a.dot(H[static_cast<std::size_t>(k)]) > 0.0 ? 1 : -1;
           if (z.dimension == 3) {
-            push_halfspace(normals, offsets, a, support(a));
+            hrep.add(a, support(a));
             z.facets.push_back(zonogon(a, members, eps, center, H, table));
           } else {
-            push_halfspace(normals, offsets, a, a.dot(center));
+            hrep.add(a, a.dot(center));
             if (side == 1) z.facets.push_back(zonogon(a, members, eps, center, H, table));
           }
         }
@@ -164,8 +156,8 @@ Zonotope3 zonotope3(const Mat3X& G) {
           // In-plane edge normals, both signs.
           for (int k = 0; k < m; ++k) {
             const Vec3 e = nrm.cross(H[static_cast<std::size_t>(k)]).normalized();
-            push_halfspace(normals, offsets, e, support(e));
-            push_halfspace(normals, offsets, -e, support(-e));
+            hrep.add(e, support(e));
+            hrep.add(-e, support(-e));
           }
           break;
         }
@@ -174,12 +166,7 @@ Zonotope3 zonotope3(const Mat3X& G) {
 
   z.vertices.resize(3, static_cast<Eigen::Index>(table.points.size()));
   for (std::size_t i = 0; i < table.points.size(); ++i) z.vertices.col(static_cast<Eigen::Index>(i)) = table.points[i];
-  z.A.resize(static_cast<Eigen::Index>(normals.size()), 3);
-  z.b.resize(static_cast<Eigen::Index>(offsets.size()));
-  for (std::size_t i = 0; i < normals.size(); ++i) {
-    z.A.row(static_cast<Eigen::Index>(i)) = normals[i].transpose();
-    z.b[static_cast<Eigen::Index>(i)] = offsets[i];
-  }
+  hrep.write(z.A, z.b);
   return z;
 }
 
