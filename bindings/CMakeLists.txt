@@ -3,6 +3,7 @@ find_package(pybind11 CONFIG REQUIRED)
 
 pybind11_add_module(_core
   module.cpp
+  bind_options.cpp
   bind_platform.cpp
   convert.cpp
   bind_geometry.cpp

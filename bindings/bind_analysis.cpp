@@ -102,7 +102,7 @@ void bind_analysis(py::module_& m) {
       .def_readonly("roll_max", &TiltLimits::roll_max)
       .def_readonly("pitch_min", &TiltLimits::pitch_min)
       .def_readonly("pitch_max", &TiltLimits::pitch_max);
-  m.def("tilt_limits", &tilt_limits, py::arg("z0"), py::arg("hover_force"), py::arg("grid") = 36,
+  m.def("tilt_limits", &tilt_limits, py::arg("z0"), py::arg("hover_force"), py::arg("grid") = ReportOptions{}.tilt_grid,
         "tilt_max (refined to 1e-9 rad), tilt_omni (closed form), roll and pitch ranges.");
 
   py::class_<FailureCase>(m, "FailureCase", "Analysis with the rotors in `failed` (0-based) off.")
@@ -123,7 +123,7 @@ void bind_analysis(py::module_& m) {
         const auto f = to_indices(failed, static_cast<int>(p.rotors.size()), "failed");
         py::gil_scoped_release release;
         return analyze_failure(p, f, grid);
-      }, py::arg("platform"), py::arg("failed"), py::arg("tilt_grid") = 36,
+      }, py::arg("platform"), py::arg("failed"), py::arg("tilt_grid") = ReportOptions{}.tilt_grid,
       "Ranks, hoverability and margin, Z0 and tilt limits with the rotors in `failed` (0-based) off.");
   m.def("robust_to_failures", &robust_to_failures, py::arg("platform"), py::arg("k"),
         "Statically hoverable after every failure set of size k.");
@@ -195,8 +195,10 @@ void bind_analysis(py::module_& m) {
         o.metrics = to_names(metrics);
         py::gil_scoped_release release;
         return analyze(p, o);
-      }, py::arg("platform"), py::arg("failures") = 1, py::arg("robust2") = false, py::arg("tilt_samples") = 360,
-      py::arg("tilt_grid") = 36, py::arg("certify") = true, py::arg("metrics") = py::none(), py::arg("failed") = py::none(),
+      }, py::arg("platform"), py::arg("failures") = ReportOptions{}.failures,
+      py::arg("robust2") = ReportOptions{}.robust2, py::arg("tilt_samples") = ReportOptions{}.tilt_samples,
+      py::arg("tilt_grid") = ReportOptions{}.tilt_grid, py::arg("certify") = ReportOptions{}.certify,
+      py::arg("metrics") = py::none(), py::arg("failed") = py::none(),
       R"doc(The full static analysis of a platform (MODEL.md sections 2-5).
 
 failures     : list every failure set of size 1..failures (0, 1, 2)

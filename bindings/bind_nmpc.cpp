@@ -27,18 +27,24 @@ Eigen::Matrix<double, N, 1> fixed(const py::handle& obj, const std::string& name
 
 Vec6 disturbance_or_zero(const py::object& d) { return d.is_none() ? Vec6::Zero() : fixed<6>(d, "disturbance"); }
 
-// Keyword construction through the validated property setters; unknown names are errors.
+// Keyword construction through the property setters; names that are no field (no
+// property of the class: unknown, private or a method) are errors.
 template <class T>
 T from_kwargs(const py::kwargs& kw, const char* type_name) {
   py::object obj = py::cast(T{});
+  const py::object cls = py::type::of(obj);
+  const py::handle property(reinterpret_cast<PyObject*>(&PyProperty_Type));
   for (auto item : kw) {
     const std::string key = py::str(item.first);
-    if (key.empty() || key[0] == '_' || !py::hasattr(obj, key.c_str()) || key == "to_dict")
+    if (key.empty() || key[0] == '_' || !py::isinstance(py::getattr(cls, key.c_str(), py::none()), property))
       throw py::value_error(std::string(type_name) + ": unknown option '" + key + "'");
     obj.attr(key.c_str()) = item.second;
   }
   return obj.cast<T>();
 }
+
+// The entry of an NMPC option in the C++ table, for the setters that check on assignment.
+const OptionLimit& nmpc_limit(const char* name) { return find_limit(nmpc_option_limits(), name); }
 
 py::dict summary_dict(const SimulationSummary& s) {
   py::dict d;
@@ -90,7 +96,11 @@ py::dict nmpc_dict(const NmpcOptions& o) {
 
 void bind_nmpc(py::module_& m) {
   // --- dynamics.hpp -------------------------------------------------------------------------
-  m.attr("STATE_NAMES") = py::make_tuple("x", "y", "z", "phi", "theta", "psi", "vx", "vy", "vz", "wx", "wy", "wz");
+  {
+    py::list names;
+    for (const char* name : kStateNames) names.append(name);
+    m.attr("STATE_NAMES") = py::tuple(names);
+  }
   m.def("euler_rotation", [](const py::object& eta) { return euler_rotation(fixed<3>(eta, "eta")); }, py::arg("eta"),
         "R = Rz(psi) Ry(theta) Rx(phi) for eta = [phi, theta, psi] [rad] (body to world).");
   m.def("euler_rate_matrix", [](const py::object& eta) { return euler_rate_matrix(fixed<3>(eta, "eta")); },
@@ -117,7 +127,7 @@ come from the platform.)doc");
   // --- nmpc.hpp: generated model -----------------------------------------------------------
   m.def("generated_model_step", [](const Platform& p, const py::object& x, const py::object& w, double dt,
                                    const py::object& d) {
-        require_positive(dt, "dt");
+        check(nmpc_limit("dt"), dt);
         const ModelStep s = generated_model_step(fixed<12>(x, "x"), fixed<6>(w, "wrench"), body_of(p), dt,
                                                  disturbance_or_zero(d));
         return py::make_tuple(State(s.x_next), Mat12(s.A), Eigen::Matrix<double, 12, 6>(s.B));
@@ -156,16 +166,20 @@ qp_mode               "auto" (speed_abs; robust with the terminal constraint), "
 qp_max_iterations, qp_tolerance, qp_accept_residual, qp_warm_start   HPIPM settings
 )doc")
       .def(py::init([](const py::kwargs& kw) { return from_kwargs<NmpcOptions>(kw, "NmpcOptions"); }))
+      .def_static("limits", [] { return limits_dict(nmpc_option_limits()); },
+                  "The accepted values of the fields (weights per component; booleans not listed): "
+                  "name -> OptionLimit, the table validate() reads.")
+      // model, horizon, dt and qp_mode are checked on assignment too; every field by validate().
       .def_property("model", [](const NmpcOptions& o) { return o.model; }, [](NmpcOptions& o, int v) {
-        if (v != 1 && v != 2) throw py::value_error("model = " + std::to_string(v) + ": expected 1 or 2");
+        check(nmpc_limit("model"), v);
         o.model = v;
       })
       .def_property("horizon", [](const NmpcOptions& o) { return o.horizon; }, [](NmpcOptions& o, int v) {
-        if (v < 1) throw py::value_error("horizon = " + std::to_string(v) + ": expected an integer >= 1");
+        check(nmpc_limit("horizon"), v);
         o.horizon = v;
       })
       .def_property("dt", [](const NmpcOptions& o) { return o.dt; }, [](NmpcOptions& o, double v) {
-        require_positive(v, "dt");
+        check(nmpc_limit("dt"), v);
         o.dt = v;
       })
       .def_readwrite("sqp_iterations", &NmpcOptions::sqp_iterations)
@@ -181,10 +195,7 @@ qp_max_iterations, qp_tolerance, qp_accept_residual, qp_warm_start   HPIPM setti
       .def_readwrite("terminal_constraint", &NmpcOptions::terminal_constraint)
       .def_readwrite("terminal_tolerance", &NmpcOptions::terminal_tolerance)
       .def_property("qp_mode", [](const NmpcOptions& o) { return o.qp_mode; }, [](NmpcOptions& o, const std::string& v) {
-        NmpcOptions t;
-        t.qp_mode = v;
-        if (qp_mode_code(t) < 0)
-          throw py::value_error("qp_mode = '" + v + "': expected one of auto, speed_abs, speed, balance, robust");
+        check(nmpc_limit("qp_mode"), v);
         o.qp_mode = v;
       })
       .def_readwrite("qp_max_iterations", &NmpcOptions::qp_max_iterations)
@@ -257,6 +268,10 @@ failure_retarget (then hold the most robust hover attitude if the reference is i
 position_tolerance [m], attitude_tolerance [rad], settle_time [s]: "reference reached"
 )doc")
       .def(py::init([](const py::kwargs& kw) { return from_kwargs<SimulationOptions>(kw, "SimulationOptions"); }))
+      .def_static("limits", [] { return limits_dict(simulation_option_limits()); },
+                  "The accepted values of the fields (vectors per component, the pitch entries "
+                  "'initial_state[theta]' and 'attitude_reference[theta]', failed_rotor up to n - 1; "
+                  "nmpc: NmpcOptions.limits()): name -> OptionLimit, the table validate() reads.")
       .def_readwrite("nmpc", &SimulationOptions::nmpc)
       .def_property("position_reference", [](const SimulationOptions& o) { return Vec3(o.position_reference); },
                     [](SimulationOptions& o, const py::object& v) { o.position_reference = fixed<3>(v, "position_reference"); })

@@ -29,28 +29,27 @@ Platform platform_from_arrays(const py::object& positions, const py::object& axe
   const VecX cf = to_vector(c_f, n, "c_f"), kp = to_vector(kappa, n, "kappa"), um = to_vector(u_max, n, "u_max");
   Platform p;
   p.rotors.resize(static_cast<std::size_t>(n));
+  static const OptionLimit& spin = find_limit(platform_limits(), "spin");
   for (long i = 0; i < n; ++i) {
     Rotor& r = p.rotors[static_cast<std::size_t>(i)];
     r.position = P.row(i).transpose();
     r.axis = Z.row(i).transpose();
-    if (s[i] != 1.0 && s[i] != -1.0) {
-      std::ostringstream os;
-      os << "spins[" << i << "] = " << s[i] << ": expected +1 (clockwise) or -1 (counter-clockwise)";
-      throw py::value_error(os.str());
-    }
+    check(spin, s[i], "spins[" + std::to_string(i) + "]");
     r.spin = static_cast<int>(s[i]);
     r.c_f = cf[i];
     r.kappa = kp[i];
     r.u_max = um[i];
   }
   p.g = g;
-  p.inertia = to_inertia(inertia, Mat3(Eigen::Vector3d(0.029, 0.029, 0.055).asDiagonal()));
-  if (mass.is_none()) {
-    require_positive(thrust_to_weight, "thrust_to_weight");
-    require_positive(g, "g");
+  p.inertia = to_inertia(inertia, default_inertia());
+  if (mass.is_none()) {  // the fields the mass comes from, before it is computed
+    static const OptionLimit& twr = find_limit(gtmr_spec_limits(), "thrust_to_weight");
+    static const OptionLimits& t = platform_limits();
+    check(twr, thrust_to_weight);
+    check(find_limit(t, "g"), g);
     for (const Rotor& r : p.rotors) {
-      require_positive(r.c_f, "c_f");
-      require_positive(r.u_max, "u_max");
+      check(find_limit(t, "c_f"), r.c_f);
+      check(find_limit(t, "u_max"), r.u_max);
     }
     p.mass = max_total_thrust(p) / (thrust_to_weight * g);
   } else {
@@ -89,7 +88,8 @@ py::tuple platform_state(const Platform& p) {
 
 Platform platform_from_state(const py::tuple& t) {
   if (py::len(t) != 9) throw py::value_error("Platform state: expected 9 fields");
-  return platform_from_arrays(t[0], t[1], t[2], t[3], t[4], t[5], t[6], 2.0, t[7], t[8].cast<double>());
+  return platform_from_arrays(t[0], t[1], t[2], t[3], t[4], t[5], t[6], GtmrSpec{}.thrust_to_weight, t[7],
+                              t[8].cast<double>());
 }
 
 void bind_platform(py::module_& m) {
@@ -114,9 +114,13 @@ inertia   : (3, 3) or its diagonal (3,) [kg m^2]; None: diag(0.029, 0.029, 0.055
 g         : [m/s^2]
 )doc")
       .def(py::init(&platform_from_arrays), py::arg("positions"), py::arg("axes"), py::arg("spins"),
-           py::arg("c_f") = 1.0, py::arg("kappa") = 0.0, py::arg("u_max") = 1.0, py::arg("mass") = py::none(),
-           py::arg("thrust_to_weight") = 2.0, py::arg("inertia") = py::none(), py::arg("g") = 9.81)
+           py::arg("c_f") = Rotor{}.c_f, py::arg("kappa") = Rotor{}.kappa, py::arg("u_max") = Rotor{}.u_max,
+           py::arg("mass") = py::none(), py::arg("thrust_to_weight") = GtmrSpec{}.thrust_to_weight,
+           py::arg("inertia") = py::none(), py::arg("g") = Platform{}.g)
       .def(py::pickle(&platform_state, &platform_from_state))
+      .def_static("limits", [] { return limits_dict(platform_limits()); },
+                  "The accepted values of the rotor fields (per rotor; position and axis per component), mass and g: "
+                  "name -> OptionLimit.")
       .def_property_readonly("n", [](const Platform& p) { return p.rotors.size(); }, "Rotor count.")
       .def_property_readonly("positions", [](const Platform& p) {
         MatX3 P(static_cast<Eigen::Index>(p.rotors.size()), 3);
@@ -147,9 +151,10 @@ g         : [m/s^2]
                         const py::object& mass, double thrust_to_weight, const py::object& inertia, double g) {
         return make_gtmr(to_gtmr_spec(n, alpha, beta, arm_length, c_f, kappa, u_max, mass, thrust_to_weight, inertia, g));
       },
-      py::arg("n"), py::arg("alpha"), py::arg("beta"), py::arg("arm_length") = 1.0, py::arg("c_f") = 1.0,
-      py::arg("kappa") = 0.0, py::arg("u_max") = 1.0, py::arg("mass") = py::none(), py::arg("thrust_to_weight") = 2.0,
-      py::arg("inertia") = py::none(), py::arg("g") = 9.81,
+      py::arg("n"), py::arg("alpha"), py::arg("beta"), py::arg("arm_length") = GtmrSpec{}.arm_length,
+      py::arg("c_f") = GtmrSpec{}.c_f, py::arg("kappa") = GtmrSpec{}.kappa, py::arg("u_max") = GtmrSpec{}.u_max,
+      py::arg("mass") = py::none(), py::arg("thrust_to_weight") = GtmrSpec{}.thrust_to_weight,
+      py::arg("inertia") = py::none(), py::arg("g") = GtmrSpec{}.g,
       R"doc(The generically tilted star-shaped multirotor (thesis (2.17)-(2.20)).
 
 alpha, beta in radians; rotor i (1-based) at Rz(gamma_i) l e1 with axis

@@ -141,11 +141,15 @@ failed        : rotors (0-based) off at every point when there is no 'failed' ax
              validate(grid);
              return grid;
            }),
-           py::arg("axes"), py::kw_only(), py::arg("n") = 6, py::arg("alpha") = 0.0, py::arg("beta") = 0.0,
-           py::arg("arm_length") = 1.0, py::arg("c_f") = 1.0, py::arg("kappa") = 0.0, py::arg("u_max") = 1.0,
-           py::arg("mass") = py::none(), py::arg("thrust_to_weight") = 2.0, py::arg("inertia") = py::none(),
-           py::arg("g") = 9.81, py::arg("platform") = py::none(), py::arg("failure_sets") = py::none(),
-           py::arg("failed") = py::none())
+           py::arg("axes"), py::kw_only(), py::arg("n") = GtmrSpec{}.n, py::arg("alpha") = GtmrSpec{}.alpha,
+           py::arg("beta") = GtmrSpec{}.beta, py::arg("arm_length") = GtmrSpec{}.arm_length,
+           py::arg("c_f") = GtmrSpec{}.c_f, py::arg("kappa") = GtmrSpec{}.kappa, py::arg("u_max") = GtmrSpec{}.u_max,
+           py::arg("mass") = py::none(), py::arg("thrust_to_weight") = GtmrSpec{}.thrust_to_weight,
+           py::arg("inertia") = py::none(), py::arg("g") = GtmrSpec{}.g, py::arg("platform") = py::none(),
+           py::arg("failure_sets") = py::none(), py::arg("failed") = py::none())
+      .def_static("limits", [] { return limits_dict(sweep_axis_limits()); },
+                  "The accepted values of every axis (name -> OptionLimit); the fixed parameters are "
+                  "gtmr_spec_limits().")
       .def(py::pickle(&grid_state, [](const py::dict& d) { return grid_from_state(d); }))
       .def("to_dict", &grid_state, "The grid as plain Python values (axes, base, platform state, failure sets).")
       .def_static("from_dict", &grid_from_state, py::arg("state"), "The grid of a to_dict() result (validated).")
@@ -204,7 +208,7 @@ failed        : rotors (0-based) off at every point when there is no 'failed' ax
       },
       py::arg("grid"), py::arg("metrics") = py::none(), py::arg("begin") = 0, py::arg("end") = py::none(),
       py::arg("threads") = 0, py::arg("tilt_grid") = ReportOptions{}.tilt_grid, py::arg("progress") = py::none(),
-      py::arg("progress_interval") = 0.1,
+      py::arg("progress_interval") = SweepOptions{}.progress_interval,
       R"doc(Evaluate metrics at the points [begin, end) of a SweepGrid on `threads` C++ threads.
 
 Returns an array (end - begin, len(metrics)) in metric_value() units (SI,

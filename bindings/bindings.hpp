@@ -5,6 +5,7 @@
 
 namespace gtmr_bindings {
 
+void bind_option_limits(pybind11::module_& m);  // option_limits.hpp (first: the others use OptionLimit)
 void bind_platform(pybind11::module_& m);  // platform.hpp, allocation.hpp, zonotope.hpp
 void bind_geometry(pybind11::module_& m);  // polytope.hpp, zero_moment.hpp
 void bind_analysis(pybind11::module_& m);  // hover.hpp, failure.hpp, report.hpp

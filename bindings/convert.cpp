@@ -88,7 +88,7 @@ gtmr::GtmrSpec to_gtmr_spec(int n, double alpha, double beta, double arm_length,
   s.u_max = u_max;
   // NaN means "from thrust_to_weight", so a given mass must be a positive number.
   s.mass = mass.is_none() ? std::numeric_limits<double>::quiet_NaN() : mass.cast<double>();
-  if (!mass.is_none()) gtmr::require_positive(s.mass, "mass");
+  if (!mass.is_none()) gtmr::check(gtmr::find_limit(gtmr::gtmr_spec_limits(), "mass"), s.mass);
   s.thrust_to_weight = thrust_to_weight;
   s.inertia = to_inertia(inertia, s.inertia);
   s.g = g;

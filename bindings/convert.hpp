@@ -28,6 +28,9 @@ gtmr::GtmrSpec to_gtmr_spec(int n, double alpha, double beta, double arm_length,
                             double u_max, const py::object& mass, double thrust_to_weight,
                             const py::object& inertia, double g);
 
+// An option table as a dict name -> OptionLimit, in the table's order (bind_options.cpp).
+py::dict limits_dict(const gtmr::OptionLimits& limits);
+
 // The fields of a Platform as a tuple of arrays and numbers (pickling, serialisation of
 // sweep grids), and back; the round trip is exact.
 py::tuple platform_state(const gtmr::Platform& platform);

@@ -13,6 +13,7 @@ PYBIND11_MODULE(_core, m) {
       "Platforms, allocation matrices, force/moment/wrench zonotopes, the zero-moment\n"
       "force polytope, hover and tilt limits, rotor failures and design-space sweeps.\n"
       "SI units and radians throughout; invalid input raises ValueError.";
+  gtmr_bindings::bind_option_limits(m);
   gtmr_bindings::bind_platform(m);
   gtmr_bindings::bind_geometry(m);
   gtmr_bindings::bind_analysis(m);

@@ -10,7 +10,66 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['Allocation', 'FailureCase', 'GEOMETRY_TOLERANCE', 'METRICS', 'MetricInfo', 'NmpcOptions', 'NmpcSolver', 'Platform', 'Polytope', 'RANK_TOLERANCE', 'Report', 'STATE_NAMES', 'SWEEP_AXES', 'SimulationOptions', 'SimulationResult', 'SimulationSummary', 'StaticHover', 'StepReport', 'SweepGrid', 'TiltLimits', 'Zonotope3', 'allocation', 'analyze', 'analyze_failure', 'attitude_error', 'ball_intersection_volume', 'cap_volume', 'clip', 'clipped_volume', 'convex_hull', 'convex_hull_volume', 'echelon_kernel_basis', 'euler_rate_matrix', 'euler_rates', 'euler_rotation', 'failure_sets', 'force_matrix', 'generated_model_step', 'generated_state_derivative', 'hover_attitude', 'hover_force', 'hover_lp', 'hover_volume', 'kernel_basis', 'level_hover', 'make_gtmr', 'max_total_thrust', 'metric_info', 'metric_infos', 'moment_matrix', 'numerical_rank', 'qp_status_name', 'radial_function', 'rk4_step', 'robust_to_failures', 'rot_x', 'rot_y', 'rot_z', 'rotated', 'row_space_basis', 'simulate', 'state_derivative', 'static_hover', 'sweep', 'tilt_curve', 'tilt_limit', 'tilt_limits', 'validate', 'without_rotors', 'wrench_matrix', 'zero_moment_points', 'zero_moment_polytope', 'zero_moment_polytope_thesis', 'zero_moment_volume_thesis', 'zonotope3', 'zonotope_volume']
+__all__: list[str] = ['Allocation', 'FailureCase', 'GEOMETRY_TOLERANCE', 'METRICS', 'MetricInfo', 'NmpcOptions', 'NmpcSolver', 'OptionLimit', 'Platform', 'Polytope', 'RANK_TOLERANCE', 'Report', 'STATE_NAMES', 'SWEEP_AXES', 'SimulationOptions', 'SimulationResult', 'SimulationSummary', 'StaticHover', 'StepReport', 'SweepGrid', 'TiltLimits', 'Zonotope3', 'allocation', 'analyze', 'analyze_failure', 'attitude_error', 'ball_intersection_volume', 'cap_volume', 'clip', 'clipped_volume', 'convex_hull', 'convex_hull_volume', 'echelon_kernel_basis', 'euler_rate_matrix', 'euler_rates', 'euler_rotation', 'failure_sets', 'force_matrix', 'generated_model_step', 'generated_state_derivative', 'gtmr_spec_limits', 'hover_attitude', 'hover_force', 'hover_lp', 'hover_volume', 'kernel_basis', 'level_hover', 'make_gtmr', 'max_total_thrust', 'metric_info', 'metric_infos', 'moment_matrix', 'numerical_rank', 'qp_status_name', 'radial_function', 'report_option_limits', 'rk4_step', 'robust_to_failures', 'rot_x', 'rot_y', 'rot_z', 'rotated', 'row_space_basis', 'simulate', 'state_derivative', 'static_hover', 'sweep', 'sweep_option_limits', 'tilt_curve', 'tilt_limit', 'tilt_limits', 'validate', 'without_rotors', 'wrench_matrix', 'zero_moment_points', 'zero_moment_polytope', 'zero_moment_polytope_thesis', 'zero_moment_volume_thesis', 'zonotope3', 'zonotope_volume']
+class OptionLimit:
+    """
+    The accepted values of one option, from the C++ table its validator reads (option_limits.hpp).
+    
+    name                 the option (field or keyword) name
+    min, max             bounds (inf: none; NaN for word options)
+    min_open, max_open   whether the bound itself is excluded
+    integer              an integer within [min, max]
+    values               when non-empty: exactly one of these numbers
+    choices              when non-empty: a word option, one of these
+    unit                 SI unit of the bounds ("" when none or per component)
+    description          what the option is
+    expected             the accepted values in words, as in the ValueError messages
+    """
+    def __repr__(self) -> str:
+        ...
+    def accepts(self, value: typing.Any) -> bool:
+        """
+        Whether the validator accepts the value (a number, or a word for a word option).
+        """
+    def check(self, value: typing.Any, label: str = '') -> None:
+        """
+        Raise ValueError 'label = value: expected ...' (label: the name) unless accepted.
+        """
+    @property
+    def choices(self) -> list[str]:
+        ...
+    @property
+    def description(self) -> str:
+        ...
+    @property
+    def expected(self) -> str:
+        """
+        The accepted values in words.
+        """
+    @property
+    def integer(self) -> bool:
+        ...
+    @property
+    def max(self) -> float:
+        ...
+    @property
+    def max_open(self) -> bool:
+        ...
+    @property
+    def min(self) -> float:
+        ...
+    @property
+    def min_open(self) -> bool:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def unit(self) -> str:
+        ...
+    @property
+    def values(self) -> list[float]:
+        ...
 class Platform:
     """
     A rigid body with n rotors (MODEL.md section 1), body frame z up.
@@ -28,6 +87,11 @@ class Platform:
     inertia   : (3, 3) or its diagonal (3,) [kg m^2]; None: diag(0.029, 0.029, 0.055)
     g         : [m/s^2]
     """
+    @staticmethod
+    def limits() -> dict:
+        """
+        The accepted values of the rotor fields (per rotor; position and axis per component), mass and g: name -> OptionLimit.
+        """
     def __getstate__(self) -> tuple:
         ...
     def __init__(self, positions: typing.Any, axes: typing.Any, spins: typing.Any, c_f: typing.Any = 1.0, kappa: typing.Any = 0.0, u_max: typing.Any = 1.0, mass: typing.Any = None, thrust_to_weight: typing.SupportsFloat | typing.SupportsIndex = 2.0, inertia: typing.Any = None, g: typing.SupportsFloat | typing.SupportsIndex = 9.81) -> None:
@@ -549,6 +613,11 @@ class NmpcOptions:
     qp_warm_start: bool
     soft_constraints: bool
     terminal_constraint: bool
+    @staticmethod
+    def limits() -> dict:
+        """
+        The accepted values of the fields (weights per component; booleans not listed): name -> OptionLimit, the table validate() reads.
+        """
     def __init__(self, **kwargs) -> None:
         ...
     def __repr__(self) -> str:
@@ -749,6 +818,11 @@ class SimulationOptions:
     failure_known: bool
     failure_retarget: bool
     nmpc: NmpcOptions
+    @staticmethod
+    def limits() -> dict:
+        """
+        The accepted values of the fields (vectors per component, the pitch entries 'initial_state[theta]' and 'attitude_reference[theta]', failed_rotor up to n - 1; nmpc: NmpcOptions.limits()): name -> OptionLimit, the table validate() reads.
+        """
     def __init__(self, **kwargs) -> None:
         ...
     def validate(self, platform: Platform) -> None:
@@ -966,6 +1040,11 @@ class SweepGrid:
         """
         The grid of a to_dict() result (validated).
         """
+    @staticmethod
+    def limits() -> dict:
+        """
+        The accepted values of every axis (name -> OptionLimit); the fixed parameters are gtmr_spec_limits().
+        """
     def __getstate__(self) -> dict:
         ...
     def __init__(self, axes: typing.Any, *, n: typing.SupportsInt | typing.SupportsIndex = 6, alpha: typing.SupportsFloat | typing.SupportsIndex = 0.0, beta: typing.SupportsFloat | typing.SupportsIndex = 0.0, arm_length: typing.SupportsFloat | typing.SupportsIndex = 1.0, c_f: typing.SupportsFloat | typing.SupportsIndex = 1.0, kappa: typing.SupportsFloat | typing.SupportsIndex = 0.0, u_max: typing.SupportsFloat | typing.SupportsIndex = 1.0, mass: typing.Any = None, thrust_to_weight: typing.SupportsFloat | typing.SupportsIndex = 2.0, inertia: typing.Any = None, g: typing.SupportsFloat | typing.SupportsIndex = 9.81, platform: typing.Any = None, failure_sets: typing.Any = None, failed: typing.Any = None) -> None:
@@ -1090,6 +1169,10 @@ def generated_state_derivative(platform: Platform, x: typing.Any, wrench: typing
     """
     x_dot from the CasADi-generated model.
     """
+def gtmr_spec_limits() -> dict:
+    """
+    The accepted values of make_gtmr's parameters (and SweepGrid's fixed ones): name -> OptionLimit.
+    """
 def hover_attitude(direction: typing.Any, psi: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
     """
     Attitude eta [rad] with yaw psi whose hover force R^T e3 points along the body direction.
@@ -1150,6 +1233,10 @@ def radial_function(polytope: Polytope, direction: typing.Any) -> float:
     """
     max {s >= 0 : s d in P}; NaN when the origin is outside P.
     """
+def report_option_limits() -> dict:
+    """
+    The accepted values of analyze()'s numeric options: name -> OptionLimit.
+    """
 def rk4_step(platform: Platform, x: typing.Any, wrench: typing.Any, dt: typing.SupportsFloat | typing.SupportsIndex, disturbance: typing.Any = None) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[12, 1]"]:
     """
     One explicit RK4 step of length dt [s] of the C++ plant model, wrench and disturbance held.
@@ -1208,6 +1295,10 @@ def sweep(grid: SweepGrid, metrics: typing.Any = None, begin: typing.SupportsInt
     calls. metrics: names (default: all, in METRICS order). progress(done, total)
     is called on this thread every progress_interval seconds and at the end; an
     exception from it (or KeyboardInterrupt) stops the workers and propagates.
+    """
+def sweep_option_limits() -> dict:
+    """
+    The accepted values of sweep()'s numeric options: name -> OptionLimit.
     """
 def tilt_curve(z0: Polytope, hover_force: typing.SupportsFloat | typing.SupportsIndex, psi: typing.Any) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
     """

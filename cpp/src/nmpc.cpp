@@ -7,7 +7,9 @@
 
 #include "generated_model.hpp"
 #include "gtmr/allocation.hpp"
+#include "gtmr/simulation.hpp"
 #include "detail/invalid_argument.hpp"
+#include "detail/option_table.hpp"
 #include "detail/nmpc_qp.hpp"
 
 namespace gtmr {
@@ -16,21 +18,41 @@ using namespace nmpc_detail;
 
 namespace {
 
-void require_nonnegative(double v, const std::string& name) {
-  if (!std::isfinite(v) || v < 0.0) detail::invalid(name, detail::number_text(v), "a finite number >= 0");
-}
-
-const char* const kStateNames[12] = {"x", "y", "z", "phi", "theta", "psi", "vx", "vy", "vz", "wx", "wy", "wz"};
 const char* const kWeightNames[12] = {"x", "y", "z", "phi", "theta", "psi", "vx", "vy", "vz",
                                       "phi_dot", "theta_dot", "psi_dot"};
+// HPIPM's modes in the order of their codes (hpipm_common.h: SPEED_ABS .. ROBUST).
+const char* const kQpModes[4] = {"speed_abs", "speed", "balance", "robust"};
 
 }  // namespace
 
+const OptionLimits& nmpc_option_limits() {
+  using namespace detail;
+  static const OptionLimits table = {
+      one_of("model", {1, 2}, "1: input u, hard bounds, soft |A^T u| <= eps; 2: u = B v, zero moment by construction",
+             "1 (input u) or 2 (u = T u~, u~_A = 0)"),
+      integer_in("horizon", 1, 10000, "", "shooting intervals N"),
+      number_in("dt", 0.0, true, 10.0, false, "s", "interval length = control period"),
+      integer_in("sqp_iterations", 1, 1000, "", "Gauss-Newton SQP iterations per control step (1 = real-time iteration)"),
+      nonnegative("state_weight", "", "(12,) weights on [p (1/m^2), eta (1/rad^2), v (s^2/m^2), eta_dot (s^2/rad^2)], each"),
+      nonnegative("terminal_weight", "", "(12,) weights of the terminal stage, each"),
+      positive("input_weight", "", "weight on u - u_hover, every rotor [1/unit input^2]"),
+      nonnegative("zero_moment_tolerance", "", "eps of Model 1 [unit input]"),
+      nonnegative("slack_linear", "", "linear slack penalty (with soft constraints, slack_linear + slack_quadratic > 0)"),
+      nonnegative("slack_quadratic", "", "quadratic slack penalty"),
+      nonnegative("terminal_tolerance", "", "terminal box half-width (m, rad, m/s, rad/s); 0: equality"),
+      word_in("qp_mode", {"auto", kQpModes[0], kQpModes[1], kQpModes[2], kQpModes[3]},
+              "HPIPM mode; auto: speed_abs, robust with an equality terminal constraint"),
+      integer_in("qp_max_iterations", 1, 10000, "", "HPIPM interior-point iterations"),
+      positive("qp_tolerance", "", "HPIPM residual and complementarity tolerance"),
+      positive("qp_accept_residual", "", "largest residual of a QP stopped early that is still used"),
+  };
+  return table;
+}
+
 int qp_mode_code(const NmpcOptions& o) {
   if (o.qp_mode == "auto") return (o.terminal_constraint && o.terminal_tolerance == 0.0) ? 3 : 0;
-  const char* const names[4] = {"speed_abs", "speed", "balance", "robust"};
   for (int i = 0; i < 4; ++i)
-    if (o.qp_mode == names[i]) return i;
+    if (o.qp_mode == kQpModes[i]) return i;
   return -1;
 }
 
@@ -57,28 +79,27 @@ Vec12 default_state_weight() {
 Vec12 default_terminal_weight() { return 10.0 * default_state_weight(); }
 
 void validate(const NmpcOptions& o) {
-  if (o.model != 1 && o.model != 2) detail::invalid("model", std::to_string(o.model), "1 (input u) or 2 (u = T u~, u~_A = 0)");
-  if (o.horizon < 1 || o.horizon > 10000) detail::invalid("horizon", std::to_string(o.horizon), "an integer in 1..10000");
-  if (!std::isfinite(o.dt) || !(o.dt > 0.0) || o.dt > 10.0) detail::invalid("dt", detail::number_text(o.dt), "a number in (0, 10] s");
-  if (o.sqp_iterations < 1 || o.sqp_iterations > 1000)
-    detail::invalid("sqp_iterations", std::to_string(o.sqp_iterations), "an integer in 1..1000");
+  const OptionLimits& t = nmpc_option_limits();
+  auto limit = [&t](const char* name) -> const OptionLimit& { return find_limit(t, name); };
+  check(limit("model"), o.model);
+  check(limit("horizon"), o.horizon);
+  check(limit("dt"), o.dt);
+  check(limit("sqp_iterations"), o.sqp_iterations);
   for (int i = 0; i < 12; ++i) {
-    require_nonnegative(o.state_weight[i], std::string("state_weight[") + kWeightNames[i] + "]");
-    require_nonnegative(o.terminal_weight[i], std::string("terminal_weight[") + kWeightNames[i] + "]");
+    check(limit("state_weight"), o.state_weight[i], std::string("state_weight[") + kWeightNames[i] + "]");
+    check(limit("terminal_weight"), o.terminal_weight[i], std::string("terminal_weight[") + kWeightNames[i] + "]");
   }
-  require_positive(o.input_weight, "input_weight");
-  require_nonnegative(o.zero_moment_tolerance, "zero_moment_tolerance");
-  require_nonnegative(o.terminal_tolerance, "terminal_tolerance");
-  require_nonnegative(o.slack_linear, "slack_linear");
-  require_nonnegative(o.slack_quadratic, "slack_quadratic");
+  check(limit("input_weight"), o.input_weight);
+  check(limit("zero_moment_tolerance"), o.zero_moment_tolerance);
+  check(limit("terminal_tolerance"), o.terminal_tolerance);
+  check(limit("slack_linear"), o.slack_linear);
+  check(limit("slack_quadratic"), o.slack_quadratic);
   if (o.soft_constraints && !(o.slack_linear > 0.0 || o.slack_quadratic > 0.0))
     detail::invalid("slack_linear + slack_quadratic", "0", "a positive penalty for soft constraints");
-  if (o.qp_max_iterations < 1 || o.qp_max_iterations > 10000)
-    detail::invalid("qp_max_iterations", std::to_string(o.qp_max_iterations), "an integer in 1..10000");
-  if (qp_mode_code(o) < 0)
-    detail::invalid("qp_mode", "'" + o.qp_mode + "'", "one of auto, speed_abs, speed, balance, robust");
-  require_positive(o.qp_tolerance, "qp_tolerance");
-  require_positive(o.qp_accept_residual, "qp_accept_residual");
+  check(limit("qp_max_iterations"), o.qp_max_iterations);
+  check(limit("qp_mode"), o.qp_mode);
+  check(limit("qp_tolerance"), o.qp_tolerance);
+  check(limit("qp_accept_residual"), o.qp_accept_residual);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -230,11 +251,15 @@ NmpcSolver::Impl::Impl(const Platform& p, const NmpcOptions& o, const std::vecto
 }
 
 void NmpcSolver::Impl::set_reference(const Vec3& pos, const Vec3& att) {
+  // The references' limits are those of SimulationOptions.
+  static const OptionLimit& position = find_limit(simulation_option_limits(), "position_reference");
+  static const OptionLimit& attitude = find_limit(simulation_option_limits(), "attitude_reference");
+  static const OptionLimit& pitch = find_limit(simulation_option_limits(), "attitude_reference[theta]");
   for (int i = 0; i < 3; ++i) {
-    require_finite(pos[i], std::string("position reference ") + kStateNames[i]);
-    require_finite(att[i], std::string("attitude reference ") + kStateNames[3 + i]);
+    check(position, pos[i], std::string("position_reference[") + kStateNames[i] + "]");
+    check(attitude, att[i], std::string("attitude_reference[") + kStateNames[3 + i] + "]");
   }
-  if (!(std::abs(att[1]) < 0.5 * M_PI - 1e-6)) detail::invalid("theta reference", detail::number_text(att[1]), "|theta| < 90 deg (Euler chart)");
+  check(pitch, att[1]);
   p_ref = pos;
   eta_ref = att;
   // Least-norm input holding the reference attitude: F u = m g R^T e3, M u = 0.

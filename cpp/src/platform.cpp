@@ -7,6 +7,7 @@
 #include <Eigen/Eigenvalues>
 
 #include "detail/invalid_argument.hpp"
+#include "detail/option_table.hpp"
 
 namespace gtmr {
 
@@ -32,34 +33,64 @@ Mat3 rot_z(double a) {
 }
 
 
-void require_finite(double value, const std::string& name) {
-  if (!std::isfinite(value)) detail::invalid(name, detail::number_text(value), "a finite number");
+Mat3 default_inertia() { return Eigen::Vector3d(0.029, 0.029, 0.055).asDiagonal(); }
+
+const OptionLimits& platform_limits() {
+  using namespace detail;
+  static const OptionLimits table = {
+      finite("position", "m", "(3,) rotor position, body frame"),
+      finite("axis", "", "(3,) thrust direction, any non-zero length"),
+      one_of("spin", {1, -1}, "+1 clockwise, -1 counter-clockwise, seen from above along the axis",
+             "+1 (clockwise) or -1 (counter-clockwise)"),
+      positive("c_f", "", "thrust coefficient [N per unit input]"),
+      nonnegative("kappa", "", "drag coefficient magnitude [N m per unit input]"),
+      positive("u_max", "", "input upper bound [unit input]"),
+      positive("mass", "kg", "mass"),
+      positive("g", "m/s^2", "gravity"),
+  };
+  return table;
 }
 
-void require_positive(double value, const std::string& name) {
-  require_finite(value, name);
-  if (!(value > 0.0)) detail::invalid(name, detail::number_text(value), "a number > 0");
+const OptionLimits& gtmr_spec_limits() {
+  using namespace detail;
+  static const OptionLimits table = {
+      integer_in("n", 1, kNoBound, "", "rotor count"),
+      finite("alpha", "rad", "sideways tilt, alternating sign"),
+      finite("beta", "rad", "inward/outward tilt"),
+      nonnegative("arm_length", "m", "arm length l"),
+      find_limit(platform_limits(), "c_f"),
+      find_limit(platform_limits(), "kappa"),
+      find_limit(platform_limits(), "u_max"),
+      positive("mass", "kg", "mass; NaN (None in Python): from thrust_to_weight"),
+      positive("thrust_to_weight", "", "sum_i c_f u_max / (m g), when the mass is not given"),
+      find_limit(platform_limits(), "g"),
+  };
+  return table;
 }
 
 void validate(const Platform& p) {
+  // Validation runs once per platform at every entry point: the checks are inline
+  // comparisons, the names of the offending fields are built only on failure.
+  static const OptionLimits& t = platform_limits();
+  static const OptionLimit &position = find_limit(t, "position"), &axis = find_limit(t, "axis"),
+                           &spin = find_limit(t, "spin"), &c_f = find_limit(t, "c_f"), &kappa = find_limit(t, "kappa"),
+                           &u_max = find_limit(t, "u_max"), &mass = find_limit(t, "mass"), &g = find_limit(t, "g");
   if (p.rotors.empty()) detail::invalid("n", "0", "at least 1 rotor");
   for (std::size_t k = 0; k < p.rotors.size(); ++k) {
     const Rotor& r = p.rotors[k];
-    // Names are built only on failure: validation runs on every call of the hot paths.
     auto name = [k](const std::string& field) { return "rotor " + std::to_string(k + 1) + " " + field; };
     for (int j = 0; j < 3; ++j) {
-      if (!std::isfinite(r.position[j])) require_finite(r.position[j], name("position[" + std::to_string(j) + "]"));
-      if (!std::isfinite(r.axis[j])) require_finite(r.axis[j], name("axis[" + std::to_string(j) + "]"));
+      if (!accepts(position, r.position[j])) check(position, r.position[j], name("position[" + std::to_string(j) + "]"));
+      if (!accepts(axis, r.axis[j])) check(axis, r.axis[j], name("axis[" + std::to_string(j) + "]"));
     }
     if (!(r.axis.norm() > 0.0)) detail::invalid(name("axis"), "[0, 0, 0]", "a non-zero vector");
-    if (r.spin != 1 && r.spin != -1) detail::invalid(name("spin"), std::to_string(r.spin), "+1 (clockwise) or -1 (counter-clockwise)");
-    if (!(std::isfinite(r.c_f) && r.c_f > 0.0)) require_positive(r.c_f, name("c_f"));
-    if (!std::isfinite(r.kappa)) require_finite(r.kappa, name("kappa"));
-    if (r.kappa < 0.0) detail::invalid(name("kappa"), detail::number_text(r.kappa), "kappa >= 0");
-    if (!(std::isfinite(r.u_max) && r.u_max > 0.0)) require_positive(r.u_max, name("u_max"));
+    if (!accepts(spin, r.spin)) check(spin, r.spin, name("spin"));
+    if (!accepts(c_f, r.c_f)) check(c_f, r.c_f, name("c_f"));
+    if (!accepts(kappa, r.kappa)) check(kappa, r.kappa, name("kappa"));
+    if (!accepts(u_max, r.u_max)) check(u_max, r.u_max, name("u_max"));
   }
-  require_positive(p.mass, "mass");
-  require_positive(p.g, "g");
+  check(mass, p.mass);
+  check(g, p.g);
   double force = 0.0, length = 0.0;
   for (const Rotor& r : p.rotors) {
     force = std::max(force, r.c_f * r.u_max);
@@ -72,7 +103,9 @@ void validate(const Platform& p) {
     detail::invalid("length scale max(|position|, kappa / c_f)", detail::number_text(length), "0 or " + range + " m");
   if (!p.inertia.allFinite())
     for (int i = 0; i < 3; ++i)
-      for (int j = 0; j < 3; ++j) require_finite(p.inertia(i, j), "inertia[" + std::to_string(i) + "][" + std::to_string(j) + "]");
+      for (int j = 0; j < 3; ++j)
+        if (!std::isfinite(p.inertia(i, j)))
+          detail::invalid("inertia[" + std::to_string(i) + "][" + std::to_string(j) + "]", detail::number_text(p.inertia(i, j)), "a finite number");
   const double scale = p.inertia.cwiseAbs().maxCoeff();
   if (!((p.inertia - p.inertia.transpose()).cwiseAbs().maxCoeff() <= 1e-12 * scale))
     detail::invalid("inertia", "a non-symmetric matrix", "a symmetric positive definite 3x3 matrix");
@@ -85,16 +118,16 @@ void validate(const Platform& p) {
 }
 
 Platform make_gtmr(const GtmrSpec& s) {
-  if (s.n < 1) detail::invalid("n", std::to_string(s.n), "n >= 1");
-  require_finite(s.alpha, "alpha");
-  require_finite(s.beta, "beta");
-  require_finite(s.arm_length, "arm_length");
-  if (s.arm_length < 0.0) detail::invalid("arm_length", detail::number_text(s.arm_length), "arm_length >= 0");
-  require_positive(s.c_f, "c_f");
-  require_finite(s.kappa, "kappa");
-  if (s.kappa < 0.0) detail::invalid("kappa", detail::number_text(s.kappa), "kappa >= 0");
-  require_positive(s.u_max, "u_max");
-  require_positive(s.g, "g");
+  static const OptionLimits& t = gtmr_spec_limits();
+  auto limit = [](const char* name) -> const OptionLimit& { return find_limit(t, name); };
+  check(limit("n"), s.n);
+  check(limit("alpha"), s.alpha);
+  check(limit("beta"), s.beta);
+  check(limit("arm_length"), s.arm_length);
+  check(limit("c_f"), s.c_f);
+  check(limit("kappa"), s.kappa);
+  check(limit("u_max"), s.u_max);
+  check(limit("g"), s.g);
 
   Platform p;
   p.rotors.resize(static_cast<std::size_t>(s.n));
@@ -113,7 +146,7 @@ Platform make_gtmr(const GtmrSpec& s) {
   p.g = s.g;
   p.inertia = s.inertia;
   if (std::isnan(s.mass)) {
-    require_positive(s.thrust_to_weight, "thrust_to_weight");
+    check(limit("thrust_to_weight"), s.thrust_to_weight);
     p.mass = max_total_thrust(p) / (s.thrust_to_weight * s.g);
   } else {
     p.mass = s.mass;

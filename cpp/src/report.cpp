@@ -8,6 +8,7 @@
 #include "gtmr/allocation.hpp"
 #include "gtmr/hover.hpp"
 #include "gtmr/zero_moment.hpp"
+#include "detail/option_table.hpp"
 
 namespace gtmr {
 
@@ -15,17 +16,28 @@ namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 }  // namespace
 
+const OptionLimits& report_option_limits() {
+  using namespace detail;
+  static const OptionLimits table = {
+      one_of("failures", {0, 1, 2}, "list every failure set of size 1..failures", "0, 1 or 2"),
+      integer_in("tilt_samples", 0, kNoBound, "", "points of the tilt curve over psi; 0: none"),
+      integer_in("tilt_grid", 8, kNoBound, "", "azimuth grid before the golden-section refinement of tilt_max"),
+  };
+  return table;
+}
+
 double metric_value(const Report& r, const std::string& name) { return metric_info(name).value(r); }
 
 Report analyze(const Platform& platform, const ReportOptions& o) {
   validate(platform);
   const Platform p = o.failed.empty() ? platform : without_rotors(platform, o.failed);
   if (p.rotors.empty()) throw std::invalid_argument("failed: every rotor is off; expected at least one working rotor");
-  if (o.failures < 0 || o.failures > 2)
-    throw std::invalid_argument("failures = " + std::to_string(o.failures) + ": expected 0, 1 or 2");
-  if (o.tilt_samples < 0)
-    throw std::invalid_argument("tilt_samples = " + std::to_string(o.tilt_samples) + ": expected tilt_samples >= 0");
-  if (o.tilt_grid < 8) throw std::invalid_argument("tilt_grid = " + std::to_string(o.tilt_grid) + ": expected tilt_grid >= 8");
+  static const OptionLimits& t = report_option_limits();
+  static const OptionLimit &failures = find_limit(t, "failures"), &tilt_samples = find_limit(t, "tilt_samples"),
+                           &tilt_grid = find_limit(t, "tilt_grid");
+  check(failures, o.failures);
+  check(tilt_samples, o.tilt_samples);
+  check(tilt_grid, o.tilt_grid);
   // The stages the requested metrics need (metrics.hpp); every stage for a full report.
   const bool full = o.metrics.empty();
   unsigned stages = full ? ~0u : 0u;

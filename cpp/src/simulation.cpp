@@ -11,16 +11,11 @@
 #include "gtmr/polytope.hpp"
 #include "gtmr/zero_moment.hpp"
 #include "detail/invalid_argument.hpp"
+#include "detail/option_table.hpp"
 
 namespace gtmr {
 
 namespace {
-
-void require_nonnegative(double v, const std::string& name) {
-  if (!std::isfinite(v) || v < 0.0) detail::invalid(name, detail::number_text(v), "a finite number >= 0");
-}
-
-const char* const kStateNames[12] = {"x", "y", "z", "phi", "theta", "psi", "vx", "vy", "vz", "wx", "wy", "wz"};
 
 double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -28,31 +23,56 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 
 }  // namespace
 
+const OptionLimits& simulation_option_limits() {
+  using namespace detail;
+  static const OptionLimits table = [] {
+    OptionLimits t = {
+        finite("position_reference", "m", "(3,) position to reach, world frame"),
+        finite("attitude_reference", "rad", "(3,) eta_ref = [phi, theta, psi] to hold"),
+        euler_pitch("attitude_reference[theta]"),
+        finite("initial_state", "", "(12,) [p (m), eta (rad), v (m/s), omega (rad/s)]"),
+        euler_pitch("initial_state[theta]"),
+        positive("duration", "s", "simulated time (at most 1e7 control steps)"),
+        integer_in("plant_substeps", 1, 1000, "", "plant RK4 steps per control interval"),
+        nonnegative("force_noise", "N", "std of each world-frame disturbance force component"),
+        nonnegative("torque_noise", "N m", "std of each body-frame disturbance torque component"),
+        integer_in("failed_rotor", -1, kNoBound, "", "0-based rotor that fails (-1: none), at most n - 1"),
+        nonnegative("failure_time", "s", "when the rotor fails"),
+        positive("position_tolerance", "m", "'reached': |p - p_ref| within it"),
+        positive("attitude_tolerance", "rad", "'reached': attitude error within it"),
+        nonnegative("settle_time", "s", "the errors must stay within tolerance over the last settle_time"),
+    };
+    return t;
+  }();
+  return table;
+}
+
 void validate(const SimulationOptions& o, const Platform& platform) {
   validate(platform);
   validate(o.nmpc);
+  const OptionLimits& t = simulation_option_limits();
+  auto limit = [&t](const char* name) -> const OptionLimit& { return find_limit(t, name); };
   const int n = static_cast<int>(platform.rotors.size());
-  if (!std::isfinite(o.duration) || !(o.duration > 0.0)) detail::invalid("duration", detail::number_text(o.duration), "a finite number > 0 s");
+  check(limit("duration"), o.duration);
   if (o.duration / o.nmpc.dt > 1e7) detail::invalid("duration / dt", detail::number_text(o.duration / o.nmpc.dt), "at most 1e7 control steps");
-  if (o.plant_substeps < 1 || o.plant_substeps > 1000)
-    detail::invalid("plant_substeps", std::to_string(o.plant_substeps), "an integer in 1..1000");
-  require_nonnegative(o.force_noise, "force_noise");
-  require_nonnegative(o.torque_noise, "torque_noise");
-  if (o.failed_rotor < -1 || o.failed_rotor >= n)
-    detail::invalid("failed_rotor", std::to_string(o.failed_rotor), "-1 (none) or a rotor index in 0.." + std::to_string(n - 1));
-  require_nonnegative(o.failure_time, "failure_time");
-  require_positive(o.position_tolerance, "position_tolerance");
-  require_positive(o.attitude_tolerance, "attitude_tolerance");
-  require_nonnegative(o.settle_time, "settle_time");
-  for (int i = 0; i < 12; ++i) require_finite(o.initial_state[i], std::string("initial state ") + kStateNames[i]);
-  if (!(std::abs(o.initial_state[4]) < 0.5 * M_PI - 1e-6))
-    detail::invalid("initial theta", detail::number_text(o.initial_state[4]), "|theta| < 90 deg (Euler chart)");
+  check(limit("plant_substeps"), o.plant_substeps);
+  check(limit("force_noise"), o.force_noise);
+  check(limit("torque_noise"), o.torque_noise);
+  OptionLimit failed = limit("failed_rotor");  // its upper end is the platform's
+  failed.max = n - 1;
+  failed.expected = "-1 (none) or a rotor index in 0.." + std::to_string(n - 1);
+  check(failed, o.failed_rotor);
+  check(limit("failure_time"), o.failure_time);
+  check(limit("position_tolerance"), o.position_tolerance);
+  check(limit("attitude_tolerance"), o.attitude_tolerance);
+  check(limit("settle_time"), o.settle_time);
+  for (int i = 0; i < 12; ++i) check(limit("initial_state"), o.initial_state[i], std::string("initial_state[") + kStateNames[i] + "]");
+  check(limit("initial_state[theta]"), o.initial_state[4]);
   for (int i = 0; i < 3; ++i) {
-    require_finite(o.position_reference[i], std::string("position reference ") + kStateNames[i]);
-    require_finite(o.attitude_reference[i], std::string("attitude reference ") + kStateNames[3 + i]);
+    check(limit("position_reference"), o.position_reference[i], std::string("position_reference[") + kStateNames[i] + "]");
+    check(limit("attitude_reference"), o.attitude_reference[i], std::string("attitude_reference[") + kStateNames[3 + i] + "]");
   }
-  if (!(std::abs(o.attitude_reference[1]) < 0.5 * M_PI - 1e-6))
-    detail::invalid("theta reference", detail::number_text(o.attitude_reference[1]), "|theta| < 90 deg (Euler chart)");
+  check(limit("attitude_reference[theta]"), o.attitude_reference[1]);
 }
 
 Vec3 hover_attitude(const Vec3& direction, double psi) {

@@ -13,6 +13,7 @@
 
 #include "gtmr/report.hpp"
 #include "detail/invalid_argument.hpp"
+#include "detail/option_table.hpp"
 
 namespace gtmr {
 
@@ -96,7 +97,35 @@ const std::vector<std::string>& sweep_axis_names() {
   return names;
 }
 
+const OptionLimits& sweep_axis_limits() {
+  using namespace detail;
+  static const OptionLimits table = [] {
+    OptionLimit rotors = integer_in("rotors", 1, 1024, "", "rotor count n");
+    OptionLimit failed = integer_in("failed", 0, kNoBound, "", "index into failure_sets (below its length)");
+    OptionLimits t;
+    for (const std::string& name : sweep_axis_names()) {
+      if (name == "rotors") t.push_back(rotors);
+      else if (name == "failed") t.push_back(failed);
+      else t.push_back(find_limit(gtmr_spec_limits(), name));
+    }
+    return t;
+  }();
+  return table;
+}
+
+const OptionLimits& sweep_option_limits() {
+  using namespace detail;
+  static const OptionLimits table = {
+      integer_in("threads", 0, kNoBound, "", "worker threads; 0: all hardware threads"),
+      find_limit(report_option_limits(), "tilt_grid"),
+      positive("progress_interval", "s", "seconds between progress calls"),
+  };
+  return table;
+}
+
 void validate(const SweepGrid& g) {
+  static const OptionLimit& rotors = find_limit(sweep_axis_limits(), "rotors");
+  static const OptionLimit& thrust_to_weight = find_limit(sweep_axis_limits(), "thrust_to_weight");
   if (g.platform) validate(*g.platform);
   std::set<std::string> seen;
   bool has_failed_axis = false;
@@ -111,10 +140,9 @@ void validate(const SweepGrid& g) {
     if (kind == Axis::thrust_to_weight && !std::isnan(g.base.mass))
       detail::invalid("sweep axis 'thrust_to_weight' with a fixed mass " + detail::number_text(g.base.mass), "base.mass = NaN (mass from TWR)");
     for (double v : a.values) {
-      const std::string what = a.name + " = " + detail::number_text(v);
       switch (kind) {
         case Axis::rotors:
-          if (!is_integer(v) || v < 1 || v > 1024) detail::invalid(what, "an integer rotor count in 1..1024");
+          check(rotors, v);
           if (!has_rotor_axis || v < min_n) min_n = static_cast<int>(v);
           has_rotor_axis = true;
           break;
@@ -123,7 +151,7 @@ void validate(const SweepGrid& g) {
             detail::invalid("failed = " + detail::number_text(v), "an index into failure_sets, 0.." + std::to_string(int(g.failure_sets.size()) - 1));
           break;
         case Axis::thrust_to_weight:
-          if (!std::isfinite(v) || v <= 0) detail::invalid(what, "a finite thrust-to-weight ratio > 0");
+          check(thrust_to_weight, v);
           break;
         default: {
           // The GTMR generator names the field and range (alpha, beta finite; arm, kappa >= 0).
@@ -187,10 +215,10 @@ SweepPoint sweep_point(const SweepGrid& g, std::size_t index) {
 
 SweepResult sweep(const SweepGrid& g, const SweepOptions& o, const SweepProgress& progress) {
   validate(g);
-  if (o.threads < 0) detail::invalid("threads = " + std::to_string(o.threads), "threads >= 0 (0: all hardware threads)");
-  if (o.tilt_grid < 8) detail::invalid("tilt_grid = " + std::to_string(o.tilt_grid), "tilt_grid >= 8");
-  if (!(o.progress_interval > 0) || !std::isfinite(o.progress_interval))
-    detail::invalid("progress_interval = " + detail::number_text(o.progress_interval), "a finite number of seconds > 0");
+  static const OptionLimits& t = sweep_option_limits();
+  check(find_limit(t, "threads"), o.threads);
+  check(find_limit(t, "tilt_grid"), o.tilt_grid);
+  check(find_limit(t, "progress_interval"), o.progress_interval);
   const std::size_t size = sweep_size(g);
   const std::size_t end = std::min(o.end, size);
   if (o.begin > end)

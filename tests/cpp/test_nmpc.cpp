@@ -162,3 +162,37 @@ TEST_CASE("invalid NMPC and simulation options throw invalid_argument naming the
   CHECK_THROWS_AS(simulate(p, s), std::invalid_argument);
   CHECK_THROWS_WITH(simulate(p, s), Catch::StartsWith("duration = nan: expected"));
 }
+
+TEST_CASE("the option tables drive validation: every listed bound is enforced with its range in the message") {
+  // Defaults lie inside their limits; a value just outside a bound is refused by validate()
+  // with "name = value: expected <the table's wording>".
+  const Platform p = physical(33);
+  for (const OptionLimit& l : nmpc_option_limits()) {
+    if (!l.choices.empty()) {
+      CHECK(accepts(l, NmpcOptions().qp_mode));
+      CHECK_FALSE(accepts(l, std::string("fastest")));
+      continue;
+    }
+    CHECK_FALSE(accepts(l, std::nan("")));
+    if (std::isfinite(l.min)) CHECK_FALSE(accepts(l, l.min_open ? l.min : l.min - (l.integer ? 1.0 : 1e-3)));
+    if (std::isfinite(l.max)) CHECK_FALSE(accepts(l, l.max_open ? l.max : l.max + (l.integer ? 1.0 : 1e-3)));
+  }
+  NmpcOptions o;
+  o.sqp_iterations = 1001;
+  CHECK_THROWS_WITH(validate(o), Catch::Equals("sqp_iterations = 1001: expected " +
+                                               expected_text(find_limit(nmpc_option_limits(), "sqp_iterations"))));
+  CHECK(expected_text(find_limit(nmpc_option_limits(), "sqp_iterations")) == "an integer in 1..1000");
+  CHECK(expected_text(find_limit(nmpc_option_limits(), "dt")) == "a number in (0, 10] s");
+  o = NmpcOptions();
+  o.state_weight[10] = -1.0;
+  CHECK_THROWS_WITH(validate(o), Catch::Equals("state_weight[theta_dot] = -1: expected a finite number >= 0"));
+  SimulationOptions s;
+  s.plant_substeps = 0;
+  CHECK_THROWS_WITH(validate(s, p), Catch::Equals("plant_substeps = 0: expected an integer in 1..1000"));
+  s = SimulationOptions();
+  s.attitude_reference[1] = 2.0;
+  CHECK_THROWS_WITH(validate(s, p), Catch::StartsWith("attitude_reference[theta] = 2: expected |theta| < 90 deg"));
+  CHECK_THROWS_WITH(NmpcSolver(p, NmpcOptions()).set_reference(Vec3::Zero(), Vec3(0, 2.0, 0)),
+                    Catch::StartsWith("attitude_reference[theta] = 2: expected |theta| < 90 deg"));
+  CHECK_THROWS_WITH(find_limit(nmpc_option_limits(), "bogus"), Catch::Contains("horizon"));
+}

@@ -78,6 +78,7 @@ def test_nmpc_and_sweep_on_any_platform(case):
 NOT_PLATFORM_FUNCTIONS = {
     "rot_x", "rot_y", "euler_rate_matrix", "euler_rates", "attitude_error", "metric_infos",
     "generated_model_step", "generated_state_derivative",
+    "gtmr_spec_limits", "report_option_limits", "sweep_option_limits",  # option tables, no platform
 }
 
 

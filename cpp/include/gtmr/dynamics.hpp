@@ -18,6 +18,9 @@
 namespace gtmr {
 
 constexpr int kStateSize = 12;
+// Names of the state components, in order (also the Python STATE_NAMES).
+inline constexpr const char* kStateNames[kStateSize] = {"x", "y", "z", "phi", "theta", "psi",
+                                                        "vx", "vy", "vz", "wx", "wy", "wz"};
 using State = Eigen::Matrix<double, 12, 1>;
 using Vec6 = Eigen::Matrix<double, 6, 1>;
 

@@ -4,6 +4,7 @@
 #include <vector>
 
 #include "gtmr/allocation.hpp"
+#include "gtmr/hover.hpp"
 #include "gtmr/platform.hpp"
 
 namespace gtmr {
@@ -24,7 +25,7 @@ struct FailureCase {
 std::vector<std::vector<int>> failure_sets(int n, int k);
 
 // Ranks, hoverability and margin, Z0 and tilt limits with the rotors in `failed` off.
-FailureCase analyze_failure(const Platform& platform, const std::vector<int>& failed, int tilt_grid = 36);
+FailureCase analyze_failure(const Platform& platform, const std::vector<int>& failed, int tilt_grid = kDefaultTiltGrid);
 
 // True when the platform stays statically hoverable for every failure set of size k.
 bool robust_to_failures(const Platform& platform, int k);

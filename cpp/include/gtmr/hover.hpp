@@ -95,6 +95,8 @@ struct TiltLimits {
 // there) and the meridians opposite caps over the south pole (smooth maxima) -
 // and a grid of `grid` azimuths refined by golden section to 1e-9 rad as a
 // safety net. All NaN without level hover.
-TiltLimits tilt_limits(const Polytope& z0, double hover_force, int grid = 36);
+// The default azimuth grid (also ReportOptions::tilt_grid and analyze_failure's).
+constexpr int kDefaultTiltGrid = 36;
+TiltLimits tilt_limits(const Polytope& z0, double hover_force, int grid = kDefaultTiltGrid);
 
 }  // namespace gtmr

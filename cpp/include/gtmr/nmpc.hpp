@@ -27,6 +27,7 @@
 #include <vector>
 
 #include "gtmr/dynamics.hpp"
+#include "gtmr/option_limits.hpp"
 #include "gtmr/platform.hpp"
 #include "gtmr/types.hpp"
 
@@ -73,7 +74,12 @@ struct NmpcOptions {
   bool qp_warm_start = true;     // start HPIPM from the previous step's multipliers
 };
 
-// Throws std::invalid_argument naming the first invalid field and its accepted range.
+// The accepted values of the NmpcOptions fields (option_limits.hpp), the weights per
+// component; booleans are not listed.
+const OptionLimits& nmpc_option_limits();
+
+// Throws std::invalid_argument naming the first invalid field and its accepted range
+// (nmpc_option_limits(); also a positive slack penalty when the constraints are soft).
 void validate(const NmpcOptions& options);
 // HPIPM's mode for the options (0 SPEED_ABS .. 3 ROBUST), -1 for an unknown name.
 int qp_mode_code(const NmpcOptions& options);

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "gtmr/option_limits.hpp"
 #include "gtmr/types.hpp"
 
 namespace gtmr {
@@ -30,6 +31,10 @@ struct Platform {
   double g = 9.81;                   // [m/s^2], > 0
 };
 
+// The inertia of GTMR platforms and of Python platforms given without one (docs/model.md
+// section 8.1): diag(0.029, 0.029, 0.055) kg m^2.
+Mat3 default_inertia();
+
 // Parameters of the generically tilted star-shaped multirotor, thesis (2.17)-(2.20).
 // Angles in radians. When `mass` is NaN it follows from the thrust-to-weight
 // ratio: m g = sum_i c_f u_max / thrust_to_weight.
@@ -43,7 +48,7 @@ struct GtmrSpec {
   double u_max = 1.0;
   double mass = std::numeric_limits<double>::quiet_NaN();
   double thrust_to_weight = 2.0;
-  Mat3 inertia = (Eigen::Vector3d(0.029, 0.029, 0.055)).asDiagonal();
+  Mat3 inertia = default_inertia();
   double g = 9.81;
 };
 
@@ -52,8 +57,16 @@ struct GtmrSpec {
 // Throws std::invalid_argument on invalid parameters.
 Platform make_gtmr(const GtmrSpec& spec);
 
-// Throws std::invalid_argument naming the first invalid field and its accepted range,
-// including scales outside [kMinScale, kMaxScale].
+// The accepted values of the Rotor fields (position and axis per component; the axis
+// also non-zero) and of mass and g (option_limits.hpp).
+const OptionLimits& platform_limits();
+// The accepted values of the GtmrSpec fields (inertia: symmetric positive definite).
+const OptionLimits& gtmr_spec_limits();
+
+// Throws std::invalid_argument naming the first invalid field and its accepted range
+// (platform_limits()), including scales outside [kMinScale, kMaxScale] and an inertia that
+// is not symmetric positive definite. Entry points validate a platform once; the internals
+// they call take it as valid.
 void validate(const Platform& platform);
 
 // Physical scales of a platform (docs/model.md section 8.2). Every analysis runs on the
@@ -90,8 +103,5 @@ Platform without_rotors(const Platform& platform, const std::vector<int>& remove
 // The same platform seen in a frame rotated by R (positions and axes mapped by R).
 Platform rotated(const Platform& platform, const Mat3& R);
 
-// Helpers used by the validators of every layer (C++ and bindings).
-void require_finite(double value, const std::string& name);
-void require_positive(double value, const std::string& name);
 
 }  // namespace gtmr

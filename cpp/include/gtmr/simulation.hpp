@@ -10,6 +10,7 @@
 
 #include "gtmr/dynamics.hpp"
 #include "gtmr/nmpc.hpp"
+#include "gtmr/option_limits.hpp"
 #include "gtmr/platform.hpp"
 #include "gtmr/types.hpp"
 
@@ -37,6 +38,14 @@ struct SimulationOptions {
   double settle_time = 0.5;                // [s] the errors must stay within tolerance over the end
 };
 
+// The accepted values of the SimulationOptions fields (option_limits.hpp); vectors are
+// limited per component, "initial_state[theta]" and "attitude_reference[theta]" add the
+// Euler chart, and failed_rotor's upper end is the platform's n - 1.
+const OptionLimits& simulation_option_limits();
+
+// Throws std::invalid_argument naming the first invalid field and its accepted range
+// (simulation_option_limits(); also duration / dt <= 1e7 steps), after validating the
+// platform and options.nmpc.
 void validate(const SimulationOptions& options, const Platform& platform);
 
 // The attitude with yaw psi whose hover force R^T e3 points along the body direction d

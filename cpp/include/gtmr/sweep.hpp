@@ -34,6 +34,9 @@ struct SweepAxis {
 
 // The axis names above, in the order listed.
 const std::vector<std::string>& sweep_axis_names();
+// The accepted values of every axis, in the same order (option_limits.hpp): rotors
+// 1..1024, failed an index into failure_sets, the others as gtmr_spec_limits().
+const OptionLimits& sweep_axis_limits();
 
 struct SweepGrid {
   // Fixed parameters of the GTMR; an axis overrides its field at every point.
@@ -77,6 +80,9 @@ struct SweepOptions {
   // Optional external cancellation (set from any thread); checked between points.
   const std::atomic<bool>* cancel = nullptr;
 };
+
+// The accepted values of the numeric SweepOptions fields.
+const OptionLimits& sweep_option_limits();
 
 using RowMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 
