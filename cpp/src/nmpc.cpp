@@ -1,18 +1,16 @@
 #include "gtmr/nmpc.hpp"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
 
 #include "generated_model.hpp"
 #include "gtmr/allocation.hpp"
-#include "gtmr/hover.hpp"
-#include "gtmr/polytope.hpp"
-#include "gtmr/zero_moment.hpp"
-#include "invalid_argument.hpp"
-#include "nmpc_qp.hpp"
+#include "gtmr/simulation.hpp"
+#include "detail/invalid_argument.hpp"
+#include "detail/option_table.hpp"
+#include "detail/nmpc_qp.hpp"
 
 namespace gtmr {
 
@@ -20,25 +18,41 @@ using namespace nmpc_detail;
 
 namespace {
 
-void require_nonnegative(double v, const std::string& name) {
-  if (!std::isfinite(v) || v < 0.0) detail::invalid(name, detail::number_text(v), "a finite number >= 0");
-}
-
-const char* const kStateNames[12] = {"x", "y", "z", "phi", "theta", "psi", "vx", "vy", "vz", "wx", "wy", "wz"};
 const char* const kWeightNames[12] = {"x", "y", "z", "phi", "theta", "psi", "vx", "vy", "vz",
                                       "phi_dot", "theta_dot", "psi_dot"};
-
-double seconds_since(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
+// HPIPM's modes in the order of their codes (hpipm_common.h: SPEED_ABS .. ROBUST).
+const char* const kQpModes[4] = {"speed_abs", "speed", "balance", "robust"};
 
 }  // namespace
 
+const OptionLimits& nmpc_option_limits() {
+  using namespace detail;
+  static const OptionLimits table = {
+      one_of("model", {1, 2}, "1: input u, hard bounds, soft |A^T u| <= eps; 2: u = B v, zero moment by construction",
+             "1 (input u) or 2 (u = T u~, u~_A = 0)"),
+      integer_in("horizon", 1, 10000, "", "shooting intervals N"),
+      number_in("dt", 0.0, true, 10.0, false, "s", "interval length = control period"),
+      integer_in("sqp_iterations", 1, 1000, "", "Gauss-Newton SQP iterations per control step (1 = real-time iteration)"),
+      nonnegative("state_weight", "", "(12,) weights on [p (1/m^2), eta (1/rad^2), v (s^2/m^2), eta_dot (s^2/rad^2)], each"),
+      nonnegative("terminal_weight", "", "(12,) weights of the terminal stage, each"),
+      positive("input_weight", "", "weight on u - u_hover, every rotor [1/unit input^2]"),
+      nonnegative("zero_moment_tolerance", "", "eps of Model 1 [unit input]"),
+      nonnegative("slack_linear", "", "linear slack penalty (with soft constraints, slack_linear + slack_quadratic > 0)"),
+      nonnegative("slack_quadratic", "", "quadratic slack penalty"),
+      nonnegative("terminal_tolerance", "", "terminal box half-width (m, rad, m/s, rad/s); 0: equality"),
+      word_in("qp_mode", {"auto", kQpModes[0], kQpModes[1], kQpModes[2], kQpModes[3]},
+              "HPIPM mode; auto: speed_abs, robust with an equality terminal constraint"),
+      integer_in("qp_max_iterations", 1, 10000, "", "HPIPM interior-point iterations"),
+      positive("qp_tolerance", "", "HPIPM residual and complementarity tolerance"),
+      positive("qp_accept_residual", "", "largest residual of a QP stopped early that is still used"),
+  };
+  return table;
+}
+
 int qp_mode_code(const NmpcOptions& o) {
   if (o.qp_mode == "auto") return (o.terminal_constraint && o.terminal_tolerance == 0.0) ? 3 : 0;
-  const char* const names[4] = {"speed_abs", "speed", "balance", "robust"};
   for (int i = 0; i < 4; ++i)
-    if (o.qp_mode == names[i]) return i;
+    if (o.qp_mode == kQpModes[i]) return i;
   return -1;
 }
 
@@ -65,28 +79,27 @@ Vec12 default_state_weight() {
 Vec12 default_terminal_weight() { return 10.0 * default_state_weight(); }
 
 void validate(const NmpcOptions& o) {
-  if (o.model != 1 && o.model != 2) detail::invalid("model", std::to_string(o.model), "1 (input u) or 2 (u = T u~, u~_A = 0)");
-  if (o.horizon < 1 || o.horizon > 10000) detail::invalid("horizon", std::to_string(o.horizon), "an integer in 1..10000");
-  if (!std::isfinite(o.dt) || !(o.dt > 0.0) || o.dt > 10.0) detail::invalid("dt", detail::number_text(o.dt), "a number in (0, 10] s");
-  if (o.sqp_iterations < 1 || o.sqp_iterations > 1000)
-    detail::invalid("sqp_iterations", std::to_string(o.sqp_iterations), "an integer in 1..1000");
+  const OptionLimits& t = nmpc_option_limits();
+  auto limit = [&t](const char* name) -> const OptionLimit& { return find_limit(t, name); };
+  check(limit("model"), o.model);
+  check(limit("horizon"), o.horizon);
+  check(limit("dt"), o.dt);
+  check(limit("sqp_iterations"), o.sqp_iterations);
   for (int i = 0; i < 12; ++i) {
-    require_nonnegative(o.state_weight[i], std::string("state_weight[") + kWeightNames[i] + "]");
-    require_nonnegative(o.terminal_weight[i], std::string("terminal_weight[") + kWeightNames[i] + "]");
+    check(limit("state_weight"), o.state_weight[i], std::string("state_weight[") + kWeightNames[i] + "]");
+    check(limit("terminal_weight"), o.terminal_weight[i], std::string("terminal_weight[") + kWeightNames[i] + "]");
   }
-  require_positive(o.input_weight, "input_weight");
-  require_nonnegative(o.zero_moment_tolerance, "zero_moment_tolerance");
-  require_nonnegative(o.terminal_tolerance, "terminal_tolerance");
-  require_nonnegative(o.slack_linear, "slack_linear");
-  require_nonnegative(o.slack_quadratic, "slack_quadratic");
+  check(limit("input_weight"), o.input_weight);
+  check(limit("zero_moment_tolerance"), o.zero_moment_tolerance);
+  check(limit("terminal_tolerance"), o.terminal_tolerance);
+  check(limit("slack_linear"), o.slack_linear);
+  check(limit("slack_quadratic"), o.slack_quadratic);
   if (o.soft_constraints && !(o.slack_linear > 0.0 || o.slack_quadratic > 0.0))
     detail::invalid("slack_linear + slack_quadratic", "0", "a positive penalty for soft constraints");
-  if (o.qp_max_iterations < 1 || o.qp_max_iterations > 10000)
-    detail::invalid("qp_max_iterations", std::to_string(o.qp_max_iterations), "an integer in 1..10000");
-  if (qp_mode_code(o) < 0)
-    detail::invalid("qp_mode", "'" + o.qp_mode + "'", "one of auto, speed_abs, speed, balance, robust");
-  require_positive(o.qp_tolerance, "qp_tolerance");
-  require_positive(o.qp_accept_residual, "qp_accept_residual");
+  check(limit("qp_max_iterations"), o.qp_max_iterations);
+  check(limit("qp_mode"), o.qp_mode);
+  check(limit("qp_tolerance"), o.qp_tolerance);
+  check(limit("qp_accept_residual"), o.qp_accept_residual);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -238,11 +251,15 @@ NmpcSolver::Impl::Impl(const Platform& p, const NmpcOptions& o, const std::vecto
 }
 
 void NmpcSolver::Impl::set_reference(const Vec3& pos, const Vec3& att) {
+  // The references' limits are those of SimulationOptions.
+  static const OptionLimit& position = find_limit(simulation_option_limits(), "position_reference");
+  static const OptionLimit& attitude = find_limit(simulation_option_limits(), "attitude_reference");
+  static const OptionLimit& pitch = find_limit(simulation_option_limits(), "attitude_reference[theta]");
   for (int i = 0; i < 3; ++i) {
-    require_finite(pos[i], std::string("position reference ") + kStateNames[i]);
-    require_finite(att[i], std::string("attitude reference ") + kStateNames[3 + i]);
+    check(position, pos[i], std::string("position_reference[") + kStateNames[i] + "]");
+    check(attitude, att[i], std::string("attitude_reference[") + kStateNames[3 + i] + "]");
   }
-  if (!(std::abs(att[1]) < 0.5 * M_PI - 1e-6)) detail::invalid("theta reference", detail::number_text(att[1]), "|theta| < 90 deg (Euler chart)");
+  check(pitch, att[1]);
   p_ref = pos;
   eta_ref = att;
   // Least-norm input holding the reference attitude: F u = m g R^T e3, M u = 0.
@@ -481,219 +498,6 @@ State generated_state_derivative(const State& x, const Vec6& wrench, const Body&
   State xd;
   m.ode(x.data(), wrench.data(), model_params(body, 0.0, d), xd.data());
   return xd;
-}
-
-// ---------------------------------------------------------------------------------------------
-// Closed loop
-
-void validate(const SimulationOptions& o, const Platform& platform) {
-  validate(platform);
-  validate(o.nmpc);
-  const int n = static_cast<int>(platform.rotors.size());
-  if (!std::isfinite(o.duration) || !(o.duration > 0.0)) detail::invalid("duration", detail::number_text(o.duration), "a finite number > 0 s");
-  if (o.duration / o.nmpc.dt > 1e7) detail::invalid("duration / dt", detail::number_text(o.duration / o.nmpc.dt), "at most 1e7 control steps");
-  if (o.plant_substeps < 1 || o.plant_substeps > 1000)
-    detail::invalid("plant_substeps", std::to_string(o.plant_substeps), "an integer in 1..1000");
-  require_nonnegative(o.force_noise, "force_noise");
-  require_nonnegative(o.torque_noise, "torque_noise");
-  if (o.failed_rotor < -1 || o.failed_rotor >= n)
-    detail::invalid("failed_rotor", std::to_string(o.failed_rotor), "-1 (none) or a rotor index in 0.." + std::to_string(n - 1));
-  require_nonnegative(o.failure_time, "failure_time");
-  require_positive(o.position_tolerance, "position_tolerance");
-  require_positive(o.attitude_tolerance, "attitude_tolerance");
-  require_nonnegative(o.settle_time, "settle_time");
-  for (int i = 0; i < 12; ++i) require_finite(o.initial_state[i], std::string("initial state ") + kStateNames[i]);
-  if (!(std::abs(o.initial_state[4]) < 0.5 * M_PI - 1e-6))
-    detail::invalid("initial theta", detail::number_text(o.initial_state[4]), "|theta| < 90 deg (Euler chart)");
-  for (int i = 0; i < 3; ++i) {
-    require_finite(o.position_reference[i], std::string("position reference ") + kStateNames[i]);
-    require_finite(o.attitude_reference[i], std::string("attitude reference ") + kStateNames[3 + i]);
-  }
-  if (!(std::abs(o.attitude_reference[1]) < 0.5 * M_PI - 1e-6))
-    detail::invalid("theta reference", detail::number_text(o.attitude_reference[1]), "|theta| < 90 deg (Euler chart)");
-}
-
-Vec3 hover_attitude(const Vec3& direction, double psi) {
-  const Vec3 d = direction.normalized();
-  return Vec3(std::atan2(d[1], d[2]), -std::asin(std::clamp(d[0], -1.0, 1.0)), psi);
-}
-
-namespace {
-
-// The attitude reference after the controller learns that `rotor` failed.
-Vec3 retarget_attitude(const Platform& platform, int rotor, const Vec3& eta_ref, bool& changed) {
-  changed = false;
-  const Polytope z0 = zero_moment_polytope(platform, {rotor});
-  const double fh = platform.mass * platform.g;
-  const Vec3 f = fh * euler_rotation(eta_ref).transpose() * Vec3::UnitZ();
-  if (z0.dimension >= 0 && contains(z0, f, 1e-9 * fh)) return eta_ref;  // flat Z0 included
-  const StaticHover h = static_hover(platform, {rotor});
-  if (!h.hoverable) return eta_ref;  // nothing better to aim for
-  changed = true;
-  return hover_attitude(h.direction, eta_ref[2]);
-}
-
-double quantile(std::vector<double> v, double p) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  const double pos = p * static_cast<double>(v.size() - 1);
-  const auto lo = static_cast<std::size_t>(std::floor(pos));
-  const std::size_t hi = std::min(lo + 1, v.size() - 1);
-  return v[lo] + (pos - static_cast<double>(lo)) * (v[hi] - v[lo]);
-}
-
-}  // namespace
-
-SimulationResult simulate(const Platform& platform, const SimulationOptions& o, const SimulationProgress& progress) {
-  validate(o, platform);
-  const double dt = o.nmpc.dt;
-  const int n = static_cast<int>(platform.rotors.size());
-  const auto K = static_cast<Eigen::Index>(std::max(1.0, std::ceil(o.duration / dt - 1e-9)));
-
-  Plant plant = make_plant(platform);
-  const Allocation healthy = allocation(platform);
-  NmpcSolver solver(platform, o.nmpc);
-  solver.set_reference(o.position_reference, o.attitude_reference);
-  solver.initialize(o.initial_state);
-  DisturbanceGenerator disturbances(o.force_noise, o.torque_noise, o.seed);
-  // Decided before the loop, so that the geometry does not count as solver time.
-  bool retarget = false;
-  Vec3 eta_after = o.attitude_reference;
-  if (o.failed_rotor >= 0 && o.failure_known && o.failure_retarget)
-    eta_after = retarget_attitude(platform, o.failed_rotor, o.attitude_reference, retarget);
-  Vec3 eta_ref = o.attitude_reference;
-
-  SimulationResult res;
-  res.time.resize(K);
-  res.states.resize(K, kStateSize);
-  res.inputs.resize(K, n);
-  res.wrench.resize(K, 6);
-  res.moment_norm.resize(K);
-  res.solve_time.resize(K);
-  res.status.resize(K);
-  res.qp_iterations.resize(K);
-  res.hover_input = solver.hover_input();
-  SimulationSummary& S = res.summary;
-
-  State x = o.initial_state;
-  VecX last_u = saturate(plant, res.hover_input);
-  bool failure_applied = false;
-  Eigen::Index rows = 0;
-  auto record = [&](Eigen::Index k, const VecX& u, double t_solve, const StepReport& rep) {
-    res.time[k] = static_cast<double>(k) * dt;
-    res.states.row(k) = x.transpose();
-    res.inputs.row(k) = u.transpose();
-    res.wrench.row(k) = (plant.W * u).transpose();
-    res.moment_norm[k] = (plant.W.bottomRows<3>() * u).norm();
-    res.solve_time[k] = t_solve;
-    res.status[k] = rep.status;
-    res.qp_iterations[k] = rep.qp_iterations;
-    rows = k + 1;
-  };
-
-  for (Eigen::Index k = 0; k < K; ++k) {
-    const double t = static_cast<double>(k) * dt;
-    if (o.failed_rotor >= 0 && !failure_applied && t >= o.failure_time - 1e-12) {
-      failure_applied = true;
-      plant.failed[static_cast<std::size_t>(o.failed_rotor)] = true;
-      if (o.failure_known) {
-        eta_ref = eta_after;
-        solver = NmpcSolver(platform, o.nmpc, {o.failed_rotor});
-        solver.set_reference(o.position_reference, eta_ref);
-        solver.initialize(x);
-      }
-    }
-    const auto t0 = std::chrono::steady_clock::now();
-    StepReport rep;
-    int qp_iter = 0;
-    for (int it = 0; it < o.nmpc.sqp_iterations; ++it) {
-      solver.prepare();
-      rep = solver.feedback(x);
-      qp_iter += rep.qp_iterations;
-      if (!rep.ok) break;
-    }
-    rep.qp_iterations = qp_iter;
-    const double t_solve = seconds_since(t0);
-    if (!rep.ok) {
-      record(k, last_u, t_solve, rep);
-      S.failed = true;
-      S.failure_status = rep.status;
-      S.failure_time = t;
-      std::ostringstream os;
-      os << "HPIPM status " << rep.status << " (" << qp_status_name(rep.status) << ") at t = " << t
-         << " s after " << rep.qp_iterations << " QP iterations, residual " << rep.qp_residual;
-      S.message = os.str();
-      break;
-    }
-    const VecX u = saturate(plant, solver.input());
-    const State x_next = plant_step(plant, x, u, dt, o.plant_substeps, disturbances.next());
-    record(k, u, t_solve, rep);
-    last_u = u;
-    if (!x_next.allFinite() || std::abs(x_next[4]) >= 0.5 * M_PI - 1e-3) {
-      S.failed = true;
-      S.failure_status = rep.status;
-      S.failure_time = t + dt;
-      S.message = "the vehicle left the Euler chart (|theta| reached 90 deg) or diverged at t = " + detail::number_text(t + dt) + " s";
-      break;
-    }
-    x = x_next;
-    solver.shift();
-    if (progress && ((k + 1) % kProgressInterval == 0 || k + 1 == K) &&
-        !progress(static_cast<int>(k + 1), static_cast<int>(K))) {
-      S.interrupted = true;
-      S.message = "interrupted at t = " + detail::number_text(static_cast<double>(k + 1) * dt) + " s";
-      break;
-    }
-  }
-
-  // Trim to the rows written.
-  res.time.conservativeResize(rows);
-  res.states.conservativeResize(rows, kStateSize);
-  res.inputs.conservativeResize(rows, n);
-  res.wrench.conservativeResize(rows, 6);
-  res.moment_norm.conservativeResize(rows);
-  res.solve_time.conservativeResize(rows);
-  res.status.conservativeResize(rows);
-  res.qp_iterations.conservativeResize(rows);
-  res.final_state = x;
-
-  // Summary.
-  S.steps = static_cast<int>(rows);
-  S.final_position_error = (x.segment<3>(0) - o.position_reference).norm();
-  S.attitude_reference = eta_ref;
-  S.retargeted = retarget && eta_ref != o.attitude_reference;
-  S.final_attitude_error = attitude_error(x.segment<3>(3), eta_ref);
-  const double t_end = static_cast<double>(rows) * dt;
-  bool within = !S.failed;
-  std::vector<double> times;
-  Eigen::Index saturated = 0;
-  for (Eigen::Index k = 0; k < rows; ++k) {
-    const State xk = res.states.row(k).transpose();
-    if (res.time[k] >= t_end - o.settle_time - 1e-12) {
-      within = within && (xk.segment<3>(0) - o.position_reference).norm() <= o.position_tolerance &&
-               attitude_error(xk.segment<3>(3), eta_ref) <= o.attitude_tolerance;
-    }
-    const bool failed_row = S.failed && k == rows - 1;
-    if (failed_row) continue;
-    times.push_back(res.solve_time[k]);
-    bool sat = false;
-    for (int i = 0; i < n; ++i) {
-      const bool dead = o.failed_rotor == i && res.time[k] >= o.failure_time - 1e-12;
-      const double tol = 1e-6 * plant.u_max[i];
-      if (!dead && (res.inputs(k, i) <= tol || res.inputs(k, i) >= plant.u_max[i] - tol)) sat = true;
-    }
-    saturated += sat ? 1 : 0;
-    S.peak_moment = std::max(S.peak_moment, res.moment_norm[k]);
-    if (healthy.A.cols() > 0)
-      S.peak_zero_moment_residual = std::max(S.peak_zero_moment_residual,
-                                             (healthy.A.transpose() * res.inputs.row(k).transpose()).cwiseAbs().maxCoeff());
-  }
-  S.reached = within && !S.interrupted && S.final_position_error <= o.position_tolerance && S.final_attitude_error <= o.attitude_tolerance;
-  S.saturation_fraction = times.empty() ? 0.0 : static_cast<double>(saturated) / static_cast<double>(times.size());
-  S.solve_time_median = quantile(times, 0.5);
-  S.solve_time_p99 = quantile(times, 0.99);
-  S.solve_time_max = times.empty() ? 0.0 : *std::max_element(times.begin(), times.end());
-  return res;
 }
 
 }  // namespace gtmr
