@@ -7,9 +7,9 @@ import math
 import click
 import gtmr_core
 import numpy as np
+from gtmr_core.io import platform_dict
 
-from gtmr_cli.options import platform_options
-from gtmr_cli.platform_io import platform_from_options, platform_summary
+from gtmr_cli.options import platform_from_options, platform_options
 from gtmr_cli.report_format import cli_unit, dumps, fmt, matrix_lines, to_cli
 
 
@@ -25,7 +25,7 @@ def report_json(platform: gtmr_core.Platform, report: gtmr_core.Report) -> dict:
                                             "hover_margin", "max_force", "z0_volume", "tilt_max", "tilt_omni")},
         })
     return {
-        "platform": platform_summary(platform),
+        "platform": platform_dict(platform),
         "metrics": {name: to_cli(name, d[name]) for name in gtmr_core.METRICS},
         "units": {name: cli_unit(name) for name in gtmr_core.METRICS},
         "tilt_max_azimuth": to_cli("tilt_max", d["tilt_max_azimuth"]),
@@ -46,7 +46,7 @@ def report_text(platform: gtmr_core.Platform, report: gtmr_core.Report, failures
     alloc = gtmr_core.allocation(platform)
     deg = lambda name: fmt(to_cli(name, d[name]), 6)
     out = []
-    s = platform_summary(platform)
+    s = platform_dict(platform)
     out.append(f"Platform: {s['n']} rotors, mass {fmt(s['mass'])} kg, hover force f_h = {fmt(s['hover_force'])} N, "
                f"thrust-to-weight {fmt(s['thrust_to_weight'])}")
     out.append("")

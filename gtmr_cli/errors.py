@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import contextlib
 import sys
+from collections.abc import Iterator
 
 import click
 
@@ -24,3 +26,13 @@ def fail(message: str) -> None:
     """Print ``gtmr: error: <message>`` on stderr and exit with code 2."""
     click.echo(f"gtmr: error: {one_line(message)}", err=True)
     sys.exit(EXIT_USAGE)
+
+
+@contextlib.contextmanager
+def naming(option: str) -> Iterator[None]:
+    """Turn the library's ValueError about a value into a UserError naming the option it came
+    from: ``--out x.txt: unknown extension ...``."""
+    try:
+        yield
+    except ValueError as e:
+        raise UserError(f"{option} {e}") from None

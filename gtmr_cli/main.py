@@ -7,6 +7,7 @@ import sys
 from typing import Any
 
 import click
+from gtmr_core import MissingDependencyError
 
 from gtmr_cli import __version__
 from gtmr_cli.errors import EXIT_USAGE, one_line
@@ -60,7 +61,7 @@ class GtmrGroup(click.Group):
         except click.ClickException as e:
             click.echo(f"gtmr: error: {one_line(e.format_message())}", err=True)
             sys.exit(e.exit_code if e.exit_code else EXIT_USAGE)
-        except ValueError as e:
+        except (ValueError, MissingDependencyError) as e:
             click.echo(f"gtmr: error: {one_line(str(e))}", err=True)
             sys.exit(EXIT_USAGE)
         except OSError as e:

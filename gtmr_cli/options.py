@@ -1,12 +1,24 @@
-"""Click parameter types that reject NaN and out-of-range values with a message
-naming the option, and the platform options shared by every command."""
+"""Click parameter types that reject NaN and out-of-range values with a message naming the
+option, value ranges (START:STOP:STEP), the platform options shared by the commands, and the
+checks of output paths (done before any work)."""
 
 from __future__ import annotations
 
 import math
+import os
+import re
+from collections.abc import Sequence
+from pathlib import Path
 from typing import Any, Callable
 
 import click
+import gtmr_core
+import numpy as np
+from gtmr_core import io
+
+from gtmr_cli.errors import UserError, naming
+
+_NUMBER = r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?"
 
 
 class CheckedFloat(click.ParamType):
@@ -74,3 +86,139 @@ def platform_options(func: Callable) -> Callable:
     for opt in reversed(opts):
         func = opt(func)
     return func
+
+
+def platform_from_options(platform_file: str | None, rotors: int | None, alpha: float, beta: float,
+                          arm: float, cf: float, kappa: float, umax: float, twr: float | None,
+                          mass: float | None) -> gtmr_core.Platform:
+    """The platform the shared options describe (angles in degrees): a file or a GTMR."""
+    if twr is not None and mass is not None:
+        raise UserError("--twr and --mass are mutually exclusive; give one of them")
+    if platform_file is not None:
+        if rotors is not None:
+            raise UserError("--platform and --rotors are mutually exclusive; give one of them")
+        with naming("--platform"):
+            return io.load_platform(platform_file, mass=mass, thrust_to_weight=twr)
+    if rotors is None:
+        raise UserError("missing --rotors N (or --platform FILE)")
+    given = {"mass": mass} if mass is not None else {"thrust_to_weight": twr} if twr is not None else {}
+    try:
+        return gtmr_core.make_gtmr(rotors, math.radians(alpha), math.radians(beta), arm_length=arm, c_f=cf,
+                                   kappa=kappa, u_max=umax, **given)
+    except ValueError as e:
+        raise UserError(str(e)) from None
+
+
+def parse_values(text: str, option: str, *, lo: float | None = None, hi: float | None = None,
+                 lo_open: bool = False, integer: bool = False, unit: str = "") -> np.ndarray:
+    """Values of an option: ``X``, ``START:STOP:STEP`` (STOP included when on the grid) or ``X,Y,...``.
+
+    Raises UserError naming the option and the accepted form or range.
+    """
+    s = text.strip()
+    form = "X, START:STOP:STEP or X,Y,..."
+    ends: list = []  # a range's START and STOP, checked first so that errors name what was typed
+    if re.fullmatch(rf"\s*{_NUMBER}\s*(:\s*{_NUMBER}\s*){{2}}", s):
+        start, stop, step = (float(x) for x in s.split(":"))
+        if not step > 0:
+            raise UserError(f"{option} {text}: step {step:g} must be > 0")
+        if stop < start:
+            raise UserError(f"{option} {text}: STOP {stop:g} < START {start:g}; expected START <= STOP")
+        count = math.floor((stop - start) / step + 1e-9) + 1
+        if count > 1_000_000:
+            raise UserError(f"{option} {text}: {count} values; expected at most 1000000 per axis")
+        # Rounded so that 0.1-degree steps give clean coordinates (and identical ones every run).
+        values = np.round(start + step * np.arange(count), 10)
+        ends = [start, stop]
+    elif re.fullmatch(rf"\s*{_NUMBER}\s*(,\s*{_NUMBER}\s*)*", s):
+        values = np.array([float(x) for x in s.split(",")])
+        if len(set(values.tolist())) != len(values):
+            raise UserError(f"{option} {text}: repeated value; expected distinct values")
+    else:
+        raise UserError(f"{option} {text!r}: expected {form}")
+    if not np.all(np.isfinite(values)):
+        raise UserError(f"{option} {text}: expected finite numbers")
+    rng = []
+    if lo is not None:
+        rng.append(f"{'>' if lo_open else '>='} {lo:g}")
+    if hi is not None:
+        rng.append(f"<= {hi:g}")
+    for v in [*ends, *values]:
+        if (lo is not None and (v < lo or (lo_open and v == lo))) or (hi is not None and v > hi):
+            raise UserError(f"{option} {text}: {v:g}{unit} is out of range; expected values {' and '.join(rng)}")
+    for v in values:
+        if integer and v != math.floor(v):
+            raise UserError(f"{option} {text}: {v:g} is not an integer")
+    return values.astype(int) if integer else values
+
+
+def parse_failed(specs: Sequence[str], n_min: int) -> Any:
+    """The ``failed`` keyword of study.plan from ``--failed`` values (``none``, ``3``, ``1,4``
+    numbered from 1, ``any1``, ``any2``): None, one 0-based set, or a list (an axis)."""
+    items: list = []
+    for spec in specs:
+        s = spec.strip().lower()
+        if s == "none":
+            item: Any = []
+        elif re.fullmatch(r"any[12]", s):
+            if int(s[3]) >= n_min:
+                raise UserError(f"--failed {spec}: needs more than {s[3]} rotors (the grid has n = {n_min})")
+            item = s
+        elif re.fullmatch(r"\d+(\s*,\s*\d+)*", s):
+            idx = [int(x) for x in s.split(",")]
+            bad = [i for i in idx if not 1 <= i <= n_min]
+            if bad:
+                raise UserError(f"--failed {spec}: rotor {bad[0]} out of range; expected rotors 1..{n_min}")
+            if len(set(idx)) != len(idx):
+                raise UserError(f"--failed {spec}: repeated rotor; expected distinct rotors")
+            if len(idx) >= n_min:
+                raise UserError(f"--failed {spec}: every rotor off; expected at least one working rotor")
+            item = sorted(i - 1 for i in idx)
+        else:
+            raise UserError(f"--failed {spec!r}: expected none, a rotor list like 1 or 1,4 (numbered from 1), "
+                            "any1 or any2")
+        if item not in items:
+            items.append(item)
+    if not items:
+        return None
+    return items[0] if len(items) == 1 and isinstance(items[0], list) else items
+
+
+def range_values(text: str | None, option: str, **limits: Any) -> Any:
+    """None, one value (fixed) or a list (an axis) of a range option."""
+    if text is None:
+        return None
+    v = parse_values(text, option, **limits)
+    return v[0].item() if len(v) == 1 else v.tolist()
+
+
+def output_file(path: str, option: str) -> Path:
+    """An output file path, checked before any work (its directory exists and is writable)."""
+    with naming(option):
+        return io.check_output(path)
+
+
+def output_directory(path: str, option: str) -> Path:
+    """A directory a command writes into, checked before any work: it may be missing (the run
+    creates it), but its parent must exist and be writable, and it must not be a file."""
+    with naming(option):
+        d = io.check_output(path, directory_ok=True)
+    if d.exists() and not d.is_dir():
+        raise UserError(f"{option} {d}: exists and is not a directory")
+    if d.is_dir() and not os.access(d, os.W_OK):
+        raise UserError(f"{option} {d}: directory is not writable")
+    return d
+
+
+def dataset_output(path: str, option: str = "--out") -> Path:
+    """A table or dataset file (.nc, .csv, .zarr), checked before any work."""
+    with naming(option):
+        return io.check_dataset_output(path)
+
+
+def figure_output(path: str, option: str) -> Path:
+    """A figure file (.png, .svg, .pdf, .jpg), checked before any work."""
+    from gtmr_core import plot
+
+    with naming(option):
+        return plot.check_figure_output(path)

@@ -1,4 +1,4 @@
-"""Reports in the CLI's units: degrees for angles, None (JSON null) for NaN."""
+"""Text and JSON in the CLI's units (docs/model.md section 11: degrees for angles, null for NaN)."""
 
 from __future__ import annotations
 
@@ -7,30 +7,11 @@ import math
 from collections.abc import Iterable
 from typing import Any
 
-import gtmr_core
 import numpy as np
+from gtmr_core.units import metric_unit as cli_unit
+from gtmr_core.units import metric_value as to_cli
 
-ANGLE_METRICS = {i.name for i in gtmr_core.metric_infos() if i.is_angle}
-
-
-def cli_unit(name: str) -> str:
-    """The unit a metric has on the command line and in files."""
-    info = gtmr_core.metric_info(name)
-    return "deg" if info.is_angle else info.unit
-
-
-def to_cli(name: str, value: Any) -> Any:
-    """A metric value in CLI units (degrees for angles); NaN becomes None."""
-    if value is None:
-        return None
-    if isinstance(value, (bool, np.bool_)):
-        return bool(value)
-    if isinstance(value, (int, np.integer)):
-        return int(value)
-    v = float(value) + 0.0  # no negative zero in output
-    if math.isnan(v):
-        return None
-    return math.degrees(v) + 0.0 if name in ANGLE_METRICS else v
+__all__ = ["cli_unit", "dumps", "fmt", "fmt_vec", "jsonable", "matrix_lines", "to_cli"]
 
 
 def jsonable(obj: Any) -> Any:
@@ -67,6 +48,11 @@ def fmt(value: Any, digits: int = 6) -> str:
     if math.isnan(v):
         return "-"
     return f"{v:.{digits}g}"
+
+
+def fmt_vec(v: Any) -> str:
+    """A vector as [a, b, c] to 4 significant digits."""
+    return "[" + ", ".join(fmt(float(x), 4) for x in np.asarray(v, dtype=float)) + "]"
 
 
 def matrix_lines(M: np.ndarray, indent: str = "    ") -> Iterable[str]:

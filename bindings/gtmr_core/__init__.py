@@ -7,15 +7,23 @@ radians throughout; invalid input raises ValueError. Formulas and conventions:
 docs/model.md.
 
 The compiled API (gtmr_core._core, names as in the C++ library) is re-exported
-here. The Python library adds, each imported on its own:
+here. The Python library adds, each imported on its own (none imports click):
 
-* gtmr_core.study - sweeps to an xarray.Dataset, optimisation of the design
-* gtmr_core.plot  - matplotlib figures
-* gtmr_core.io    - platform files, tables and datasets
+* gtmr_core.study      - sweeps to an xarray.Dataset (local threads or Dask), optimize
+* gtmr_core.plot       - matplotlib figures: polytope, tilt_curve, heatmap, trajectory
+* gtmr_core.figures    - the thesis chapter-3 figure set and its index page
+* gtmr_core.io         - platform files (own TOML, PX4), one writer for tables and datasets
+* gtmr_core.simulation - simulation cases and batches, the static prediction of a run
+* gtmr_core.units      - the units of files and of the command line
+
+A feature whose optional dependency group is missing raises MissingDependencyError
+(an ImportError) naming the group, e.g. ``pip install "gtmr[dask]"``.
 """
 
 from gtmr_core import _core
-from gtmr_core._core import *  # noqa: F403 - the compiled API under its C++ names
+from gtmr_core._core import *
+from gtmr_core._deps import MissingDependencyError
 
 __version__: str = _core.__version__
-__all__ = sorted(name for name in dir(_core) if not name.startswith("_"))
+__all__: list = [name for name in dir(_core) if not name.startswith("_")]
+__all__ += ["MissingDependencyError"]

@@ -16,9 +16,12 @@ import pytest
 import xarray as xr
 from click.testing import CliRunner
 
-from gtmr_cli.grid_io import open_grid
+from gtmr_core import study
+from gtmr_core.io import open_dataset as open_grid
+from gtmr_core.study import HOLD_ENV
+
 from gtmr_cli.main import cli
-from gtmr_cli.sweep import build_plan, gtmr_plan, run_sweep, to_dataset
+from gtmr_cli.sweep import build_plan
 
 distributed = pytest.importorskip("distributed")
 
@@ -42,9 +45,10 @@ def test_workers_are_separate_processes(cluster):
 
 
 def test_local_cluster_equals_local_engine(cluster):
-    plan = gtmr_plan(6, alpha=np.arange(-90, 91, 10.0), beta=np.arange(-90, 91, 15.0), chunk_rows=2, kappa=0.01)
-    local = run_sweep(plan)
-    remote = run_sweep(plan, scheduler=cluster.scheduler_address)
+    plan = study.plan(6, np.radians(np.arange(-90, 91, 10.0)), np.radians(np.arange(-90, 91, 15.0)), chunk=2,
+                      kappa=0.01)
+    local = plan.run()
+    remote = plan.run(scheduler=cluster.scheduler_address)
     assert remote.chunks == 10 and "Dask, 2 workers" in remote.backend
     assert same(local.values, remote.values)
     assert not np.isnan(local.values[:, 0]).any()  # ranks everywhere: every point was computed
@@ -73,7 +77,8 @@ def test_killed_dask_sweep_resumes_to_the_uninterrupted_file(cluster, tmp_path):
     grid = ["--rotors", "6", "--alpha", "-90:90:3", "--beta", "-90:90:6", "--chunk", "1", "--no-plots", "-q"]
     out = tmp_path / "big.nc"
     partial = tmp_path / "big.nc.partial"
-    env = {**os.environ, "PYTHONUNBUFFERED": "1"}
+    # The command holds after 6 stored chunks until it is killed: it cannot finish first.
+    env = {**os.environ, "PYTHONUNBUFFERED": "1", HOLD_ENV: "6"}
     proc = subprocess.Popen([sys.executable, "-m", "gtmr_cli", "sweep", *grid, "--out", str(out), "--scheduler",
                              cluster.scheduler_address], cwd=tmp_path, env=env, stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, text=True)
@@ -88,11 +93,11 @@ def test_killed_dask_sweep_resumes_to_the_uninterrupted_file(cluster, tmp_path):
     finally:
         proc.kill()
     done = len(list(partial.glob("chunk_*.npy")))
-    assert 4 <= done < 61 and not out.exists()
+    assert 4 <= done <= 6 and not out.exists()
     r = CliRunner().invoke(cli, ["sweep", *grid, "--out", str(out), "--scheduler", cluster.scheduler_address,
                                  "--resume"])
     assert r.exit_code == 0, r.stderr
     assert not partial.exists()
     plan = build_plan(platform_file=None, rotors="6", alpha="-90:90:3", beta="-90:90:6", arm=None, kappa=None,
                       twr=None, cf=None, umax=None, mass=None, failed=(), metrics=(), chunk_rows=1)
-    xr.testing.assert_identical(open_grid(out), to_dataset(plan, run_sweep(plan).values))
+    xr.testing.assert_identical(open_grid(out), plan.dataset(plan.run().values))

@@ -24,9 +24,12 @@ from scipy import ndimage
 from scipy.spatial import ConvexHull
 from test_hover_tilt import clipped_volume_scipy, margin_bruteforce, max_level_force, tilt_curve_numpy
 
-from gtmr_cli.grid_io import open_grid
+from gtmr_core import study
+from gtmr_core.io import open_dataset as open_grid
+from gtmr_core.study import HOLD_ENV
+
 from gtmr_cli.main import cli
-from gtmr_cli.sweep import build_plan, gtmr_plan
+from gtmr_cli.sweep import build_plan
 
 ALL = list(gtmr_core.METRICS)
 
@@ -196,9 +199,9 @@ def test_sweep_over_rotors_kappa_twr_and_failures():
 
 
 def test_chunks_and_threads_give_identical_numbers():
-    plan = gtmr_plan(6, alpha=np.arange(-90, 91, 20.0), beta=np.arange(-90, 91, 30.0), chunk_rows=2)
-    whole = gtmr_core.sweep(plan.grid(), plan.metrics, threads=1)
-    parts = np.vstack([gtmr_core.sweep(plan.grid(), plan.metrics, b, e, threads=2) for b, e in plan.chunks()])
+    plan = study.plan(6, np.radians(np.arange(-90, 91, 20.0)), np.radians(np.arange(-90, 91, 30.0)), chunk=2)
+    whole = gtmr_core.sweep(plan.grid, list(plan.metrics), threads=1)
+    parts = np.vstack([gtmr_core.sweep(plan.grid, list(plan.metrics), b, e, threads=2) for b, e in plan.chunks()])
     assert len(plan.chunks()) == 5
     assert same(whole, parts)
 
@@ -273,7 +276,7 @@ def test_netcdf_has_degrees_units_and_descriptions(small_nc):
     for key, value in {"n": 6, "arm_length": 1.0, "kappa": 0.0, "c_f": 1.0, "u_max": 1.0, "thrust_to_weight": 2.0,
                        "failed": "none"}.items():
         assert ds.attrs[key] == value
-    assert ds.attrs["gtmr_version"] and "MODEL.md" in ds.attrs["conventions"]
+    assert ds.attrs["gtmr_version"] == gtmr_core.__version__ and "docs/model.md" in ds.attrs["conventions"]
     # MODEL.md section 9 at alpha = 35, beta = 10 (angles in degrees in the file).
     p = ds.sel(alpha=35.0, beta=10.0)
     assert float(p.z0_volume) == pytest.approx(5.516206, abs=1e-6)
@@ -368,9 +371,10 @@ def test_platform_file_gives_the_fixed_parameters(tmp_path):
 def test_default_plan_is_the_readme_job():
     plan = build_plan(platform_file=None, rotors="6", alpha=None, beta=None, arm=None, kappa=None, twr=None,
                       cf=None, umax=None, mass=None, failed=(), metrics=())
-    assert plan.shape == (181, 181) and plan.metrics == ALL
-    assert plan.coords["alpha"][0] == -90 and plan.coords["alpha"][-1] == 90
-    assert plan.base["thrust_to_weight"] == 2 and plan.base["arm_length"] == 1 and plan.base["kappa"] == 0
+    assert plan.shape == (181, 181) and list(plan.metrics) == ALL
+    assert plan.coords()["alpha"][0] == -90 and plan.coords()["alpha"][-1] == 90
+    base = plan.grid.to_dict()["base"]
+    assert base["thrust_to_weight"] == 2 and base["arm_length"] == 1 and base["kappa"] == 0
 
 
 def test_default_output_names_and_heat_maps(tmp_path, monkeypatch):
@@ -446,8 +450,10 @@ SLOW = ["sweep", "--rotors", "6", "--alpha", "-90:90:2", "--beta", "-90:90:4", "
         "--no-plots", "-q"]
 
 
-def _start(args: list, cwd: Path) -> subprocess.Popen:
-    env = {**os.environ, "PYTHONUNBUFFERED": "1"}
+def _start(args: list, cwd: Path, hold: int) -> subprocess.Popen:
+    """`gtmr ARGS` in a process that waits at the boundary after `hold` chunks until it is
+    signalled (gtmr_core.study.HOLD_ENV): it cannot finish first, however fast the machine."""
+    env = {**os.environ, "PYTHONUNBUFFERED": "1", HOLD_ENV: str(hold)}
     return subprocess.Popen([sys.executable, "-m", "gtmr_cli", *args], cwd=cwd, env=env, stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, text=True)
 
@@ -473,7 +479,8 @@ def reference(tmp_path_factory):
 
 
 # SIGINT once; SIGKILL at seeded random moments: after a random number of chunks plus a
-# random delay, so the kill lands anywhere in a chunk's computation or write.
+# random delay, so the kill lands anywhere in a chunk's computation or write - within the
+# next two chunks, since the process holds after them until the signal arrives.
 KILLS = [(signal.SIGINT, 0), (signal.SIGKILL, 1), (signal.SIGKILL, 2), (signal.SIGKILL, 3)]
 
 
@@ -482,9 +489,10 @@ def test_interrupted_sweep_resumes_to_the_uninterrupted_file(tmp_path, reference
     rng = random.Random(seed)
     out = tmp_path / "r.nc"
     partial = tmp_path / "r.nc.partial"
-    proc = _start([*SLOW, "--out", str(out)], tmp_path)
+    count = rng.randint(1, 40)
+    proc = _start([*SLOW, "--out", str(out)], tmp_path, hold=count + 2)
     try:
-        _wait_for_chunks(partial, rng.randint(1, 40), proc)
+        _wait_for_chunks(partial, count, proc)
         time.sleep(rng.uniform(0.0, 0.02))
         proc.send_signal(sig)
         _, err = proc.communicate(timeout=60)
@@ -496,7 +504,7 @@ def test_interrupted_sweep_resumes_to_the_uninterrupted_file(tmp_path, reference
     else:
         assert proc.returncode == -signal.SIGKILL
     done = len(list(partial.glob("chunk_*.npy")))
-    assert 1 <= done < 91, "the kill must land mid-way"
+    assert count <= done <= count + 2 < 91, "the signal must land mid-way"
     assert not out.exists()
     assert not [p for p in tmp_path.iterdir() if p.name not in ("r.nc.partial",)], "a half-written file was left"
     r = run(*SLOW, "--out", str(out), "--resume")

@@ -1,0 +1,600 @@
+"""Files: platforms (gtmr's own TOML and PX4 geometry), tables and datasets, atomic output.
+
+Platform files (docs/model.md section 1.3), both TOML:
+
+* gtmr's own schema: a ``[platform]`` table (``mass`` or ``thrust_to_weight``,
+  ``gravity``, ``inertia``) and either a ``[gtmr]`` table (generator parameters,
+  angles in degrees) or ``[[rotors]]`` with optional ``[rotor_defaults]``.
+* PX4 multirotor geometry files (``[info]``, ``[rotor_default]``, ``[[rotors]]``
+  with ``position``, ``axis``, ``direction``, ``Ct``, ``Cm``), written in PX4's
+  body frame FRD; gtmr's frame has z up, so positions and axes map as
+  (x, y, z) -> (x, -y, -z). ``Ct`` is c_f, ``Cm`` kappa, ``CW`` spin +1.
+
+Tables and datasets - sweep grids, simulation time series, batch tables - are
+``xarray.Dataset`` objects written by one writer, :func:`write_dataset`, in the
+format of the file's extension: ``.nc`` (NetCDF), ``.csv``, ``.zarr`` (optional
+group ``zarr``). Every variable has a ``units`` attribute; CSV files carry them in
+one header line ``# units: name=unit, ...`` (docs/model.md section 11). Every
+output is written under a temporary name beside its target and renamed over it,
+so a failed or interrupted run never leaves a half-written file.
+
+Bad input raises ValueError with a message that names the file and what was expected.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import csv
+import json
+import math
+import os
+import shutil
+import sys
+import tempfile
+from collections.abc import Iterator, Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+import gtmr_core
+from gtmr_core._deps import available, require
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # pragma: no cover
+    import tomli as tomllib
+
+__all__ = [
+    "FORMATS", "ChunkStore", "atomic_directory", "atomic_file", "check_dataset_output", "check_output",
+    "dataset_format", "gtmr_parameters", "load_platform", "open_dataset", "platform_dict", "read_toml",
+    "save_platform", "write_dataset",
+]
+
+DEFAULT_TWR = 2.0  # docs/model.md section 8.1: with neither mass nor thrust-to-weight in a file
+
+PLATFORM_KEYS = {"name", "mass", "thrust_to_weight", "gravity", "inertia"}
+GTMR_KEYS = {"rotors", "alpha", "beta", "arm_length", "c_f", "kappa", "u_max"}
+ROTOR_KEYS = {"position", "axis", "spin", "c_f", "kappa", "u_max"}
+ROTOR_DEFAULT_KEYS = {"c_f", "kappa", "u_max"}
+OWN_TOP_KEYS = {"platform", "gtmr", "rotor_defaults", "rotors"}
+PX4_TOP_KEYS = {"info", "rotor_default", "rotors"}
+PX4_ROTOR_KEYS = {"name", "position", "axis", "direction", "Ct", "Cm"}
+FRD_TO_GTMR = np.diag([1.0, -1.0, -1.0])
+
+FORMATS = {".nc": "NetCDF", ".csv": "CSV", ".zarr": "zarr"}
+
+
+# ---------------------------------------------------------------------------------------------
+# Atomic output
+
+
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
+def _directory_of(target: Path) -> Path:
+    directory = target.parent if str(target.parent) else Path(".")
+    if not directory.is_dir():
+        raise FileNotFoundError(2, "directory does not exist", str(directory))
+    return directory
+
+
+def check_output(path: str | os.PathLike, *, directory_ok: bool = False) -> Path:
+    """Validate an output path before any work is done: its directory exists and is writable,
+    and the path is not a directory (unless `directory_ok`). ValueError naming the path."""
+    p = Path(path)
+    parent = p.parent if str(p.parent) else Path(".")
+    if not parent.is_dir():
+        raise ValueError(f"{p}: directory {parent} does not exist")
+    if not os.access(parent, os.W_OK):
+        raise ValueError(f"{p}: directory {parent} is not writable")
+    if p.is_dir() and not directory_ok:
+        raise ValueError(f"{p}: is a directory; expected a file name")
+    return p
+
+
+@contextlib.contextmanager
+def atomic_file(path: str | os.PathLike) -> Iterator[Path]:
+    """Yield a temporary file beside `path` that replaces `path` on success and is removed on
+    any failure. The temporary name keeps the target's suffix, so that writers choosing a
+    format by extension (matplotlib, xarray) see the right one."""
+    target = Path(path)
+    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=f".tmp{target.suffix}",
+                               dir=_directory_of(target))
+    os.close(fd)
+    tmp_path = Path(tmp)
+    try:
+        yield tmp_path
+        os.chmod(tmp_path, 0o666 & ~_umask())  # mkstemp's 0600 -> what open() would give
+        os.replace(tmp_path, target)
+    except BaseException:
+        with contextlib.suppress(FileNotFoundError):
+            tmp_path.unlink()
+        raise
+
+
+@contextlib.contextmanager
+def atomic_directory(path: str | os.PathLike) -> Iterator[Path]:
+    """Yield a temporary directory beside `path` that takes its place on success (an existing
+    directory is moved aside first and deleted after the swap)."""
+    target = Path(path)
+    tmp_path = Path(tempfile.mkdtemp(prefix=f".{target.name}.", suffix=".tmp", dir=_directory_of(target)))
+    try:
+        yield tmp_path
+        os.chmod(tmp_path, 0o777 & ~_umask())  # mkdtemp's 0700 -> what mkdir() would give
+        old = None
+        if target.exists() or target.is_symlink():
+            old = Path(tempfile.mkdtemp(prefix=f".{target.name}.", suffix=".old", dir=tmp_path.parent))
+            os.rmdir(old)
+            os.replace(target, old)
+        os.replace(tmp_path, target)
+        if old is not None:
+            shutil.rmtree(old, ignore_errors=True) if old.is_dir() else old.unlink()
+    except BaseException:
+        shutil.rmtree(tmp_path, ignore_errors=True)
+        raise
+
+
+# ---------------------------------------------------------------------------------------------
+# Platform files
+
+
+def _unknown(keys: set, allowed: set, where: str, path: Path) -> None:
+    extra = sorted(set(keys) - allowed)
+    if extra:
+        raise ValueError(f"{path}: {where}: unknown key '{extra[0]}'; expected one of {', '.join(sorted(allowed))}")
+
+
+def _table(value: Any, where: str, path: Path) -> dict:
+    """A TOML table; a value of another type is bad input (ValueError naming the file)."""
+    if isinstance(value, dict):
+        return value
+    raise ValueError(f"{path}: {where} must be a table")
+
+
+def _number(value: Any, where: str, path: Path) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        raise ValueError(f"{path}: {where} = {value!r}: expected a finite number")
+    return float(value)
+
+
+def _vector(value: Any, where: str, path: Path) -> np.ndarray:
+    if not isinstance(value, list) or len(value) != 3:
+        raise ValueError(f"{path}: {where} = {value!r}: expected a list of 3 numbers")
+    return np.array([_number(v, f"{where}[{i}]", path) for i, v in enumerate(value)])
+
+
+def _inertia(value: Any, path: Path) -> np.ndarray:
+    if isinstance(value, list) and len(value) == 3 and all(isinstance(r, list) for r in value):
+        return np.array([_vector(r, f"[platform] inertia[{i}]", path) for i, r in enumerate(value)])
+    return np.diag(_vector(value, "[platform] inertia", path))
+
+
+def _parse_toml(p: Path) -> dict:
+    """The parsed file; every failure (missing, unreadable, not text, not TOML) is one ValueError."""
+    try:
+        with p.open("rb") as fh:
+            return tomllib.load(fh)
+    except FileNotFoundError:
+        raise ValueError(f"{p}: no such file") from None
+    except IsADirectoryError:
+        raise ValueError(f"{p}: is a directory, expected a TOML file") from None
+    except PermissionError:
+        raise ValueError(f"{p}: permission denied") from None
+    except UnicodeDecodeError:
+        raise ValueError(f"{p}: not a text file") from None
+    except tomllib.TOMLDecodeError as e:
+        raise ValueError(f"{p}: invalid TOML: {e}") from None
+    except OSError as e:  # a socket, a device, ...: whatever the system says, in one line
+        raise ValueError(f"{p}: cannot be read ({e.strerror or e})") from None
+
+
+def read_toml(path: str | os.PathLike) -> dict:
+    """A TOML file as a dict; ValueError naming the file for any failure."""
+    return _parse_toml(Path(path))
+
+
+def _is_px4(doc: dict) -> bool:
+    """PX4 geometry files have [info] or [rotor_default], and rotors with a direction."""
+    if "info" in doc or "rotor_default" in doc:
+        return True
+    rotors = doc.get("rotors")
+    return isinstance(rotors, list) and any(isinstance(r, dict) and "direction" in r for r in rotors)
+
+
+def _spin(value: Any, where: str, path: Path) -> int:
+    if isinstance(value, str) and value.strip().lower() in ("cw", "ccw"):
+        return 1 if value.strip().lower() == "cw" else -1
+    if isinstance(value, int) and not isinstance(value, bool) and value in (1, -1):
+        return int(value)
+    raise ValueError(f"{path}: {where} = {value!r}: expected \"cw\", \"ccw\", +1 or -1")
+
+
+def _mass_args(mass: float | None, twr: float | None) -> dict:
+    if mass is not None:
+        return {"mass": mass}
+    return {"thrust_to_weight": twr if twr is not None else DEFAULT_TWR}
+
+
+def _load_px4(doc: dict, path: Path, mass: float | None, twr: float | None) -> gtmr_core.Platform:
+    """A platform from a parsed PX4 geometry file (FRD converted to z up; u_max = 1)."""
+    _unknown(set(doc), PX4_TOP_KEYS, "top level", path)
+    defaults = _table(doc.get("rotor_default", {}), "[rotor_default]", path)
+    _unknown(set(defaults), PX4_ROTOR_KEYS - {"name", "position"}, "[rotor_default]", path)
+    rotors = doc.get("rotors")
+    if not isinstance(rotors, list) or not rotors:
+        raise ValueError(f"{path}: missing [[rotors]]: expected at least one rotor")
+    pos, ax, spins, ct, cm = [], [], [], [], []
+    for i, r in enumerate(rotors, start=1):
+        r = _table(r, f"rotors[{i}]", path)
+        where = f"rotor {i} ({r.get('name', 'unnamed')})"
+        _unknown(set(r), PX4_ROTOR_KEYS, where, path)
+        merged = {**defaults, **r}
+        for key in ("position", "axis", "direction", "Ct", "Cm"):
+            if key not in merged:
+                raise ValueError(f"{path}: {where}: missing '{key}' (and no [rotor_default] value)")
+        direction = merged["direction"]
+        if not isinstance(direction, str) or direction.upper() not in ("CW", "CCW"):
+            raise ValueError(f"{path}: {where} direction = {direction!r}: expected \"CW\" or \"CCW\"")
+        pos.append(FRD_TO_GTMR @ _vector(merged["position"], f"{where} position", path))
+        ax.append(FRD_TO_GTMR @ _vector(merged["axis"], f"{where} axis", path))
+        spins.append(1 if direction.upper() == "CW" else -1)
+        ct.append(_number(merged["Ct"], f"{where} Ct", path))
+        cm.append(_number(merged["Cm"], f"{where} Cm", path))
+    try:
+        return gtmr_core.Platform(np.array(pos), np.array(ax), spins, c_f=np.array(ct), kappa=np.array(cm),
+                                  u_max=1.0, **_mass_args(mass, twr))
+    except ValueError as e:
+        raise ValueError(f"{path}: {e}") from None
+
+
+def _load_own(doc: dict, path: Path, mass: float | None, twr: float | None) -> gtmr_core.Platform:
+    """A platform from a parsed gtmr TOML file."""
+    _unknown(set(doc), OWN_TOP_KEYS, "top level", path)
+    plat = _table(doc.get("platform", {}), "[platform]", path)
+    _unknown(set(plat), PLATFORM_KEYS, "[platform]", path)
+    if "mass" in plat and "thrust_to_weight" in plat:
+        raise ValueError(f"{path}: [platform] gives both mass and thrust_to_weight; expected one of them")
+    file_mass = _number(plat["mass"], "[platform] mass", path) if "mass" in plat else None
+    file_twr = (_number(plat["thrust_to_weight"], "[platform] thrust_to_weight", path)
+                if "thrust_to_weight" in plat else None)
+    if mass is None and twr is None:
+        mass, twr = file_mass, file_twr
+    g = _number(plat.get("gravity", 9.81), "[platform] gravity", path)
+    inertia = _inertia(plat["inertia"], path) if "inertia" in plat else None
+    common = {"g": g, "inertia": inertia, **_mass_args(mass, twr)}
+    has_gtmr, has_rotors = "gtmr" in doc, "rotors" in doc
+    if has_gtmr == has_rotors:
+        raise ValueError(f"{path}: expected either a [gtmr] table or [[rotors]] (exactly one of them)")
+    try:
+        if has_gtmr:
+            kw = _gtmr_table(doc, path)
+            n, alpha, beta = kw.pop("n"), kw.pop("alpha"), kw.pop("beta")
+            return gtmr_core.make_gtmr(n, alpha, beta, **kw, **common)
+        defaults = _table(doc.get("rotor_defaults", {}), "[rotor_defaults]", path)
+        _unknown(set(defaults), ROTOR_DEFAULT_KEYS, "[rotor_defaults]", path)
+        rotors = doc["rotors"]
+        if not isinstance(rotors, list) or not rotors:
+            raise ValueError(f"{path}: [[rotors]]: expected at least one rotor")
+        pos, ax, spins, cf, kp, um = [], [], [], [], [], []
+        for i, r in enumerate(rotors, start=1):
+            r = _table(r, f"rotors[{i}]", path)
+            where = f"rotor {i}"
+            _unknown(set(r), ROTOR_KEYS, where, path)
+            merged = {"c_f": 1.0, "kappa": 0.0, "u_max": 1.0, **defaults, **r}
+            for key in ("position", "axis", "spin"):
+                if key not in merged:
+                    raise ValueError(f"{path}: {where}: missing '{key}'")
+            pos.append(_vector(merged["position"], f"{where} position", path))
+            ax.append(_vector(merged["axis"], f"{where} axis", path))
+            spins.append(_spin(merged["spin"], f"{where} spin", path))
+            cf.append(_number(merged["c_f"], f"{where} c_f", path))
+            kp.append(_number(merged["kappa"], f"{where} kappa", path))
+            um.append(_number(merged["u_max"], f"{where} u_max", path))
+        return gtmr_core.Platform(np.array(pos), np.array(ax), spins, c_f=np.array(cf), kappa=np.array(kp),
+                                  u_max=np.array(um), **common)
+    except ValueError as e:
+        message = str(e)
+        raise ValueError(message if message.startswith(f"{path}: ") else f"{path}: {message}") from None
+
+
+def _gtmr_table(doc: dict, path: Path) -> dict:
+    """make_gtmr's n, alpha, beta [rad] and generator keywords from a [gtmr] table (validated)."""
+    gt = _table(doc["gtmr"], "[gtmr]", path)
+    _unknown(set(gt), GTMR_KEYS, "[gtmr]", path)
+    if "rotors" not in gt:
+        raise ValueError(f"{path}: [gtmr]: missing 'rotors' (the rotor count)")
+    n = gt["rotors"]
+    if isinstance(n, bool) or not isinstance(n, int) or n < 1:
+        raise ValueError(f"{path}: [gtmr] rotors = {n!r}: expected an integer >= 1")
+    kw: dict = {"n": n, **{k: _number(gt[k], f"[gtmr] {k}", path)
+                           for k in ("arm_length", "c_f", "kappa", "u_max") if k in gt}}
+    kw["alpha"] = math.radians(_number(gt.get("alpha", 0.0), "[gtmr] alpha", path))
+    kw["beta"] = math.radians(_number(gt.get("beta", 0.0), "[gtmr] beta", path))
+    return kw
+
+
+def load_platform(path: str | os.PathLike, *, mass: float | None = None,
+                  thrust_to_weight: float | None = None) -> gtmr_core.Platform:
+    """The platform of a gtmr or PX4 TOML file (the format is recognised from its tables).
+
+    mass [kg] or thrust_to_weight override the file's (PX4 files have neither; the default
+    is TWR = 2). ValueError naming the file and the offending key for any problem."""
+    p = Path(path)
+    doc = _parse_toml(p)
+    return _load_px4(doc, p, mass, thrust_to_weight) if _is_px4(doc) else _load_own(doc, p, mass, thrust_to_weight)
+
+
+def gtmr_parameters(path: str | os.PathLike) -> dict | None:
+    """The GTMR parameters of a platform file with a ``[gtmr]`` table, as make_gtmr's keywords
+    (``n``, ``alpha``, ``beta`` [rad], ``arm_length``, ... and the ``[platform]`` mass,
+    thrust_to_weight, g and inertia when given); None for rotor lists and PX4 files.
+    The whole file is validated first (ValueError as load_platform)."""
+    p = Path(path)
+    load_platform(p)
+    doc = _parse_toml(p)
+    if _is_px4(doc) or "gtmr" not in doc:
+        return None
+    out = _gtmr_table(doc, p)
+    plat = doc.get("platform", {})
+    for key, name in (("mass", "mass"), ("thrust_to_weight", "thrust_to_weight"), ("gravity", "g")):
+        if key in plat:
+            out[name] = float(plat[key])
+    if "inertia" in plat:
+        out["inertia"] = _inertia(plat["inertia"], p).tolist()
+    return out
+
+
+def _toml_float(x: float) -> str:
+    """A float as TOML writes it, exactly (repr round-trips; TOML has inf and nan)."""
+    x = float(x)
+    if math.isnan(x):
+        return "nan"
+    if math.isinf(x):
+        return "inf" if x > 0 else "-inf"
+    return repr(x)
+
+
+def _toml_list(v: Sequence[float]) -> str:
+    return "[" + ", ".join(_toml_float(x) for x in v) + "]"
+
+
+def _axis_preimage(platform: gtmr_core.Platform) -> np.ndarray:
+    """Axes to write so that reading them back gives `platform.axes` bit for bit.
+
+    The core normalises every axis it is given, and normalising a unit vector moves it by
+    an ulp in most cases; scaling it by 1 + k 2^-52 for a few k finds a vector whose
+    normalisation is the stored axis (checked with the core itself). Where none is found
+    the unit axis is written (then equal to within 1 ulp)."""
+    target = np.asarray(platform.axes, dtype=float)
+    n = len(target)
+    out = target.copy()
+    todo = np.ones(n, dtype=bool)
+    eps = 2.0 ** -52
+    scales = [1.0] + [1.0 + s * k * eps for k in range(1, 65) for s in (1, -1)]
+    for scale in scales:
+        candidate = np.where(todo[:, None], target * scale, out)
+        got = gtmr_core.Platform(np.zeros((n, 3)), candidate, [1] * n).axes
+        hit = todo & np.all(got == target, axis=1)
+        out[hit] = candidate[hit]
+        todo &= ~hit
+        if not todo.any():
+            break
+    return out
+
+
+def save_platform(path: str | os.PathLike, platform: gtmr_core.Platform, *, name: str | None = None) -> Path:
+    """Write a platform as gtmr's own TOML (``[platform]`` and one ``[[rotors]]`` table per rotor),
+    atomically; returns the path. ``load_platform`` gives the same platform back: every field
+    equal, floats bit for bit (they are written with their shortest exact decimal form)."""
+    p = check_output(path)
+    axes = _axis_preimage(platform)
+    lines = ["# gtmr platform (docs/model.md section 1.3): body frame z up, SI units", "", "[platform]"]
+    if name is not None:
+        lines.append(f"name = {json.dumps(str(name))}")
+    lines += [f"mass = {_toml_float(platform.mass)}                 # kg",
+              f"gravity = {_toml_float(platform.g)}              # m/s^2",
+              "inertia = [" + ", ".join(_toml_list(r) for r in np.asarray(platform.inertia)) + "]  # kg m^2"]
+    for i in range(platform.n):
+        lines += ["", "[[rotors]]",
+                  f"position = {_toml_list(platform.positions[i])}   # m",
+                  f"axis = {_toml_list(axes[i])}",
+                  f"spin = \"{'cw' if platform.spins[i] > 0 else 'ccw'}\"",
+                  f"c_f = {_toml_float(platform.c_f[i])}      # N per unit input",
+                  f"kappa = {_toml_float(platform.kappa[i])}    # N m per unit input",
+                  f"u_max = {_toml_float(platform.u_max[i])}    # unit input"]
+    with atomic_file(p) as tmp:
+        tmp.write_text("\n".join(lines) + "\n", encoding="utf-8")
+    return p
+
+
+def platform_dict(p: gtmr_core.Platform) -> dict:
+    """A platform as plain values (SI units): for reports, JSON and file attributes."""
+    return {
+        "n": int(p.n),
+        "mass": float(p.mass),
+        "g": float(p.g),
+        "hover_force": float(p.hover_force),
+        "max_total_thrust": float(p.max_total_thrust),
+        "thrust_to_weight": float(p.max_total_thrust / p.hover_force),
+        "positions": p.positions.tolist(),
+        "axes": p.axes.tolist(),
+        "spins": list(p.spins),
+        "c_f": p.c_f.tolist(),
+        "kappa": p.kappa.tolist(),
+        "u_max": p.u_max.tolist(),
+        "inertia": np.asarray(p.inertia).tolist(),
+    }
+
+
+# ---------------------------------------------------------------------------------------------
+# Tables and datasets
+
+
+def dataset_format(path: str | os.PathLike) -> str:
+    """The format a path's extension selects: ``NetCDF`` (.nc), ``CSV`` (.csv), ``zarr`` (.zarr);
+    ValueError naming the path otherwise."""
+    p = Path(path)
+    fmt = FORMATS.get(p.suffix.lower())
+    if fmt is None:
+        raise ValueError(f"{p}: unknown extension '{p.suffix}'; expected one of .nc (NetCDF), .csv, .zarr")
+    return fmt
+
+
+def check_dataset_output(path: str | os.PathLike) -> Path:
+    """Validate a dataset output path before any work: known format, existing writable parent,
+    not a directory (except an existing ``.zarr`` store, which is replaced), and the format's
+    optional dependency installed (MissingDependencyError naming the group)."""
+    fmt = dataset_format(path)
+    if fmt == "zarr" and not available("zarr"):
+        require("zarr", "zarr", "writing .zarr stores")
+    return check_output(path, directory_ok=fmt == "zarr")
+
+
+def _csv_value(v: Any) -> str:
+    if isinstance(v, (float, np.floating)):
+        return "nan" if math.isnan(v) else repr(float(v))
+    if isinstance(v, (bool, np.bool_)):
+        return str(int(v))
+    if isinstance(v, np.integer):
+        return str(int(v))
+    return str(v)
+
+
+def _write_csv(ds: Any, path: Path) -> None:
+    """One row per point of the dataset's dimensions: the coordinates, then one column per
+    variable. Leading ``#`` lines: the title, the attributes and ``units: name=unit, ...``."""
+    dims = list(ds.sizes)
+    names = list(ds.data_vars)
+    with open(path, "w", newline="", encoding="utf-8") as fh:
+        title = ds.attrs.get("title", "gtmr")
+        fh.write(f"# {' '.join(str(title).split())}\n")
+        fh.write(f"# one row per {', '.join(dims) or 'point'}; 'nan' where a value is undefined\n")
+        fh.writelines(f"# {k}: {' '.join(str(v).split())}\n" for k, v in ds.attrs.items() if k != "title")
+        units = [f"{c}={ds[c].attrs['units']}" for c in dims + names if "units" in ds[c].attrs]
+        fh.write("# units: " + ", ".join(units) + "\n")
+        w = csv.writer(fh, lineterminator="\n")
+        w.writerow(dims + names)
+        coords = np.meshgrid(*[ds[d].values for d in dims], indexing="ij")
+        columns = [c.ravel() for c in coords] + [ds[n].transpose(*dims).values.ravel() for n in names]
+        for row in zip(*columns):
+            w.writerow([_csv_value(v) for v in row])
+
+
+def netcdf_attrs(attrs: Mapping[str, Any]) -> dict:
+    """Attributes as NetCDF stores them: numbers, strings and lists of numbers; bools as 0/1,
+    None as '', anything else as JSON text."""
+    out: dict = {}
+    for k, v in attrs.items():
+        if isinstance(v, (bool, np.bool_)):
+            out[k] = int(v)
+        elif v is None:
+            out[k] = ""
+        elif isinstance(v, (str, int, float, np.integer, np.floating)):
+            out[k] = v
+        elif (isinstance(v, (list, tuple, np.ndarray)) and len(v)
+              and all(isinstance(x, (int, float, np.integer, np.floating)) and not isinstance(x, bool)
+                      for x in np.asarray(v, dtype=object).ravel())):
+            out[k] = np.asarray(v, dtype=float).ravel().tolist()
+        else:
+            out[k] = json.dumps(v, default=str)
+    return out
+
+
+def write_dataset(path: str | os.PathLike, ds: Any) -> str:
+    """Write an xarray Dataset atomically in the format of the path's extension (.nc, .csv,
+    .zarr); returns the format. Sweep grids, simulation series and batch tables all go
+    through here, so every CSV has the same header and units line."""
+    p = Path(path)
+    fmt = dataset_format(p)
+    if fmt == "NetCDF":
+        with atomic_file(p) as tmp:
+            ds.to_netcdf(tmp, engine="netcdf4")
+    elif fmt == "CSV":
+        with atomic_file(p) as tmp:
+            _write_csv(ds, tmp)
+    else:
+        require("zarr", "zarr", "writing .zarr stores")
+        with atomic_directory(p) as tmp:
+            ds.to_zarr(tmp, mode="w", consolidated=False)
+    return fmt
+
+
+def open_dataset(path: str | os.PathLike) -> Any:
+    """A dataset written by write_dataset (NetCDF or zarr) as an xarray Dataset, fully loaded."""
+    import xarray as xr
+
+    p = Path(path)
+    if dataset_format(p) == "zarr":
+        require("zarr", "zarr", "reading .zarr stores")
+        with xr.open_zarr(p, consolidated=False) as ds:
+            return ds.load()
+    with xr.open_dataset(p) as ds:
+        return ds.load()
+
+
+# ---------------------------------------------------------------------------------------------
+# The chunk store of resumable sweeps
+
+
+class ChunkStore:
+    """Finished chunks of one sweep, one ``chunk_NNNNNN.npy`` each (written atomically), and
+    ``plan.json`` with the fingerprint of the sweep they belong to, in one directory."""
+
+    def __init__(self, directory: str | os.PathLike, fingerprint: str, plan: dict):
+        self.directory = Path(directory)
+        self.fingerprint = fingerprint
+        self.plan = plan
+
+    def _chunk_path(self, index: int) -> Path:
+        return self.directory / f"chunk_{index:06d}.npy"
+
+    def stored_fingerprint(self) -> str | None:
+        try:
+            return json.loads((self.directory / "plan.json").read_text())["fingerprint"]
+        except (OSError, ValueError, KeyError, TypeError):
+            return None
+
+    def exists(self) -> bool:
+        return self.directory.is_dir()
+
+    def check_resumable(self) -> None:
+        """ValueError when the directory holds chunks of a different sweep."""
+        if self.exists() and self.stored_fingerprint() != self.fingerprint:
+            raise ValueError(f"{self.directory} holds partial results of a different sweep (other grid, metrics "
+                             "or parameters); run without resume to start afresh")
+
+    def start(self, resume: bool) -> None:
+        """Create the directory (discarding a previous sweep's chunks unless resuming)."""
+        if self.exists() and not resume:
+            shutil.rmtree(self.directory)
+        self.directory.mkdir(exist_ok=True)
+        plan_file = self.directory / "plan.json"
+        if not plan_file.exists():
+            with atomic_file(plan_file) as tmp:
+                tmp.write_text(json.dumps({"fingerprint": self.fingerprint, "plan": self.plan}, indent=1))
+
+    def finished(self, chunks: Sequence[tuple]) -> dict:
+        """{chunk index: values} of the stored chunks whose shape matches their range."""
+        done = {}
+        for i, (begin, end) in enumerate(chunks):
+            f = self._chunk_path(i)
+            if not f.is_file():
+                continue
+            try:
+                v = np.load(f, allow_pickle=False)
+            except (OSError, ValueError):
+                continue  # unreadable: recompute
+            if v.ndim == 2 and v.shape[0] == end - begin:
+                done[i] = v
+        return done
+
+    def save(self, index: int, values: np.ndarray) -> None:
+        with atomic_file(self._chunk_path(index)) as tmp, open(tmp, "wb") as fh:
+            np.save(fh, np.ascontiguousarray(values, dtype=np.float64), allow_pickle=False)
+
+    def remove(self) -> None:
+        shutil.rmtree(self.directory, ignore_errors=True)
