@@ -50,8 +50,8 @@ import baseline as bl
 import gtmr_core
 import numpy as np
 
-from gtmr_cli.grid_io import write_grid
-from gtmr_cli.sweep import gtmr_plan, run_sweep, to_dataset
+from gtmr_core import study
+from gtmr_core.io import write_dataset
 
 DEG = np.arange(-90.0, 91.0)  # the default grid's alpha and beta values [deg]
 NAMES = list(gtmr_core.METRICS)
@@ -83,14 +83,14 @@ def timed_baseline(points: list, processes: int, pool: multiprocessing.pool.Pool
 
 def bench_engine(repeat: int) -> tuple[dict, np.ndarray]:
     """Median wall time [s] of the engine on the default grid per thread count, and its values."""
-    plan = gtmr_plan(6)
-    grid = plan.grid()
+    plan = study.plan(6)
+    grid = plan.grid
     runs: dict = {1: [], 2: []}
     values = {}
     for _ in range(repeat):  # interleaved, so that a busy spell on the machine hits both
         for threads in (1, 2):
             t0 = time.perf_counter()
-            values[threads] = gtmr_core.sweep(grid, plan.metrics, threads=threads)
+            values[threads] = gtmr_core.sweep(grid, list(plan.metrics), threads=threads)
             runs[threads].append(time.perf_counter() - t0)
     times = {t: statistics.median(r) for t, r in runs.items()}
     for threads in (1, 2):
@@ -105,12 +105,12 @@ def bench_default(tmp: Path, repeat: int) -> None:
     """The default sweep in-process with its NetCDF file (what `gtmr sweep --no-plots` does after start-up)."""
     import xarray  # noqa: F401 - imported before the clock: the command line imports it while the engine runs
 
-    plan = gtmr_plan(6)
+    plan = study.plan(6)
     runs = []
     for _ in range(repeat):
         t0 = time.perf_counter()
-        run = run_sweep(plan)
-        write_grid(to_dataset(plan, run.values), tmp / "default.nc")
+        run = plan.run()
+        write_dataset(tmp / "default.nc", plan.dataset(run.values))
         runs.append(time.perf_counter() - t0)
     print(f"default sweep in-process (all cores), NetCDF written: {statistics.median(runs):.2f} s median of {repeat}")
 
@@ -194,7 +194,7 @@ def bench_dask(step: float, repeat: int) -> None:
     from distributed import LocalCluster
 
     deg = np.round(np.arange(-90.0, 90.0 + 1e-9, step), 10)
-    plan = gtmr_plan(6, alpha=deg, beta=deg)
+    plan = study.plan(6, np.radians(deg), np.radians(deg))
     times = {}
     for workers in (1, 2):
         with LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None,
@@ -202,7 +202,7 @@ def bench_dask(step: float, repeat: int) -> None:
             runs = []
             for _ in range(repeat):
                 t0 = time.perf_counter()
-                run = run_sweep(plan, scheduler=cluster.scheduler_address, threads=1)
+                run = plan.run(scheduler=cluster.scheduler_address, threads=1)
                 runs.append(time.perf_counter() - t0)
             times[workers] = statistics.median(runs)
             print(f"Dask, {workers} worker{'s' * (workers > 1)}, {len(deg)} x {len(deg)} ({run.chunks} chunks): "

@@ -9,7 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
-from gtmr_cli.platform_io import FRD_TO_GTMR, load_platform
+from gtmr_core.io import FRD_TO_GTMR, load_platform
 
 HERE = Path(__file__).parent
 

@@ -19,11 +19,12 @@ from click.testing import CliRunner
 from conftest import force_moment, z0_points_bruteforce
 from scipy.spatial import ConvexHull
 
-from gtmr_cli.figures import FIGURES, SWEEPS, THESIS_KAPPA, caption_text, run_sweeps
-from gtmr_cli.grid_io import open_grid
-from gtmr_cli.heatmaps import HeatmapCanvas, layout, plot_metric, write_heatmaps
+from gtmr_core import plot, study
+from gtmr_core.figures import FIGURES, SWEEPS, THESIS_KAPPA, caption_text, run_sweeps
+from gtmr_core.io import open_dataset as open_grid
+from gtmr_core.plot import HeatmapCanvas, layout, write_heatmaps
+
 from gtmr_cli.main import cli
-from gtmr_cli.sweep import gtmr_plan, run_sweep, to_dataset
 
 
 @pytest.fixture(scope="module")
@@ -102,9 +103,8 @@ def test_figures_rejects_bad_input(tmp_path):
 
 @pytest.fixture(scope="module")
 def small_ds():
-    plan = gtmr_plan(6, alpha=np.arange(-90, 91, 10.0), beta=np.arange(-90, 91, 10.0),
-                     metrics=["force_volume", "level_hover", "tilt_max"])
-    return to_dataset(plan, run_sweep(plan).values)
+    deg = np.radians(np.arange(-90, 91, 10.0))
+    return study.sweep(6, deg, deg, ["force_volume", "level_hover", "tilt_max"])
 
 
 @pytest.mark.parametrize("fmt, magic", [("png", b"\x89PNG"), ("svg", b"<?xml"), ("pdf", b"%PDF")])
@@ -117,24 +117,16 @@ def test_heat_maps_in_every_format(tmp_path, small_ds, fmt, magic):
 
 def test_heat_map_draws_the_level_hover_boundary(tmp_path, small_ds):
     canvas = HeatmapCanvas(small_ds)
-    try:
-        assert canvas.has_boundary
-        assert len(canvas.ax.collections) >= 1  # the contour
-    finally:
-        canvas.close()
+    assert canvas.has_boundary
+    assert len(canvas.ax.collections) >= 1  # the contour
     # Without level_hover in the file, the closed form (3.9) of the even-n GTMR is used.
     only_volume = small_ds[["force_volume"]]
-    canvas = HeatmapCanvas(only_volume)
-    try:
-        assert canvas.has_boundary
-    finally:
-        canvas.close()
+    assert HeatmapCanvas(only_volume).has_boundary
 
 
 def test_a_fixed_angle_gives_a_curve(tmp_path):
-    plan = gtmr_plan(6, alpha=np.arange(0, 91, 5.0), beta=[0.0], metrics=["force_volume", "level_hover"])
-    ds = to_dataset(plan, run_sweep(plan).values)
-    p = plot_metric(ds, "force_volume", tmp_path / "curve.png")
+    ds = study.sweep(6, np.radians(np.arange(0, 91, 5.0)), [0.0], ["force_volume", "level_hover"])
+    p = plot.save(plot.heatmap(ds, "force_volume"), tmp_path / "curve.png")
     assert p.stat().st_size > 3000
 
 

@@ -7,8 +7,7 @@ import gtmr_core
 import numpy as np
 import pytest
 
-from gtmr_cli.errors import UserError
-from gtmr_cli.platform_io import load_platform
+from gtmr_core.io import load_platform
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 
@@ -74,14 +73,14 @@ def test_bad_files_raise_one_clear_error(tmp_path, case):
     text, needle = BAD[case]
     f = tmp_path / "bad.toml"
     f.write_text(text)
-    with pytest.raises(UserError) as e:
+    with pytest.raises(ValueError) as e:
         load_platform(f)
-    msg = e.value.format_message()
+    msg = str(e.value)
     assert needle in msg and "\n" not in msg
 
 
 def test_missing_file(tmp_path):
-    with pytest.raises(UserError, match="no such file"):
+    with pytest.raises(ValueError, match="no such file"):
         load_platform(tmp_path / "nope.toml")
 
 

@@ -43,7 +43,9 @@ def test_tilted_hover_summary_and_files(capsys, tmp_path):
     comments, header, data = read_csv(csv)
     assert header[:7] == ["time", "x", "y", "z", "phi", "theta", "psi"]
     assert {"u1", "u6", "fx", "tz", "moment_norm", "solve_time", "status"} <= set(header)
-    assert "phi [deg]" in comments[1] and "wx [deg/s]" in comments[1] and "solve_time [ms]" in comments[1]
+    # The one units line of every gtmr CSV (gtmr_core.io.write_dataset).
+    units = next(c for c in comments if c.startswith("# units: "))[len("# units: "):].split(", ")
+    assert {"time=s", "phi=deg", "wx=deg/s", "solve_time=ms"} <= set(units)
     assert data.shape == (200, len(header)) and np.isfinite(data).all()
     assert data[-1, header.index("phi")] == pytest.approx(-15.0, abs=0.2)  # degrees in files
     assert png.stat().st_size > 10000
@@ -93,7 +95,7 @@ def test_static_prediction_for_an_infeasible_tilt(capsys):
     (["--rotors", "4", "--fail-rotor", "5"], "1..4"),
     (["--noise", "-1"], "--noise"),
     (["--mass", "1", "--twr", "2", "--umax", "3"], "over-determine"),
-    (["--out", "run.txt"], "expected .csv or .nc"),
+    (["--out", "run.txt"], "expected one of .nc (NetCDF), .csv, .zarr"),
     (["--plot", "fig.gif"], "expected .png"),
     (["--out", "/nonexistent/dir/run.csv"], "does not exist"),
     (["--platform", "/nonexistent.toml"], "no such file"),
@@ -136,7 +138,7 @@ model = 2
     rows = list(csv.DictReader(line for line in out_csv.read_text().splitlines() if not line.startswith("#")))
     assert [r["name"] for r in rows] == ["tilt", "move"]
     assert [float(r["duration"]) for r in rows] == [2.0, 2.0]
-    assert rows[0]["static_feasible"] == "True" and rows[1]["model"] == "2"
+    assert rows[0]["static_feasible"] == "1" and rows[1]["model"] == "2"  # flags 0/1 in files
     assert float(rows[1]["final_position_error"]) < 0.01
 
 
@@ -161,11 +163,11 @@ def test_thesis_batch_file_reproduces_chapter_4(capsys, tmp_path):
 
     rows = {r["name"]: r for r in csv.DictReader(x for x in out_csv.read_text().splitlines() if not x.startswith("#"))}
     assert len(rows) == 15
-    assert rows["fig4.4"]["reached"] == "True" and rows["fig4.4"]["static_feasible"] == "True"
-    assert rows["fig4.3"]["static_feasible"] == "False" and rows["fig4.5"]["static_feasible"] == "False"
+    assert rows["fig4.4"]["reached"] == "1" and rows["fig4.4"]["static_feasible"] == "1"  # flags 0/1 in files
+    assert rows["fig4.3"]["static_feasible"] == "0" and rows["fig4.5"]["static_feasible"] == "0"
     assert float(rows["fig4.5"]["saturation_fraction"]) > 0.5
     assert math.isclose(float(rows["fig4.4"]["final_phi"]), -15.0, abs_tol=0.5)
-    assert rows["fig4.10"]["reached"] == "True" and rows["fig4.9"]["reached"] == "False"  # alpha 5 is too slow
+    assert rows["fig4.10"]["reached"] == "1" and rows["fig4.9"]["reached"] == "0"  # alpha 5 is too slow
 
 
 def test_console_script_prints_no_traceback():
