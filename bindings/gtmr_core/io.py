@@ -362,36 +362,21 @@ def _toml_list(v: Sequence[float]) -> str:
     return "[" + ", ".join(_toml_float(x) for x in v) + "]"
 
 
-def _axis_preimage(platform: gtmr_core.Platform) -> np.ndarray:
-    """Axes to write so that reading them back gives `platform.axes` bit for bit.
-
-    The core normalises every axis it is given, and normalising a unit vector moves it by
-    an ulp in most cases; scaling it by 1 + k 2^-52 for a few k finds a vector whose
-    normalisation is the stored axis (checked with the core itself). Where none is found
-    the unit axis is written (then equal to within 1 ulp)."""
-    target = np.asarray(platform.axes, dtype=float)
-    n = len(target)
-    out = target.copy()
-    todo = np.ones(n, dtype=bool)
-    eps = 2.0 ** -52
-    scales = [1.0] + [1.0 + s * k * eps for k in range(1, 65) for s in (1, -1)]
-    for scale in scales:
-        candidate = np.where(todo[:, None], target * scale, out)
-        got = gtmr_core.Platform(np.zeros((n, 3)), candidate, [1] * n).axes
-        hit = todo & np.all(got == target, axis=1)
-        out[hit] = candidate[hit]
-        todo &= ~hit
-        if not todo.any():
-            break
-    return out
+def _axes_as_given(platform: gtmr_core.Platform) -> np.ndarray:
+    """The rotor axes as the platform was given them (any non-zero length; the core normalises
+    them on use, docs/model.md section 1.1), from its pickle state: writing these, rather than
+    the unit ``platform.axes``, makes ``load_platform(save_platform(p))`` equal to ``p`` field
+    for field, bit for bit."""
+    return np.asarray(platform.__getstate__()[1], dtype=float)
 
 
 def save_platform(path: str | os.PathLike, platform: gtmr_core.Platform, *, name: str | None = None) -> Path:
     """Write a platform as gtmr's own TOML (``[platform]`` and one ``[[rotors]]`` table per rotor),
     atomically; returns the path. ``load_platform`` gives the same platform back: every field
-    equal, floats bit for bit (they are written with their shortest exact decimal form)."""
+    equal, floats bit for bit (they are written with their shortest exact decimal form), the
+    axes as they were given (``platform.axes`` is their normalisation)."""
     p = check_output(path)
-    axes = _axis_preimage(platform)
+    axes = _axes_as_given(platform)
     lines = ["# gtmr platform (docs/model.md section 1.3): body frame z up, SI units", "", "[platform]"]
     if name is not None:
         lines.append(f"name = {json.dumps(str(name))}")

@@ -65,6 +65,19 @@ def test_cli_on_the_cluster_writes_the_local_file(cluster, tmp_path):
     xr.testing.assert_identical(open_grid(tmp_path / "local.nc"), open_grid(tmp_path / "dask.nc"))
 
 
+def test_library_sweep_on_the_cluster_is_the_local_dataset(cluster, tmp_path):
+    """study.sweep(backend="dask") with an address or a Client, resumable, gives the local Dataset."""
+    keywords = dict(n=6, alpha=np.radians(np.arange(-90, 91, 15.0)), beta=np.radians(np.arange(-60, 61, 30.0)),
+                    metrics=["z0_volume", "tilt_omni", "robust1"], kappa=0.01, chunk=3)
+    local = study.sweep(**keywords)
+    xr.testing.assert_identical(study.sweep(**keywords, scheduler=cluster.scheduler_address), local)
+    with distributed.Client(cluster) as client:
+        on_client = study.sweep(**keywords, backend="dask", scheduler=client, store=tmp_path / "s")
+        assert client.status == "running"  # a Client given is the caller's: left open
+    xr.testing.assert_identical(on_client, local)
+    assert len(list((tmp_path / "s").glob("chunk_*.npy"))) == 5
+
+
 def test_unreachable_scheduler_is_a_one_line_error(tmp_path):
     r = CliRunner().invoke(cli, ["sweep", "--rotors", "6", "--alpha", "0", "--beta", "0", "--metric", "rank_F",
                                  "--out", str(tmp_path / "x.nc"), "--scheduler", "tcp://127.0.0.1:9", "--no-plots"])
