@@ -459,6 +459,12 @@ def test_readme_has_the_blocks_this_test_runs() -> None:
         classify(c, Block("sh", c.line, ""))
     assert sum(c.words[0] == "gtmr" for c in commands) >= 20
     assert len([b for b in BLOCKS if b.lang == "python"]) >= 2
+    # The Python library section runs each part of the library it describes.
+    library = "\n".join(b.text for b in BLOCKS if b.lang == "python")
+    for call in ("study.sweep(", "study.optimize(", "io.write_dataset(", "plot.heatmap(", "plot.tilt_curve(",
+                 "plot.polytope(", "plot.trajectory(", "io.load_platform(", "io.save_platform(",
+                 "simulation.static_prediction("):
+        assert call in library, call
 
 
 # The test can fail: broken commands and wrong documented values fail naming their block.
