@@ -333,3 +333,42 @@ def test_a_missing_optional_group_is_named(monkeypatch, tmp_path):
         assert r.exit_code == 2, r.output
         assert r.stderr.count("\n") == 1 and f'pip install "gtmr[{group}]"' in r.stderr
     assert not (tmp_path / "x.zarr").exists()
+
+
+def _imports(path: Path, package: str) -> set:
+    """The gtmr_core/gtmr_cli modules a file imports (anywhere in it)."""
+    import ast
+
+    out = set()
+    for node in ast.walk(ast.parse(path.read_text())):
+        if isinstance(node, ast.Import):
+            out |= {a.name for a in node.names}
+        elif isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
+            out.add(node.module)
+            out |= {f"{node.module}.{a.name}" for a in node.names}
+    return {m for m in out if m.split(".")[0] in ("gtmr_core", "gtmr_cli")}
+
+
+def test_no_import_cycles_and_the_library_never_imports_the_commands():
+    files = {f"gtmr_cli.{f.stem}": f for f in (ROOT / "gtmr_cli").glob("*.py")}
+    files |= {f"gtmr_core.{f.stem}": f for f in (ROOT / "bindings" / "gtmr_core").glob("*.py")}
+    files = {(m[: -len(".__init__")] if m.endswith(".__init__") else m): f for m, f in files.items()}
+    graph = {m: {d for d in _imports(f, m) if d in files and d != m} for m, f in files.items()}
+    for m, deps in graph.items():
+        if m.startswith("gtmr_core"):
+            assert not any(d.startswith("gtmr_cli") for d in deps), m
+    # The package itself (gtmr_core/__init__) is below every submodule: drop those edges into it.
+    graph = {m: {d for d in deps if d not in ("gtmr_core", "gtmr_cli")} for m, deps in graph.items()}
+    state: dict = {}
+
+    def visit(m: str, path: list) -> None:
+        state[m] = "open"
+        for d in graph[m]:
+            assert state.get(d) != "open", " -> ".join([*path, m, d])
+            if d not in state:
+                visit(d, [*path, m])
+        state[m] = "done"
+
+    for m in graph:
+        if m not in state:
+            visit(m, [])
