@@ -49,7 +49,6 @@ from pathlib import Path
 import baseline as bl
 import gtmr_core
 import numpy as np
-
 from gtmr_core import study
 from gtmr_core.io import write_dataset
 

@@ -8,7 +8,6 @@
 from pathlib import Path
 
 import numpy as np
-
 from gtmr_core.io import FRD_TO_GTMR, load_platform
 
 HERE = Path(__file__).parent

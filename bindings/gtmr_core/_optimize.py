@@ -389,7 +389,8 @@ def solve(p: Problem, *, step: float = 5.0, starts: int = 4, threads: int = 0) -
         margins=best.margins, distance_to_infeasible_deg=dist, evaluations=total, equivalent_deg=ties,
         feasible_share=float(mask.mean()), status=best.status, active=best.active,
         refined={"alpha": ra, "beta": rb, "value": vals[p.objective],
-                 "distance_deg": math.hypot(ra - best.alpha, rb - best.beta), "lattice_steps": best.steps})
+                 "distance_deg": math.hypot(ra - best.alpha, rb - best.beta), "lattice_steps": best.steps},
+        fixed=dict(p.fixed))
 
 
 @dataclasses.dataclass
@@ -415,6 +416,7 @@ class OptimizeResult:
     status: str = "optimal"   # "optimal", "boundary", "supremum_not_attained" / "infimum_not_attained"
     active: list = dataclasses.field(default_factory=list)   # constraints the optimum presses against
     refined: dict = dataclasses.field(default_factory=dict)  # the refinement's point off the lattice
+    fixed: dict = dataclasses.field(default_factory=dict)    # make_gtmr keywords of the problem (SI)
 
     @property
     def alpha(self) -> float:
@@ -435,9 +437,10 @@ class OptimizeResult:
     def unit(self) -> str:
         return units.metric_unit(self.objective)
 
-    def platform(self, **fixed: Any) -> gtmr_core.Platform:
-        """The optimal design as a platform (pass the fixed parameters of the problem)."""
-        return gtmr_core.make_gtmr(self.n, self.alpha, self.beta, **fixed)
+    def platform(self, **overrides: Any) -> gtmr_core.Platform:
+        """The optimal design as a platform: the fixed parameters of the problem (arm_length [m],
+        kappa, mass [kg] or thrust_to_weight, ...), changed by `overrides`."""
+        return gtmr_core.make_gtmr(self.n, self.alpha, self.beta, **{**self.fixed, **overrides})
 
     def to_dict(self) -> dict:
         """Plain values, as ``gtmr optimize --json`` prints them (angles in degrees)."""

@@ -15,7 +15,6 @@ import numpy as np
 import pytest
 import xarray as xr
 from click.testing import CliRunner
-
 from gtmr_core import study
 from gtmr_core.io import open_dataset as open_grid
 from gtmr_core.study import HOLD_ENV

@@ -17,12 +17,11 @@ import numpy as np
 import pytest
 from click.testing import CliRunner
 from conftest import force_moment, z0_points_bruteforce
-from scipy.spatial import ConvexHull
-
 from gtmr_core import plot, study
 from gtmr_core.figures import FIGURES, SWEEPS, THESIS_KAPPA, caption_text, run_sweeps
 from gtmr_core.io import open_dataset as open_grid
 from gtmr_core.plot import HeatmapCanvas, layout, write_heatmaps
+from scipy.spatial import ConvexHull
 
 from gtmr_cli.main import cli
 

@@ -17,12 +17,11 @@ import numpy as np
 import pytest
 import xarray as xr
 from click.testing import CliRunner
+from gtmr_core import io, plot, simulation, study
+from gtmr_core.io import load_platform, save_platform, write_dataset
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from matplotlib.figure import Figure
-
-from gtmr_core import io, plot, simulation, study
-from gtmr_core.io import load_platform, save_platform, write_dataset
 
 from gtmr_cli.main import cli
 
@@ -162,7 +161,9 @@ def test_optimize_to_dict_is_what_gtmr_optimize_json_prints(args, keywords):
     assert res.beta == pytest.approx(math.radians(printed["beta_deg"]), abs=1e-15)
     # The optimum is the design it says: the objective there, from the core.
     fixed = {k: v for k, v in keywords.items() if k in ("arm_length", "kappa")}
-    r = gtmr_core.analyze(res.platform(**fixed))
+    platform = res.platform()  # with the problem's fixed parameters
+    assert platform.positions[0, 0] == fixed.get("arm_length", 1.0)
+    r = gtmr_core.analyze(platform)
     v = r.metric(res.objective)
     assert res.value == pytest.approx(math.degrees(v) if gtmr_core.metric_info(res.objective).kind == "angle" else v,
                                       rel=1e-12)
@@ -215,7 +216,7 @@ def test_heatmap_shows_the_dataset():
     assert np.array_equal(np.asarray(image), ds.force_volume.transpose("beta", "alpha").values)
     curve = plot.heatmap(ds.sel(beta=[0.0]), "force_volume")
     assert isinstance(curve, Figure)
-    x, y = curve.axes[0].lines[0].get_data()
+    _, y = curve.axes[0].lines[0].get_data()
     assert np.array_equal(y, ds.force_volume.sel(beta=0.0).values)
     with pytest.raises(ValueError, match="not a variable"):
         plot.heatmap(ds, "tilt_max")
@@ -254,7 +255,7 @@ def platforms(draw):
     axes = np.array(draw(st.lists(st.tuples(finite, finite, finite).filter(lambda v: np.linalg.norm(v) > 0.1),
                                   min_size=n, max_size=n)))
     spins = draw(st.lists(st.sampled_from([1, -1]), min_size=n, max_size=n))
-    per_rotor = lambda s: np.array(draw(st.lists(s, min_size=n, max_size=n)))  # noqa: E731
+    per_rotor = lambda s: np.array(draw(st.lists(s, min_size=n, max_size=n)))
     d = np.array(draw(st.tuples(positive, positive, positive)))
     return gtmr_core.Platform(positions, axes, spins, c_f=per_rotor(positive), kappa=per_rotor(st.floats(0, 1).map(lambda x: 0.0 if x < 1e-6 else x)),
                               u_max=per_rotor(positive), mass=draw(positive), inertia=np.diag(d),
@@ -352,7 +353,7 @@ def _imports(path: Path, package: str) -> set:
 def test_no_import_cycles_and_the_library_never_imports_the_commands():
     files = {f"gtmr_cli.{f.stem}": f for f in (ROOT / "gtmr_cli").glob("*.py")}
     files |= {f"gtmr_core.{f.stem}": f for f in (ROOT / "bindings" / "gtmr_core").glob("*.py")}
-    files = {(m[: -len(".__init__")] if m.endswith(".__init__") else m): f for m, f in files.items()}
+    files = {m.removesuffix(".__init__"): f for m, f in files.items()}
     graph = {m: {d for d in _imports(f, m) if d in files and d != m} for m, f in files.items()}
     for m, deps in graph.items():
         if m.startswith("gtmr_core"):

@@ -6,7 +6,6 @@ from pathlib import Path
 import gtmr_core
 import numpy as np
 import pytest
-
 from gtmr_core.io import load_platform
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"

@@ -20,13 +20,12 @@ import pytest
 import xarray as xr
 from click.testing import CliRunner
 from conftest import force_moment, z0_points_bruteforce
-from scipy import ndimage
-from scipy.spatial import ConvexHull
-from test_hover_tilt import clipped_volume_scipy, margin_bruteforce, max_level_force, tilt_curve_numpy
-
 from gtmr_core import study
 from gtmr_core.io import open_dataset as open_grid
 from gtmr_core.study import HOLD_ENV
+from scipy import ndimage
+from scipy.spatial import ConvexHull
+from test_hover_tilt import clipped_volume_scipy, margin_bruteforce, max_level_force, tilt_curve_numpy
 
 from gtmr_cli.main import cli
 from gtmr_cli.sweep import build_plan
