@@ -129,8 +129,8 @@ def _prewarm(modules: list) -> threading.Thread:
         for m in modules:
             try:
                 importlib.import_module(m)
-            except Exception:  # noqa: BLE001 - only a warm-up
-                return
+            except Exception:  # noqa: BLE001 - only a warm-up (e.g. an optional group not installed)
+                continue
 
     t = threading.Thread(target=work, name="gtmr-prewarm", daemon=True)
     t.start()
@@ -215,9 +215,10 @@ def sweep(rotors, platform_file, alpha, beta, metrics, arm, kappa, twr, cf, umax
     elif store.exists() and not quiet:
         click.echo(f"gtmr: note: discarding the partial results in {store.directory} "
                    "(rerun with --resume to continue an interrupted sweep)", err=True)
-    # xarray imports dask when it is installed (duck-array and scheduler checks), the largest part
-    # of the import time: import the writers and matplotlib while the engine runs.
-    warm = _prewarm(["xarray", "dask.array", "netCDF4" if fmt == "NetCDF" else "zarr"]
+    # xarray imports dask when it is installed (duck-array checks; writing NetCDF looks for a
+    # dask.distributed scheduler), the largest part of the import time: import the writers and
+    # matplotlib while the engine runs (a module of a missing optional group is skipped).
+    warm = _prewarm(["xarray", "dask.array", "dask.distributed", "netCDF4" if fmt == "NetCDF" else "zarr"]
                     + (["gtmr_core.plot"] if plot_dir is not None else []))
     with contextlib.ExitStack() as stack:
         client = None
