@@ -373,3 +373,37 @@ def test_no_import_cycles_and_the_library_never_imports_the_commands():
     for m in graph:
         if m not in state:
             visit(m, [])
+
+
+BLOCK_EXTRAS = """\
+import importlib.machinery as m, runpy, sys
+class Hidden(m.PathFinder):  # as if only `pip install .` had run: the extras are not found
+    @classmethod
+    def find_spec(cls, name, path=None, target=None):
+        if name.split(".")[0] in ("dask", "distributed", "zarr"):
+            return None
+        return m.PathFinder.find_spec(name, path, target)
+sys.meta_path = [Hidden if f is m.PathFinder else f for f in sys.meta_path]
+sys.argv = ["gtmr", *sys.argv[1:]]
+runpy.run_module("gtmr_cli", run_name="__main__")
+"""
+
+
+def test_the_main_job_needs_no_optional_group(tmp_path):
+    """Without dask and zarr the default sweep (small here) writes its NetCDF file and heat maps;
+    what needs a group says which."""
+    (tmp_path / "noextras.py").write_text(BLOCK_EXTRAS)
+
+    def gtmr_without_extras(*args: str) -> subprocess.CompletedProcess:
+        return subprocess.run([sys.executable, "noextras.py", *args], cwd=tmp_path, capture_output=True, text=True,
+                              timeout=300, check=False)
+
+    r = gtmr_without_extras("sweep", "--rotors", "6", "--alpha", "-90:90:30", "--beta", "-90:90:30")
+    assert r.returncode == 0, r.stderr
+    assert (tmp_path / "gtmr_sweep_n6.nc").is_file() and len(list((tmp_path / "gtmr_sweep_n6_plots").iterdir())) == 24
+    xr.testing.assert_identical(io.open_dataset(tmp_path / "gtmr_sweep_n6.nc"),
+                                study.sweep(6, deg("-90:90:30"), deg("-90:90:30")))
+    for args, group in ((["--workers", "2"], "dask"), (["--out", "x.zarr"], "zarr")):
+        r = gtmr_without_extras("sweep", "--rotors", "6", "--alpha", "0", "--beta", "0", "--no-plots", *args)
+        assert r.returncode == 2 and r.stderr.count("\n") == 1, r.stderr
+        assert f"optional dependency group '{group}'" in r.stderr and f'pip install "gtmr[{group}]"' in r.stderr
