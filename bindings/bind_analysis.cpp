@@ -72,26 +72,26 @@ void bind_analysis(py::module_& m) {
       .def_readonly("input", &StaticHover::input, "an input at the margin with F u = f_h direction (the exact LP's when certified)")
       .def_readonly("lp_margin", &StaticHover::lp_margin, "the exact LP's optimum at `direction` (certify=True; NaN if it failed)")
       .def_readonly("certified", &StaticHover::certified, "lp_margin equals margin within 1e-9 max u_max (certify=True)");
-  m.def("static_hover", [](const Platform& p, const py::object& failed, bool certify) {
+  m.def("static_hover", [](const Platform& p, const OptionalRotorIndices& failed, bool certify) {
         const auto f = to_indices(failed, static_cast<int>(p.rotors.size()), "failed");
         py::gil_scoped_release release;
         return static_hover(p, f, certify);
       }, py::arg("platform"), py::arg("failed") = py::none(), py::arg("certify") = false,
       "Static hoverability, exact margin and (certify=True) an LP-certified hover input.");
-  m.def("hover_lp", [](const Platform& p, const py::object& failed, const py::object& force) {
+  m.def("hover_lp", [](const Platform& p, const OptionalRotorIndices& failed, const ArrayLike& force) -> HoverLpResult {
         const auto f = to_indices(failed, static_cast<int>(p.rotors.size()), "failed");
         double t = 0.0;
         VecX u;
         const bool ok = hover_lp(p, f, to_vector(force, 3, "force"), t, u);
-        if (!ok) return py::tuple(py::make_tuple(py::none(), py::none()));
-        return py::tuple(py::make_tuple(t, u));
+        if (!ok) return HoverLpResult(py::make_tuple(py::none(), py::none()));
+        return HoverLpResult(py::make_tuple(t, u));
       }, py::arg("platform"), py::arg("failed"), py::arg("force"),
       "Exact LP: max t s.t. M u = 0, F u = force, t <= u_i <= u_max,i - t. Returns (t, u) or (None, None).");
   m.def("hover_volume", &hover_volume, py::arg("z0"), py::arg("hover_force"), "vol(Z0 with f_z >= f_h) [N^3].");
   m.def("cap_volume", &cap_volume, py::arg("z0"), py::arg("hover_force"), "vol(Z0 outside Ball(f_h)) [N^3].");
   m.def("tilt_limit", &tilt_limit, py::arg("z0"), py::arg("hover_force"), py::arg("psi"),
         "delta_max(psi) [rad]; NaN without level hover, pi when the whole meridian is feasible.");
-  m.def("tilt_curve", [](const Polytope& z0, double fh, const py::object& psi) { return tilt_curve(z0, fh, to_vector(psi, -1, "psi")); },
+  m.def("tilt_curve", [](const Polytope& z0, double fh, const ArrayLike& psi) { return tilt_curve(z0, fh, to_vector(psi, -1, "psi")); },
         py::arg("z0"), py::arg("hover_force"), py::arg("psi"), "delta_max at every azimuth of `psi` [rad].");
   py::class_<TiltLimits>(m, "TiltLimits", "Extremes of the tilt curve and roll/pitch ranges [rad].")
       .def_readonly("tilt_max", &TiltLimits::tilt_max)
@@ -119,7 +119,7 @@ void bind_analysis(py::module_& m) {
       .def_readonly("tilt_omni", &FailureCase::tilt_omni)
       .def("to_dict", &failure_dict);
   m.def("failure_sets", &failure_sets, py::arg("n"), py::arg("k"), "All k-subsets of range(n).");
-  m.def("analyze_failure", [](const Platform& p, const py::object& failed, int grid) {
+  m.def("analyze_failure", [](const Platform& p, const RotorIndices& failed, int grid) {
         const auto f = to_indices(failed, static_cast<int>(p.rotors.size()), "failed");
         py::gil_scoped_release release;
         return analyze_failure(p, f, grid);
@@ -151,7 +151,14 @@ void bind_analysis(py::module_& m) {
   auto report = py::class_<Report>(m, "Report", "Every metric of MODEL.md section 10 (SI units, radians).");
   for (const MetricInfo& info : metric_infos()) {
     const MetricInfo i = info;
-    report.def_property_readonly(i.name.c_str(), [i](const Report& r) { return metric_py(r, i); }, (i.description + " [" + i.unit + "]").c_str());
+    const std::string doc = i.description + " [" + i.unit + "]";
+    // One getter per kind, so that the signature names the Python type of the value.
+    if (i.kind == MetricKind::flag)
+      report.def_property_readonly(i.name.c_str(), [i](const Report& r) { return OptionalFlag(metric_py(r, i)); }, doc.c_str());
+    else if (i.kind == MetricKind::count)
+      report.def_property_readonly(i.name.c_str(), [i](const Report& r) { return py::int_(metric_py(r, i)); }, doc.c_str());
+    else
+      report.def_property_readonly(i.name.c_str(), [i](const Report& r) { return py::float_(metric_py(r, i)); }, doc.c_str());
   }
   report.def_readonly("hover_force", &Report::hover_force, "m g [N]")
       .def_readonly("tilt_max_azimuth", &Report::tilt_max_azimuth, "[rad]")
@@ -184,7 +191,7 @@ void bind_analysis(py::module_& m) {
       }, "Metrics (SI, radians) and details as plain Python values and arrays.");
 
   m.def("analyze", [](const Platform& p, int failures, bool robust2, int tilt_samples, int tilt_grid, bool certify,
-                      const py::object& metrics, const py::object& failed) {
+                      const MetricNames& metrics, const OptionalRotorIndices& failed) {
         ReportOptions o;
         o.failed = to_indices(failed, static_cast<int>(p.rotors.size()), "failed");
         o.failures = failures;

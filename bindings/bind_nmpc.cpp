@@ -25,7 +25,7 @@ Eigen::Matrix<double, N, 1> fixed(const py::handle& obj, const std::string& name
   return v;
 }
 
-Vec6 disturbance_or_zero(const py::object& d) { return d.is_none() ? Vec6::Zero() : fixed<6>(d, "disturbance"); }
+Vec6 disturbance_or_zero(const py::handle& d) { return d.is_none() ? Vec6::Zero() : fixed<6>(d, "disturbance"); }
 
 // Keyword construction through the property setters; names that are no field (no
 // property of the class: unknown, private or a method) are errors.
@@ -101,17 +101,17 @@ void bind_nmpc(py::module_& m) {
     for (const char* name : kStateNames) names.append(name);
     m.attr("STATE_NAMES") = py::tuple(names);
   }
-  m.def("euler_rotation", [](const py::object& eta) { return euler_rotation(fixed<3>(eta, "eta")); }, py::arg("eta"),
+  m.def("euler_rotation", [](const ArrayLike& eta) { return euler_rotation(fixed<3>(eta, "eta")); }, py::arg("eta"),
         "R = Rz(psi) Ry(theta) Rx(phi) for eta = [phi, theta, psi] [rad] (body to world).");
-  m.def("euler_rate_matrix", [](const py::object& eta) { return euler_rate_matrix(fixed<3>(eta, "eta")); },
+  m.def("euler_rate_matrix", [](const ArrayLike& eta) { return euler_rate_matrix(fixed<3>(eta, "eta")); },
         py::arg("eta"), "W(eta) of thesis (2.38): omega = W(eta) eta_dot.");
-  m.def("euler_rates", [](const py::object& eta, const py::object& w) {
+  m.def("euler_rates", [](const ArrayLike& eta, const ArrayLike& w) {
         return Vec3(euler_rates(fixed<3>(eta, "eta"), fixed<3>(w, "omega")));
       }, py::arg("eta"), py::arg("omega"), "eta_dot = W(eta)^-1 omega [rad/s].");
-  m.def("attitude_error", [](const py::object& a, const py::object& b) {
+  m.def("attitude_error", [](const ArrayLike& a, const ArrayLike& b) {
         return attitude_error(fixed<3>(a, "eta_a"), fixed<3>(b, "eta_b"));
       }, py::arg("eta_a"), py::arg("eta_b"), "Rotation angle [rad] between two attitudes (geodesic on SO(3)).");
-  m.def("state_derivative", [](const Platform& p, const py::object& x, const py::object& w, const py::object& d) {
+  m.def("state_derivative", [](const Platform& p, const ArrayLike& x, const ArrayLike& w, const OptionalArrayLike& d) {
         return State(state_derivative(fixed<12>(x, "x"), fixed<6>(w, "wrench"), body_of(p), disturbance_or_zero(d)));
       }, py::arg("platform"), py::arg("x"), py::arg("wrench"), py::arg("disturbance") = py::none(),
       R"doc(x_dot of MODEL.md section 6 (the C++ plant model).
@@ -119,27 +119,27 @@ void bind_nmpc(py::module_& m) {
 x = [p (m), eta (rad), v (m/s), omega (rad/s, body)]; wrench = [f (N), tau (N m)] in the
 body frame; disturbance = [f_ext (N, world), tau_ext (N m, body)]. Mass, inertia and g
 come from the platform.)doc");
-  m.def("rk4_step", [](const Platform& p, const py::object& x, const py::object& w, double dt, const py::object& d) {
+  m.def("rk4_step", [](const Platform& p, const ArrayLike& x, const ArrayLike& w, double dt, const OptionalArrayLike& d) {
         return State(rk4_step(fixed<12>(x, "x"), fixed<6>(w, "wrench"), body_of(p), dt, disturbance_or_zero(d)));
       }, py::arg("platform"), py::arg("x"), py::arg("wrench"), py::arg("dt"), py::arg("disturbance") = py::none(),
       "One explicit RK4 step of length dt [s] of the C++ plant model, wrench and disturbance held.");
 
   // --- nmpc.hpp: generated model -----------------------------------------------------------
-  m.def("generated_model_step", [](const Platform& p, const py::object& x, const py::object& w, double dt,
-                                   const py::object& d) {
+  m.def("generated_model_step", [](const Platform& p, const ArrayLike& x, const ArrayLike& w, double dt,
+                                   const OptionalArrayLike& d) {
         check(nmpc_limit("dt"), dt);
         const ModelStep s = generated_model_step(fixed<12>(x, "x"), fixed<6>(w, "wrench"), body_of(p), dt,
                                                  disturbance_or_zero(d));
         return py::make_tuple(State(s.x_next), Mat12(s.A), Eigen::Matrix<double, 12, 6>(s.B));
       }, py::arg("platform"), py::arg("x"), py::arg("wrench"), py::arg("dt"), py::arg("disturbance") = py::none(),
       R"doc(The CasADi-generated RK4 step used by the NMPC: (x_next, A = dx+/dx (12x12), B = dx+/dwrench (12x6)).)doc");
-  m.def("generated_state_derivative", [](const Platform& p, const py::object& x, const py::object& w,
-                                         const py::object& d) {
+  m.def("generated_state_derivative", [](const Platform& p, const ArrayLike& x, const ArrayLike& w,
+                                         const OptionalArrayLike& d) {
         return State(generated_state_derivative(fixed<12>(x, "x"), fixed<6>(w, "wrench"), body_of(p),
                                                 disturbance_or_zero(d)));
       }, py::arg("platform"), py::arg("x"), py::arg("wrench"), py::arg("disturbance") = py::none(),
       "x_dot from the CasADi-generated model.");
-  m.def("hover_attitude", [](const py::object& d, double psi) { return hover_attitude(fixed<3>(d, "direction"), psi); },
+  m.def("hover_attitude", [](const ArrayLike& d, double psi) { return hover_attitude(fixed<3>(d, "direction"), psi); },
         py::arg("direction"), py::arg("psi") = 0.0,
         "Attitude eta [rad] with yaw psi whose hover force R^T e3 points along the body direction.");
   m.def("qp_status_name", &qp_status_name, py::arg("status"),
@@ -184,9 +184,9 @@ qp_max_iterations, qp_tolerance, qp_accept_residual, qp_warm_start   HPIPM setti
       })
       .def_readwrite("sqp_iterations", &NmpcOptions::sqp_iterations)
       .def_property("state_weight", [](const NmpcOptions& o) { return VecX(o.state_weight); },
-                    [](NmpcOptions& o, const py::object& v) { o.state_weight = fixed<12>(v, "state_weight"); })
+                    [](NmpcOptions& o, const ArrayLike& v) { o.state_weight = fixed<12>(v, "state_weight"); })
       .def_property("terminal_weight", [](const NmpcOptions& o) { return VecX(o.terminal_weight); },
-                    [](NmpcOptions& o, const py::object& v) { o.terminal_weight = fixed<12>(v, "terminal_weight"); })
+                    [](NmpcOptions& o, const ArrayLike& v) { o.terminal_weight = fixed<12>(v, "terminal_weight"); })
       .def_readwrite("input_weight", &NmpcOptions::input_weight)
       .def_readwrite("zero_moment_tolerance", &NmpcOptions::zero_moment_tolerance)
       .def_readwrite("soft_constraints", &NmpcOptions::soft_constraints)
@@ -223,28 +223,28 @@ The multiple-shooting Gauss-Newton NMPC with HPIPM (MODEL.md section 7).
 NmpcSolver(platform, options=NmpcOptions(), failed=())  -- failed: 0-based rotor indices
 removed from the controller's model. Real-time iteration: prepare(), feedback(x0), shift();
 solve(x0, iterations) runs full SQP iterations.)doc")
-      .def(py::init([](const Platform& p, const NmpcOptions& o, const py::object& failed) {
+      .def(py::init([](const Platform& p, const NmpcOptions& o, const RotorIndices& failed) {
              return NmpcSolver(p, o, to_indices(failed, static_cast<int>(p.rotors.size()), "failed"));
            }), py::arg("platform"), py::arg_v("options", NmpcOptions(), "NmpcOptions()"), py::arg_v("failed", py::tuple(), "()"))
       .def_property_readonly("options", &NmpcSolver::options)
       .def_property_readonly("rotor_count", &NmpcSolver::rotor_count)
       .def_property_readonly("input_size", &NmpcSolver::input_size, "Decision inputs per stage.")
-      .def("set_reference", [](NmpcSolver& s, const py::object& p, const py::object& a) {
+      .def("set_reference", [](NmpcSolver& s, const ArrayLike& p, const ArrayLike& a) {
              s.set_reference(fixed<3>(p, "position"), fixed<3>(a, "attitude"));
            }, py::arg("position"), py::arg("attitude"), "Position [m] and attitude eta [rad] to hold.")
       .def("hover_input", &NmpcSolver::hover_input, "Least-norm input holding the reference attitude in hover (n,).")
       .def("zero_moment_basis", &NmpcSolver::zero_moment_basis, "Model 1's A (n x rank M).")
-      .def("initialize", [](NmpcSolver& s, const py::object& x) { s.initialize(fixed<12>(x, "x0")); }, py::arg("x0"),
+      .def("initialize", [](NmpcSolver& s, const ArrayLike& x) { s.initialize(fixed<12>(x, "x0")); }, py::arg("x0"),
            "Initial guess: x0 at every stage, the hover input at every stage.")
       .def("prepare", &NmpcSolver::prepare, py::call_guard<py::gil_scoped_release>(),
            "Linearise at the current guess (before the state is measured).")
-      .def("feedback", [](NmpcSolver& s, const py::object& x) {
+      .def("feedback", [](NmpcSolver& s, const ArrayLike& x) {
              const State x0 = fixed<12>(x, "x0");
              py::gil_scoped_release release;
              return s.feedback(x0);
            }, py::arg("x0"), "Solve the QP for the measured state x0 and update the guess.")
       .def("shift", &NmpcSolver::shift, "Shift the guess one interval ahead.")
-      .def("solve", [](NmpcSolver& s, const py::object& x, int iterations) {
+      .def("solve", [](NmpcSolver& s, const ArrayLike& x, int iterations) {
              const State x0 = fixed<12>(x, "x0");
              py::gil_scoped_release release;
              return s.solve(x0, iterations);
@@ -274,11 +274,11 @@ position_tolerance [m], attitude_tolerance [rad], settle_time [s]: "reference re
                   "nmpc: NmpcOptions.limits()): name -> OptionLimit, the table validate() reads.")
       .def_readwrite("nmpc", &SimulationOptions::nmpc)
       .def_property("position_reference", [](const SimulationOptions& o) { return Vec3(o.position_reference); },
-                    [](SimulationOptions& o, const py::object& v) { o.position_reference = fixed<3>(v, "position_reference"); })
+                    [](SimulationOptions& o, const ArrayLike& v) { o.position_reference = fixed<3>(v, "position_reference"); })
       .def_property("attitude_reference", [](const SimulationOptions& o) { return Vec3(o.attitude_reference); },
-                    [](SimulationOptions& o, const py::object& v) { o.attitude_reference = fixed<3>(v, "attitude_reference"); })
+                    [](SimulationOptions& o, const ArrayLike& v) { o.attitude_reference = fixed<3>(v, "attitude_reference"); })
       .def_property("initial_state", [](const SimulationOptions& o) { return State(o.initial_state); },
-                    [](SimulationOptions& o, const py::object& v) { o.initial_state = fixed<12>(v, "initial_state"); })
+                    [](SimulationOptions& o, const ArrayLike& v) { o.initial_state = fixed<12>(v, "initial_state"); })
       .def_readwrite("duration", &SimulationOptions::duration)
       .def_readwrite("plant_substeps", &SimulationOptions::plant_substeps)
       .def_readwrite("force_noise", &SimulationOptions::force_noise)
@@ -331,7 +331,7 @@ and the last applied input; the run stops there. No value is ever NaN.)doc")
       .def_readonly("hover_input", &SimulationResult::hover_input)
       .def_readonly("summary", &SimulationResult::summary);
 
-  m.def("simulate", [](const Platform& p, const SimulationOptions& o, const py::object& progress) {
+  m.def("simulate", [](const Platform& p, const SimulationOptions& o, const SimulationProgressCallback& progress) {
         // Every few steps: take the GIL, let Ctrl-C through, report progress.
         const SimulationProgress cb = [&progress](int done, int total) {
           py::gil_scoped_acquire acquire;

@@ -60,12 +60,12 @@ expected             the accepted values in words, as in the ValueError messages
       .def_readonly("unit", &OptionLimit::unit)
       .def_readonly("description", &OptionLimit::description)
       .def_property_readonly("expected", &expected_text, "The accepted values in words.")
-      .def("accepts", [](const OptionLimit& l, const py::object& v) {
+      .def("accepts", [](const OptionLimit& l, const OptionValue& v) {
              if (py::isinstance<py::str>(v)) return accepts(l, v.cast<std::string>());
              if (!l.choices.empty()) return false;
              return accepts(l, v.cast<double>());
            }, py::arg("value"), "Whether the validator accepts the value (a number, or a word for a word option).")
-      .def("check", [](const OptionLimit& l, const py::object& v, const std::string& label) {
+      .def("check", [](const OptionLimit& l, const OptionValue& v, const std::string& label) {
              if (py::isinstance<py::str>(v)) check(l, v.cast<std::string>(), label);
              else check(l, v.cast<double>(), label);
            }, py::arg("value"), py::arg("label") = "",

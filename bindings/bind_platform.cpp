@@ -18,9 +18,9 @@ namespace gtmr_bindings {
 
 namespace {
 
-Platform platform_from_arrays(const py::object& positions, const py::object& axes, const py::object& spins,
-                              const py::object& c_f, const py::object& kappa, const py::object& u_max,
-                              const py::object& mass, double thrust_to_weight, const py::object& inertia, double g) {
+Platform platform_from_arrays(const ArrayLike& positions, const ArrayLike& axes, const ArrayLike& spins,
+                              const ArrayLike& c_f, const ArrayLike& kappa, const ArrayLike& u_max,
+                              const OptionalFloat& mass, double thrust_to_weight, const OptionalArrayLike& inertia, double g) {
   const MatX P = to_matrix(positions, -1, 3, "positions");
   const long n = static_cast<long>(P.rows());
   if (n < 1) throw py::value_error("positions: expected at least 1 rotor");
@@ -148,7 +148,7 @@ g         : [m/s^2]
       });
 
   m.def("make_gtmr", [](int n, double alpha, double beta, double arm_length, double c_f, double kappa, double u_max,
-                        const py::object& mass, double thrust_to_weight, const py::object& inertia, double g) {
+                        const OptionalFloat& mass, double thrust_to_weight, const OptionalArrayLike& inertia, double g) {
         return make_gtmr(to_gtmr_spec(n, alpha, beta, arm_length, c_f, kappa, u_max, mass, thrust_to_weight, inertia, g));
       },
       py::arg("n"), py::arg("alpha"), py::arg("beta"), py::arg("arm_length") = GtmrSpec{}.arm_length,
@@ -171,14 +171,14 @@ mass None: from thrust_to_weight (m g = n c_f u_max / thrust_to_weight).)doc");
   m.def("force_matrix", &force_matrix, py::arg("platform"), "F (3, n): column i = c_f,i z_i (2.23).");
   m.def("moment_matrix", &moment_matrix, py::arg("platform"), "M (3, n): column i = c_f,i p_i x z_i + s_i kappa_i z_i.");
   m.def("wrench_matrix", &wrench_matrix, py::arg("platform"), "W = [F; M] (6, n).");
-  m.def("numerical_rank", [](const py::object& A, double tol) { return numerical_rank(to_matrix(A, -1, -1, "A"), tol); },
+  m.def("numerical_rank", [](const ArrayLike& A, double tol) { return numerical_rank(to_matrix(A, -1, -1, "A"), tol); },
         py::arg("A"), py::arg("rel_tol") = kRankTolerance,
         "Singular values above rel_tol times the largest one.");
-  m.def("kernel_basis", [](const py::object& A, double tol) { return kernel_basis(to_matrix(A, -1, -1, "A"), tol); },
+  m.def("kernel_basis", [](const ArrayLike& A, double tol) { return kernel_basis(to_matrix(A, -1, -1, "A"), tol); },
         py::arg("A"), py::arg("rel_tol") = kRankTolerance, "Orthonormal basis of Ker A (columns).");
-  m.def("row_space_basis", [](const py::object& A, double tol) { return row_space_basis(to_matrix(A, -1, -1, "A"), tol); },
+  m.def("row_space_basis", [](const ArrayLike& A, double tol) { return row_space_basis(to_matrix(A, -1, -1, "A"), tol); },
         py::arg("A"), py::arg("rel_tol") = kRankTolerance, "Orthonormal basis of Im A^T (columns).");
-  m.def("echelon_kernel_basis", [](const py::object& A, double tol) { return echelon_kernel_basis(to_matrix(A, -1, -1, "A"), tol); },
+  m.def("echelon_kernel_basis", [](const ArrayLike& A, double tol) { return echelon_kernel_basis(to_matrix(A, -1, -1, "A"), tol); },
         py::arg("A"), py::arg("rel_tol") = kRankTolerance,
         "Kernel basis in SageMath's echelon form (first rows the identity), thesis (3.6).");
 
@@ -195,7 +195,7 @@ mass None: from thrust_to_weight (m g = n c_f u_max / thrust_to_weight).)doc");
       .def_readonly("T", &Allocation::T, "(n, n) [A | B], orthogonal.");
   m.def("allocation", &allocation, py::arg("platform"), "Allocation matrices, ranks and decoupling of a platform.");
 
-  m.def("zonotope_volume", [](const py::object& G) { return zonotope_volume(to_matrix(G, -1, -1, "generators")); },
+  m.def("zonotope_volume", [](const ArrayLike& G) { return zonotope_volume(to_matrix(G, -1, -1, "generators")); },
         py::arg("generators"),
         "Exact volume of {G x : 0 <= x <= 1} for G of shape (d, n): sum over d-subsets of |det|.");
   py::class_<Zonotope3>(m, "Zonotope3", "A 3-D zonotope in closed form.")
@@ -204,7 +204,7 @@ mass None: from thrust_to_weight (m g = n c_f u_max / thrust_to_weight).)doc");
       .def_readonly("A", &Zonotope3::A, "(m, 3) unit facet normals.")
       .def_readonly("b", &Zonotope3::b, "(m,) offsets: A f <= b.")
       .def_readonly("facets", &Zonotope3::facets, "Vertex indices of each facet, counter-clockwise from outside.");
-  m.def("zonotope3", [](const py::object& G) { return zonotope3(to_matrix(G, 3, -1, "generators")); },
+  m.def("zonotope3", [](const ArrayLike& G) { return zonotope3(to_matrix(G, 3, -1, "generators")); },
         py::arg("generators"), "Vertices and facets of {G x : 0 <= x <= 1}, G of shape (3, n).");
 }
 

@@ -128,10 +128,10 @@ n, alpha, beta, arm_length, c_f, kappa, u_max, mass, thrust_to_weight, inertia, 
 platform      : a fixed Platform instead of the GTMR (axes thrust_to_weight, failed only).
 failure_sets  : lists of 0-based rotors the 'failed' axis selects from ([] = none).
 failed        : rotors (0-based) off at every point when there is no 'failed' axis.)doc")
-      .def(py::init([](const py::object& axes, int n, double alpha, double beta, double arm_length, double c_f,
-                       double kappa, double u_max, const py::object& mass, double thrust_to_weight,
-                       const py::object& inertia, double g, const py::object& platform, const py::object& failure_sets,
-                       const py::object& failed) {
+      .def(py::init([](const SweepAxes& axes, int n, double alpha, double beta, double arm_length, double c_f,
+                       double kappa, double u_max, const OptionalFloat& mass, double thrust_to_weight,
+                       const OptionalArrayLike& inertia, double g, const OptionalPlatform& platform, const OptionalFailureSets& failure_sets,
+                       const OptionalRotorIndices& failed) {
              SweepGrid grid;
              grid.axes = to_axes(axes);
              grid.base = to_gtmr_spec(n, alpha, beta, arm_length, c_f, kappa, u_max, mass, thrust_to_weight, inertia, g);
@@ -172,8 +172,8 @@ failed        : rotors (0-based) off at every point when there is no 'failed' ax
         return py::make_tuple(p.platform, p.failed);
       }, py::arg("index"), "(Platform, failed rotors) at flat row-major index `index`.");
 
-  m.def("sweep", [](const SweepGrid& grid, const py::object& metrics, std::size_t begin, const py::object& end,
-                    int threads, int tilt_grid, const py::object& progress, double progress_interval) {
+  m.def("sweep", [](const SweepGrid& grid, const MetricNames& metrics, std::size_t begin, const OptionalIndex& end,
+                    int threads, int tilt_grid, const SweepProgressCallback& progress, double progress_interval) {
         SweepOptions o;
         if (!metrics.is_none()) {
           if (py::isinstance<py::str>(metrics)) {

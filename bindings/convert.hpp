@@ -10,6 +10,7 @@
 
 #include "gtmr/platform.hpp"
 #include "gtmr/types.hpp"
+#include "typed_objects.hpp"
 
 namespace gtmr_bindings {
 

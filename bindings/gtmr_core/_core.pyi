@@ -27,11 +27,11 @@ class OptionLimit:
     """
     def __repr__(self) -> str:
         ...
-    def accepts(self, value: typing.Any) -> bool:
+    def accepts(self, value: float | str) -> bool:
         """
         Whether the validator accepts the value (a number, or a word for a word option).
         """
-    def check(self, value: typing.Any, label: str = '') -> None:
+    def check(self, value: float | str, label: str = '') -> None:
         """
         Raise ValueError 'label = value: expected ...' (label: the name) unless accepted.
         """
@@ -94,7 +94,7 @@ class Platform:
         """
     def __getstate__(self) -> tuple:
         ...
-    def __init__(self, positions: typing.Any, axes: typing.Any, spins: typing.Any, c_f: typing.Any = 1.0, kappa: typing.Any = 0.0, u_max: typing.Any = 1.0, mass: typing.Any = None, thrust_to_weight: typing.SupportsFloat | typing.SupportsIndex = 2.0, inertia: typing.Any = None, g: typing.SupportsFloat | typing.SupportsIndex = 9.81) -> None:
+    def __init__(self, positions: numpy.typing.ArrayLike, axes: numpy.typing.ArrayLike, spins: numpy.typing.ArrayLike, c_f: numpy.typing.ArrayLike = 1.0, kappa: numpy.typing.ArrayLike = 0.0, u_max: numpy.typing.ArrayLike = 1.0, mass: float | None = None, thrust_to_weight: typing.SupportsFloat | typing.SupportsIndex = 2.0, inertia: numpy.typing.ArrayLike | None = None, g: typing.SupportsFloat | typing.SupportsIndex = 9.81) -> None:
         ...
     def __repr__(self) -> str:
         ...
@@ -250,7 +250,7 @@ class Polytope:
     """
     def __repr__(self) -> str:
         ...
-    def contains(self, x: typing.Any, tol: typing.SupportsFloat | typing.SupportsIndex = 1e-09) -> bool:
+    def contains(self, x: numpy.typing.ArrayLike, tol: typing.SupportsFloat | typing.SupportsIndex = 1e-09) -> bool:
         """
         Whether A x <= b + tol.
         """
@@ -424,7 +424,7 @@ class Report:
         Metrics (SI, radians) and details as plain Python values and arrays.
         """
     @property
-    def cap_volume(self) -> typing.Any:
+    def cap_volume(self) -> float:
         """
         vol(Z0 outside the ball of radius f_h) [N^3]
         """
@@ -432,7 +432,7 @@ class Report:
     def failures(self) -> list[FailureCase]:
         ...
     @property
-    def force_volume(self) -> typing.Any:
+    def force_volume(self) -> float:
         """
         volume of the force zonotope F U [N^3]
         """
@@ -440,7 +440,7 @@ class Report:
     def force_zonotope(self) -> Zonotope3:
         ...
     @property
-    def fully_actuated(self) -> typing.Any:
+    def fully_actuated(self) -> bool | None:
         """
         rank W = 6 (1 yes, 0 no) [1]
         """
@@ -456,22 +456,22 @@ class Report:
     def hover_input(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
         ...
     @property
-    def hover_margin(self) -> typing.Any:
+    def hover_margin(self) -> float:
         """
         largest t with t <= u_i <= u_max - t at a zero-moment hover at some attitude (-inf: unreachable) [unit input]
         """
     @property
-    def hover_volume(self) -> typing.Any:
+    def hover_volume(self) -> float:
         """
         vol(Z0 with f_z >= f_h) [N^3]
         """
     @property
-    def hoverable(self) -> typing.Any:
+    def hoverable(self) -> bool | None:
         """
         statically hoverable (rank M = 3 and positive margin; 1 yes, 0 no) [1]
         """
     @property
-    def level_hover(self) -> typing.Any:
+    def level_hover(self) -> bool | None:
         """
         f_h e3 in Z0: level hover possible (1 yes, 0 no) [1]
         """
@@ -479,57 +479,57 @@ class Report:
     def level_input(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
         ...
     @property
-    def max_force(self) -> typing.Any:
+    def max_force(self) -> float:
         """
         largest zero-moment force max |f| over Z0 [N]
         """
     @property
-    def moment_volume(self) -> typing.Any:
+    def moment_volume(self) -> float:
         """
         volume of the moment zonotope M U [N^3 m^3]
         """
     @property
-    def pitch_max(self) -> typing.Any:
+    def pitch_max(self) -> float:
         """
         largest hover pitch reachable from level hover [rad]
         """
     @property
-    def pitch_min(self) -> typing.Any:
+    def pitch_min(self) -> float:
         """
         most negative hover pitch reachable from level hover [rad]
         """
     @property
-    def rank_F(self) -> typing.Any:
+    def rank_F(self) -> int:
         """
         rank of the force matrix F [1]
         """
     @property
-    def rank_M(self) -> typing.Any:
+    def rank_M(self) -> int:
         """
         rank of the moment matrix M [1]
         """
     @property
-    def rank_W(self) -> typing.Any:
+    def rank_W(self) -> int:
         """
         rank of the wrench matrix W = [F; M] [1]
         """
     @property
-    def robust1(self) -> typing.Any:
+    def robust1(self) -> bool | None:
         """
         statically hoverable after any single rotor failure (1 yes, 0 no) [1]
         """
     @property
-    def robust2(self) -> typing.Any:
+    def robust2(self) -> bool | None:
         """
         statically hoverable after any two rotor failures (1 yes, 0 no) [1]
         """
     @property
-    def roll_max(self) -> typing.Any:
+    def roll_max(self) -> float:
         """
         largest hover roll reachable from level hover [rad]
         """
     @property
-    def roll_min(self) -> typing.Any:
+    def roll_min(self) -> float:
         """
         most negative hover roll reachable from level hover [rad]
         """
@@ -539,7 +539,7 @@ class Report:
         delta_max at tilt_psi [rad]
         """
     @property
-    def tilt_max(self) -> typing.Any:
+    def tilt_max(self) -> float:
         """
         largest hover tilt over all azimuths [rad]
         """
@@ -549,7 +549,7 @@ class Report:
         [rad]
         """
     @property
-    def tilt_omni(self) -> typing.Any:
+    def tilt_omni(self) -> float:
         """
         hover tilt reachable toward every azimuth [rad]
         """
@@ -564,7 +564,7 @@ class Report:
         azimuths of the tilt curve [rad]
         """
     @property
-    def wrench_volume(self) -> typing.Any:
+    def wrench_volume(self) -> float:
         """
         6-D volume of the wrench zonotope W U [N^6 m^3]
         """
@@ -575,17 +575,17 @@ class Report:
     def z0_thesis(self) -> Polytope:
         ...
     @property
-    def z0_vertices(self) -> typing.Any:
+    def z0_vertices(self) -> int:
         """
         number of vertices of Z0 [1]
         """
     @property
-    def z0_volume(self) -> typing.Any:
+    def z0_volume(self) -> float:
         """
         volume of the zero-moment force polytope Z0 (exact) [N^3]
         """
     @property
-    def z0_volume_thesis(self) -> typing.Any:
+    def z0_volume_thesis(self) -> float:
         """
         volume of the thesis's inner approximation of Z0 (3.6)-(3.8) [N^3]
         """
@@ -692,7 +692,7 @@ class NmpcOptions:
     def state_weight(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
         ...
     @state_weight.setter
-    def state_weight(self, arg1: typing.Any) -> None:
+    def state_weight(self, arg1: numpy.typing.ArrayLike) -> None:
         ...
     @property
     def terminal_tolerance(self) -> float:
@@ -704,7 +704,7 @@ class NmpcOptions:
     def terminal_weight(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
         ...
     @terminal_weight.setter
-    def terminal_weight(self, arg1: typing.Any) -> None:
+    def terminal_weight(self, arg1: numpy.typing.ArrayLike) -> None:
         ...
     @property
     def zero_moment_tolerance(self) -> float:
@@ -741,9 +741,9 @@ class NmpcSolver:
     removed from the controller's model. Real-time iteration: prepare(), feedback(x0), shift();
     solve(x0, iterations) runs full SQP iterations.
     """
-    def __init__(self, platform: Platform, options: NmpcOptions = ..., failed: typing.Any = ()) -> None:
+    def __init__(self, platform: Platform, options: NmpcOptions = ..., failed: collections.abc.Iterable[int] = ()) -> None:
         ...
-    def feedback(self, x0: typing.Any) -> StepReport:
+    def feedback(self, x0: numpy.typing.ArrayLike) -> StepReport:
         """
         Solve the QP for the measured state x0 and update the guess.
         """
@@ -751,7 +751,7 @@ class NmpcSolver:
         """
         Least-norm input holding the reference attitude in hover (n,).
         """
-    def initialize(self, x0: typing.Any) -> None:
+    def initialize(self, x0: numpy.typing.ArrayLike) -> None:
         """
         Initial guess: x0 at every stage, the hover input at every stage.
         """
@@ -771,7 +771,7 @@ class NmpcSolver:
         """
         Linearise at the current guess (before the state is measured).
         """
-    def set_reference(self, position: typing.Any, attitude: typing.Any) -> None:
+    def set_reference(self, position: numpy.typing.ArrayLike, attitude: numpy.typing.ArrayLike) -> None:
         """
         Position [m] and attitude eta [rad] to hold.
         """
@@ -779,7 +779,7 @@ class NmpcSolver:
         """
         Shift the guess one interval ahead.
         """
-    def solve(self, x0: typing.Any, iterations: typing.SupportsInt | typing.SupportsIndex = 1) -> StepReport:
+    def solve(self, x0: numpy.typing.ArrayLike, iterations: typing.SupportsInt | typing.SupportsIndex = 1) -> StepReport:
         """
         Full SQP iterations (prepare + feedback) for x0.
         """
@@ -831,7 +831,7 @@ class SimulationOptions:
     def attitude_reference(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
         ...
     @attitude_reference.setter
-    def attitude_reference(self, arg1: typing.Any) -> None:
+    def attitude_reference(self, arg1: numpy.typing.ArrayLike) -> None:
         ...
     @property
     def attitude_tolerance(self) -> float:
@@ -867,7 +867,7 @@ class SimulationOptions:
     def initial_state(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[12, 1]"]:
         ...
     @initial_state.setter
-    def initial_state(self, arg1: typing.Any) -> None:
+    def initial_state(self, arg1: numpy.typing.ArrayLike) -> None:
         ...
     @property
     def plant_substeps(self) -> int:
@@ -879,7 +879,7 @@ class SimulationOptions:
     def position_reference(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
         ...
     @position_reference.setter
-    def position_reference(self, arg1: typing.Any) -> None:
+    def position_reference(self, arg1: numpy.typing.ArrayLike) -> None:
         ...
     @property
     def position_tolerance(self) -> float:
@@ -1047,7 +1047,7 @@ class SweepGrid:
         """
     def __getstate__(self) -> dict:
         ...
-    def __init__(self, axes: typing.Any, *, n: typing.SupportsInt | typing.SupportsIndex = 6, alpha: typing.SupportsFloat | typing.SupportsIndex = 0.0, beta: typing.SupportsFloat | typing.SupportsIndex = 0.0, arm_length: typing.SupportsFloat | typing.SupportsIndex = 1.0, c_f: typing.SupportsFloat | typing.SupportsIndex = 1.0, kappa: typing.SupportsFloat | typing.SupportsIndex = 0.0, u_max: typing.SupportsFloat | typing.SupportsIndex = 1.0, mass: typing.Any = None, thrust_to_weight: typing.SupportsFloat | typing.SupportsIndex = 2.0, inertia: typing.Any = None, g: typing.SupportsFloat | typing.SupportsIndex = 9.81, platform: typing.Any = None, failure_sets: typing.Any = None, failed: typing.Any = None) -> None:
+    def __init__(self, axes: collections.abc.Mapping[str, numpy.typing.ArrayLike] | collections.abc.Iterable[tuple[str, numpy.typing.ArrayLike]], *, n: typing.SupportsInt | typing.SupportsIndex = 6, alpha: typing.SupportsFloat | typing.SupportsIndex = 0.0, beta: typing.SupportsFloat | typing.SupportsIndex = 0.0, arm_length: typing.SupportsFloat | typing.SupportsIndex = 1.0, c_f: typing.SupportsFloat | typing.SupportsIndex = 1.0, kappa: typing.SupportsFloat | typing.SupportsIndex = 0.0, u_max: typing.SupportsFloat | typing.SupportsIndex = 1.0, mass: float | None = None, thrust_to_weight: typing.SupportsFloat | typing.SupportsIndex = 2.0, inertia: numpy.typing.ArrayLike | None = None, g: typing.SupportsFloat | typing.SupportsIndex = 9.81, platform: Platform | None = None, failure_sets: collections.abc.Iterable[collections.abc.Iterable[int]] | None = None, failed: collections.abc.Iterable[int] | None = None) -> None:
         ...
     def __setstate__(self, arg0: dict) -> None:
         ...
@@ -1093,7 +1093,7 @@ def allocation(platform: Platform) -> Allocation:
     """
     Allocation matrices, ranks and decoupling of a platform.
     """
-def analyze(platform: Platform, failures: typing.SupportsInt | typing.SupportsIndex = 1, robust2: bool = False, tilt_samples: typing.SupportsInt | typing.SupportsIndex = 360, tilt_grid: typing.SupportsInt | typing.SupportsIndex = 36, certify: bool = True, metrics: typing.Any = None, failed: typing.Any = None) -> Report:
+def analyze(platform: Platform, failures: typing.SupportsInt | typing.SupportsIndex = 1, robust2: bool = False, tilt_samples: typing.SupportsInt | typing.SupportsIndex = 360, tilt_grid: typing.SupportsInt | typing.SupportsIndex = 36, certify: bool = True, metrics: str | collections.abc.Iterable[str] | None = None, failed: collections.abc.Iterable[int] | None = None) -> Report:
     """
     The full static analysis of a platform (MODEL.md sections 2-5).
     
@@ -1105,11 +1105,11 @@ def analyze(platform: Platform, failures: typing.SupportsInt | typing.SupportsIn
     metrics      : names to evaluate (default: all); skips what they do not need
     failed       : rotors (0-based) off for the whole analysis
     """
-def analyze_failure(platform: Platform, failed: typing.Any, tilt_grid: typing.SupportsInt | typing.SupportsIndex = 36) -> FailureCase:
+def analyze_failure(platform: Platform, failed: collections.abc.Iterable[int], tilt_grid: typing.SupportsInt | typing.SupportsIndex = 36) -> FailureCase:
     """
     Ranks, hoverability and margin, Z0 and tilt limits with the rotors in `failed` (0-based) off.
     """
-def attitude_error(eta_a: typing.Any, eta_b: typing.Any) -> float:
+def attitude_error(eta_a: numpy.typing.ArrayLike, eta_b: numpy.typing.ArrayLike) -> float:
     """
     Rotation angle [rad] between two attitudes (geodesic on SO(3)).
     """
@@ -1121,35 +1121,35 @@ def cap_volume(z0: Polytope, hover_force: typing.SupportsFloat | typing.Supports
     """
     vol(Z0 outside Ball(f_h)) [N^3].
     """
-def clip(polytope: Polytope, a: typing.Any, b: typing.SupportsFloat | typing.SupportsIndex) -> Polytope:
+def clip(polytope: Polytope, a: numpy.typing.ArrayLike, b: typing.SupportsFloat | typing.SupportsIndex) -> Polytope:
     """
     The polytope intersected with {x : a . x <= b}.
     """
-def clipped_volume(polytope: Polytope, a: typing.Any, b: typing.SupportsFloat | typing.SupportsIndex) -> float:
+def clipped_volume(polytope: Polytope, a: numpy.typing.ArrayLike, b: typing.SupportsFloat | typing.SupportsIndex) -> float:
     """
     vol(P intersected with {x : a . x <= b}).
     """
-def convex_hull(points: typing.Any) -> Polytope:
+def convex_hull(points: numpy.typing.ArrayLike) -> Polytope:
     """
     Convex hull of (N, 3) points with CGAL's exact predicates; flat inputs give flat polytopes.
     """
-def convex_hull_volume(points: typing.Any) -> float:
+def convex_hull_volume(points: numpy.typing.ArrayLike) -> float:
     """
     Volume of the convex hull of (N, 3) points, equal to convex_hull(points).volume, without building its facets (0 for flat inputs).
     """
-def echelon_kernel_basis(A: typing.Any, rel_tol: typing.SupportsFloat | typing.SupportsIndex = 1e-10) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+def echelon_kernel_basis(A: numpy.typing.ArrayLike, rel_tol: typing.SupportsFloat | typing.SupportsIndex = 1e-10) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
     """
     Kernel basis in SageMath's echelon form (first rows the identity), thesis (3.6).
     """
-def euler_rate_matrix(eta: typing.Any) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 3]"]:
+def euler_rate_matrix(eta: numpy.typing.ArrayLike) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 3]"]:
     """
     W(eta) of thesis (2.38): omega = W(eta) eta_dot.
     """
-def euler_rates(eta: typing.Any, omega: typing.Any) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+def euler_rates(eta: numpy.typing.ArrayLike, omega: numpy.typing.ArrayLike) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
     """
     eta_dot = W(eta)^-1 omega [rad/s].
     """
-def euler_rotation(eta: typing.Any) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 3]"]:
+def euler_rotation(eta: numpy.typing.ArrayLike) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 3]"]:
     """
     R = Rz(psi) Ry(theta) Rx(phi) for eta = [phi, theta, psi] [rad] (body to world).
     """
@@ -1161,11 +1161,11 @@ def force_matrix(platform: Platform) -> typing.Annotated[numpy.typing.NDArray[nu
     """
     F (3, n): column i = c_f,i z_i (2.23).
     """
-def generated_model_step(platform: Platform, x: typing.Any, wrench: typing.Any, dt: typing.SupportsFloat | typing.SupportsIndex, disturbance: typing.Any = None) -> tuple[typing.Annotated[numpy.typing.NDArray[numpy.float64], "[12, 1]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[12, 12]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[12, 6]"]]:
+def generated_model_step(platform: Platform, x: numpy.typing.ArrayLike, wrench: numpy.typing.ArrayLike, dt: typing.SupportsFloat | typing.SupportsIndex, disturbance: numpy.typing.ArrayLike | None = None) -> tuple[typing.Annotated[numpy.typing.NDArray[numpy.float64], "[12, 1]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[12, 12]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[12, 6]"]]:
     """
     The CasADi-generated RK4 step used by the NMPC: (x_next, A = dx+/dx (12x12), B = dx+/dwrench (12x6)).
     """
-def generated_state_derivative(platform: Platform, x: typing.Any, wrench: typing.Any, disturbance: typing.Any = None) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[12, 1]"]:
+def generated_state_derivative(platform: Platform, x: numpy.typing.ArrayLike, wrench: numpy.typing.ArrayLike, disturbance: numpy.typing.ArrayLike | None = None) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[12, 1]"]:
     """
     x_dot from the CasADi-generated model.
     """
@@ -1173,7 +1173,7 @@ def gtmr_spec_limits() -> dict:
     """
     The accepted values of make_gtmr's parameters (and SweepGrid's fixed ones): name -> OptionLimit.
     """
-def hover_attitude(direction: typing.Any, psi: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+def hover_attitude(direction: numpy.typing.ArrayLike, psi: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
     """
     Attitude eta [rad] with yaw psi whose hover force R^T e3 points along the body direction.
     """
@@ -1181,7 +1181,7 @@ def hover_force(platform: Platform) -> float:
     """
     f_h = m g [N].
     """
-def hover_lp(platform: Platform, failed: typing.Any, force: typing.Any) -> tuple:
+def hover_lp(platform: Platform, failed: collections.abc.Iterable[int] | None, force: numpy.typing.ArrayLike) -> tuple[float, numpy.typing.NDArray[numpy.float64]] | tuple[None, None]:
     """
     Exact LP: max t s.t. M u = 0, F u = force, t <= u_i <= u_max,i - t. Returns (t, u) or (None, None).
     """
@@ -1189,7 +1189,7 @@ def hover_volume(z0: Polytope, hover_force: typing.SupportsFloat | typing.Suppor
     """
     vol(Z0 with f_z >= f_h) [N^3].
     """
-def kernel_basis(A: typing.Any, rel_tol: typing.SupportsFloat | typing.SupportsIndex = 1e-10) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+def kernel_basis(A: numpy.typing.ArrayLike, rel_tol: typing.SupportsFloat | typing.SupportsIndex = 1e-10) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
     """
     Orthonormal basis of Ker A (columns).
     """
@@ -1197,7 +1197,7 @@ def level_hover(z0: Polytope, hover_force: typing.SupportsFloat | typing.Support
     """
     Whether f_h e3 lies in Z0.
     """
-def make_gtmr(n: typing.SupportsInt | typing.SupportsIndex, alpha: typing.SupportsFloat | typing.SupportsIndex, beta: typing.SupportsFloat | typing.SupportsIndex, arm_length: typing.SupportsFloat | typing.SupportsIndex = 1.0, c_f: typing.SupportsFloat | typing.SupportsIndex = 1.0, kappa: typing.SupportsFloat | typing.SupportsIndex = 0.0, u_max: typing.SupportsFloat | typing.SupportsIndex = 1.0, mass: typing.Any = None, thrust_to_weight: typing.SupportsFloat | typing.SupportsIndex = 2.0, inertia: typing.Any = None, g: typing.SupportsFloat | typing.SupportsIndex = 9.81) -> Platform:
+def make_gtmr(n: typing.SupportsInt | typing.SupportsIndex, alpha: typing.SupportsFloat | typing.SupportsIndex, beta: typing.SupportsFloat | typing.SupportsIndex, arm_length: typing.SupportsFloat | typing.SupportsIndex = 1.0, c_f: typing.SupportsFloat | typing.SupportsIndex = 1.0, kappa: typing.SupportsFloat | typing.SupportsIndex = 0.0, u_max: typing.SupportsFloat | typing.SupportsIndex = 1.0, mass: float | None = None, thrust_to_weight: typing.SupportsFloat | typing.SupportsIndex = 2.0, inertia: numpy.typing.ArrayLike | None = None, g: typing.SupportsFloat | typing.SupportsIndex = 9.81) -> Platform:
     """
     The generically tilted star-shaped multirotor (thesis (2.17)-(2.20)).
     
@@ -1221,7 +1221,7 @@ def moment_matrix(platform: Platform) -> typing.Annotated[numpy.typing.NDArray[n
     """
     M (3, n): column i = c_f,i p_i x z_i + s_i kappa_i z_i.
     """
-def numerical_rank(A: typing.Any, rel_tol: typing.SupportsFloat | typing.SupportsIndex = 1e-10) -> int:
+def numerical_rank(A: numpy.typing.ArrayLike, rel_tol: typing.SupportsFloat | typing.SupportsIndex = 1e-10) -> int:
     """
     Singular values above rel_tol times the largest one.
     """
@@ -1229,7 +1229,7 @@ def qp_status_name(status: typing.SupportsInt | typing.SupportsIndex) -> str:
     """
     HPIPM status name: success, max_iter, min_step, nan_sol, incons_eq.
     """
-def radial_function(polytope: Polytope, direction: typing.Any) -> float:
+def radial_function(polytope: Polytope, direction: numpy.typing.ArrayLike) -> float:
     """
     max {s >= 0 : s d in P}; NaN when the origin is outside P.
     """
@@ -1237,7 +1237,7 @@ def report_option_limits() -> dict:
     """
     The accepted values of analyze()'s numeric options: name -> OptionLimit.
     """
-def rk4_step(platform: Platform, x: typing.Any, wrench: typing.Any, dt: typing.SupportsFloat | typing.SupportsIndex, disturbance: typing.Any = None) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[12, 1]"]:
+def rk4_step(platform: Platform, x: numpy.typing.ArrayLike, wrench: numpy.typing.ArrayLike, dt: typing.SupportsFloat | typing.SupportsIndex, disturbance: numpy.typing.ArrayLike | None = None) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[12, 1]"]:
     """
     One explicit RK4 step of length dt [s] of the C++ plant model, wrench and disturbance held.
     """
@@ -1261,11 +1261,11 @@ def rotated(platform: Platform, R: typing.Annotated[numpy.typing.ArrayLike, nump
     """
     The platform with positions and axes rotated by R.
     """
-def row_space_basis(A: typing.Any, rel_tol: typing.SupportsFloat | typing.SupportsIndex = 1e-10) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+def row_space_basis(A: numpy.typing.ArrayLike, rel_tol: typing.SupportsFloat | typing.SupportsIndex = 1e-10) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
     """
     Orthonormal basis of Im A^T (columns).
     """
-def simulate(platform: Platform, options: SimulationOptions = ..., progress: typing.Any = None) -> SimulationResult:
+def simulate(platform: Platform, options: SimulationOptions = ..., progress: collections.abc.Callable[[int, int], bool | None] | None = None) -> SimulationResult:
     """
     Fly the platform with the NMPC in closed loop (RK4 plant, saturation, noise, rotor failure).
     
@@ -1274,7 +1274,7 @@ def simulate(platform: Platform, options: SimulationOptions = ..., progress: typ
     reported in result.summary (failed, failure_status = HPIPM's status, message). The GIL is
     released while it runs; Ctrl-C interrupts it.
     """
-def state_derivative(platform: Platform, x: typing.Any, wrench: typing.Any, disturbance: typing.Any = None) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[12, 1]"]:
+def state_derivative(platform: Platform, x: numpy.typing.ArrayLike, wrench: numpy.typing.ArrayLike, disturbance: numpy.typing.ArrayLike | None = None) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[12, 1]"]:
     """
     x_dot of MODEL.md section 6 (the C++ plant model).
     
@@ -1282,11 +1282,11 @@ def state_derivative(platform: Platform, x: typing.Any, wrench: typing.Any, dist
     body frame; disturbance = [f_ext (N, world), tau_ext (N m, body)]. Mass, inertia and g
     come from the platform.
     """
-def static_hover(platform: Platform, failed: typing.Any = None, certify: bool = False) -> StaticHover:
+def static_hover(platform: Platform, failed: collections.abc.Iterable[int] | None = None, certify: bool = False) -> StaticHover:
     """
     Static hoverability, exact margin and (certify=True) an LP-certified hover input.
     """
-def sweep(grid: SweepGrid, metrics: typing.Any = None, begin: typing.SupportsInt | typing.SupportsIndex = 0, end: typing.Any = None, threads: typing.SupportsInt | typing.SupportsIndex = 0, tilt_grid: typing.SupportsInt | typing.SupportsIndex = 36, progress: typing.Any = None, progress_interval: typing.SupportsFloat | typing.SupportsIndex = 0.1) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+def sweep(grid: SweepGrid, metrics: str | collections.abc.Iterable[str] | None = None, begin: typing.SupportsInt | typing.SupportsIndex = 0, end: int | None = None, threads: typing.SupportsInt | typing.SupportsIndex = 0, tilt_grid: typing.SupportsInt | typing.SupportsIndex = 36, progress: collections.abc.Callable[[int, int], None] | None = None, progress_interval: typing.SupportsFloat | typing.SupportsIndex = 0.1) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
     """
     Evaluate metrics at the points [begin, end) of a SweepGrid on `threads` C++ threads.
     
@@ -1300,7 +1300,7 @@ def sweep_option_limits() -> dict:
     """
     The accepted values of sweep()'s numeric options: name -> OptionLimit.
     """
-def tilt_curve(z0: Polytope, hover_force: typing.SupportsFloat | typing.SupportsIndex, psi: typing.Any) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+def tilt_curve(z0: Polytope, hover_force: typing.SupportsFloat | typing.SupportsIndex, psi: numpy.typing.ArrayLike) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
     """
     delta_max at every azimuth of `psi` [rad].
     """
@@ -1324,11 +1324,11 @@ def wrench_matrix(platform: Platform) -> typing.Annotated[numpy.typing.NDArray[n
     """
     W = [F; M] (6, n).
     """
-def zero_moment_points(platform: Platform, failed: typing.Any = None) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 3]"]:
+def zero_moment_points(platform: Platform, failed: collections.abc.Iterable[int] | None = None) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 3]"]:
     """
     (V, 3) forces F u at the vertices of the zero-moment input slice (with repeats).
     """
-def zero_moment_polytope(platform: Platform, failed: typing.Any = None) -> Polytope:
+def zero_moment_polytope(platform: Platform, failed: collections.abc.Iterable[int] | None = None) -> Polytope:
     """
     Z0 = {F u : 0 <= u <= u_max, M u = 0}, exact; `failed` rotors (0-based) have u_i = 0.
     """
@@ -1340,11 +1340,11 @@ def zero_moment_volume_thesis(platform: Platform) -> float:
     """
     Volume of the thesis's approximation [N^3] without building its facets; NaN when 1_n is not in Ker M.
     """
-def zonotope3(generators: typing.Any) -> Zonotope3:
+def zonotope3(generators: numpy.typing.ArrayLike) -> Zonotope3:
     """
     Vertices and facets of {G x : 0 <= x <= 1}, G of shape (3, n).
     """
-def zonotope_volume(generators: typing.Any) -> float:
+def zonotope_volume(generators: numpy.typing.ArrayLike) -> float:
     """
     Exact volume of {G x : 0 <= x <= 1} for G of shape (d, n): sum over d-subsets of |det|.
     """

@@ -8,7 +8,10 @@ another name, a docstring or a type annotation does not)."""
 from __future__ import annotations
 
 import ast
+import difflib
 import inspect
+import subprocess
+import sys
 from pathlib import Path
 
 import gtmr_core
@@ -121,3 +124,23 @@ def test_public_callables_have_docstrings():
         if callable(obj) and not lines:
             undocumented.append(name)
     assert not undocumented, undocumented
+
+
+def test_committed_stub_is_what_pybind11_stubgen_writes(tmp_path):
+    """The stub in the repository (bindings/gtmr_core/_core.pyi) is regenerated from the
+    compiled module; a change to the bindings without `pybind11-stubgen gtmr_core._core -o
+    bindings` fails here with the first differing lines."""
+    committed = Path(__file__).resolve().parents[2] / "bindings" / "gtmr_core" / "_core.pyi"
+    done = subprocess.run([sys.executable, "-m", "pybind11_stubgen", "gtmr_core._core", "-o", str(tmp_path)],
+                          capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr
+    fresh = (tmp_path / "gtmr_core" / "_core.pyi").read_text().splitlines()
+    diff = list(difflib.unified_diff(committed.read_text().splitlines(), fresh, "committed", "regenerated",
+                                     lineterm="", n=1))
+    assert not diff, "stale bindings/gtmr_core/_core.pyi; regenerate it:\n" + "\n".join(diff[:40])
+
+
+def test_stub_signatures_are_typed():
+    """Parameters and results carry types where pybind11 can name them: array-likes are
+    numpy.typing.ArrayLike, optional values Optional, not typing.Any."""
+    assert "typing.Any" not in STUB.read_text()
