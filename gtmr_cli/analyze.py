@@ -9,7 +9,7 @@ import gtmr_core
 import numpy as np
 from gtmr_core.io import platform_dict
 
-from gtmr_cli.options import platform_from_options, platform_options
+from gtmr_cli.options import core_range, platform_from_options, platform_options
 from gtmr_cli.report_format import cli_unit, dumps, fmt, matrix_lines, to_cli
 
 
@@ -44,7 +44,10 @@ def report_text(platform: gtmr_core.Platform, report: gtmr_core.Report, failures
     """A readable report in sections."""
     d = report.to_dict()
     alloc = gtmr_core.allocation(platform)
-    deg = lambda name: fmt(to_cli(name, d[name]), 6)
+
+    def deg(name: str) -> str:
+        return fmt(to_cli(name, d[name]), 6)
+
     out = []
     s = platform_dict(platform)
     out.append(f"Platform: {s['n']} rotors, mass {fmt(s['mass'])} kg, hover force f_h = {fmt(s['hover_force'])} N, "
@@ -109,9 +112,9 @@ Examples:
   gtmr analyze --platform examples/px4_hex_tilted.toml --json
 """)
 @platform_options
-@click.option("--failures", type=click.IntRange(0, 2), default=1, show_default=True,
+@click.option("--failures", type=core_range(gtmr_core.report_option_limits()["failures"]), default=1, show_default=True,
               help="List every failure set of size 1..K (0, 1 or 2).")
-@click.option("--tilt-samples", type=click.IntRange(0, 100000), default=360, show_default=True,
+@click.option("--tilt-samples", type=core_range(gtmr_core.report_option_limits()["tilt_samples"]), default=360, show_default=True,
               help="Points of the tilt curve over the azimuth.")
 @click.option("--json", "as_json", is_flag=True, help="Print JSON (degrees for angles, null for undefined).")
 def analyze(platform_file, rotors, alpha, beta, arm, cf, kappa, umax, twr, mass, failures, tilt_samples, as_json):

@@ -6,10 +6,11 @@ from __future__ import annotations
 import time
 
 import click
+import gtmr_core
 from gtmr_core import figures as thesis
 
 from gtmr_cli.errors import naming
-from gtmr_cli.options import CheckedFloat, output_directory
+from gtmr_cli.options import CheckedFloat, core_range, output_directory
 from gtmr_cli.progress import LabelledBars
 
 
@@ -25,7 +26,7 @@ Examples:
 @click.option("--format", "fmt", type=click.Choice(["png", "svg", "pdf"]), default="png", show_default=True,
               help="Figure file format.")
 @click.option("--only", multiple=True, metavar="NAME", help="Only this figure (file stem; repeatable).")
-@click.option("--threads", type=click.IntRange(0, 1024), default=0, help="C++ threads (0: all cores).")
+@click.option("--threads", type=core_range(gtmr_core.sweep_option_limits()["threads"]), default=0, help="C++ threads (0: all cores).")
 @click.option("--quiet", "-q", is_flag=True, help="No progress bars and no summary.")
 def figures(out_dir, step, fmt, only, threads, quiet):
     """Regenerate every figure of thesis chapter 3 (heat maps and 3-D polytopes)

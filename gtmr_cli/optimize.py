@@ -6,10 +6,11 @@ from __future__ import annotations
 import math
 
 import click
+import gtmr_core
 from gtmr_core import io, study
 
 from gtmr_cli.errors import UserError, naming
-from gtmr_cli.options import NONNEGATIVE, POSITIVE, CheckedFloat, parse_values
+from gtmr_cli.options import NONNEGATIVE, POSITIVE, CheckedFloat, core_range, parse_values
 from gtmr_cli.report_format import dumps
 
 
@@ -69,7 +70,7 @@ Examples:
 @click.option("--mass", type=POSITIVE, default=None, help="Mass [kg] (instead of --twr).")
 @click.option("--cf", type=POSITIVE, default=None, help="Thrust coefficient.  [default: 1]")
 @click.option("--umax", type=POSITIVE, default=None, help="Input bound.  [default: 1]")
-@click.option("--threads", type=click.IntRange(0, 1024), default=0, help="C++ threads (0: all cores).")
+@click.option("--threads", type=core_range(gtmr_core.sweep_option_limits()["threads"]), default=0, help="C++ threads (0: all cores).")
 @click.option("--json", "as_json", is_flag=True, help="Print JSON.")
 def optimize(rotors, platform_file, objective, minimize, requires, min_tilt, alpha, beta, step, arm, kappa, twr,
              mass, cf, umax, threads, as_json):

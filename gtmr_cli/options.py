@@ -55,6 +55,17 @@ class CheckedFloat(click.ParamType):
         return x
 
 
+def core_range(limit: gtmr_core.OptionLimit) -> click.ParamType:
+    """The click type of an option whose range the core's limit table defines (one source of
+    option ranges: ``gtmr_core.NmpcOptions.limits()`` and the like), in the option's SI unit."""
+    lo = None if math.isinf(limit.min) else limit.min
+    hi = None if math.isinf(limit.max) else limit.max
+    if limit.integer:
+        return click.IntRange(None if lo is None else int(lo), None if hi is None else int(hi),
+                              min_open=limit.min_open, max_open=limit.max_open)
+    return CheckedFloat(lo, hi, lo_open=limit.min_open, hi_open=limit.max_open)
+
+
 ANGLE = CheckedFloat(-180.0, 180.0)
 POSITIVE = CheckedFloat(0.0, None, lo_open=True)
 NONNEGATIVE = CheckedFloat(0.0, None)

@@ -24,6 +24,7 @@ from gtmr_cli.options import (
     NONNEGATIVE,
     POSITIVE,
     CheckedFloat,
+    core_range,
     dataset_output,
     figure_output,
     output_directory,
@@ -31,9 +32,10 @@ from gtmr_cli.options import (
 from gtmr_cli.progress import ProgressBar
 from gtmr_cli.report_format import dumps, fmt, fmt_vec
 
-DURATION = CheckedFloat(0.0, 3600.0, lo_open=True)
-STEP = CheckedFloat(0.0, 1.0, lo_open=True)
-TOLERANCE = CheckedFloat(0.0, None, lo_open=True)
+# Option ranges from the core's limit tables (SI units; the tolerances' lower bounds hold
+# in degrees too).
+NMPC = gtmr_core.NmpcOptions.limits()
+SIM = gtmr_core.SimulationOptions.limits()
 PROGRESS_STEPS = 2500  # runs longer than this many control steps (about a second) show a progress bar
 OUTPUTS = ("batch", "out", "plot", "plot_dir", "series_dir", "quiet", "as_json")
 
@@ -171,13 +173,13 @@ P = simulation.PHYSICAL
               help="Position reference [m] (world frame, z up).")
 @click.option("--model", type=click.Choice(["1", "2"]), default=D["model"], show_default=True,
               help="1: input u, hard bounds, soft |A^T u| <= eps; 2: u = T u~ with u~_A = 0 (zero moment).")
-@click.option("--horizon", type=click.IntRange(1, 1000), default=D["horizon"], show_default=True,
+@click.option("--horizon", type=core_range(NMPC["horizon"]), default=D["horizon"], show_default=True,
               help="Horizon N (intervals).")
-@click.option("--dt", type=STEP, default=D["dt"], show_default=True, help="Control period and interval length [s].")
-@click.option("--duration", type=DURATION, default=D["duration"], show_default=True, help="Simulated time [s].")
-@click.option("--sqp-iterations", type=click.IntRange(1, 100), default=D["sqp_iterations"], show_default=True,
+@click.option("--dt", type=core_range(NMPC["dt"]), default=D["dt"], show_default=True, help="Control period and interval length [s].")
+@click.option("--duration", type=core_range(SIM["duration"]), default=D["duration"], show_default=True, help="Simulated time [s].")
+@click.option("--sqp-iterations", type=core_range(NMPC["sqp_iterations"]), default=D["sqp_iterations"], show_default=True,
               help="Gauss-Newton SQP iterations per step (1 = real-time iteration).")
-@click.option("--eps", type=NONNEGATIVE, default=D["eps"], show_default=True,
+@click.option("--eps", type=core_range(NMPC["zero_moment_tolerance"]), default=D["eps"], show_default=True,
               help="Model 1 zero-moment tolerance |A^T u| <= eps [unit input].")
 @click.option("--hard", is_flag=True, default=D["hard"], help="Make the soft constraints hard (no slacks).")
 @click.option("--terminal-constraint", is_flag=True, default=D["terminal_constraint"],
@@ -186,22 +188,22 @@ P = simulation.PHYSICAL
 @click.option("--q-att", type=NONNEGATIVE, default=None, help="Euler-angle weight [default: 20].")
 @click.option("--q-vel", type=NONNEGATIVE, default=None, help="Velocity weight [default: 2].")
 @click.option("--q-rate", type=NONNEGATIVE, default=None, help="Euler-rate weight [default: 0.5].")
-@click.option("--r-input", type=POSITIVE, default=D["r_input"], show_default=True, help="Weight on u - u_hover.")
-@click.option("--substeps", type=click.IntRange(1, 1000), default=D["substeps"], show_default=True,
+@click.option("--r-input", type=core_range(NMPC["input_weight"]), default=D["r_input"], show_default=True, help="Weight on u - u_hover.")
+@click.option("--substeps", type=core_range(SIM["plant_substeps"]), default=D["substeps"], show_default=True,
               help="Plant RK4 steps per control period.")
-@click.option("--noise", type=NONNEGATIVE, default=D["noise"], show_default=True,
+@click.option("--noise", type=core_range(SIM["force_noise"]), default=D["noise"], show_default=True,
               help="Std of the random force on each world axis, drawn every step [N].")
-@click.option("--noise-torque", type=NONNEGATIVE, default=D["noise_torque"], show_default=True,
+@click.option("--noise-torque", type=core_range(SIM["torque_noise"]), default=D["noise_torque"], show_default=True,
               help="Std of the random torque on each body axis [N m].")
 @click.option("--seed", type=click.IntRange(0, 2**63 - 1), default=D["seed"], show_default=True, help="Noise seed.")
 @click.option("--fail-rotor", type=click.IntRange(1, 64), default=None, help="Rotor (1..n) that fails in flight.")
-@click.option("--fail-at", type=CheckedFloat(0.0, None), default=D["fail_at"], show_default=True,
+@click.option("--fail-at", type=core_range(SIM["failure_time"]), default=D["fail_at"], show_default=True,
               help="Failure time [s].")
 @click.option("--fail-known/--fail-unknown", default=D["fail_known"], show_default=True,
               help="Whether the controller is told of the failure.")
-@click.option("--pos-tol", type=TOLERANCE, default=D["pos_tol"], show_default=True,
+@click.option("--pos-tol", type=core_range(SIM["position_tolerance"]), default=D["pos_tol"], show_default=True,
               help="'Reached' position tolerance [m].")
-@click.option("--att-tol", type=TOLERANCE, default=D["att_tol"], show_default=True,
+@click.option("--att-tol", type=core_range(SIM["attitude_tolerance"]), default=D["att_tol"], show_default=True,
               help="'Reached' attitude tolerance [deg].")
 @click.option("--out", type=click.Path(dir_okay=False), default=None,
               help="Time series (batch: one row per case) as .csv, .nc or .zarr.")

@@ -21,7 +21,7 @@ import numpy as np
 from gtmr_core import io, study
 
 from gtmr_cli.errors import UserError, naming
-from gtmr_cli.options import POSITIVE, dataset_output, parse_failed, parse_values, range_values
+from gtmr_cli.options import POSITIVE, core_range, dataset_output, parse_failed, parse_values, range_values
 from gtmr_cli.progress import ProgressBar
 
 MAX_HEATMAPS = 2000
@@ -176,7 +176,7 @@ Examples:
 @click.option("--workers", type=click.IntRange(1, 1024), default=None,
               help="Run on a local Dask cluster of N worker processes (optional group dask).")
 @click.option("--scheduler", default=None, metavar="ADDRESS", help="Run on the Dask cluster at tcp://HOST:PORT.")
-@click.option("--threads", type=click.IntRange(0, 1024), default=0,
+@click.option("--threads", type=core_range(gtmr_core.sweep_option_limits()["threads"]), default=0,
               help="C++ threads per process (0: all cores; 1 per Dask task unless given).")
 @click.option("--chunk", "chunk_rows", type=click.IntRange(0, 10**9), default=0,
               help="Rows of the grid (all beta values of one alpha) per chunk; 0: about 2048 points.")
