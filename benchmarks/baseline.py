@@ -63,13 +63,35 @@ try:
 except ImportError:
     cdd = None
 
-RANK_TOL = 1e-10    # relative singular-value threshold (gtmr's RANK_TOLERANCE)
-HOVER_TOL = 1e-10   # hoverable: margin above this times max u_max (gtmr's GEOMETRY_TOLERANCE)
+RANK_TOL = 1e-10  # relative singular-value threshold (gtmr's RANK_TOLERANCE)
+HOVER_TOL = 1e-10  # hoverable: margin above this times max u_max (gtmr's GEOMETRY_TOLERANCE)
 
-METRIC_ORDER = ("rank_F", "rank_M", "rank_W", "fully_actuated", "force_volume", "moment_volume",
-                "wrench_volume", "z0_volume", "z0_volume_thesis", "z0_vertices", "level_hover", "hoverable",
-                "hover_margin", "max_force", "hover_volume", "cap_volume", "tilt_max", "tilt_omni", "roll_min",
-                "roll_max", "pitch_min", "pitch_max", "robust1", "robust2")
+METRIC_ORDER = (
+    "rank_F",
+    "rank_M",
+    "rank_W",
+    "fully_actuated",
+    "force_volume",
+    "moment_volume",
+    "wrench_volume",
+    "z0_volume",
+    "z0_volume_thesis",
+    "z0_vertices",
+    "level_hover",
+    "hoverable",
+    "hover_margin",
+    "max_force",
+    "hover_volume",
+    "cap_volume",
+    "tilt_max",
+    "tilt_omni",
+    "roll_min",
+    "roll_max",
+    "pitch_min",
+    "pitch_max",
+    "robust1",
+    "robust2",
+)
 
 
 # ------------------------------------------------------------------------------------------------
@@ -95,12 +117,21 @@ class Airframe:
         return Airframe(self.F[:, keep], self.M[:, keep], self.u_max[keep], self.hover_force)
 
 
-def gtmr_airframe(n: int, alpha: float, beta: float, arm: float = 1.0, kappa: float = 0.0, c_f: float = 1.0,
-                  u_max: float = 1.0, thrust_to_weight: float = 2.0) -> Airframe:
+def gtmr_airframe(
+    n: int,
+    alpha: float,
+    beta: float,
+    arm: float = 1.0,
+    kappa: float = 0.0,
+    c_f: float = 1.0,
+    u_max: float = 1.0,
+    thrust_to_weight: float = 2.0,
+) -> Airframe:
     """The GTMR of MODEL.md section 1 (angles [rad], arm [m], kappa [N m per unit input]).
 
     Hover force f_h = n c_f u_max / thrust_to_weight [N] (the normalised analysis of section 8).
     """
+
     def rot(axis: int, a: float) -> np.ndarray:
         c, s = math.cos(a), math.sin(a)
         i, j = [(1, 2), (2, 0), (0, 1)][axis]
@@ -154,16 +185,18 @@ class Slice:
         r = int(np.sum(s > RANK_TOL * s[0])) if s.size and s[0] > 0 else 0
         Mr = U[:, :r].T @ M  # r independent rows with the same kernel
         bases = np.array(list(itertools.combinations(range(n), r)), dtype=int).reshape(-1, r)
-        rest = np.array([[i for i in range(n) if i not in b] for b in bases], dtype=int).reshape(len(bases), n - r)
+        rest = np.array([[i for i in range(n) if i not in b] for b in bases], dtype=int).reshape(
+            len(bases), n - r
+        )
         bits = np.array(list(itertools.product((0.0, 1.0), repeat=n - r))).reshape(2 ** (n - r), n - r)
         if r:
-            MB = np.transpose(Mr[:, bases], (1, 0, 2))                  # (bases, r, r)
+            MB = np.transpose(Mr[:, bases], (1, 0, 2))  # (bases, r, r)
             ok = np.abs(np.linalg.det(MB)) > 1e-12 * max(1.0, np.abs(Mr).max()) ** r
             bases, rest, MB = bases[ok], rest[ok], MB[ok]
             K = np.linalg.solve(MB, np.transpose(Mr[:, rest], (1, 0, 2)))  # u_B = -K u_N, (bases, r, n - r)
         nb, npat = len(bases), len(bits)
         # Nonbasic inputs at t (bit 0) or u_max - t (bit 1): bits u_max + t (1 - 2 bits).
-        uN0 = bits[None] * self.u_max[rest][:, None, :]                  # (bases, patterns, n - r)
+        uN0 = bits[None] * self.u_max[rest][:, None, :]  # (bases, patterns, n - r)
         uN1 = np.broadcast_to(1.0 - 2.0 * bits, uN0.shape)
         u0 = np.zeros((nb, npat, n))
         u1 = np.zeros((nb, npat, n))
@@ -188,13 +221,18 @@ def slice_vertices(M: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
     """(V, n) vertices of {u : lo <= u <= hi, M u = 0} by pycddlib's float double description
     (the fast path of NOTES.md; it can raise on nearly degenerate input)."""
     if cdd is None:
-        raise ImportError("pycddlib is not installed: apt-get install libcdd-dev libgmp-dev, then "
-                          "CFLAGS=-I/usr/include/cdd pip install pycddlib==3.0.2")
+        raise ImportError(
+            "pycddlib is not installed: apt-get install libcdd-dev libgmp-dev, then "
+            "CFLAGS=-I/usr/include/cdd pip install pycddlib==3.0.2"
+        )
     n = M.shape[1]
     eye = np.eye(n)
-    rows = np.vstack([np.column_stack([-lo, eye]), np.column_stack([hi, -eye]),
-                      np.column_stack([np.zeros(M.shape[0]), M])])
-    mat = cdd.matrix_from_array(rows, lin_set=range(2 * n, 2 * n + M.shape[0]), rep_type=cdd.RepType.INEQUALITY)
+    rows = np.vstack(
+        [np.column_stack([-lo, eye]), np.column_stack([hi, -eye]), np.column_stack([np.zeros(M.shape[0]), M])]
+    )
+    mat = cdd.matrix_from_array(
+        rows, lin_set=range(2 * n, 2 * n + M.shape[0]), rep_type=cdd.RepType.INEQUALITY
+    )
     gen = np.array(cdd.copy_generators(cdd.polyhedron_from_matrix(mat)).array, dtype=float)
     if gen.size == 0:
         return np.zeros((0, n))
@@ -249,7 +287,7 @@ def unique_points(points: np.ndarray, tol: float = 1e-9) -> np.ndarray:
 def extreme_count(verts: np.ndarray, A: np.ndarray, b: np.ndarray, scale: float, tol: float = 1e-9) -> int:
     """How many of Qhull's hull vertices are extreme points: those where the facet planes
     through them span the space (Qhull may keep a point inside an edge as a vertex)."""
-    active = np.abs(verts @ A.T - b) <= tol * scale          # (vertices, facets)
+    active = np.abs(verts @ A.T - b) <= tol * scale  # (vertices, facets)
     s = np.linalg.svd(active[:, :, None] * A[None], compute_uv=False)  # singular values of each active set
     return int(np.sum(s[:, -1] > RANK_TOL * s[:, 0]))
 
@@ -271,9 +309,18 @@ def hull_of(points: np.ndarray) -> Hull:
             dim = 2  # numerically flat after all
         else:
             A, b = h.equations[:, :3], -h.equations[:, 3]
-            return Hull(3, float(h.volume), extreme_count(pts[h.vertices], A, b, scale), pts[h.vertices], A, b,
-                        np.zeros((0, 3)), np.zeros(0),
-                        pts[h.simplices], np.arange(len(h.simplices)))
+            return Hull(
+                3,
+                float(h.volume),
+                extreme_count(pts[h.vertices], A, b, scale),
+                pts[h.vertices],
+                A,
+                b,
+                np.zeros((0, 3)),
+                np.zeros(0),
+                pts[h.simplices],
+                np.arange(len(h.simplices)),
+            )
     Vt = np.linalg.svd(pts - centre)[2]
     basis, normal = Vt[:dim], Vt[dim:]  # in-plane directions, normals of the affine hull
     E, e = normal, normal @ centre
@@ -328,19 +375,28 @@ def level_scale(af: Airframe) -> float:
     n = af.n
     target = np.array([0.0, 0.0, af.hover_force])
     A_eq = np.vstack([np.column_stack([af.M, np.zeros(3)]), np.column_stack([af.F, -target])])
-    res = optimize.linprog(np.r_[np.zeros(n), -1.0], A_eq=A_eq, b_eq=np.zeros(6),
-                           bounds=[(0.0, float(u)) for u in af.u_max] + [(0.0, None)], method="highs")
+    res = optimize.linprog(
+        np.r_[np.zeros(n), -1.0],
+        A_eq=A_eq,
+        b_eq=np.zeros(6),
+        bounds=[(0.0, float(u)) for u in af.u_max] + [(0.0, None)],
+        method="highs",
+    )
     return float(-res.fun) if res.status == 0 else 0.0
 
 
 def _nearest_force(P: np.ndarray) -> float:
     """min |f| over the convex hull of the points P (V, 3), by SLSQP on the weights."""
     k = len(P)
-    res = optimize.minimize(lambda w: float(np.sum((w @ P) ** 2)), np.full(k, 1.0 / k),
-                            jac=lambda w: 2.0 * P @ (w @ P), bounds=[(0.0, 1.0)] * k,
-                            constraints=[{"type": "eq", "fun": lambda w: np.sum(w) - 1.0,
-                                          "jac": lambda w: np.ones_like(w)}],
-                            method="SLSQP", options={"ftol": 1e-15, "maxiter": 500})
+    res = optimize.minimize(
+        lambda w: float(np.sum((w @ P) ** 2)),
+        np.full(k, 1.0 / k),
+        jac=lambda w: 2.0 * P @ (w @ P),
+        bounds=[(0.0, 1.0)] * k,
+        constraints=[{"type": "eq", "fun": lambda w: np.sum(w) - 1.0, "jac": lambda w: np.ones_like(w)}],
+        method="SLSQP",
+        options={"ftol": 1e-15, "maxiter": 500},
+    )
     return float(np.sqrt(max(res.fun, 0.0)))
 
 
@@ -352,9 +408,9 @@ def hover_feasible(F: np.ndarray, sl: Slice, hover_force: float, t: float) -> bo
     P = V @ F.T
     norms = np.linalg.norm(P, axis=1)
     if norms.max() < hover_force:
-        return False                       # even the farthest zero-moment force is too small
+        return False  # even the farthest zero-moment force is too small
     if t <= 0.0 or norms.min() <= hover_force:
-        return True                        # u = 0 (t <= 0) or a vertex is near enough
+        return True  # u = 0 (t <= 0) or a vertex is near enough
     return _nearest_force(P) <= hover_force * (1 + 1e-12)
 
 
@@ -398,7 +454,7 @@ def _radial_integral(R: float, h: float, r: float) -> float:
     """G(R) = integral over rho in [0, R] of min(1, r / sqrt(h^2 + rho^2))^3 rho d rho (closed form)."""
     s = math.hypot(h, R)
     if r <= h:
-        return r ** 3 * R * R / (h * s * (s + h))
+        return r**3 * R * R / (h * s * (s + h))
     rho0_sq = r * r - h * h
     if R * R <= rho0_sq:
         return 0.5 * R * R
@@ -417,7 +473,11 @@ def _edge_integral(qi: np.ndarray, qj: np.ndarray, d: float, r: float) -> float:
     if r > d:  # where the edge crosses the sphere, |x(s)|^2 = r^2 - d^2, G has a kink
         disc = b2 * b2 - 4 * a2 * (c2 - (r * r - d * d))
         if disc > 0:
-            split = [s for s in ((-b2 - math.sqrt(disc)) / (2 * a2), (-b2 + math.sqrt(disc)) / (2 * a2)) if 0 < s < 1]
+            split = [
+                s
+                for s in ((-b2 - math.sqrt(disc)) / (2 * a2), (-b2 + math.sqrt(disc)) / (2 * a2))
+                if 0 < s < 1
+            ]
 
     def f(s: float) -> float:
         x2 = (a2 * s + b2) * s + c2
@@ -465,13 +525,13 @@ def tilt_curve(h: Hull, fh: float, psi: np.ndarray) -> np.ndarray:
         out[off] = 0.0
     if len(h.A) == 0:
         return out
-    p = fh * (c @ h.A.T)                     # (psi, facet): a.c f_h
+    p = fh * (c @ h.A.T)  # (psi, facet): a.c f_h
     q = fh * np.broadcast_to(h.A[:, 2], p.shape)
     R = np.hypot(p, q)
     b = np.broadcast_to(h.b, p.shape)
-    cut = R > b * (1 + 1e-14)                # facets the meridian's circle crosses
+    cut = R > b * (1 + 1e-14)  # facets the meridian's circle crosses
     with np.errstate(invalid="ignore", divide="ignore"):
-        phi = np.arctan2(p, q)               # f.a = R cos(delta - phi)
+        phi = np.arctan2(p, q)  # f.a = R cos(delta - phi)
         w = np.arccos(np.clip(b / R, -1.0, 1.0))
         start = np.mod(phi - w, 2 * math.pi)  # violated on (phi - w, phi + w) modulo 2 pi
         inside0 = np.cos(phi) * R > b * (1 + 1e-12)  # violated already at delta = 0 (borderline level)
@@ -490,9 +550,12 @@ def tilt_limits(h: Hull, fh: float, grid: int = 3600) -> dict:
     best = float(curve.max())
     peaks = np.flatnonzero((curve >= np.roll(curve, 1)) & (curve >= np.roll(curve, -1)))
     for i in peaks[np.argsort(curve[peaks])[::-1][:8]]:  # refine the best grid peaks (bounded Brent)
-        res = optimize.minimize_scalar(lambda x: -float(tilt_curve(h, fh, np.array([x]))[0]),
-                                       bounds=(psi[i] - step, psi[i] + step), method="bounded",
-                                       options={"xatol": 1e-11})
+        res = optimize.minimize_scalar(
+            lambda x: -float(tilt_curve(h, fh, np.array([x]))[0]),
+            bounds=(psi[i] - step, psi[i] + step),
+            method="bounded",
+            options={"xatol": 1e-11},
+        )
         best = max(best, -float(res.fun))
     # tilt_omni: angular distance from e3 to the nearest cap {|f| = f_h, a.f > b}.
     if len(h.E) and (np.abs(h.E).sum() > 0):
@@ -501,8 +564,14 @@ def tilt_limits(h: Hull, fh: float, grid: int = 3600) -> dict:
         gap = np.arccos(np.clip(h.A[:, 2], -1, 1)) - np.arccos(np.clip(h.b / fh, -1, 1))
         omni = float(min(math.pi, max(0.0, gap[h.b < fh].min()))) if np.any(h.b < fh) else math.pi
     d = tilt_curve(h, fh, np.array([math.pi / 2, -math.pi / 2, math.pi, 0.0]))
-    return {"tilt_max": best, "tilt_omni": omni, "roll_max": float(d[0]), "roll_min": -float(d[1]),
-            "pitch_max": float(d[2]), "pitch_min": -float(d[3])}
+    return {
+        "tilt_max": best,
+        "tilt_omni": omni,
+        "roll_max": float(d[0]),
+        "roll_min": -float(d[1]),
+        "pitch_max": float(d[2]),
+        "pitch_min": -float(d[3]),
+    }
 
 
 # ------------------------------------------------------------------------------------------------
@@ -517,8 +586,8 @@ def thesis_z0_volume(af: Airframe) -> float:
     K = linalg.null_space(af.M, rcond=RANK_TOL)
     if K.shape[1] == 0:
         return 0.0
-    B = rref_rows(K.T).T                          # echelon basis, columns
-    B = B - B.min(axis=0)                         # shift by the minimum times 1_n
+    B = rref_rows(K.T).T  # echelon basis, columns
+    B = B - B.min(axis=0)  # shift by the minimum times 1_n
     top = B.max(axis=0)
     B = B[:, top > 1e-12] / top[top > 1e-12] * af.u_max.min()
     sums = []
@@ -554,15 +623,25 @@ def failure_case(af: Airframe, failed: tuple[int, ...], details: bool = False) -
     if details:
         P = slice_forces(w)
         z0 = hull_of(P)
-        out.update(rank_F=numerical_rank(w.F), rank_W=numerical_rank(np.vstack([w.F, w.M])), z0_volume=z0.volume,
-                   max_force=float(np.linalg.norm(P, axis=1).max()), level_hover=int(level_scale(w) >= 1.0 - 1e-9))
+        out.update(
+            rank_F=numerical_rank(w.F),
+            rank_W=numerical_rank(np.vstack([w.F, w.M])),
+            z0_volume=z0.volume,
+            max_force=float(np.linalg.norm(P, axis=1).max()),
+            level_hover=int(level_scale(w) >= 1.0 - 1e-9),
+        )
         lim = tilt_limits(z0, w.hover_force) if out["level_hover"] else {}
         out["tilt_max"], out["tilt_omni"] = lim.get("tilt_max", math.nan), lim.get("tilt_omni", math.nan)
     return out
 
 
-def report(af: Airframe, failures: int = 2, failure_details: bool = False, tilt_psi: np.ndarray | None = None,
-           timer: Timer | None = None) -> dict:
+def report(
+    af: Airframe,
+    failures: int = 2,
+    failure_details: bool = False,
+    tilt_psi: np.ndarray | None = None,
+    timer: Timer | None = None,
+) -> dict:
     """Every metric of MODEL.md section 10 (SI units, radians, flags 0/1, NaN where undefined).
 
     failures: largest failure-set size analysed (robust1 needs 1, robust2 needs 2);
@@ -624,10 +703,18 @@ def report(af: Airframe, failures: int = 2, failure_details: bool = False, tilt_
 # Tolerances, |gtmr - baseline| <= abs + rel |baseline|: volumes and forces in their units,
 # angles [rad], margins [unit input]; counts and flags must be equal.
 TOLERANCE = {"volume": (1e-9, 1e-8), "force": (1e-9, 1e-9), "angle": (1e-8, 0.0), "margin": (1e-9, 0.0)}
-KIND = {"force_volume": "volume", "moment_volume": "volume", "wrench_volume": "volume", "z0_volume": "volume",
-        "z0_volume_thesis": "volume", "hover_volume": "volume", "cap_volume": "volume", "max_force": "force",
-        "hover_margin": "margin", **dict.fromkeys(("tilt_max", "tilt_omni", "roll_min", "roll_max", "pitch_min",
-                                                  "pitch_max"), "angle")}
+KIND = {
+    "force_volume": "volume",
+    "moment_volume": "volume",
+    "wrench_volume": "volume",
+    "z0_volume": "volume",
+    "z0_volume_thesis": "volume",
+    "hover_volume": "volume",
+    "cap_volume": "volume",
+    "max_force": "force",
+    "hover_margin": "margin",
+    **dict.fromkeys(("tilt_max", "tilt_omni", "roll_min", "roll_max", "pitch_min", "pitch_max"), "angle"),
+}
 BORDER = 1e-7  # a flag whose deciding number is this close to its threshold may go either way
 
 
@@ -648,11 +735,15 @@ def compare(ours: dict, ref: dict, names: tuple[str, ...] = METRIC_ORDER) -> tup
     """
     level_border = abs(ref.get("level_scale", 2.0) - 1.0) < BORDER
     fail_margins = [c["hover_margin"] for c in ref.get("failures", {}).values()]
-    border = {"level_hover": level_border, "hoverable": abs(ref["hover_margin"]) < BORDER,
-              **dict.fromkeys(("tilt_max", "tilt_omni", "roll_min", "roll_max", "pitch_min", "pitch_max"),
-                              level_border),
-              "robust1": any(abs(m) < BORDER for m in fail_margins),
-              "robust2": any(abs(m) < BORDER for m in fail_margins)}
+    border = {
+        "level_hover": level_border,
+        "hoverable": abs(ref["hover_margin"]) < BORDER,
+        **dict.fromkeys(
+            ("tilt_max", "tilt_omni", "roll_min", "roll_max", "pitch_min", "pitch_max"), level_border
+        ),
+        "robust1": any(abs(m) < BORDER for m in fail_margins),
+        "robust2": any(abs(m) < BORDER for m in fail_margins),
+    }
     bad, near = [], []
     for name in names:
         a, b = float(ours[name]), float(ref[name])
@@ -674,5 +765,7 @@ def compare_failures(cases: list, ref: dict) -> list[str]:
             if name == "hoverable" and abs(r["hover_margin"]) < BORDER:
                 continue  # decided within BORDER of the threshold
             if _differs(name, a, float(value)):
-                bad.append(f"failure set {list(c.failed)} {name}: gtmr {a:.12g}, baseline {float(value):.12g}")
+                bad.append(
+                    f"failure set {list(c.failed)} {name}: gtmr {a:.12g}, baseline {float(value):.12g}"
+                )
     return bad

@@ -52,12 +52,13 @@ import numpy as np
 
 U_MAX = 1.5 * 9.81 * 2 / 6  # m g TWR / n with c_f = 1 [N]
 ETA_REF = np.radians([-15.0, 0.0, 0.0])  # attitude reference [rad]
-SUBSTEPS = 4                             # plant RK4 steps per control period (simulate's default)
+SUBSTEPS = 4  # plant RK4 steps per control period (simulate's default)
 
 
 def platform() -> gtmr_core.Platform:
-    return gtmr_core.make_gtmr(6, math.radians(33), math.radians(2), arm_length=0.25, c_f=1.0, kappa=0.016,
-                               u_max=U_MAX, mass=1.5)
+    return gtmr_core.make_gtmr(
+        6, math.radians(33), math.radians(2), arm_length=0.25, c_f=1.0, kappa=0.016, u_max=U_MAX, mass=1.5
+    )
 
 
 def nmpc_options(sqp_iterations: int = 1) -> gtmr_core.NmpcOptions:
@@ -78,8 +79,9 @@ class IpoptNmpc:
     shooting with RK4, least-squares cost, hard input bounds, soft |A^T u| <= eps with the same
     slack penalties (slack_linear s + slack_quadratic / 2 s^2) as HPIPM's soft constraints."""
 
-    def __init__(self, p: gtmr_core.Platform, opts: gtmr_core.NmpcOptions, u_hover: np.ndarray,
-                 tol: float = 1e-6) -> None:
+    def __init__(
+        self, p: gtmr_core.Platform, opts: gtmr_core.NmpcOptions, u_hover: np.ndarray, tol: float = 1e-6
+    ) -> None:
         N, dt = opts.horizon, opts.dt
         al = gtmr_core.allocation(p)
         W, A = np.vstack([al.F, al.M]), al.A
@@ -87,10 +89,19 @@ class IpoptNmpc:
         m, g, n, r = p.mass, p.g, p.n, A.shape[1]
 
         def rot(e: ca.SX) -> ca.SX:
-            cx, sx, cy, sy, cz, sz = ca.cos(e[0]), ca.sin(e[0]), ca.cos(e[1]), ca.sin(e[1]), ca.cos(e[2]), ca.sin(e[2])
-            return (ca.blockcat([[cz, -sz, 0], [sz, cz, 0], [0, 0, 1]])
-                    @ ca.blockcat([[cy, 0, sy], [0, 1, 0], [-sy, 0, cy]])
-                    @ ca.blockcat([[1, 0, 0], [0, cx, -sx], [0, sx, cx]]))
+            cx, sx, cy, sy, cz, sz = (
+                ca.cos(e[0]),
+                ca.sin(e[0]),
+                ca.cos(e[1]),
+                ca.sin(e[1]),
+                ca.cos(e[2]),
+                ca.sin(e[2]),
+            )
+            return (
+                ca.blockcat([[cz, -sz, 0], [sz, cz, 0], [0, 0, 1]])
+                @ ca.blockcat([[cy, 0, sy], [0, 1, 0], [-sy, 0, cy]])
+                @ ca.blockcat([[1, 0, 0], [0, cx, -sx], [0, sx, cx]])
+            )
 
         def rates(e: ca.SX, om: ca.SX) -> ca.SX:  # eta_dot = W(eta)^-1 omega
             cx, sx, cy, ty = ca.cos(e[0]), ca.sin(e[0]), ca.cos(e[1]), ca.tan(e[1])
@@ -98,8 +109,12 @@ class IpoptNmpc:
 
         def f(x: ca.SX, w: ca.SX) -> ca.SX:
             e, v, om = x[3:6], x[6:9], x[9:12]
-            return ca.vertcat(v, rates(e, om), ca.vertcat(0, 0, -g) + rot(e) @ w[0:3] / m,
-                              ca.solve(J, -ca.cross(om, J @ om) + w[3:6]))
+            return ca.vertcat(
+                v,
+                rates(e, om),
+                ca.vertcat(0, 0, -g) + rot(e) @ w[0:3] / m,
+                ca.solve(J, -ca.cross(om, J @ om) + w[3:6]),
+            )
 
         def rk4(x: ca.SX, w: ca.SX) -> ca.SX:
             k1 = f(x, w)
@@ -129,9 +144,15 @@ class IpoptNmpc:
             lbg += [-eps] * r + [-np.inf] * r
             ubg += [np.inf] * r + [eps] * r
         obj += cost(X[N], opts.terminal_weight)
-        self.nlp = ca.nlpsol("ocp", "ipopt", {"x": ca.vertcat(*X[1:], *U, *S), "p": x0, "f": obj, "g": ca.vertcat(*gs)},
-                             {"print_time": False, "ipopt": {"print_level": 0, "sb": "yes", "tol": tol,
-                                                             "warm_start_init_point": "yes"}})
+        self.nlp = ca.nlpsol(
+            "ocp",
+            "ipopt",
+            {"x": ca.vertcat(*X[1:], *U, *S), "p": x0, "f": obj, "g": ca.vertcat(*gs)},
+            {
+                "print_time": False,
+                "ipopt": {"print_level": 0, "sb": "yes", "tol": tol, "warm_start_init_point": "yes"},
+            },
+        )
         self.N, self.n, self.nx, self.nu = N, n, 12 * N, n * N
         self.lbx = [-np.inf] * self.nx + [0.0] * self.nu + [0.0] * (2 * r * N)
         self.ubx = [np.inf] * self.nx + list(np.tile(p.u_max, N)) + [np.inf] * (2 * r * N)
@@ -141,8 +162,9 @@ class IpoptNmpc:
 
     def reset(self, x: np.ndarray) -> None:
         """Initial guess as gtmr's initialize: x at every stage, the hover input, zero slacks."""
-        self.w = np.concatenate([np.tile(x, self.N), np.tile(self.u_hover, self.N),
-                                 np.zeros(len(self.lbx) - self.nx - self.nu)])
+        self.w = np.concatenate(
+            [np.tile(x, self.N), np.tile(self.u_hover, self.N), np.zeros(len(self.lbx) - self.nx - self.nu)]
+        )
         self.lam_x = self.lam_g = None
 
     def solve(self, x: np.ndarray) -> tuple[float, np.ndarray]:
@@ -158,12 +180,15 @@ class IpoptNmpc:
             raise SystemExit(f"IPOPT failed: {status}")
         self.w = np.asarray(sol["x"]).ravel()
         self.lam_x, self.lam_g = sol["lam_x"], sol["lam_g"]
-        return elapsed, self.w[self.nx:self.nx + self.nu].reshape(self.N, self.n)
+        return elapsed, self.w[self.nx : self.nx + self.nu].reshape(self.N, self.n)
 
     def shift(self) -> None:
         """Shifted warm start (the last stage repeated), as gtmr's shift."""
-        parts = (self.w[:self.nx].reshape(self.N, -1), self.w[self.nx:self.nx + self.nu].reshape(self.N, -1),
-                 self.w[self.nx + self.nu:].reshape(self.N, -1))
+        parts = (
+            self.w[: self.nx].reshape(self.N, -1),
+            self.w[self.nx : self.nx + self.nu].reshape(self.N, -1),
+            self.w[self.nx + self.nu :].reshape(self.N, -1),
+        )
         self.w = np.concatenate([np.vstack([q[1:], q[-1:]]).ravel() for q in parts])
 
 
@@ -174,8 +199,10 @@ def gtmr_loop(p: gtmr_core.Platform, duration: float, sqp_iterations: int) -> Lo
     so.attitude_reference = ETA_REF
     r = gtmr_core.simulate(p, so)
     if r.summary.failed or not r.summary.reached:
-        raise SystemExit(f"gtmr's closed loop ({sqp_iterations} SQP iterations) did not reach the reference: "
-                         f"{r.summary.message}")
+        raise SystemExit(
+            f"gtmr's closed loop ({sqp_iterations} SQP iterations) did not reach the reference: "
+            f"{r.summary.message}"
+        )
     return Loop(np.asarray(r.solve_time), np.asarray(r.states), np.asarray(r.inputs))
 
 
@@ -221,8 +248,10 @@ def check_same_ocp(p: gtmr_core.Platform, u_hover: np.ndarray, states: np.ndarra
 
 def stats(loops: list[Loop], part: slice = slice(None)) -> tuple[float, float]:
     """(median, p99) per-step solve time [s] over the steps in `part`, median over the closed loops."""
-    return (statistics.median(float(np.median(lp.times[part])) for lp in loops),
-            statistics.median(float(np.percentile(lp.times[part], 99)) for lp in loops))
+    return (
+        statistics.median(float(np.median(lp.times[part])) for lp in loops),
+        statistics.median(float(np.percentile(lp.times[part], 99)) for lp in loops),
+    )
 
 
 def main() -> int:
@@ -234,8 +263,10 @@ def main() -> int:
     args = ap.parse_args()
     p = platform()
 
-    print("NMPC: GTMR n = 6, alpha 33 deg, beta 2 deg, Model 1, N = 20, dt = 0.02 s, level hover -> phi = -15 deg, "
-          f"{args.duration:g} s closed loop; 1 thread each   [load {os.getloadavg()[0]:.2f}]")
+    print(
+        "NMPC: GTMR n = 6, alpha 33 deg, beta 2 deg, Model 1, N = 20, dt = 0.02 s, level hover -> phi = -15 deg, "
+        f"{args.duration:g} s closed loop; 1 thread each   [load {os.getloadavg()[0]:.2f}]"
+    )
     s0 = gtmr_core.NmpcSolver(p, nmpc_options())
     s0.set_reference([0.0, 0.0, 0.0], ETA_REF)
     ocp = IpoptNmpc(p, nmpc_options(), np.asarray(s0.hover_input()))
@@ -252,14 +283,21 @@ def main() -> int:
     picks = rti[0].states[np.linspace(0, steps - 1, 8).astype(int)]
     du0, du = check_same_ocp(p, ocp.u_hover, picks)
     ref = ipo[0]
-    att = {name: math.degrees(float(np.abs(lp[0].states[:, 3:6] - ref.states[:, 3:6]).max()))
-           for name, lp in (("rti", rti), ("sqp", sqp))}
-    pos = {name: float(np.abs(lp[0].states[:, 0:3] - ref.states[:, 0:3]).max()) for name, lp in (("rti", rti), ("sqp", sqp))}
+    att = {
+        name: math.degrees(float(np.abs(lp[0].states[:, 3:6] - ref.states[:, 3:6]).max()))
+        for name, lp in (("rti", rti), ("sqp", sqp))
+    }
+    pos = {
+        name: float(np.abs(lp[0].states[:, 0:3] - ref.states[:, 0:3]).max())
+        for name, lp in (("rti", rti), ("sqp", sqp))
+    }
     final_phi = math.degrees(float(ref.states[-1, 3]))
     problems = []
     if du > 1e-6 * U_MAX:
-        problems.append(f"gtmr's converged SQP and IPOPT solve differently: first inputs {du0:.2e} N apart, "
-                        f"predicted inputs {du:.2e} N")
+        problems.append(
+            f"gtmr's converged SQP and IPOPT solve differently: first inputs {du0:.2e} N apart, "
+            f"predicted inputs {du:.2e} N"
+        )
     if att["sqp"] > 0.01 or pos["sqp"] > 1e-4:
         problems.append(f"gtmr SQP and IPOPT fly apart: {att['sqp']:.3f} deg, {1e3 * pos['sqp']:.2f} mm")
     if att["rti"] > 0.1 or pos["rti"] > 5e-3:
@@ -269,17 +307,21 @@ def main() -> int:
     if problems:
         print("CHECK FAILED:", *problems, sep="\n  ")
         return 1
-    print(f"checked: at 8 states of the flight gtmr's SQP and IPOPT, run to convergence, give the same "
-          f"inputs (first input within {du0:.0e} N, the whole horizon within {du:.0e} N; u_max {U_MAX:.3f} N); "
-          f"over all {steps} steps the closed loops fly the same flight "
-          f"(gtmr SQP vs IPOPT: {att['sqp']:.4f} deg, {1e3 * pos['sqp']:.3f} mm; RTI vs IPOPT: "
-          f"{att['rti']:.3f} deg, {1e3 * pos['rti']:.2f} mm); every loop reaches phi = -15 deg")
+    print(
+        f"checked: at 8 states of the flight gtmr's SQP and IPOPT, run to convergence, give the same "
+        f"inputs (first input within {du0:.0e} N, the whole horizon within {du:.0e} N; u_max {U_MAX:.3f} N); "
+        f"over all {steps} steps the closed loops fly the same flight "
+        f"(gtmr SQP vs IPOPT: {att['sqp']:.4f} deg, {1e3 * pos['sqp']:.3f} mm; RTI vs IPOPT: "
+        f"{att['rti']:.3f} deg, {1e3 * pos['rti']:.2f} mm); every loop reaches phi = -15 deg"
+    )
 
     transient = slice(0, min(steps, round(1.0 / nmpc_options().dt)))
     rest = slice(transient.stop, None)
-    rows = [("gtmr RTI (1 SQP iteration)", rti, args.repeat),
-            (f"gtmr SQP ({args.sqp_iterations} iterations)", sqp, args.repeat),
-            ("CasADi + IPOPT (converged NLP)", ipo, args.ipopt_repeat)]
+    rows = [
+        ("gtmr RTI (1 SQP iteration)", rti, args.repeat),
+        (f"gtmr SQP ({args.sqp_iterations} iterations)", sqp, args.repeat),
+        ("CasADi + IPOPT (converged NLP)", ipo, args.ipopt_repeat),
+    ]
     print(f"\nper-step solve time, all {steps} steps (median over closed loops)")
     for name, loops, k in rows:
         med, p99 = stats(loops)

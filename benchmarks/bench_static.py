@@ -87,8 +87,9 @@ def z0_pycapacity(af: bl.Airframe) -> bl.Hull:
     """pycapacity's iterative convex hull method with the equality M u = 0, then Qhull."""
     from pycapacity.algorithms import iterative_convex_hull_method
 
-    verts = iterative_convex_hull_method(np.eye(3), af.F, np.zeros(af.n), af.u_max, 1e-9, G_eq=af.M,
-                                         h_eq=np.zeros(3))[0]
+    verts = iterative_convex_hull_method(
+        np.eye(3), af.F, np.zeros(af.n), af.u_max, 1e-9, G_eq=af.M, h_eq=np.zeros(3)
+    )[0]
     return bl.hull_of(np.asarray(verts).T)
 
 
@@ -102,8 +103,10 @@ def check_z0(configs: list, platforms: list, airframes: list, methods: dict) -> 
             if isinstance(h, float):  # volume only
                 h = bl.Hull(3, h, len(z.vertices), *(np.zeros((0, 3)), np.zeros(0)) * 3)
             if abs(h.volume - z.volume) > 1e-9 + 1e-8 * z.volume or h.vertices != len(z.vertices):
-                bad.append(f"n={af.n} alpha={a:g} beta={b:g} Z0 {name}: volume {h.volume:.12g} vs gtmr {z.volume:.12g}, "
-                           f"vertices {h.vertices} vs {len(z.vertices)}")
+                bad.append(
+                    f"n={af.n} alpha={a:g} beta={b:g} Z0 {name}: volume {h.volume:.12g} vs gtmr {z.volume:.12g}, "
+                    f"vertices {h.vertices} vs {len(z.vertices)}"
+                )
     return bad
 
 
@@ -124,9 +127,11 @@ def check_reports(configs: list, platforms: list, airframes: list) -> tuple[list
         ref = bl.report(af, failures=2, failure_details=True, tilt_psi=np.asarray(full.tilt_psi))
         x, y = bl.compare(gtmr_metrics(full), ref)
         # The sweep evaluation (metrics only) must give the same numbers as the full report.
-        x += [f"metrics-only analyze differs in {m}" for m, v in
-              gtmr_metrics(gtmr_core.analyze(p, metrics=list(gtmr_core.METRICS))).items()
-              if not (v == gtmr_metrics(full)[m] or (math.isnan(v) and math.isnan(gtmr_metrics(full)[m])))]
+        x += [
+            f"metrics-only analyze differs in {m}"
+            for m, v in gtmr_metrics(gtmr_core.analyze(p, metrics=list(gtmr_core.METRICS))).items()
+            if not (v == gtmr_metrics(full)[m] or (math.isnan(v) and math.isnan(gtmr_metrics(full)[m])))
+        ]
         x += bl.compare_failures(full.failures, ref)
         curve = np.asarray(full.tilt_delta)
         if len(curve) and not np.allclose(curve, ref["tilt_curve"], rtol=0, atol=1e-8, equal_nan=True):
@@ -139,33 +144,50 @@ def check_reports(configs: list, platforms: list, airframes: list) -> tuple[list
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--rotors", type=int, nargs="+", default=[6, 8], help="rotor counts (default 6 8)")
-    ap.add_argument("--configs", type=int, default=len(CONFIGS), help=f"configurations per rotor count (<= {len(CONFIGS)})")
-    ap.add_argument("--repeat", type=int, default=5, help="timed calls per configuration, median kept (baseline: "
-                                                          "at most this, at least 3 for Z0 and 2 for reports)")
+    ap.add_argument(
+        "--configs",
+        type=int,
+        default=len(CONFIGS),
+        help=f"configurations per rotor count (<= {len(CONFIGS)})",
+    )
+    ap.add_argument(
+        "--repeat",
+        type=int,
+        default=5,
+        help="timed calls per configuration, median kept (baseline: "
+        "at most this, at least 3 for Z0 and 2 for reports)",
+    )
     args = ap.parse_args()
-    configs = CONFIGS[:max(1, min(args.configs, len(CONFIGS)))]
+    configs = CONFIGS[: max(1, min(args.configs, len(CONFIGS)))]
     try:
         import pycapacity  # noqa: F401
+
         has_pycapacity = True
     except ImportError:
         has_pycapacity = False
     z0_methods = {"pycddlib": z0_pycddlib, "numpy": z0_numpy} if bl.cdd else {"numpy": z0_numpy}
     floor = {"pycddlib, volume only": z0_pycddlib_volume} if bl.cdd else {}
     if bl.cdd is None:
-        print("pycddlib is not installed: its columns are left out (CFLAGS=-I/usr/include/cdd pip install "
-              "pycddlib==3.0.2 after apt-get install libcdd-dev libgmp-dev)")
+        print(
+            "pycddlib is not installed: its columns are left out (CFLAGS=-I/usr/include/cdd pip install "
+            "pycddlib==3.0.2 after apt-get install libcdd-dev libgmp-dev)"
+        )
     if not has_pycapacity:
         print("pycapacity is not installed: its column is left out")
     if has_pycapacity:
         z0_methods["pycapacity"] = z0_pycapacity
     names = list(gtmr_core.METRICS)
 
-    print(f"gtmr static analysis vs full-strength baselines: 1 thread each, {len(configs)} (alpha, beta) "
-          f"configurations per n, kappa = {KAPPA}, median over configurations of the median of --repeat "
-          f"{args.repeat} calls   [load {os.getloadavg()[0]:.2f}]")
+    print(
+        f"gtmr static analysis vs full-strength baselines: 1 thread each, {len(configs)} (alpha, beta) "
+        f"configurations per n, kappa = {KAPPA}, median over configurations of the median of --repeat "
+        f"{args.repeat} calls   [load {os.getloadavg()[0]:.2f}]"
+    )
     rows, notes = [], []
     for n in args.rotors:
-        platforms = [gtmr_core.make_gtmr(n, math.radians(a), math.radians(b), kappa=KAPPA) for a, b in configs]
+        platforms = [
+            gtmr_core.make_gtmr(n, math.radians(a), math.radians(b), kappa=KAPPA) for a, b in configs
+        ]
         airframes = [bl.gtmr_airframe(n, math.radians(a), math.radians(b), kappa=KAPPA) for a, b in configs]
         for p, af in zip(platforms, airframes):  # the baseline builds its own matrices: the same ones
             assert np.allclose(gtmr_core.force_matrix(p), af.F, atol=1e-14)
@@ -178,42 +200,66 @@ def main() -> int:
         if bad:
             print(f"n = {n}: gtmr and the baseline DISAGREE ({len(bad)}):", *bad[:40], sep="\n  ")
             return 1
-        print(f"n = {n}: outputs checked on {len(configs)} configurations: Z0 (volume, vertex count) against "
-              f"{', '.join(z0_methods)}; 24 metrics, 360-point tilt curve and {n * (n + 1) // 2} "
-              "failure cases against baseline.py - all agree"
-              + (f"; borderline (either answer right): {'; '.join(near)}" if near else ""))
+        print(
+            f"n = {n}: outputs checked on {len(configs)} configurations: Z0 (volume, vertex count) against "
+            f"{', '.join(z0_methods)}; 24 metrics, 360-point tilt curve and {n * (n + 1) // 2} "
+            "failure cases against baseline.py - all agree"
+            + (f"; borderline (either answer right): {'; '.join(near)}" if near else "")
+        )
 
         reps = args.repeat
-        t_z0 = statistics.median(median_time(lambda p=p: gtmr_core.zero_moment_polytope(p), reps * 40)
-                                 for p in platforms)
+        t_z0 = statistics.median(
+            median_time(lambda p=p: gtmr_core.zero_moment_polytope(p), reps * 40) for p in platforms
+        )
         row = {"n": n, "what": "Z0 (vertices, H-rep, volume)", "gtmr": t_z0}
         for name, fn in z0_methods.items():
-            row[name] = statistics.median(median_time(lambda af=af, fn=fn: fn(af), max(3, reps))
-                                          for af in airframes)
+            row[name] = statistics.median(
+                median_time(lambda af=af, fn=fn: fn(af), max(3, reps)) for af in airframes
+            )
         rows.append(row)
         if floor:
-            vol = statistics.median(median_time(lambda af=af: z0_pycddlib_volume(af), max(3, reps)) for af in airframes)
-            rows.append({"n": n, "what": "  Z0 volume alone (the floor)", "gtmr": t_z0, "pycddlib + Qhull": vol})
-        t_m = statistics.median(median_time(lambda p=p: gtmr_core.analyze(p, metrics=names), reps * 4)
-                                for p in platforms)
-        b_m = statistics.median(median_time(lambda af=af: bl.report(af, failures=2), max(2, reps // 2))
-                                for af in airframes)
+            vol = statistics.median(
+                median_time(lambda af=af: z0_pycddlib_volume(af), max(3, reps)) for af in airframes
+            )
+            rows.append(
+                {"n": n, "what": "  Z0 volume alone (the floor)", "gtmr": t_z0, "pycddlib + Qhull": vol}
+            )
+        t_m = statistics.median(
+            median_time(lambda p=p: gtmr_core.analyze(p, metrics=names), reps * 4) for p in platforms
+        )
+        b_m = statistics.median(
+            median_time(lambda af=af: bl.report(af, failures=2), max(2, reps // 2)) for af in airframes
+        )
         rows.append({"n": n, "what": "24 metrics (a sweep point)", "gtmr": t_m, "baseline.py": b_m})
         timer = bl.Timer()
         for af in airframes:
             bl.report(af, failures=2, timer=timer)
         share = sorted(timer.seconds.items(), key=lambda kv: -kv[1])
         total = sum(timer.seconds.values())
-        notes.append(f"n = {n}: baseline.py's 24 metrics spend " + ", ".join(
-            f"{100 * v / total:.0f}% on {k}" for k, v in share[:4]) + " (the honest cost of full strength)")
-        psi = np.asarray(gtmr_core.analyze(platforms[0], failures=0, tilt_samples=360, metrics=["tilt_max"]).tilt_psi)
-        t_f = statistics.median(median_time(lambda p=p: gtmr_core.analyze(p, failures=2, tilt_samples=360,
-                                                                          certify=False), reps * 4)
-                                for p in platforms)
-        b_f = statistics.median(median_time(lambda af=af, psi=psi: bl.report(af, failures=2, failure_details=True,
-                                                                    tilt_psi=psi), max(2, reps // 2))
-                                for af in airframes)
-        rows.append({"n": n, "what": "full report (+ tilt curve, failure cases)", "gtmr": t_f, "baseline.py": b_f})
+        notes.append(
+            f"n = {n}: baseline.py's 24 metrics spend "
+            + ", ".join(f"{100 * v / total:.0f}% on {k}" for k, v in share[:4])
+            + " (the honest cost of full strength)"
+        )
+        psi = np.asarray(
+            gtmr_core.analyze(platforms[0], failures=0, tilt_samples=360, metrics=["tilt_max"]).tilt_psi
+        )
+        t_f = statistics.median(
+            median_time(
+                lambda p=p: gtmr_core.analyze(p, failures=2, tilt_samples=360, certify=False), reps * 4
+            )
+            for p in platforms
+        )
+        b_f = statistics.median(
+            median_time(
+                lambda af=af, psi=psi: bl.report(af, failures=2, failure_details=True, tilt_psi=psi),
+                max(2, reps // 2),
+            )
+            for af in airframes
+        )
+        rows.append(
+            {"n": n, "what": "full report (+ tilt curve, failure cases)", "gtmr": t_f, "baseline.py": b_f}
+        )
 
     print(f"\n{'n':>2}  {'quantity':<42} {'gtmr':>10}  baseline: time, ratio baseline / gtmr (same outputs)")
     for r in rows:

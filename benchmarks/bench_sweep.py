@@ -64,12 +64,16 @@ def baseline_point(point: tuple[float, float], timer: bl.Timer | None = None) ->
     """The baseline's metrics at one grid point (alpha, beta) [deg], plus what the check needs."""
     af = bl.gtmr_airframe(6, math.radians(point[0]), math.radians(point[1]))
     r = bl.report(af, failures=2, timer=timer)
-    return {**{m: r[m] for m in NAMES}, "level_scale": r["level_scale"],
-            "failures": {s: {"hover_margin": c["hover_margin"]} for s, c in r["failures"].items()}}
+    return {
+        **{m: r[m] for m in NAMES},
+        "level_scale": r["level_scale"],
+        "failures": {s: {"hover_margin": c["hover_margin"]} for s, c in r["failures"].items()},
+    }
 
 
-def timed_baseline(points: list, processes: int, pool: multiprocessing.pool.Pool,
-                   timer: bl.Timer) -> tuple[float, list]:
+def timed_baseline(
+    points: list, processes: int, pool: multiprocessing.pool.Pool, timer: bl.Timer
+) -> tuple[float, list]:
     """(wall time [s], results) of the baseline over the points, in this process (timer: where
     the time goes) or on the pool's worker processes."""
     t0 = time.perf_counter()
@@ -93,8 +97,10 @@ def bench_engine(repeat: int) -> tuple[dict, np.ndarray]:
             runs[threads].append(time.perf_counter() - t0)
     times = {t: statistics.median(r) for t, r in runs.items()}
     for threads in (1, 2):
-        print(f"gtmr sweep engine, 181 x 181, {len(plan.metrics)} metrics, {threads} C++ thread{'s' * (threads > 1)}: "
-              f"{times[threads]:.2f} s median of {repeat} ({plan.size / times[threads]:.0f} points/s)   {load()}")
+        print(
+            f"gtmr sweep engine, 181 x 181, {len(plan.metrics)} metrics, {threads} C++ thread{'s' * (threads > 1)}: "
+            f"{times[threads]:.2f} s median of {repeat} ({plan.size / times[threads]:.0f} points/s)   {load()}"
+        )
     if not np.array_equal(values[1], values[2], equal_nan=True):
         raise SystemExit("the sweep with 1 and 2 threads gives different numbers")
     return times, values[2]
@@ -111,18 +117,25 @@ def bench_default(tmp: Path, repeat: int) -> None:
         run = plan.run()
         write_dataset(tmp / "default.nc", plan.dataset(run.values))
         runs.append(time.perf_counter() - t0)
-    print(f"default sweep in-process (all cores), NetCDF written: {statistics.median(runs):.2f} s median of {repeat}")
+    print(
+        f"default sweep in-process (all cores), NetCDF written: {statistics.median(runs):.2f} s median of {repeat}"
+    )
 
 
 def bench_cli(tmp: Path) -> None:
     """The whole command in a subprocess, without and with the heat maps (absolute wall times)."""
     for extra, what in ((["--no-plots"], "NetCDF only"), ([], "NetCDF and heat maps")):
         t0 = time.perf_counter()
-        subprocess.run([sys.executable, "-m", "gtmr_cli", "sweep", "--rotors", "6", "-q", *extra], cwd=tmp, check=True)
+        subprocess.run(
+            [sys.executable, "-m", "gtmr_cli", "sweep", "--rotors", "6", "-q", *extra], cwd=tmp, check=True
+        )
         wall = time.perf_counter() - t0
         maps = len(list((tmp / "gtmr_sweep_n6_plots").glob("*.png")))
-        print(f"`gtmr sweep --rotors 6 {' '.join(extra)}` as a command ({what}"
-              + (f", {maps} maps" if not extra else "") + f", start-up and imports included): {wall:.2f} s   {load()}")
+        print(
+            f"`gtmr sweep --rotors 6 {' '.join(extra)}` as a command ({what}"
+            + (f", {maps} maps" if not extra else "")
+            + f", start-up and imports included): {wall:.2f} s   {load()}"
+        )
 
 
 def bench_baseline(sample: int, repeat: int, engine: dict, values: np.ndarray) -> None:
@@ -153,8 +166,10 @@ def bench_baseline(sample: int, repeat: int, engine: dict, values: np.ndarray) -
     if bad:
         print(f"gtmr and the baseline DISAGREE at {len(bad)} values:", *bad[:40], sep="\n  ")
         raise SystemExit(1)
-    print(f"outputs checked: all 24 metrics at the {sample} sample points agree with the sweep"
-          + (f" (borderline, either answer right: {'; '.join(near)})" if near else ""))
+    print(
+        f"outputs checked: all 24 metrics at the {sample} sample points agree with the sweep"
+        + (f" (borderline, either answer right: {'; '.join(near)})" if near else "")
+    )
 
     # gtmr on the same points, one thread (analyze = the sweep's per-point evaluation).
     platforms = [gtmr_core.make_gtmr(6, math.radians(a), math.radians(b)) for a, b in points]
@@ -167,23 +182,32 @@ def bench_baseline(sample: int, repeat: int, engine: dict, values: np.ndarray) -
     g_point = statistics.median(gruns) / sample
 
     size = len(DEG) ** 2
-    print(f"baseline (benchmarks/baseline.py, full strength) on {sample} random grid points, median of {repeat}:")
+    print(
+        f"baseline (benchmarks/baseline.py, full strength) on {sample} random grid points, median of {repeat}:"
+    )
     for procs in (1, 2):
         per = statistics.median(walls[procs]) / sample
-        print(f"  {procs} process{'es' * (procs > 1)}: {1e3 * per:.2f} ms per point, extrapolated to 181 x 181: "
-              f"{per * size:.0f} s ({per * size / 60:.1f} min)")
+        print(
+            f"  {procs} process{'es' * (procs > 1)}: {1e3 * per:.2f} ms per point, extrapolated to 181 x 181: "
+            f"{per * size:.0f} s ({per * size / 60:.1f} min)"
+        )
     print(f"gtmr on the same points, 1 thread (analyze per point): {1e6 * g_point:.0f} us per point")
     print("Ratios baseline / gtmr (same metrics, same definitions, outputs checked):")
     for t in (1, 2):
         per = statistics.median(walls[t]) / sample
-        print(f"  default 181 x 181 sweep, {t} thread{'s' * (t > 1)} vs {t} process{'es' * (t > 1)}: "
-              f"{per * size / engine[t]:.0f}x   (gtmr {engine[t]:.2f} s, baseline {per * size:.0f} s extrapolated)")
+        print(
+            f"  default 181 x 181 sweep, {t} thread{'s' * (t > 1)} vs {t} process{'es' * (t > 1)}: "
+            f"{per * size / engine[t]:.0f}x   (gtmr {engine[t]:.2f} s, baseline {per * size:.0f} s extrapolated)"
+        )
     per1 = statistics.median(walls[1]) / sample
     print(f"  same {sample} points, 1 thread vs 1 process: {per1 / g_point:.0f}x")
     total = sum(timer.seconds.values())
     share = sorted(timer.seconds.items(), key=lambda kv: -kv[1])
-    print("  the baseline's time goes to " + ", ".join(f"{k} {100 * v / total:.0f}%" for k, v in share[:4])
-          + " (the honest cost of computing them at full strength)")
+    print(
+        "  the baseline's time goes to "
+        + ", ".join(f"{k} {100 * v / total:.0f}%" for k, v in share[:4])
+        + " (the honest cost of computing them at full strength)"
+    )
 
 
 def bench_dask(step: float, repeat: int) -> None:
@@ -196,26 +220,36 @@ def bench_dask(step: float, repeat: int) -> None:
     plan = study.plan(6, np.radians(deg), np.radians(deg))
     times = {}
     for workers in (1, 2):
-        with LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None,
-                          silence_logs=logging.ERROR) as cluster:
+        with LocalCluster(
+            n_workers=workers,
+            threads_per_worker=1,
+            processes=True,
+            dashboard_address=None,
+            silence_logs=logging.ERROR,
+        ) as cluster:
             runs = []
             for _ in range(repeat):
                 t0 = time.perf_counter()
                 run = plan.run(scheduler=cluster.scheduler_address, threads=1)
                 runs.append(time.perf_counter() - t0)
             times[workers] = statistics.median(runs)
-            print(f"Dask, {workers} worker{'s' * (workers > 1)}, {len(deg)} x {len(deg)} ({run.chunks} chunks): "
-                  f"{times[workers]:.1f} s median of {repeat}   {load()}")
+            print(
+                f"Dask, {workers} worker{'s' * (workers > 1)}, {len(deg)} x {len(deg)} ({run.chunks} chunks): "
+                f"{times[workers]:.1f} s median of {repeat}   {load()}"
+            )
     print(f"  scaling 2 vs 1 workers: {times[1] / times[2]:.2f}x")
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--quick", action="store_true",
-                    help="sample 30, repeat 1, Dask on the 1-deg grid once, no CLI runs")
+    ap.add_argument(
+        "--quick", action="store_true", help="sample 30, repeat 1, Dask on the 1-deg grid once, no CLI runs"
+    )
     ap.add_argument("--sample", type=int, default=100, help="baseline sample points (default 100)")
     ap.add_argument("--repeat", type=int, default=3, help="runs per timing, median kept (default 3)")
-    ap.add_argument("--dask-repeat", type=int, default=3, help="runs per Dask timing, median kept (default 3)")
+    ap.add_argument(
+        "--dask-repeat", type=int, default=3, help="runs per Dask timing, median kept (default 3)"
+    )
     ap.add_argument("--no-dask", action="store_true", help="skip the Dask scaling")
     ap.add_argument("--no-cli", action="store_true", help="skip the command-line and NetCDF timings")
     args = ap.parse_args()

@@ -38,9 +38,20 @@ def main() -> int:
     for i in range(args.count):
         n = int(rng.integers(1, 9)) if rng.random() < 0.8 else int(rng.integers(9, args.max_rotors + 1))
         kind = str(rng.choice(KINDS))
-        spec = (kind, n, int(rng.integers(2**32)), float(rng.choice(SCALES)), float(rng.choice(SCALES)),
-                bool(rng.integers(2)), float(rng.choice([1.01, 1.5, 2.0, 4.0, 20.0])))
-        failed = sorted(rng.choice(n, size=int(rng.integers(0, min(2, n - 1) + 1)), replace=False).tolist()) if n > 1 else []
+        spec = (
+            kind,
+            n,
+            int(rng.integers(2**32)),
+            float(rng.choice(SCALES)),
+            float(rng.choice(SCALES)),
+            bool(rng.integers(2)),
+            float(rng.choice([1.01, 1.5, 2.0, 4.0, 20.0])),
+        )
+        failed = (
+            sorted(rng.choice(n, size=int(rng.integers(0, min(2, n - 1) + 1)), replace=False).tolist())
+            if n > 1
+            else []
+        )
         kinds[kind] = kinds.get(kind, 0) + 1
         try:
             p = build(*spec)
@@ -50,11 +61,15 @@ def main() -> int:
         except Exception as e:  # noqa: BLE001 - report and go on: the run counts every failure
             failures += 1
             where = traceback.extract_tb(e.__traceback__)[-1]
-            print(f"FAIL build{spec} failed={failed}: {type(e).__name__} at line {where.lineno}: {where.line} {e}")
+            print(
+                f"FAIL build{spec} failed={failed}: {type(e).__name__} at line {where.lineno}: {where.line} {e}"
+            )
         if (i + 1) % 10_000 == 0:
             print(f"{i + 1} platforms, {failures} failures, {time.perf_counter() - t0:.0f} s", flush=True)
     dt = time.perf_counter() - t0
-    print(f"checked {args.count} platforms (seed {args.seed}, kinds {kinds}) in {dt:.0f} s: {failures} failures")
+    print(
+        f"checked {args.count} platforms (seed {args.seed}, kinds {kinds}) in {dt:.0f} s: {failures} failures"
+    )
     return 1 if failures else 0
 
 

@@ -1,6 +1,6 @@
 """Static analysis from Python: the reference hexarotor of MODEL.md section 9.
 
-    python examples/analyze_hexa.py
+python examples/analyze_hexa.py
 """
 
 import gtmr_core

@@ -10,23 +10,48 @@ import gtmr_core
 from gtmr_core import figures as thesis
 
 from gtmr_cli.errors import naming
-from gtmr_cli.options import CheckedFloat, core_range, output_directory
+from gtmr_cli.options import CheckedFloat, core_range
+from gtmr_cli.outputs import output_directory
 from gtmr_cli.progress import LabelledBars
 
 
-@click.command(epilog="""\b
+@click.command(
+    epilog="""\b
 Examples:
   gtmr figures --out thesis_figures/
   gtmr figures --out figs/ --format svg --step 0.5
-""")
-@click.option("--out", "out_dir", type=click.Path(file_okay=False), default="gtmr_figures", show_default=True,
-              help="Directory for the figures and index.html (created if missing).")
-@click.option("--step", type=CheckedFloat(0.05, 30.0), default=1.0, show_default=True,
-              help="Grid step of the heat maps [deg].")
-@click.option("--format", "fmt", type=click.Choice(["png", "svg", "pdf"]), default="png", show_default=True,
-              help="Figure file format.")
+"""
+)
+@click.option(
+    "--out",
+    "out_dir",
+    type=click.Path(file_okay=False),
+    default="gtmr_figures",
+    show_default=True,
+    help="Directory for the figures and index.html (created if missing).",
+)
+@click.option(
+    "--step",
+    type=CheckedFloat(0.05, 30.0),
+    default=1.0,
+    show_default=True,
+    help="Grid step of the heat maps [deg].",
+)
+@click.option(
+    "--format",
+    "fmt",
+    type=click.Choice(["png", "svg", "pdf"]),
+    default="png",
+    show_default=True,
+    help="Figure file format.",
+)
 @click.option("--only", multiple=True, metavar="NAME", help="Only this figure (file stem; repeatable).")
-@click.option("--threads", type=core_range(gtmr_core.sweep_option_limits()["threads"]), default=0, help="C++ threads (0: all cores).")
+@click.option(
+    "--threads",
+    type=core_range(gtmr_core.sweep_option_limits()["threads"]),
+    default=0,
+    help="C++ threads (0: all cores).",
+)
 @click.option("--quiet", "-q", is_flag=True, help="No progress bars and no summary.")
 def figures(out_dir, step, fmt, only, threads, quiet):
     """Regenerate every figure of thesis chapter 3 (heat maps and 3-D polytopes)

@@ -5,10 +5,8 @@ checks of output paths (done before any work)."""
 from __future__ import annotations
 
 import math
-import os
 import re
 from collections.abc import Sequence
-from pathlib import Path
 from typing import Any, Callable
 
 import click
@@ -26,8 +24,14 @@ class CheckedFloat(click.ParamType):
 
     name = "float"
 
-    def __init__(self, lo: float | None = None, hi: float | None = None,
-                 lo_open: bool = False, hi_open: bool = False, what: str = "a finite number"):
+    def __init__(
+        self,
+        lo: float | None = None,
+        hi: float | None = None,
+        lo_open: bool = False,
+        hi_open: bool = False,
+        what: str = "a finite number",
+    ):
         self.lo, self.hi, self.lo_open, self.hi_open, self.what = lo, hi, lo_open, hi_open, what
 
     def describe(self) -> str:
@@ -61,9 +65,25 @@ def core_range(limit: gtmr_core.OptionLimit) -> click.ParamType:
     lo = None if math.isinf(limit.min) else limit.min
     hi = None if math.isinf(limit.max) else limit.max
     if limit.integer:
-        return click.IntRange(None if lo is None else int(lo), None if hi is None else int(hi),
-                              min_open=limit.min_open, max_open=limit.max_open)
+        return click.IntRange(
+            None if lo is None else int(lo),
+            None if hi is None else int(hi),
+            min_open=limit.min_open,
+            max_open=limit.max_open,
+        )
     return CheckedFloat(lo, hi, lo_open=limit.min_open, hi_open=limit.max_open)
+
+
+def with_options(rows: Sequence[tuple[tuple[str, ...], dict]]) -> Callable:
+    """A decorator adding click options from a table of (flags, keyword arguments) rows, in
+    the order of the table (as stacked @click.option decorators would)."""
+
+    def apply(func: Callable) -> Callable:
+        for flags, kw in reversed(rows):
+            func = click.option(*flags, **kw)(func)
+        return func
+
+    return apply
 
 
 ANGLE = CheckedFloat(-180.0, 180.0)
@@ -75,23 +95,49 @@ FINITE = CheckedFloat()
 def platform_options(func: Callable) -> Callable:
     """The options that describe a platform: a GTMR by parameters or a file."""
     opts = [
-        click.option("--platform", "platform_file", type=click.Path(dir_okay=False),
-                     help="Platform file: gtmr TOML or PX4 multirotor geometry TOML."),
-        click.option("--rotors", "-n", type=click.IntRange(1, 64), default=None,
-                     help="GTMR rotor count n (1..64)."),
-        click.option("--alpha", type=ANGLE, default=0.0, show_default=True,
-                     help="Sideways tilt alpha [deg], alternating sign."),
-        click.option("--beta", type=ANGLE, default=0.0, show_default=True,
-                     help="Inward/outward tilt beta [deg]."),
+        click.option(
+            "--platform",
+            "platform_file",
+            type=click.Path(dir_okay=False),
+            help="Platform file: gtmr TOML or PX4 multirotor geometry TOML.",
+        ),
+        click.option(
+            "--rotors", "-n", type=click.IntRange(1, 64), default=None, help="GTMR rotor count n (1..64)."
+        ),
+        click.option(
+            "--alpha",
+            type=ANGLE,
+            default=0.0,
+            show_default=True,
+            help="Sideways tilt alpha [deg], alternating sign.",
+        ),
+        click.option(
+            "--beta", type=ANGLE, default=0.0, show_default=True, help="Inward/outward tilt beta [deg]."
+        ),
         click.option("--arm", type=NONNEGATIVE, default=1.0, show_default=True, help="Arm length l [m]."),
-        click.option("--cf", type=POSITIVE, default=1.0, show_default=True,
-                     help="Thrust coefficient c_f [N per unit input]."),
-        click.option("--kappa", type=NONNEGATIVE, default=0.0, show_default=True,
-                     help="Drag coefficient kappa [N m per unit input] (kappa/c_f is the drag-to-thrust ratio [m])."),
-        click.option("--umax", type=POSITIVE, default=1.0, show_default=True,
-                     help="Input bound u_max [unit input]."),
-        click.option("--twr", type=POSITIVE, default=None,
-                     help="Thrust-to-weight ratio: f_h = n c_f u_max / twr [default: 2]."),
+        click.option(
+            "--cf",
+            type=POSITIVE,
+            default=1.0,
+            show_default=True,
+            help="Thrust coefficient c_f [N per unit input].",
+        ),
+        click.option(
+            "--kappa",
+            type=NONNEGATIVE,
+            default=0.0,
+            show_default=True,
+            help="Drag coefficient kappa [N m per unit input] (kappa/c_f is the drag-to-thrust ratio [m]).",
+        ),
+        click.option(
+            "--umax", type=POSITIVE, default=1.0, show_default=True, help="Input bound u_max [unit input]."
+        ),
+        click.option(
+            "--twr",
+            type=POSITIVE,
+            default=None,
+            help="Thrust-to-weight ratio: f_h = n c_f u_max / twr [default: 2].",
+        ),
         click.option("--mass", type=POSITIVE, default=None, help="Mass [kg]: f_h = m g (instead of --twr)."),
     ]
     for opt in reversed(opts):
@@ -99,9 +145,18 @@ def platform_options(func: Callable) -> Callable:
     return func
 
 
-def platform_from_options(platform_file: str | None, rotors: int | None, alpha: float, beta: float,
-                          arm: float, cf: float, kappa: float, umax: float, twr: float | None,
-                          mass: float | None) -> gtmr_core.Platform:
+def platform_from_options(
+    platform_file: str | None,
+    rotors: int | None,
+    alpha: float,
+    beta: float,
+    arm: float,
+    cf: float,
+    kappa: float,
+    umax: float,
+    twr: float | None,
+    mass: float | None,
+) -> gtmr_core.Platform:
     """The platform the shared options describe (angles in degrees): a file or a GTMR."""
     if twr is not None and mass is not None:
         raise UserError("--twr and --mass are mutually exclusive; give one of them")
@@ -114,14 +169,30 @@ def platform_from_options(platform_file: str | None, rotors: int | None, alpha: 
         raise UserError("missing --rotors N (or --platform FILE)")
     given = {"mass": mass} if mass is not None else {"thrust_to_weight": twr} if twr is not None else {}
     try:
-        return gtmr_core.make_gtmr(rotors, math.radians(alpha), math.radians(beta), arm_length=arm, c_f=cf,
-                                   kappa=kappa, u_max=umax, **given)
+        return gtmr_core.make_gtmr(
+            rotors,
+            math.radians(alpha),
+            math.radians(beta),
+            arm_length=arm,
+            c_f=cf,
+            kappa=kappa,
+            u_max=umax,
+            **given,
+        )
     except ValueError as e:
         raise UserError(str(e)) from None
 
 
-def parse_values(text: str, option: str, *, lo: float | None = None, hi: float | None = None,
-                 lo_open: bool = False, integer: bool = False, unit: str = "") -> np.ndarray:
+def parse_values(
+    text: str,
+    option: str,
+    *,
+    lo: float | None = None,
+    hi: float | None = None,
+    lo_open: bool = False,
+    integer: bool = False,
+    unit: str = "",
+) -> np.ndarray:
     """Values of an option: ``X``, ``START:STOP:STEP`` (STOP included when on the grid) or ``X,Y,...``.
 
     Raises UserError naming the option and the accepted form or range.
@@ -156,7 +227,9 @@ def parse_values(text: str, option: str, *, lo: float | None = None, hi: float |
         rng.append(f"<= {hi:g}")
     for v in [*ends, *values]:
         if (lo is not None and (v < lo or (lo_open and v == lo))) or (hi is not None and v > hi):
-            raise UserError(f"{option} {text}: {v:g}{unit} is out of range; expected values {' and '.join(rng)}")
+            raise UserError(
+                f"{option} {text}: {v:g}{unit} is out of range; expected values {' and '.join(rng)}"
+            )
     for v in values:
         if integer and v != math.floor(v):
             raise UserError(f"{option} {text}: {v:g} is not an integer")
@@ -186,8 +259,10 @@ def parse_failed(specs: Sequence[str], n_min: int) -> Any:
                 raise UserError(f"--failed {spec}: every rotor off; expected at least one working rotor")
             item = sorted(i - 1 for i in idx)
         else:
-            raise UserError(f"--failed {spec!r}: expected none, a rotor list like 1 or 1,4 (numbered from 1), "
-                            "any1 or any2")
+            raise UserError(
+                f"--failed {spec!r}: expected none, a rotor list like 1 or 1,4 (numbered from 1), "
+                "any1 or any2"
+            )
         if item not in items:
             items.append(item)
     if not items:
@@ -201,35 +276,3 @@ def range_values(text: str | None, option: str, **limits: Any) -> Any:
         return None
     v = parse_values(text, option, **limits)
     return v[0].item() if len(v) == 1 else v.tolist()
-
-
-def output_file(path: str, option: str) -> Path:
-    """An output file path, checked before any work (its directory exists and is writable)."""
-    with naming(option):
-        return io.check_output(path)
-
-
-def output_directory(path: str, option: str) -> Path:
-    """A directory a command writes into, checked before any work: it may be missing (the run
-    creates it), but its parent must exist and be writable, and it must not be a file."""
-    with naming(option):
-        d = io.check_output(path, directory_ok=True)
-    if d.exists() and not d.is_dir():
-        raise UserError(f"{option} {d}: exists and is not a directory")
-    if d.is_dir() and not os.access(d, os.W_OK):
-        raise UserError(f"{option} {d}: directory is not writable")
-    return d
-
-
-def dataset_output(path: str, option: str = "--out") -> Path:
-    """A table or dataset file (.nc, .csv, .zarr), checked before any work."""
-    with naming(option):
-        return io.check_dataset_output(path)
-
-
-def figure_output(path: str, option: str) -> Path:
-    """A figure file (.png, .svg, .pdf, .jpg), checked before any work."""
-    from gtmr_core import plot
-
-    with naming(option):
-        return plot.check_figure_output(path)

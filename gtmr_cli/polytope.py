@@ -6,20 +6,30 @@ from __future__ import annotations
 
 import click
 
-from gtmr_cli.options import figure_output, platform_from_options, platform_options
+from gtmr_cli.options import platform_from_options, platform_options
+from gtmr_cli.outputs import figure_output
 
 
-@click.command(epilog="""\b
+@click.command(
+    epilog="""\b
 Examples:
   gtmr polytope --rotors 6 --alpha 35 --beta 10 --out fig.png
   gtmr polytope --rotors 6 --alpha 35 --beta 10 --out fig.svg --tilt-out polar.png
   gtmr polytope --platform examples/hexa_tilted.toml --out hexa.pdf
-""")
+"""
+)
 @platform_options
-@click.option("--out", type=str, default="polytope.png", show_default=True,
-              help="3-D figure (PNG, SVG, PDF or JPEG): zonotope with Z0, Z0 with the hover plane, Z0 with the "
-                   "sphere cap.")
-@click.option("--tilt-out", type=str, default=None, help="Polar plot of the tilt curve (PNG, SVG, PDF or JPEG).")
+@click.option(
+    "--out",
+    type=str,
+    default="polytope.png",
+    show_default=True,
+    help="3-D figure (PNG, SVG, PDF or JPEG): zonotope with Z0, Z0 with the hover plane, Z0 with the "
+    "sphere cap.",
+)
+@click.option(
+    "--tilt-out", type=str, default=None, help="Polar plot of the tilt curve (PNG, SVG, PDF or JPEG)."
+)
 def polytope(platform_file, rotors, alpha, beta, arm, cf, kappa, umax, twr, mass, out, tilt_out):
     """Draw the force zonotope and the zero-moment polytope Z0 in 3-D with the
     hover plane and the hover sphere cap; optionally the tilt curve."""
@@ -28,7 +38,9 @@ def polytope(platform_file, rotors, alpha, beta, arm, cf, kappa, umax, twr, mass
     platform = platform_from_options(platform_file, rotors, alpha, beta, arm, cf, kappa, umax, twr, mass)
     from gtmr_core import plot
 
-    title = f"{platform.n} rotors" + (f", alpha = {alpha:g} deg, beta = {beta:g} deg" if platform_file is None else "")
+    title = f"{platform.n} rotors" + (
+        f", alpha = {alpha:g} deg, beta = {beta:g} deg" if platform_file is None else ""
+    )
     plot.save(plot.polytope_panels(platform, title=title), out_path)
     click.echo(f"wrote {out_path}")
     if tilt_path:

@@ -15,8 +15,9 @@ class ProgressBar:
         self.total, self.pos, self.quiet = total, 0, quiet
         self._bar = None
         if not quiet:
-            self._bar = click.progressbar(length=total, label=label, file=sys.stderr, show_pos=True,
-                                          show_eta=show_eta, width=32)
+            self._bar = click.progressbar(
+                length=total, label=label, file=sys.stderr, show_pos=True, show_eta=show_eta, width=32
+            )
             self._bar.__enter__()
 
     def update_to(self, done: int, total: int | None = None) -> None:

@@ -7,11 +7,23 @@ import math
 from collections.abc import Iterable
 from typing import Any
 
+import gtmr_core
 import numpy as np
 from gtmr_core.units import metric_unit as cli_unit
 from gtmr_core.units import metric_value as to_cli
 
-__all__ = ["cli_unit", "dumps", "fmt", "fmt_vec", "jsonable", "matrix_lines", "to_cli"]
+__all__ = [
+    "cli_unit",
+    "dumps",
+    "fmt",
+    "fmt_vec",
+    "jsonable",
+    "grid_text",
+    "matrix_lines",
+    "peak_summary",
+    "summary_text",
+    "to_cli",
+]
 
 
 def jsonable(obj: Any) -> Any:
@@ -59,3 +71,107 @@ def matrix_lines(M: np.ndarray, indent: str = "    ") -> Iterable[str]:
     """Rows of a matrix, aligned."""
     for row in np.atleast_2d(M):
         yield indent + " ".join(f"{x:+10.6f}" for x in row)
+
+
+def summary_text(d: dict, p: gtmr_core.Platform, o: gtmr_core.SimulationOptions, label: str) -> str:
+    """The text summary of one simulation (``gtmr simulate``): d is gtmr_core.simulation.summary."""
+    nm = o.nmpc
+    lines = [
+        f"gtmr simulate: {label}",
+        (
+            f"  platform   {p.n} rotors, mass {fmt(p.mass, 4)} kg, u_max {fmt(float(np.max(p.u_max)), 4)}, "
+            f"thrust-to-weight {fmt(p.max_total_thrust / (p.mass * p.g), 4)}"
+        ),
+        f"  controller Model {nm.model}, N = {nm.horizon}, dt = {fmt(nm.dt)} s, {nm.sqp_iterations} SQP iteration(s)"
+        + (f", eps = {fmt(nm.zero_moment_tolerance)}" if nm.model == 1 else ""),
+        (
+            f"  reference  position {fmt_vec(o.position_reference)} m, attitude "
+            f"{fmt_vec(np.degrees(o.attitude_reference))} deg"
+        ),
+    ]
+    if o.failed_rotor >= 0:
+        lines.append(
+            f"  failure    rotor {o.failed_rotor + 1} at t = {fmt(o.failure_time)} s, controller "
+            f"{'told' if o.failure_known else 'not told'}"
+            + (
+                f"; attitude reference retargeted to {fmt_vec(d['attitude_reference'])} deg"
+                if d["retargeted"]
+                else ""
+            )
+        )
+    lines += [
+        "",
+        f"  simulated               {fmt(d['duration'], 4)} s ({d['steps']} steps)"
+        + (f" - STOPPED: {d['message']}" if d["failed"] else ""),
+        f"  final position          {fmt_vec(d['final_position'])} m (error {fmt(d['final_position_error'], 4)} m)",
+        f"  final attitude          {fmt_vec(d['final_attitude'])} deg (error {fmt(d['final_attitude_error'], 4)} deg)",
+        (
+            f"  reference reached       {'yes' if d['reached'] else 'no'} (within {fmt(o.position_tolerance)} m and "
+            f"{fmt(math.degrees(o.attitude_tolerance))} deg over the last {fmt(o.settle_time)} s)"
+        ),
+        f"  input saturation        {fmt(100 * d['saturation_fraction'], 3)} % of steps with a rotor at 0 or u_max",
+        f"  peak |M u|              {fmt(d['peak_moment'], 4)} N m (peak |A^T u| {fmt(d['peak_zero_moment_residual'], 4)})",
+        (
+            f"  solver time             median {fmt(d['solve_time_median_ms'], 3)} ms, "
+            f"p99 {fmt(d['solve_time_p99_ms'], 3)} ms, max {fmt(d['solve_time_max_ms'], 3)} ms"
+        ),
+        "  HPIPM status            " + ", ".join(f"{k} {v}" for k, v in d["qp_status_counts"].items()),
+    ]
+    pr = d["static_prediction"]
+    lines.append("  static prediction       " + prediction_text(pr))
+    if "after_failure" in pr:
+        lines.append("  after the failure       " + prediction_text(pr["after_failure"]))
+    return "\n".join(lines)
+
+
+def prediction_text(pr: dict) -> str:
+    """One line for the static prediction of a simulation (gtmr_core.simulation)."""
+    if pr.get("feasible") is None:
+        return "unavailable" + (f" ({pr['note']})" if pr.get("note") else "")
+    lim = "no level hover" if pr.get("tilt_limit") is None else f"tilt limit {fmt(pr['tilt_limit'], 4)} deg"
+    return (
+        f"{'feasible' if pr['feasible'] else 'NOT feasible'}: tilt {fmt(pr['required_tilt'], 4)} deg toward "
+        f"azimuth {fmt(pr['azimuth'], 4)} deg; {lim} there (exact zero-moment polytope)"
+    )
+
+
+def coord_text(v: Any) -> str:
+    """A coordinate value: a label as is, a number in %g."""
+    return str(v) if isinstance(v, (str, np.str_)) else f"{float(v):g}"
+
+
+def peak_summary(ds: Any) -> list:
+    """Lines: where each metric peaks (first maximum), and the hoverable share of the grid."""
+    dims = list(ds.sizes)
+    width = max([len(n) for n in ds.data_vars] + [6])
+    lines = [f"  {'metric':<{width}}  {'max':>12}  {'at ' + ', '.join(dims):<28}  unit"]
+    for name, var in ds.data_vars.items():
+        v = np.asarray(var.values, dtype=float)
+        if gtmr_core.metric_info(name).kind == "flag":
+            share = np.nanmean(v) * 100 if np.isfinite(v).any() else float("nan")
+            lines.append(f"  {name:<{width}}  {share:>11.4g}%  {'(share of the grid with 1)':<28}  flag")
+        elif not np.isfinite(v).any():
+            lines.append(
+                f"  {name:<{width}}  {'-':>12}  {'(undefined everywhere)':<28}  {var.attrs.get('units', '')}"
+            )
+        else:
+            idx = np.unravel_index(int(np.nanargmax(v)), v.shape)
+            at = ", ".join(coord_text(ds[d].values[i]) for d, i in zip(dims, idx))
+            lines.append(f"  {name:<{width}}  {np.nanmax(v):>12.6g}  {at:<28}  {var.attrs.get('units', '')}")
+    for flag, what in (("level_hover", "level hover"), ("hoverable", "statically hoverable")):
+        if flag in ds:
+            lines.append(f"{what}: {100 * float(np.mean(ds[flag].values)):.4g} % of the grid")
+    return lines
+
+
+def grid_text(plan: Any) -> str:
+    """The grid of a sweep plan (gtmr_core.study.SweepPlan) in one line, angles in degrees."""
+    parts = []
+    for d, v in plan.coords().items():
+        if d in ("alpha", "beta") and len(v) > 2:
+            step = v[1] - v[0]
+            uniform = np.allclose(np.diff(v), step)
+            parts.append(f"{d} {v[0]:g}..{v[-1]:g}" + (f" step {step:g}" if uniform else "") + " deg")
+        else:
+            parts.append(f"{d} {', '.join(coord_text(x) for x in v)}")
+    return "; ".join(parts)

@@ -60,8 +60,13 @@ def client(workers: int | None = None, scheduler: str | None = None, threads: in
             except (OSError, TimeoutError) as e:
                 raise ValueError(f"{scheduler}: cannot connect ({e})") from None
         else:
-            cluster = distributed.LocalCluster(n_workers=workers, threads_per_worker=threads, processes=True,
-                                               dashboard_address=None, silence_logs=logging.ERROR)
+            cluster = distributed.LocalCluster(
+                n_workers=workers,
+                threads_per_worker=threads,
+                processes=True,
+                dashboard_address=None,
+                silence_logs=logging.ERROR,
+            )
             c = distributed.Client(cluster)
     except BaseException:
         if cluster is not None:
@@ -82,28 +87,43 @@ def check_workers(c: Any) -> None:
     try:
         theirs = c.submit(_worker_version, pure=False).result(timeout=60)
     except (ImportError, ModuleNotFoundError) as e:
-        raise ValueError(f"Dask workers cannot import gtmr_core ({e}); install gtmr on every worker") from None
+        raise ValueError(
+            f"Dask workers cannot import gtmr_core ({e}); install gtmr on every worker"
+        ) from None
     if theirs != gtmr_core.__version__:
-        raise ValueError(f"Dask workers run gtmr {theirs}, this process {gtmr_core.__version__}; "
-                         "install the same version everywhere")
+        raise ValueError(
+            f"Dask workers run gtmr {theirs}, this process {gtmr_core.__version__}; "
+            "install the same version everywhere"
+        )
 
 
-def run_chunks(c: Any, grid: dict, metrics: Sequence[str], chunks: Sequence[tuple], pending: Sequence[int],
-               finish: Callable[[int, np.ndarray], None], threads: int = 1) -> str:
+def run_chunks(
+    c: Any,
+    grid: dict,
+    metrics: Sequence[str],
+    chunks: Sequence[tuple],
+    pending: Sequence[int],
+    finish: Callable[[int, np.ndarray], None],
+    threads: int = 1,
+) -> str:
     """Evaluate the `pending` chunks on the client's cluster; finish(i, values) as each arrives.
     KeyboardInterrupt (or any error) cancels the outstanding tasks. Returns the backend's
     description, e.g. 'Dask, 2 workers'."""
     distributed = require("distributed", "dask", "the Dask backend")
     check_workers(c)
     n_workers = len(c.scheduler_info().get("workers", {}))
-    futures = {c.submit(evaluate_chunk, grid, list(metrics), chunks[i][0], chunks[i][1], threads, pure=False): i
-               for i in pending}
+    futures = {
+        c.submit(evaluate_chunk, grid, list(metrics), chunks[i][0], chunks[i][1], threads, pure=False): i
+        for i in pending
+    }
     try:
         for fut in distributed.as_completed(list(futures)):
             try:
                 values = fut.result()
             except (ImportError, ModuleNotFoundError) as e:
-                raise ValueError(f"Dask workers cannot import gtmr_core ({e}); install gtmr on every worker") from None
+                raise ValueError(
+                    f"Dask workers cannot import gtmr_core ({e}); install gtmr on every worker"
+                ) from None
             finish(futures[fut], values)
     finally:
         outstanding = [f for f in futures if not f.done()]  # interrupted or failed: stop the work

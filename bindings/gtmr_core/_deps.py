@@ -27,4 +27,5 @@ def require(module: str, group: str, feature: str) -> ModuleType:
     except ImportError as e:
         raise MissingDependencyError(
             f"{feature} needs the optional dependency group '{group}' ({e.name or module} is not installed): "
-            f'pip install "gtmr[{group}]"') from None
+            f'pip install "gtmr[{group}]"'
+        ) from None

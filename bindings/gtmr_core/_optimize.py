@@ -35,15 +35,21 @@ import gtmr_core
 from gtmr_core import units
 
 # require name -> the flag metric it needs
-REQUIREMENTS = {"hover": "level_hover", "level_hover": "level_hover", "hoverable": "hoverable",
-                "robust1": "robust1", "robust2": "robust2", "fully_actuated": "fully_actuated"}
+REQUIREMENTS = {
+    "hover": "level_hover",
+    "level_hover": "level_hover",
+    "hoverable": "hoverable",
+    "robust1": "robust1",
+    "robust2": "robust2",
+    "fully_actuated": "fully_actuated",
+}
 # Flags that are strict inequalities (a hover margin > 0, rank W = 6): their feasible sets
 # are open, so a supremum on their boundary is not attained.
 OPEN_CONSTRAINTS = {"hoverable", "robust1", "robust2", "fully_actuated"}
 
-ANGLE_DECIMALS = 4                       # the answer is chosen (and printed) to 1e-4 deg
-ANGLE_QUANTUM = 10.0 ** -ANGLE_DECIMALS  # [deg], one lattice step
-STEP_IN_LIMIT = 10                       # lattice steps searched into the feasible set (0.001 deg)
+ANGLE_DECIMALS = 4  # the answer is chosen (and printed) to 1e-4 deg
+ANGLE_QUANTUM = 10.0**-ANGLE_DECIMALS  # [deg], one lattice step
+STEP_IN_LIMIT = 10  # lattice steps searched into the feasible set (0.001 deg)
 FIXED_KEYWORDS = ("arm_length", "c_f", "kappa", "u_max", "mass", "thrust_to_weight", "inertia", "g")
 
 
@@ -67,11 +73,11 @@ class Problem:
     """Maximise (or minimise) `objective` over alpha, beta [deg] in the given ranges."""
 
     n: int
-    fixed: dict                      # make_gtmr keywords given (SI); the core's defaults for the rest
+    fixed: dict  # make_gtmr keywords given (SI); the core's defaults for the rest
     objective: str
-    requires: list                   # flag metrics that must be 1
-    min_tilt: float | None = None    # tilt_omni >= min_tilt [deg]
-    alpha: tuple = (-90.0, 90.0)     # range [deg]; lo == hi fixes the angle
+    requires: list  # flag metrics that must be 1
+    min_tilt: float | None = None  # tilt_omni >= min_tilt [deg]
+    alpha: tuple = (-90.0, 90.0)  # range [deg]; lo == hi fixes the angle
     beta: tuple = (-90.0, 90.0)
     minimize: bool = False
     failed: list = dataclasses.field(default_factory=list)
@@ -88,8 +94,14 @@ class Problem:
 
     def evaluate(self, alpha: float, beta: float) -> dict:
         """Metric values at (alpha, beta) [deg], in file units (degrees for angles)."""
-        r = gtmr_core.analyze(self.platform(alpha, beta), metrics=self.metrics, failures=0, tilt_samples=0,
-                              certify=False, failed=self.failed or None)
+        r = gtmr_core.analyze(
+            self.platform(alpha, beta),
+            metrics=self.metrics,
+            failures=0,
+            tilt_samples=0,
+            certify=False,
+            failed=self.failed or None,
+        )
         return {m: _file_units(m, r.metric(m)) for m in self.metrics}
 
     def violated(self, values: dict) -> list:
@@ -122,6 +134,7 @@ def _file_units(name: str, v: float) -> float:
 def coarse_grid(p: Problem, step: float, threads: int = 0) -> tuple:
     """Sweep the objective and constraint metrics over the ranges at `step` [deg]; returns
     (alpha, beta [deg], {metric: values (alpha, beta) in file units})."""
+
     def axis(rng: tuple) -> np.ndarray:
         lo, hi = rng
         if hi - lo < 1e-12:
@@ -131,11 +144,14 @@ def coarse_grid(p: Problem, step: float, threads: int = 0) -> tuple:
         return v if abs(v[-1] - hi) < 1e-9 else np.append(v, hi)
 
     a, b = axis(p.alpha), axis(p.beta)
-    grid = gtmr_core.SweepGrid([("alpha", np.radians(a)), ("beta", np.radians(b))], n=p.n, **p.fixed,
-                               failed=list(p.failed) or None)
+    grid = gtmr_core.SweepGrid(
+        [("alpha", np.radians(a)), ("beta", np.radians(b))], n=p.n, **p.fixed, failed=list(p.failed) or None
+    )
     values = gtmr_core.sweep(grid, p.metrics, threads=threads)
-    out = {m: np.array([_file_units(m, x) for x in values[:, j]]).reshape(len(a), len(b))
-           for j, m in enumerate(p.metrics)}
+    out = {
+        m: np.array([_file_units(m, x) for x in values[:, j]]).reshape(len(a), len(b))
+        for j, m in enumerate(p.metrics)
+    }
     return a, b, out
 
 
@@ -157,7 +173,7 @@ def _starts(score: np.ndarray, mask: np.ndarray, count: int) -> list:
         if not np.isfinite(s.flat[flat]) or len(picked) >= count:
             break
         i, j = np.unravel_index(flat, s.shape)
-        win = s[max(0, i - 1):i + 2, max(0, j - 1):j + 2]
+        win = s[max(0, i - 1) : i + 2, max(0, j - 1) : j + 2]
         if s[i, j] < win.max():
             continue  # not a local maximum of the grid
         if all(abs(i - a) > 1 or abs(j - b) > 1 for a, b in picked):
@@ -193,11 +209,20 @@ def refine(p: Problem, a0: float, b0: float, step: float) -> tuple:
     free_a, free_b = hi_a - lo_a > 1e-12, hi_b - lo_b > 1e-12
     best = (a0, b0)
     if free_a and free_b:
-        res = sopt.minimize(lambda x: neg(x[0], x[1]), np.array([a0, b0]), method="Nelder-Mead",
-                            bounds=[(lo_a, hi_a), (lo_b, hi_b)],
-                            options={"xatol": 1e-7, "fatol": 1e-13, "maxiter": 2000,
-                                     "initial_simplex": np.array([[a0, b0], [min(hi_a, a0 + step / 2), b0],
-                                                                  [a0, min(hi_b, b0 + step / 2)]])})
+        res = sopt.minimize(
+            lambda x: neg(x[0], x[1]),
+            np.array([a0, b0]),
+            method="Nelder-Mead",
+            bounds=[(lo_a, hi_a), (lo_b, hi_b)],
+            options={
+                "xatol": 1e-7,
+                "fatol": 1e-13,
+                "maxiter": 2000,
+                "initial_simplex": np.array(
+                    [[a0, b0], [min(hi_a, a0 + step / 2), b0], [a0, min(hi_b, b0 + step / 2)]]
+                ),
+            },
+        )
         best = (float(res.x[0]), float(res.x[1]))
     elif free_a or free_b:
         lo, hi = (lo_a, hi_a) if free_a else (lo_b, hi_b)
@@ -223,17 +248,23 @@ def constraint_margins(p: Problem, alpha: float, beta: float, values: dict) -> d
             top = float(np.max(z0.vertices[:, 2])) if len(z0.vertices) else 0.0
             out["hover"] = Margin(top - platform.hover_force, "N", "largest zero-moment f_z minus f_h")
         elif req == "hoverable":
-            out["hoverable"] = Margin(gtmr_core.static_hover(platform).margin, "unit input",
-                                      "static hover margin t (t <= u_i <= u_max - t)")
+            out["hoverable"] = Margin(
+                gtmr_core.static_hover(platform).margin,
+                "unit input",
+                "static hover margin t (t <= u_i <= u_max - t)",
+            )
         elif req in ("robust1", "robust2"):
             k = 1 if req == "robust1" else 2
-            worst = min(gtmr_core.analyze_failure(platform, s).hover_margin
-                        for s in gtmr_core.failure_sets(platform.n, k))
+            worst = min(
+                gtmr_core.analyze_failure(platform, s).hover_margin
+                for s in gtmr_core.failure_sets(platform.n, k)
+            )
             out[req] = Margin(worst, "unit input", f"smallest hover margin over every {k}-rotor failure")
         elif req == "fully_actuated":
             sv = np.linalg.svd(gtmr_core.wrench_matrix(platform), compute_uv=False)
-            out["fully_actuated"] = Margin(float(sv[5]) if len(sv) >= 6 else 0.0, "1",
-                                           "sixth singular value of W (0: rank W < 6)")
+            out["fully_actuated"] = Margin(
+                float(sv[5]) if len(sv) >= 6 else 0.0, "1", "sixth singular value of W (0: rank W < 6)"
+            )
     if p.min_tilt is not None:
         out["min_tilt"] = Margin(values["tilt_omni"] - p.min_tilt, "deg", "tilt_omni minus min_tilt")
     return out
@@ -256,21 +287,22 @@ def _ranked(items: list, score: Callable[[Any], float], angles: Callable[[Any], 
         return []
     top = max(score(x) for x in items)
     tol = 1e-9 * max(1.0, abs(top))
-    return sorted(items, key=lambda x: (score(x) < top - tol, angles(x)[0] < -1e-6, angles(x)[1] < -1e-6,
-                                        -score(x)))
+    return sorted(
+        items, key=lambda x: (score(x) < top - tol, angles(x)[0] < -1e-6, angles(x)[1] < -1e-6, -score(x))
+    )
 
 
 @dataclasses.dataclass
 class Settled:
     """A design on the printed lattice that satisfies every constraint (see settle)."""
 
-    alpha: float      # [deg], a multiple of ANGLE_QUANTUM unless the angle is fixed
-    beta: float       # [deg]
-    values: dict      # metric values there, CLI units
-    margins: dict     # constraint -> (margin, unit, meaning), every one on the feasible side
-    steps: int        # lattice steps from the rounded refined point (0: rounding kept it feasible)
-    status: str       # "optimal", "boundary", "supremum_not_attained" ("infimum_..." with minimize)
-    active: list      # constraints violated by a better neighbouring lattice point
+    alpha: float  # [deg], a multiple of ANGLE_QUANTUM unless the angle is fixed
+    beta: float  # [deg]
+    values: dict  # metric values there, CLI units
+    margins: dict  # constraint -> (margin, unit, meaning), every one on the feasible side
+    steps: int  # lattice steps from the rounded refined point (0: rounding kept it feasible)
+    status: str  # "optimal", "boundary", "supremum_not_attained" ("infimum_..." with minimize)
+    active: list  # constraints violated by a better neighbouring lattice point
 
 
 def _lattice_ring(p: Problem, alpha: float, beta: float, r: int) -> list:
@@ -323,8 +355,9 @@ def settle(p: Problem, alpha: float, beta: float) -> Settled | None:
     return None
 
 
-def _boundary_status(p: Problem, alpha: float, beta: float, values: dict,
-                     values_at: Callable[[float, float], dict]) -> tuple:
+def _boundary_status(
+    p: Problem, alpha: float, beta: float, values: dict, values_at: Callable[[float, float], dict]
+) -> tuple:
     """(status, active constraints) of a settled design: the constraints violated by a neighbouring
     lattice point whose score is higher (by more than rounding noise, 1e-12 relative)."""
     score = p.score(values)
@@ -342,7 +375,6 @@ def _boundary_status(p: Problem, alpha: float, beta: float, values: dict,
     return "boundary", names
 
 
-
 def solve(p: Problem, *, step: float = 5.0, starts: int = 4, threads: int = 0) -> OptimizeResult:
     """Coarse sweep at `step` [deg], then refinement from the best feasible grid maxima;
     ValueError when nothing is feasible."""
@@ -350,8 +382,10 @@ def solve(p: Problem, *, step: float = 5.0, starts: int = 4, threads: int = 0) -
     score = -grid[p.objective] if p.minimize else grid[p.objective]
     mask = _feasible_mask(p, grid)
     if not mask.any():
-        raise ValueError(f"no design in the grid satisfies the constraints ({p.constraint_text()}); "
-                         "relax them or widen the alpha/beta ranges")
+        raise ValueError(
+            f"no design in the grid satisfies the constraints ({p.constraint_text()}); "
+            "relax them or widen the alpha/beta ranges"
+        )
     results = []
     total = 0
     for i, j in _starts(score, mask, starts):
@@ -360,17 +394,19 @@ def solve(p: Problem, *, step: float = 5.0, starts: int = 4, threads: int = 0) -
         results.append((p.score(vals), ra, rb, vals))
     results = _ranked(results, lambda r: r[0], lambda r: (r[1], r[2]))
     # The first refined point that has a feasible design on the reported lattice near it.
-    for k, (best_score, ra, rb, vals) in enumerate(results):
+    for k, (best_score, ra, rb, _) in enumerate(results):  # noqa: B007 (read after the break)
         best = settle(p, ra, rb)
         if best is not None:
             break
     else:
-        raise ValueError(f"no design on the {ANGLE_QUANTUM:g} deg lattice satisfies the constraints "
-                         f"({p.constraint_text()}) near the optimum found: the feasible set there is thinner "
-                         "than that; narrow the alpha/beta ranges or relax the constraints")
+        raise ValueError(
+            f"no design on the {ANGLE_QUANTUM:g} deg lattice satisfies the constraints "
+            f"({p.constraint_text()}) near the optimum found: the feasible set there is thinner "
+            "than that; narrow the alpha/beta ranges or relax the constraints"
+        )
     tol = 1e-9 * max(1.0, abs(best_score))
     ties = []
-    for s, x, y, _ in results[k + 1:]:
+    for s, x, y, _ in results[k + 1 :]:
         if abs(s - best_score) <= tol and (abs(x - ra) > 1e-3 or abs(y - rb) > 1e-3):
             tie = settle(p, x, y)
             if tie is not None:
@@ -383,14 +419,31 @@ def solve(p: Problem, *, step: float = 5.0, starts: int = 4, threads: int = 0) -
         d = np.hypot(a[infeasible[:, 0]] - best.alpha, b[infeasible[:, 1]] - best.beta)
         dist = float(d.min())
     return OptimizeResult(
-        objective=p.objective, minimize=p.minimize, n=p.n, constraints=p.constraint_text(),
-        alpha_deg=best.alpha, beta_deg=best.beta, value=best.values[p.objective], values=best.values,
+        objective=p.objective,
+        minimize=p.minimize,
+        n=p.n,
+        constraints=p.constraint_text(),
+        alpha_deg=best.alpha,
+        beta_deg=best.beta,
+        value=best.values[p.objective],
+        values=best.values,
         coarse={"alpha": float(a[ci]), "beta": float(b[cj]), "value": float(grid[p.objective][ci, cj])},
-        margins=best.margins, distance_to_infeasible_deg=dist, evaluations=total, equivalent_deg=ties,
-        feasible_share=float(mask.mean()), status=best.status, active=best.active,
-        refined={"alpha": ra, "beta": rb, "value": vals[p.objective],
-                 "distance_deg": math.hypot(ra - best.alpha, rb - best.beta), "lattice_steps": best.steps},
-        fixed=dict(p.fixed))
+        margins=best.margins,
+        distance_to_infeasible_deg=dist,
+        evaluations=total,
+        equivalent_deg=ties,
+        feasible_share=float(mask.mean()),
+        status=best.status,
+        active=best.active,
+        refined={
+            "alpha": ra,
+            "beta": rb,
+            "value": vals[p.objective],
+            "distance_deg": math.hypot(ra - best.alpha, rb - best.beta),
+            "lattice_steps": best.steps,
+        },
+        fixed=dict(p.fixed),
+    )
 
 
 @dataclasses.dataclass
@@ -402,21 +455,21 @@ class OptimizeResult:
     objective: str
     minimize: bool
     n: int
-    constraints: str          # the constraints in words, e.g. "hoverable = 1, tilt_omni >= 10 deg"
-    alpha_deg: float          # a multiple of 0.0001 deg unless the angle is fixed
+    constraints: str  # the constraints in words, e.g. "hoverable = 1, tilt_omni >= 10 deg"
+    alpha_deg: float  # a multiple of 0.0001 deg unless the angle is fixed
     beta_deg: float
-    value: float              # the objective there, file units
-    values: dict              # every metric evaluated there (objective and constraints)
-    coarse: dict              # best grid point: alpha, beta [deg], value
-    margins: dict             # constraint -> Margin(value, unit, meaning), all on the feasible side
+    value: float  # the objective there, file units
+    values: dict  # every metric evaluated there (objective and constraints)
+    coarse: dict  # best grid point: alpha, beta [deg], value
+    margins: dict  # constraint -> Margin(value, unit, meaning), all on the feasible side
     distance_to_infeasible_deg: float | None  # to the nearest infeasible grid point
-    evaluations: int          # metric evaluations of the refinement
-    equivalent_deg: list      # [(alpha, beta)] other optima with the same value (symmetric designs)
-    feasible_share: float     # share of the coarse grid that satisfies the constraints
-    status: str = "optimal"   # "optimal", "boundary", "supremum_not_attained" / "infimum_not_attained"
-    active: list = dataclasses.field(default_factory=list)   # constraints the optimum presses against
+    evaluations: int  # metric evaluations of the refinement
+    equivalent_deg: list  # [(alpha, beta)] other optima with the same value (symmetric designs)
+    feasible_share: float  # share of the coarse grid that satisfies the constraints
+    status: str = "optimal"  # "optimal", "boundary", "supremum_not_attained" / "infimum_not_attained"
+    active: list = dataclasses.field(default_factory=list)  # constraints the optimum presses against
     refined: dict = dataclasses.field(default_factory=dict)  # the refinement's point off the lattice
-    fixed: dict = dataclasses.field(default_factory=dict)    # make_gtmr keywords of the problem (SI)
+    fixed: dict = dataclasses.field(default_factory=dict)  # make_gtmr keywords of the problem (SI)
 
     @property
     def alpha(self) -> float:
@@ -445,11 +498,24 @@ class OptimizeResult:
     def to_dict(self) -> dict:
         """Plain values, as ``gtmr optimize --json`` prints them (angles in degrees)."""
         return {
-            "objective": self.objective, "sense": "min" if self.minimize else "max", "unit": self.unit,
-            "alpha_deg": self.alpha_deg, "beta_deg": self.beta_deg, "value": self.value,
-            "metrics": dict(self.values), "constraints": self.constraints,
-            "margins": {k: {"value": m.value, "unit": m.unit, "meaning": m.meaning} for k, m in self.margins.items()},
-            "distance_to_infeasible_deg": self.distance_to_infeasible_deg, "coarse": dict(self.coarse),
-            "equivalent_optima_deg": [list(t) for t in self.equivalent_deg], "feasible_share": self.feasible_share,
-            "evaluations": self.evaluations, "status": self.status, "active_constraints": list(self.active),
-            "angle_resolution_deg": ANGLE_QUANTUM, "refined": dict(self.refined)}
+            "objective": self.objective,
+            "sense": "min" if self.minimize else "max",
+            "unit": self.unit,
+            "alpha_deg": self.alpha_deg,
+            "beta_deg": self.beta_deg,
+            "value": self.value,
+            "metrics": dict(self.values),
+            "constraints": self.constraints,
+            "margins": {
+                k: {"value": m.value, "unit": m.unit, "meaning": m.meaning} for k, m in self.margins.items()
+            },
+            "distance_to_infeasible_deg": self.distance_to_infeasible_deg,
+            "coarse": dict(self.coarse),
+            "equivalent_optima_deg": [list(t) for t in self.equivalent_deg],
+            "feasible_share": self.feasible_share,
+            "evaluations": self.evaluations,
+            "status": self.status,
+            "active_constraints": list(self.active),
+            "angle_resolution_deg": ANGLE_QUANTUM,
+            "refined": dict(self.refined),
+        }

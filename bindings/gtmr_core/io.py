@@ -46,9 +46,20 @@ else:  # pragma: no cover
     import tomli as tomllib
 
 __all__ = [
-    "FORMATS", "ChunkStore", "atomic_directory", "atomic_file", "check_dataset_output", "check_output",
-    "dataset_format", "gtmr_parameters", "load_platform", "open_dataset", "platform_dict", "read_toml",
-    "save_platform", "write_dataset",
+    "FORMATS",
+    "ChunkStore",
+    "atomic_directory",
+    "atomic_file",
+    "check_dataset_output",
+    "check_output",
+    "dataset_format",
+    "gtmr_parameters",
+    "load_platform",
+    "open_dataset",
+    "platform_dict",
+    "read_toml",
+    "save_platform",
+    "write_dataset",
 ]
 
 DEFAULT_TWR = 2.0  # docs/model.md section 8.1: with neither mass nor thrust-to-weight in a file
@@ -102,8 +113,9 @@ def atomic_file(path: str | os.PathLike) -> Iterator[Path]:
     any failure. The temporary name keeps the target's suffix, so that writers choosing a
     format by extension (matplotlib, xarray) see the right one."""
     target = Path(path)
-    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=f".tmp{target.suffix}",
-                               dir=_directory_of(target))
+    fd, tmp = tempfile.mkstemp(
+        prefix=f".{target.name}.", suffix=f".tmp{target.suffix}", dir=_directory_of(target)
+    )
     os.close(fd)
     tmp_path = Path(tmp)
     try:
@@ -145,7 +157,9 @@ def atomic_directory(path: str | os.PathLike) -> Iterator[Path]:
 def _unknown(keys: set, allowed: set, where: str, path: Path) -> None:
     extra = sorted(set(keys) - allowed)
     if extra:
-        raise ValueError(f"{path}: {where}: unknown key '{extra[0]}'; expected one of {', '.join(sorted(allowed))}")
+        raise ValueError(
+            f"{path}: {where}: unknown key '{extra[0]}'; expected one of {', '.join(sorted(allowed))}"
+        )
 
 
 def _table(value: Any, where: str, path: Path) -> dict:
@@ -210,7 +224,7 @@ def _spin(value: Any, where: str, path: Path) -> int:
         return 1 if value.strip().lower() == "cw" else -1
     if isinstance(value, int) and not isinstance(value, bool) and value in (1, -1):
         return int(value)
-    raise ValueError(f"{path}: {where} = {value!r}: expected \"cw\", \"ccw\", +1 or -1")
+    raise ValueError(f'{path}: {where} = {value!r}: expected "cw", "ccw", +1 or -1')
 
 
 def _mass_args(mass: float | None, twr: float | None) -> dict:
@@ -238,15 +252,22 @@ def _load_px4(doc: dict, path: Path, mass: float | None, twr: float | None) -> g
                 raise ValueError(f"{path}: {where}: missing '{key}' (and no [rotor_default] value)")
         direction = merged["direction"]
         if not isinstance(direction, str) or direction.upper() not in ("CW", "CCW"):
-            raise ValueError(f"{path}: {where} direction = {direction!r}: expected \"CW\" or \"CCW\"")
+            raise ValueError(f'{path}: {where} direction = {direction!r}: expected "CW" or "CCW"')
         pos.append(FRD_TO_GTMR @ _vector(merged["position"], f"{where} position", path))
         ax.append(FRD_TO_GTMR @ _vector(merged["axis"], f"{where} axis", path))
         spins.append(1 if direction.upper() == "CW" else -1)
         ct.append(_number(merged["Ct"], f"{where} Ct", path))
         cm.append(_number(merged["Cm"], f"{where} Cm", path))
     try:
-        return gtmr_core.Platform(np.array(pos), np.array(ax), spins, c_f=np.array(ct), kappa=np.array(cm),
-                                  u_max=1.0, **_mass_args(mass, twr))
+        return gtmr_core.Platform(
+            np.array(pos),
+            np.array(ax),
+            spins,
+            c_f=np.array(ct),
+            kappa=np.array(cm),
+            u_max=1.0,
+            **_mass_args(mass, twr),
+        )
     except ValueError as e:
         raise ValueError(f"{path}: {e}") from None
 
@@ -259,8 +280,11 @@ def _load_own(doc: dict, path: Path, mass: float | None, twr: float | None) -> g
     if "mass" in plat and "thrust_to_weight" in plat:
         raise ValueError(f"{path}: [platform] gives both mass and thrust_to_weight; expected one of them")
     file_mass = _number(plat["mass"], "[platform] mass", path) if "mass" in plat else None
-    file_twr = (_number(plat["thrust_to_weight"], "[platform] thrust_to_weight", path)
-                if "thrust_to_weight" in plat else None)
+    file_twr = (
+        _number(plat["thrust_to_weight"], "[platform] thrust_to_weight", path)
+        if "thrust_to_weight" in plat
+        else None
+    )
     if mass is None and twr is None:
         mass, twr = file_mass, file_twr
     g = _number(plat.get("gravity", 9.81), "[platform] gravity", path)
@@ -294,8 +318,15 @@ def _load_own(doc: dict, path: Path, mass: float | None, twr: float | None) -> g
             cf.append(_number(merged["c_f"], f"{where} c_f", path))
             kp.append(_number(merged["kappa"], f"{where} kappa", path))
             um.append(_number(merged["u_max"], f"{where} u_max", path))
-        return gtmr_core.Platform(np.array(pos), np.array(ax), spins, c_f=np.array(cf), kappa=np.array(kp),
-                                  u_max=np.array(um), **common)
+        return gtmr_core.Platform(
+            np.array(pos),
+            np.array(ax),
+            spins,
+            c_f=np.array(cf),
+            kappa=np.array(kp),
+            u_max=np.array(um),
+            **common,
+        )
     except ValueError as e:
         message = str(e)
         raise ValueError(message if message.startswith(f"{path}: ") else f"{path}: {message}") from None
@@ -310,22 +341,31 @@ def _gtmr_table(doc: dict, path: Path) -> dict:
     n = gt["rotors"]
     if isinstance(n, bool) or not isinstance(n, int) or n < 1:
         raise ValueError(f"{path}: [gtmr] rotors = {n!r}: expected an integer >= 1")
-    kw: dict = {"n": n, **{k: _number(gt[k], f"[gtmr] {k}", path)
-                           for k in ("arm_length", "c_f", "kappa", "u_max") if k in gt}}
+    kw: dict = {
+        "n": n,
+        **{
+            k: _number(gt[k], f"[gtmr] {k}", path) for k in ("arm_length", "c_f", "kappa", "u_max") if k in gt
+        },
+    }
     kw["alpha"] = math.radians(_number(gt.get("alpha", 0.0), "[gtmr] alpha", path))
     kw["beta"] = math.radians(_number(gt.get("beta", 0.0), "[gtmr] beta", path))
     return kw
 
 
-def load_platform(path: str | os.PathLike, *, mass: float | None = None,
-                  thrust_to_weight: float | None = None) -> gtmr_core.Platform:
+def load_platform(
+    path: str | os.PathLike, *, mass: float | None = None, thrust_to_weight: float | None = None
+) -> gtmr_core.Platform:
     """The platform of a gtmr or PX4 TOML file (the format is recognised from its tables).
 
     mass [kg] or thrust_to_weight override the file's (PX4 files have neither; the default
     is TWR = 2). ValueError naming the file and the offending key for any problem."""
     p = Path(path)
     doc = _parse_toml(p)
-    return _load_px4(doc, p, mass, thrust_to_weight) if _is_px4(doc) else _load_own(doc, p, mass, thrust_to_weight)
+    return (
+        _load_px4(doc, p, mass, thrust_to_weight)
+        if _is_px4(doc)
+        else _load_own(doc, p, mass, thrust_to_weight)
+    )
 
 
 def gtmr_parameters(path: str | os.PathLike) -> dict | None:
@@ -380,17 +420,22 @@ def save_platform(path: str | os.PathLike, platform: gtmr_core.Platform, *, name
     lines = ["# gtmr platform (docs/model.md section 1.3): body frame z up, SI units", "", "[platform]"]
     if name is not None:
         lines.append(f"name = {json.dumps(str(name))}")
-    lines += [f"mass = {_toml_float(platform.mass)}                 # kg",
-              f"gravity = {_toml_float(platform.g)}              # m/s^2",
-              "inertia = [" + ", ".join(_toml_list(r) for r in np.asarray(platform.inertia)) + "]  # kg m^2"]
+    lines += [
+        f"mass = {_toml_float(platform.mass)}                 # kg",
+        f"gravity = {_toml_float(platform.g)}              # m/s^2",
+        "inertia = [" + ", ".join(_toml_list(r) for r in np.asarray(platform.inertia)) + "]  # kg m^2",
+    ]
     for i in range(platform.n):
-        lines += ["", "[[rotors]]",
-                  f"position = {_toml_list(platform.positions[i])}   # m",
-                  f"axis = {_toml_list(axes[i])}",
-                  f"spin = \"{'cw' if platform.spins[i] > 0 else 'ccw'}\"",
-                  f"c_f = {_toml_float(platform.c_f[i])}      # N per unit input",
-                  f"kappa = {_toml_float(platform.kappa[i])}    # N m per unit input",
-                  f"u_max = {_toml_float(platform.u_max[i])}    # unit input"]
+        lines += [
+            "",
+            "[[rotors]]",
+            f"position = {_toml_list(platform.positions[i])}   # m",
+            f"axis = {_toml_list(axes[i])}",
+            f'spin = "{"cw" if platform.spins[i] > 0 else "ccw"}"',
+            f"c_f = {_toml_float(platform.c_f[i])}      # N per unit input",
+            f"kappa = {_toml_float(platform.kappa[i])}    # N m per unit input",
+            f"u_max = {_toml_float(platform.u_max[i])}    # unit input",
+        ]
     with atomic_file(p) as tmp:
         tmp.write_text("\n".join(lines) + "\n", encoding="utf-8")
     return p
@@ -480,9 +525,14 @@ def netcdf_attrs(attrs: Mapping[str, Any]) -> dict:
             out[k] = ""
         elif isinstance(v, (str, int, float, np.integer, np.floating)):
             out[k] = v
-        elif (isinstance(v, (list, tuple, np.ndarray)) and len(v)
-              and all(isinstance(x, (int, float, np.integer, np.floating)) and not isinstance(x, bool)
-                      for x in np.asarray(v, dtype=object).ravel())):
+        elif (
+            isinstance(v, (list, tuple, np.ndarray))
+            and len(v)
+            and all(
+                isinstance(x, (int, float, np.integer, np.floating)) and not isinstance(x, bool)
+                for x in np.asarray(v, dtype=object).ravel()
+            )
+        ):
             out[k] = np.asarray(v, dtype=float).ravel().tolist()
         else:
             out[k] = json.dumps(v, default=str)
@@ -549,8 +599,10 @@ class ChunkStore:
     def check_resumable(self) -> None:
         """ValueError when the directory holds chunks of a different sweep."""
         if self.exists() and self.stored_fingerprint() != self.fingerprint:
-            raise ValueError(f"{self.directory} holds partial results of a different sweep (other grid, metrics "
-                             "or parameters); run without resume to start afresh")
+            raise ValueError(
+                f"{self.directory} holds partial results of a different sweep (other grid, metrics "
+                "or parameters); run without resume to start afresh"
+            )
 
     def start(self, resume: bool) -> None:
         """Create the directory (discarding a previous sweep's chunks unless resuming)."""

@@ -30,8 +30,19 @@ from matplotlib.figure import Figure
 import gtmr_core
 from gtmr_core.io import atomic_file, check_output
 
-__all__ = ["FIGURE_SUFFIXES", "HeatmapCanvas", "check_figure_output", "heatmap", "layout", "polytope",
-           "polytope_panels", "save", "tilt_curve", "trajectory", "write_heatmaps"]
+__all__ = [
+    "FIGURE_SUFFIXES",
+    "HeatmapCanvas",
+    "check_figure_output",
+    "heatmap",
+    "layout",
+    "polytope",
+    "polytope_panels",
+    "save",
+    "tilt_curve",
+    "trajectory",
+    "write_heatmaps",
+]
 
 FIG_SIZE = (6.4, 5.0)  # heat maps and curves [in]
 DPI = 110
@@ -73,7 +84,9 @@ def _draw_solid(ax: Any, vertices: np.ndarray, facets: list, color: str, alpha: 
         return
     polys = [vertices[f] for f in facets if len(f) >= 2]
     if polys:
-        ax.add_collection3d(Poly3DCollection(polys, facecolor=color, edgecolor="k", linewidths=0.4, alpha=alpha))
+        ax.add_collection3d(
+            Poly3DCollection(polys, facecolor=color, edgecolor="k", linewidths=0.4, alpha=alpha)
+        )
     ax.scatter(*vertices.T, color=color, s=6, label=label)
 
 
@@ -82,7 +95,9 @@ def _draw_hover_plane(ax: Any, fh: float, extent: float) -> None:
 
     e = extent
     square = np.array([[-e, -e, fh], [e, -e, fh], [e, e, fh], [-e, e, fh]])
-    ax.add_collection3d(Poly3DCollection([square], facecolor="tab:orange", alpha=0.25, edgecolor="tab:orange"))
+    ax.add_collection3d(
+        Poly3DCollection([square], facecolor="tab:orange", alpha=0.25, edgecolor="tab:orange")
+    )
 
 
 def _draw_hover_sphere(ax: Any, z0: gtmr_core.Polytope, fh: float) -> None:
@@ -92,13 +107,24 @@ def _draw_hover_sphere(ax: Any, z0: gtmr_core.Polytope, fh: float) -> None:
     y = fh * np.sin(theta) * np.sin(phi)
     z = fh * np.cos(theta)
     pts = np.stack([x, y, z], axis=-1)
-    inside = (np.all(pts @ np.asarray(z0.A).T <= np.asarray(z0.b) + 1e-9, axis=-1) if z0.dimension >= 0
-              else np.zeros_like(x, bool))
+    inside = (
+        np.all(pts @ np.asarray(z0.A).T <= np.asarray(z0.b) + 1e-9, axis=-1)
+        if z0.dimension >= 0
+        else np.zeros_like(x, bool)
+    )
     ax.plot_surface(x, y, np.where(inside, z, np.nan), color="tab:green", alpha=0.55, linewidth=0)
 
 
-def draw_polytopes(ax: Any, platform: gtmr_core.Platform, *, zonotope: bool = True, z0: bool = True,
-                   hover_plane: bool = False, hover_sphere: bool = False, title: str | None = None) -> None:
+def draw_polytopes(
+    ax: Any,
+    platform: gtmr_core.Platform,
+    *,
+    zonotope: bool = True,
+    z0: bool = True,
+    hover_plane: bool = False,
+    hover_sphere: bool = False,
+    title: str | None = None,
+) -> None:
     """Draw the force zonotope F U and/or Z0 [N] on a 3-D axis, with optional hover plane and sphere cap."""
     zono = gtmr_core.zonotope3(gtmr_core.force_matrix(platform) * platform.u_max)
     fh = platform.hover_force
@@ -130,8 +156,15 @@ def draw_polytopes(ax: Any, platform: gtmr_core.Platform, *, zonotope: bool = Tr
         ax.set_title(title, fontsize=9)
 
 
-def polytope(platform: gtmr_core.Platform, *, zonotope: bool = True, z0: bool = True, hover_plane: bool = False,
-             hover_sphere: bool = False, title: str | None = None) -> Figure:
+def polytope(
+    platform: gtmr_core.Platform,
+    *,
+    zonotope: bool = True,
+    z0: bool = True,
+    hover_plane: bool = False,
+    hover_sphere: bool = False,
+    title: str | None = None,
+) -> Figure:
     """One 3-D panel: the force zonotope and/or Z0 [N], optionally the hover plane f_z = f_h
     and the part of the sphere |f| = f_h inside Z0."""
     import mpl_toolkits.mplot3d  # noqa: F401 - registers the 3-D projection
@@ -139,8 +172,15 @@ def polytope(platform: gtmr_core.Platform, *, zonotope: bool = True, z0: bool = 
     fig = Figure(figsize=(5.5, 5), dpi=130)
     setattr(fig, _TIGHT, True)
     ax = fig.add_subplot(projection="3d")
-    draw_polytopes(ax, platform, zonotope=zonotope, z0=z0, hover_plane=hover_plane, hover_sphere=hover_sphere,
-                   title=title)
+    draw_polytopes(
+        ax,
+        platform,
+        zonotope=zonotope,
+        z0=z0,
+        hover_plane=hover_plane,
+        hover_sphere=hover_sphere,
+        title=title,
+    )
     ax.legend(loc="upper left", fontsize=7)
     return fig
 
@@ -183,10 +223,20 @@ def tilt_curve(platform: gtmr_core.Platform, *, title: str | None = None, sample
         return fig
     ax.plot(psi, delta, color="tab:red", label="delta_max(psi)")
     ax.fill(psi, delta, color="tab:red", alpha=0.15)
-    ax.plot([lim.tilt_max_azimuth], [math.degrees(lim.tilt_max)], "o", color="k",
-            label=f"tilt_max {math.degrees(lim.tilt_max):.4g} deg")
-    ax.plot(np.linspace(-math.pi, math.pi, 361), np.full(361, math.degrees(lim.tilt_omni)), "--", color="tab:blue",
-            label=f"tilt_omni {math.degrees(lim.tilt_omni):.4g} deg")
+    ax.plot(
+        [lim.tilt_max_azimuth],
+        [math.degrees(lim.tilt_max)],
+        "o",
+        color="k",
+        label=f"tilt_max {math.degrees(lim.tilt_max):.4g} deg",
+    )
+    ax.plot(
+        np.linspace(-math.pi, math.pi, 361),
+        np.full(361, math.degrees(lim.tilt_omni)),
+        "--",
+        color="tab:blue",
+        label=f"tilt_omni {math.degrees(lim.tilt_omni):.4g} deg",
+    )
     ax.set_title(head + "hover tilt toward azimuth psi [deg]", fontsize=9)
     ax.legend(loc="lower left", bbox_to_anchor=(-0.1, -0.15), fontsize=7)
     return fig
@@ -209,6 +259,7 @@ def _edges(v: np.ndarray) -> np.ndarray:
 
 def hover_threshold(ds: Any, sel: dict) -> float | None:
     """f_h / (n c_f u_max) of an even-n GTMR at a selection (None when (3.9) does not apply)."""
+
     def get(name: str) -> float | None:
         if name in sel:
             return float(sel[name])
@@ -240,7 +291,9 @@ def _boundary_field(ds: Any, sel: dict) -> np.ndarray | None:
         t = hover_threshold(ds, sel)
         if t is None:
             return None
-        A, B = np.meshgrid(np.radians(ds["alpha"].values.astype(float)), np.radians(ds["beta"].values.astype(float)))
+        A, B = np.meshgrid(
+            np.radians(ds["alpha"].values.astype(float)), np.radians(ds["beta"].values.astype(float))
+        )
         field = (np.cos(A) * np.cos(B) >= t).astype(float)
     if not (np.nanmin(field) < 0.5 < np.nanmax(field)):
         return None
@@ -286,8 +339,14 @@ class HeatmapCanvas:
         blank = np.ma.masked_all((len(b), len(a)))
         if _uniform(a) and _uniform(b):
             ea, eb = _edges(a), _edges(b)
-            self.image = self.ax.imshow(blank, origin="lower", extent=(ea[0], ea[-1], eb[0], eb[-1]), aspect="auto",
-                                        cmap=cm, interpolation="nearest")
+            self.image = self.ax.imshow(
+                blank,
+                origin="lower",
+                extent=(ea[0], ea[-1], eb[0], eb[-1]),
+                aspect="auto",
+                cmap=cm,
+                interpolation="nearest",
+            )
         else:
             self.image = self.ax.pcolormesh(_edges(a), _edges(b), blank, cmap=cm, shading="flat")
         self.colorbar = self.fig.colorbar(self.image, cax=self.cax)
@@ -345,15 +404,30 @@ def _curve(ds: Any, name: str, sel: dict, *, title: str | None, boundary: bool) 
     x = xv.astype(float) if numeric else np.arange(len(xv))
     lines = [(None, var)] if series is None else [(v, var.sel({series: v})) for v in ds[series].values]
     for k, (label, da) in enumerate(lines):
-        y = np.asarray(da.squeeze().transpose(*[d for d in da.dims if ds.sizes.get(d, 1) > 1]).values,
-                       dtype=float).ravel()
-        ax.plot(x, y, color=f"C{k % 10}", marker="." if len(x) < 40 else None,
-                label=None if label is None else f"{series} = {label}")
+        y = np.asarray(
+            da.squeeze().transpose(*[d for d in da.dims if ds.sizes.get(d, 1) > 1]).values, dtype=float
+        ).ravel()
+        ax.plot(
+            x,
+            y,
+            color=f"C{k % 10}",
+            marker="." if len(x) < 40 else None,
+            label=None if label is None else f"{series} = {label}",
+        )
     if series is None and boundary and "level_hover" in ds:
-        lh = np.asarray((ds["level_hover"].sel(sel) if sel else ds["level_hover"]).values, dtype=float).ravel()
+        lh = np.asarray(
+            (ds["level_hover"].sel(sel) if sel else ds["level_hover"]).values, dtype=float
+        ).ravel()
         if (lh < 0.5).any():
-            ax.fill_between(x, 0, 1, where=lh < 0.5, color="0.85", transform=ax.get_xaxis_transform(),
-                            label="no level hover")
+            ax.fill_between(
+                x,
+                0,
+                1,
+                where=lh < 0.5,
+                color="0.85",
+                transform=ax.get_xaxis_transform(),
+                label="no level hover",
+            )
     if series is not None or ax.get_legend_handles_labels()[0]:
         ax.legend(loc="best", fontsize=7)
     if not numeric:
@@ -367,15 +441,24 @@ def _curve(ds: Any, name: str, sel: dict, *, title: str | None, boundary: bool) 
     return fig
 
 
-def heatmap(ds: Any, metric: str, *, sel: dict | None = None, alpha_range: tuple | None = None,
-            title: str | None = None, boundary: bool = True) -> Figure:
+def heatmap(
+    ds: Any,
+    metric: str,
+    *,
+    sel: dict | None = None,
+    alpha_range: tuple | None = None,
+    title: str | None = None,
+    boundary: bool = True,
+) -> Figure:
     """A sweep metric over (alpha, beta) [deg] with the level-hover boundary as a black contour,
     or curves over the varying dimension when only one of the angles varies.
 
     ds: a sweep Dataset (gtmr_core.study.sweep or a file of gtmr sweep). sel: values of the
     other dimensions, e.g. {"rotors": 6}. alpha_range: (lo, hi) [deg] to show part of the grid."""
     if metric not in ds.data_vars:
-        raise ValueError(f"{metric}: not a variable of the dataset; expected one of {', '.join(ds.data_vars)}")
+        raise ValueError(
+            f"{metric}: not a variable of the dataset; expected one of {', '.join(ds.data_vars)}"
+        )
     if alpha_range is not None:
         lo, hi = alpha_range
         ds = ds.sel(alpha=slice(lo - 1e-9, hi + 1e-9))
@@ -452,9 +535,16 @@ def _fork_pool(jobs: int) -> tuple | None:
     return multiprocessing.get_context("fork"), min(cores, 4)
 
 
-def write_heatmaps(ds: Any, directory: str | Path, *, fmt: str = "png", metrics: Sequence[str] | None = None,
-                   max_files: int = 2000, parallel: bool = True,
-                   progress: Callable[[int, int], Any] | None = None) -> list:
+def write_heatmaps(
+    ds: Any,
+    directory: str | Path,
+    *,
+    fmt: str = "png",
+    metrics: Sequence[str] | None = None,
+    max_files: int = 2000,
+    parallel: bool = True,
+    progress: Callable[[int, int], Any] | None = None,
+) -> list:
     """One figure per metric (and per combination of the other dimensions) in `directory`
     (created if missing), each written atomically, on several processes when there are many;
     at most `max_files` (the first ones of heatmap_jobs). progress(done, total) after each.
@@ -478,8 +568,9 @@ def write_heatmaps(ds: Any, directory: str | Path, *, fmt: str = "png", metrics:
 
         ctx, workers = pool
         # Contiguous blocks keep each worker on one selection (one canvas).
-        with concurrent.futures.ProcessPoolExecutor(workers, mp_context=ctx, initializer=_init_worker,
-                                                    initargs=(renderer,)) as ex:
+        with concurrent.futures.ProcessPoolExecutor(
+            workers, mp_context=ctx, initializer=_init_worker, initargs=(renderer,)
+        ) as ex:
             for p in ex.map(_render_in_worker, jobs, chunksize=max(1, len(jobs) // (4 * workers))):
                 done(p)
     else:
@@ -492,8 +583,13 @@ def write_heatmaps(ds: Any, directory: str | Path, *, fmt: str = "png", metrics:
 # Simulations
 
 
-def trajectory(result: gtmr_core.SimulationResult, *, platform: gtmr_core.Platform | None = None,
-               options: gtmr_core.SimulationOptions | None = None, title: str | None = None) -> Figure:
+def trajectory(
+    result: gtmr_core.SimulationResult,
+    *,
+    platform: gtmr_core.Platform | None = None,
+    options: gtmr_core.SimulationOptions | None = None,
+    title: str | None = None,
+) -> Figure:
     """The four panels of thesis figures 4.3-4.15: the 3-D path [m], positions [m], Euler
     angles [deg] and inputs over time [s]. With `options` the references are drawn (else the
     summary's attitude reference), with `platform` the input bound u_max."""
@@ -503,7 +599,9 @@ def trajectory(result: gtmr_core.SimulationResult, *, platform: gtmr_core.Platfo
     X = np.asarray(result.states)
     U = np.asarray(result.inputs)
     pos_ref = None if options is None else np.asarray(options.position_reference, dtype=float)
-    att_ref = np.degrees(options.attitude_reference if options is not None else result.summary.attitude_reference)
+    att_ref = np.degrees(
+        options.attitude_reference if options is not None else result.summary.attitude_reference
+    )
     fig = Figure(figsize=(11, 8), dpi=120)
     ax = fig.add_subplot(2, 2, 1, projection="3d")
     ax.plot(X[:, 0], X[:, 1], X[:, 2], lw=1.5)
@@ -521,12 +619,14 @@ def trajectory(result: gtmr_core.SimulationResult, *, platform: gtmr_core.Platfo
     ax.set_zlabel("z [m]")
     ax.set_title("(a) 3-D position trajectory")
     ax.legend(loc="upper left", fontsize=8)
-    panels = [(2, "(b) position", X[:, :3], ["x", "y", "z"], "[m]", pos_ref),
-              (3, "(c) angles", np.degrees(X[:, 3:6]), ["phi", "theta", "psi"], "[deg]", att_ref)]
+    panels = [
+        (2, "(b) position", X[:, :3], ["x", "y", "z"], "[m]", pos_ref),
+        (3, "(c) angles", np.degrees(X[:, 3:6]), ["phi", "theta", "psi"], "[deg]", att_ref),
+    ]
     for idx, name, data, labels, unit, ref in panels:
         a = fig.add_subplot(2, 2, idx)
         for i, lab in enumerate(labels):
-            line, = a.plot(t, data[:, i], label=lab)
+            (line,) = a.plot(t, data[:, i], label=lab)
             if ref is not None:
                 a.axhline(ref[i], color=line.get_color(), ls=":", lw=0.8)
         a.set_xlabel("t [s]")

@@ -26,29 +26,77 @@ import numpy as np
 import gtmr_core
 from gtmr_core import io, units
 
-__all__ = ["CASE_DEFAULTS", "PHYSICAL", "CaseRun", "batch_row", "batch_table", "build_options", "build_platform",
-           "case_label", "check_cases", "load_batch", "physical_gtmr", "run_batch", "run_case", "series",
-           "static_prediction", "summary"]
+__all__ = [
+    "CASE_DEFAULTS",
+    "PHYSICAL",
+    "CaseRun",
+    "batch_row",
+    "batch_table",
+    "build_options",
+    "build_platform",
+    "case_label",
+    "check_cases",
+    "load_batch",
+    "physical_gtmr",
+    "run_batch",
+    "run_case",
+    "series",
+    "static_prediction",
+    "summary",
+]
 
 # The physical platform of docs/model.md section 8.1: c_f = 1, so u is a thrust in newtons
 # and u_max = m g TWR / (n c_f) = 4.905.
-PHYSICAL = {"rotors": 6, "arm_length": 0.25, "mass": 1.5, "thrust_to_weight": 2.0, "kappa": 0.016, "c_f": 1.0,
-            "g": 9.81}
+PHYSICAL = {
+    "rotors": 6,
+    "arm_length": 0.25,
+    "mass": 1.5,
+    "thrust_to_weight": 2.0,
+    "kappa": 0.016,
+    "c_f": 1.0,
+    "g": 9.81,
+}
 
 
 def _defaults() -> dict:
     """Case defaults: the physical platform and the core's NmpcOptions/SimulationOptions, in case units."""
     nm, so = gtmr_core.NmpcOptions(), gtmr_core.SimulationOptions()
     return {
-        "platform_file": None, "rotors": None, "alpha": 0.0, "beta": 0.0, "arm": PHYSICAL["arm_length"],
-        "cf": PHYSICAL["c_f"], "kappa": PHYSICAL["kappa"], "umax": None, "twr": None, "mass": None,
-        "phi": 0.0, "theta": 0.0, "psi": 0.0, "pos": (0.0, 0.0, 0.0),
-        "model": str(nm.model), "horizon": nm.horizon, "dt": nm.dt, "duration": so.duration,
-        "sqp_iterations": nm.sqp_iterations, "eps": nm.zero_moment_tolerance, "hard": not nm.soft_constraints,
-        "terminal_constraint": nm.terminal_constraint, "q_pos": None, "q_att": None, "q_vel": None,
-        "q_rate": None, "r_input": nm.input_weight, "substeps": so.plant_substeps, "noise": so.force_noise,
-        "noise_torque": so.torque_noise, "seed": so.seed, "fail_rotor": None, "fail_at": so.failure_time,
-        "fail_known": so.failure_known, "pos_tol": so.position_tolerance,
+        "platform_file": None,
+        "rotors": None,
+        "alpha": 0.0,
+        "beta": 0.0,
+        "arm": PHYSICAL["arm_length"],
+        "cf": PHYSICAL["c_f"],
+        "kappa": PHYSICAL["kappa"],
+        "umax": None,
+        "twr": None,
+        "mass": None,
+        "phi": 0.0,
+        "theta": 0.0,
+        "psi": 0.0,
+        "pos": (0.0, 0.0, 0.0),
+        "model": str(nm.model),
+        "horizon": nm.horizon,
+        "dt": nm.dt,
+        "duration": so.duration,
+        "sqp_iterations": nm.sqp_iterations,
+        "eps": nm.zero_moment_tolerance,
+        "hard": not nm.soft_constraints,
+        "terminal_constraint": nm.terminal_constraint,
+        "q_pos": None,
+        "q_att": None,
+        "q_vel": None,
+        "q_rate": None,
+        "r_input": nm.input_weight,
+        "substeps": so.plant_substeps,
+        "noise": so.force_noise,
+        "noise_torque": so.torque_noise,
+        "seed": so.seed,
+        "fail_rotor": None,
+        "fail_at": so.failure_time,
+        "fail_known": so.failure_known,
+        "pos_tol": so.position_tolerance,
         "att_tol": units.degree(so.attitude_tolerance),
     }
 
@@ -66,9 +114,19 @@ def _g(x: float, digits: int = 6) -> str:
     return f"{float(x) + 0.0:.{digits}g}"
 
 
-def physical_gtmr(n: int = 6, alpha: float = 0.0, beta: float = 0.0, *, arm_length: float = 0.25,
-                  c_f: float = 1.0, kappa: float = 0.016, u_max: float | None = None, mass: float | None = None,
-                  thrust_to_weight: float | None = None, g: float = 9.81) -> gtmr_core.Platform:
+def physical_gtmr(
+    n: int = 6,
+    alpha: float = 0.0,
+    beta: float = 0.0,
+    *,
+    arm_length: float = 0.25,
+    c_f: float = 1.0,
+    kappa: float = 0.016,
+    u_max: float | None = None,
+    mass: float | None = None,
+    thrust_to_weight: float | None = None,
+    g: float = 9.81,
+) -> gtmr_core.Platform:
     """The physical GTMR of docs/model.md section 8.1 (alpha, beta [rad], l [m], kappa [N m per
     unit input]). At most two of mass [kg], thrust_to_weight and u_max; the third follows from
     m g TWR = n c_f u_max, with m = 1.5 kg and TWR = 2 for those not given."""
@@ -81,8 +139,9 @@ def physical_gtmr(n: int = 6, alpha: float = 0.0, beta: float = 0.0, *, arm_leng
     elif mass is None:
         ratio = PHYSICAL["thrust_to_weight"] if thrust_to_weight is None else thrust_to_weight
         mass = n * c_f * u_max / (g * ratio)
-    return gtmr_core.make_gtmr(n, alpha, beta, arm_length=arm_length, c_f=c_f, kappa=kappa, u_max=u_max,
-                               mass=mass, g=g)
+    return gtmr_core.make_gtmr(
+        n, alpha, beta, arm_length=arm_length, c_f=c_f, kappa=kappa, u_max=u_max, mass=mass, g=g
+    )
 
 
 def build_platform(case: Mapping[str, Any]) -> gtmr_core.Platform:
@@ -98,9 +157,18 @@ def build_platform(case: Mapping[str, Any]) -> gtmr_core.Platform:
         except ValueError as e:
             raise ValueError(f"--platform {e}") from None
     n = c["rotors"] if c["rotors"] is not None else PHYSICAL["rotors"]
-    return physical_gtmr(n, math.radians(c["alpha"]), math.radians(c["beta"]), arm_length=c["arm"], c_f=c["cf"],
-                         kappa=c["kappa"], u_max=c["umax"], mass=c["mass"], thrust_to_weight=c["twr"],
-                         g=PHYSICAL["g"])
+    return physical_gtmr(
+        n,
+        math.radians(c["alpha"]),
+        math.radians(c["beta"]),
+        arm_length=c["arm"],
+        c_f=c["cf"],
+        kappa=c["kappa"],
+        u_max=c["umax"],
+        mass=c["mass"],
+        thrust_to_weight=c["twr"],
+        g=PHYSICAL["g"],
+    )
 
 
 def build_options(case: Mapping[str, Any], platform: gtmr_core.Platform) -> gtmr_core.SimulationOptions:
@@ -117,7 +185,12 @@ def build_options(case: Mapping[str, Any], platform: gtmr_core.Platform) -> gtmr
     nm.terminal_constraint = c["terminal_constraint"]
     nm.input_weight = c["r_input"]
     w = np.array(nm.state_weight)
-    for key, sl in (("q_pos", slice(0, 3)), ("q_att", slice(3, 6)), ("q_vel", slice(6, 9)), ("q_rate", slice(9, 12))):
+    for key, sl in (
+        ("q_pos", slice(0, 3)),
+        ("q_att", slice(3, 6)),
+        ("q_vel", slice(6, 9)),
+        ("q_rate", slice(9, 12)),
+    ):
         if c[key] is not None:
             w[sl] = c[key]
     if any(c[k] is not None for k in ("q_pos", "q_att", "q_vel", "q_rate")):
@@ -134,8 +207,9 @@ def build_options(case: Mapping[str, Any], platform: gtmr_core.Platform) -> gtmr
     o.seed = c["seed"]
     if c["fail_rotor"] is not None:
         if not 1 <= c["fail_rotor"] <= platform.n:
-            raise ValueError(f"--fail-rotor {c['fail_rotor']}: out of range; expected a rotor number in "
-                             f"1..{platform.n}")
+            raise ValueError(
+                f"--fail-rotor {c['fail_rotor']}: out of range; expected a rotor number in 1..{platform.n}"
+            )
         o.failed_rotor = c["fail_rotor"] - 1
         o.failure_time = c["fail_at"]
         o.failure_known = c["fail_known"]
@@ -150,7 +224,9 @@ def steps(options: gtmr_core.SimulationOptions) -> int:
     return math.ceil(options.duration / options.nmpc.dt - 1e-9)
 
 
-def static_prediction(platform: gtmr_core.Platform, attitude: Sequence[float], failed: int | None = None) -> dict:
+def static_prediction(
+    platform: gtmr_core.Platform, attitude: Sequence[float], failed: int | None = None
+) -> dict:
     """Whether an attitude [rad] is a static hover - f_h R^T e3 in the exact zero-moment polytope
     (docs/model.md sections 3.2, 4.4) - and the tilt limit toward its azimuth, with rotor
     `failed` (0-based) off. Angles in degrees: required_tilt, azimuth, tilt_limit (None without
@@ -171,8 +247,9 @@ def static_prediction(platform: gtmr_core.Platform, attitude: Sequence[float], f
     return out
 
 
-def summary(result: gtmr_core.SimulationResult, platform: gtmr_core.Platform,
-            options: gtmr_core.SimulationOptions) -> dict:
+def summary(
+    result: gtmr_core.SimulationResult, platform: gtmr_core.Platform, options: gtmr_core.SimulationOptions
+) -> dict:
     """The run summary in file units (deg, ms), as ``gtmr simulate --json`` prints it: final
     errors, reached, saturation, peak |M u|, solver times, HPIPM status counts and the static
     prediction for the reference (and, after a failure, for the attitude flown then)."""
@@ -181,7 +258,9 @@ def summary(result: gtmr_core.SimulationResult, platform: gtmr_core.Platform,
     counts = {gtmr_core.qp_status_name(int(k)): int((st == k).sum()) for k in np.unique(st)}
     pred = static_prediction(platform, np.array(options.attitude_reference))
     if options.failed_rotor >= 0:
-        pred["after_failure"] = static_prediction(platform, np.array(s.attitude_reference), options.failed_rotor)
+        pred["after_failure"] = static_prediction(
+            platform, np.array(s.attitude_reference), options.failed_rotor
+        )
     return {
         "steps": s.steps,
         "duration": s.steps * options.nmpc.dt,
@@ -211,8 +290,10 @@ def case_label(case: Mapping[str, Any], platform: gtmr_core.Platform) -> str:
     c = {**CASE_DEFAULTS, **case}
     if c["platform_file"]:
         return f"{c['platform_file']} ({platform.n} rotors)"
-    return (f"{platform.n} rotors, alpha {_g(c['alpha'])} deg, beta {_g(c['beta'])} deg, arm {_g(c['arm'])} m, "
-            f"kappa {_g(c['kappa'])}")
+    return (
+        f"{platform.n} rotors, alpha {_g(c['alpha'])} deg, beta {_g(c['beta'])} deg, arm {_g(c['arm'])} m, "
+        f"kappa {_g(c['kappa'])}"
+    )
 
 
 def series(result: gtmr_core.SimulationResult, attrs: Mapping[str, Any] | None = None) -> Any:
@@ -230,52 +311,118 @@ def series(result: gtmr_core.SimulationResult, attrs: Mapping[str, Any] | None =
         data[c] = ("time", st[:, i], {"units": u, "long_name": what})
     inputs = np.array(result.inputs)
     for i in range(inputs.shape[1]):
-        data[f"u{i + 1}"] = ("time", inputs[:, i], {
-            "units": "unit input", "long_name": f"input of rotor {i + 1} as produced (after saturation/failure)"})
+        data[f"u{i + 1}"] = (
+            "time",
+            inputs[:, i],
+            {
+                "units": "unit input",
+                "long_name": f"input of rotor {i + 1} as produced (after saturation/failure)",
+            },
+        )
     wrench = np.array(result.wrench)
     for i, (c, u) in enumerate(zip(WRENCH_COLUMNS, WRENCH_UNITS)):
         data[c] = ("time", wrench[:, i], {"units": u, "long_name": "body wrench W u"})
     data["moment_norm"] = ("time", np.array(result.moment_norm), {"units": "N m", "long_name": "|M u|"})
-    data["solve_time"] = ("time", 1e3 * np.array(result.solve_time),
-                          {"units": "ms", "long_name": "NMPC prepare + feedback"})
-    data["status"] = ("time", np.array(result.status), {
-        "units": "1", "long_name": "HPIPM status (0 success, 1 max_iter, 2 min_step, 3 nan_sol, 4 incons_eq)"})
-    data["qp_iterations"] = ("time", np.array(result.qp_iterations), {"units": "1", "long_name": "HPIPM iterations"})
-    ds = xr.Dataset(data, coords={"time": ("time", np.array(result.time), {"units": "s", "long_name": "time"})})
-    ds.attrs = io.netcdf_attrs({"title": "gtmr simulate: time series", "source": f"gtmr {gtmr_core.__version__} "
-                                "simulate", **(attrs or {})})
+    data["solve_time"] = (
+        "time",
+        1e3 * np.array(result.solve_time),
+        {"units": "ms", "long_name": "NMPC prepare + feedback"},
+    )
+    data["status"] = (
+        "time",
+        np.array(result.status),
+        {
+            "units": "1",
+            "long_name": "HPIPM status (0 success, 1 max_iter, 2 min_step, 3 nan_sol, 4 incons_eq)",
+        },
+    )
+    data["qp_iterations"] = (
+        "time",
+        np.array(result.qp_iterations),
+        {"units": "1", "long_name": "HPIPM iterations"},
+    )
+    ds = xr.Dataset(
+        data, coords={"time": ("time", np.array(result.time), {"units": "s", "long_name": "time"})}
+    )
+    ds.attrs = io.netcdf_attrs(
+        {
+            "title": "gtmr simulate: time series",
+            "source": f"gtmr {gtmr_core.__version__} simulate",
+            **(attrs or {}),
+        }
+    )
     return ds
 
 
-def batch_row(case: Mapping[str, Any], platform: gtmr_core.Platform, options: gtmr_core.SimulationOptions,
-              result: gtmr_core.SimulationResult) -> dict:
+def batch_row(
+    case: Mapping[str, Any],
+    platform: gtmr_core.Platform,
+    options: gtmr_core.SimulationOptions,
+    result: gtmr_core.SimulationResult,
+) -> dict:
     """One row of a batch table (case units: deg, ms, m)."""
     c = {**CASE_DEFAULTS, **case}
     d = summary(result, platform, options)
     pr = d["static_prediction"]
     return {
         "name": c.get("name"),
-        "rotors": platform.n, "alpha": None if c["platform_file"] else c["alpha"],
-        "beta": None if c["platform_file"] else c["beta"], "model": options.nmpc.model,
-        "phi": c["phi"], "theta": c["theta"], "psi": c["psi"],
-        "x_ref": c["pos"][0], "y_ref": c["pos"][1], "z_ref": c["pos"][2],
-        "noise": c["noise"], "fail_rotor": c["fail_rotor"], "duration": c["duration"],
-        "reached": d["reached"], "failed": d["failed"], "failure_status": d["failure_status"] or "",
-        "final_position_error": d["final_position_error"], "final_attitude_error": d["final_attitude_error"],
-        "final_phi": d["final_attitude"][0], "final_theta": d["final_attitude"][1],
-        "saturation_fraction": d["saturation_fraction"], "peak_moment": d["peak_moment"],
-        "solve_time_median_ms": d["solve_time_median_ms"], "solve_time_p99_ms": d["solve_time_p99_ms"],
-        "static_feasible": pr.get("feasible"), "static_tilt_limit": pr.get("tilt_limit"),
+        "rotors": platform.n,
+        "alpha": None if c["platform_file"] else c["alpha"],
+        "beta": None if c["platform_file"] else c["beta"],
+        "model": options.nmpc.model,
+        "phi": c["phi"],
+        "theta": c["theta"],
+        "psi": c["psi"],
+        "x_ref": c["pos"][0],
+        "y_ref": c["pos"][1],
+        "z_ref": c["pos"][2],
+        "noise": c["noise"],
+        "fail_rotor": c["fail_rotor"],
+        "duration": c["duration"],
+        "reached": d["reached"],
+        "failed": d["failed"],
+        "failure_status": d["failure_status"] or "",
+        "final_position_error": d["final_position_error"],
+        "final_attitude_error": d["final_attitude_error"],
+        "final_phi": d["final_attitude"][0],
+        "final_theta": d["final_attitude"][1],
+        "saturation_fraction": d["saturation_fraction"],
+        "peak_moment": d["peak_moment"],
+        "solve_time_median_ms": d["solve_time_median_ms"],
+        "solve_time_p99_ms": d["solve_time_p99_ms"],
+        "static_feasible": pr.get("feasible"),
+        "static_tilt_limit": pr.get("tilt_limit"),
     }
 
 
 # Units of the batch table's columns (docs/model.md section 11: angles in deg, times in ms).
-ROW_UNITS = {"rotors": "1", "alpha": "deg", "beta": "deg", "model": "1", "phi": "deg", "theta": "deg", "psi": "deg",
-             "x_ref": "m", "y_ref": "m", "z_ref": "m", "noise": "N", "fail_rotor": "1", "duration": "s",
-             "reached": "1", "failed": "1", "final_position_error": "m", "final_attitude_error": "deg",
-             "final_phi": "deg", "final_theta": "deg", "saturation_fraction": "1", "peak_moment": "N m",
-             "solve_time_median_ms": "ms", "solve_time_p99_ms": "ms", "static_feasible": "1",
-             "static_tilt_limit": "deg"}
+ROW_UNITS = {
+    "rotors": "1",
+    "alpha": "deg",
+    "beta": "deg",
+    "model": "1",
+    "phi": "deg",
+    "theta": "deg",
+    "psi": "deg",
+    "x_ref": "m",
+    "y_ref": "m",
+    "z_ref": "m",
+    "noise": "N",
+    "fail_rotor": "1",
+    "duration": "s",
+    "reached": "1",
+    "failed": "1",
+    "final_position_error": "m",
+    "final_attitude_error": "deg",
+    "final_phi": "deg",
+    "final_theta": "deg",
+    "saturation_fraction": "1",
+    "peak_moment": "N m",
+    "solve_time_median_ms": "ms",
+    "solve_time_p99_ms": "ms",
+    "static_feasible": "1",
+    "static_tilt_limit": "deg",
+}
 
 
 def batch_table(rows: Sequence[Mapping[str, Any]], attrs: Mapping[str, Any] | None = None) -> Any:
@@ -285,14 +432,17 @@ def batch_table(rows: Sequence[Mapping[str, Any]], attrs: Mapping[str, Any] | No
 
     names = [str(r["name"]) for r in rows]
     data = {}
-    for k in (list(rows[0]) if rows else []):
+    for k in list(rows[0]) if rows else []:
         if k == "name":
             continue
         vals = [r[k] for r in rows]
         a = {"units": ROW_UNITS[k]} if k in ROW_UNITS else {}
         if all(isinstance(v, (bool, np.bool_)) for v in vals):
-            data[k] = ("name", np.array(vals, dtype=np.int8), {**a, "flag_values": np.array([0, 1], np.int8),
-                                                              "flag_meanings": "no yes"})
+            data[k] = (
+                "name",
+                np.array(vals, dtype=np.int8),
+                {**a, "flag_values": np.array([0, 1], np.int8), "flag_meanings": "no yes"},
+            )
         elif all(isinstance(v, (int, np.integer)) and not isinstance(v, (bool, np.bool_)) for v in vals):
             data[k] = ("name", np.array(vals, dtype=np.int64), a)
         elif all(v is None or isinstance(v, (bool, int, float, np.integer, np.floating)) for v in vals):
@@ -300,8 +450,13 @@ def batch_table(rows: Sequence[Mapping[str, Any]], attrs: Mapping[str, Any] | No
         else:
             data[k] = ("name", np.array(["" if v is None else str(v) for v in vals], dtype=object), a)
     ds = xr.Dataset(data, coords={"name": ("name", np.array(names, dtype=object), {"long_name": "case"})})
-    ds.attrs = io.netcdf_attrs({"title": "gtmr simulate --batch: one row per case",
-                                "source": f"gtmr {gtmr_core.__version__} simulate --batch", **(attrs or {})})
+    ds.attrs = io.netcdf_attrs(
+        {
+            "title": "gtmr simulate --batch: one row per case",
+            "source": f"gtmr {gtmr_core.__version__} simulate --batch",
+            **(attrs or {}),
+        }
+    )
     return ds
 
 
@@ -316,12 +471,19 @@ def _check_value(key: str, value: Any, where: str) -> Any:
             raise ValueError(f"{where}: {key} = {value!r}: expected true or false")
         return value
     if key == "pos":
-        if not (isinstance(value, list) and len(value) == 3
-                and all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in value)):
+        if not (
+            isinstance(value, list)
+            and len(value) == 3
+            and all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in value)
+        ):
             raise ValueError(f"{where}: {key} = {value!r}: expected a list of 3 numbers")
         return tuple(float(v) for v in value)
     integer = key in ("rotors", "horizon", "sqp_iterations", "substeps", "seed", "fail_rotor")
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or (integer and not isinstance(value, int)):
+    if (
+        isinstance(value, bool)
+        or not isinstance(value, (int, float))
+        or (integer and not isinstance(value, int))
+    ):
         raise ValueError(f"{where}: {key} = {value!r}: expected {'an integer' if integer else 'a number'}")
     if not math.isfinite(value):
         raise ValueError(f"{where}: {key} = {value!r}: expected a finite number")
@@ -331,8 +493,12 @@ def _check_value(key: str, value: Any, where: str) -> Any:
 Convert = Callable[[str, Any, str], Any]
 
 
-def load_batch(path: str | Path, base: Mapping[str, Any] | None = None, overrides: Mapping[str, Any] | None = None,
-               convert: Convert | None = None) -> list:
+def load_batch(
+    path: str | Path,
+    base: Mapping[str, Any] | None = None,
+    overrides: Mapping[str, Any] | None = None,
+    convert: Convert | None = None,
+) -> list:
     """The ``[[cases]]`` of a batch file, each merged over ``[defaults]`` and `base` (default
     CASE_DEFAULTS); `overrides` win over the file. Keys are the options of gtmr simulate
     (``platform`` for the platform file, relative to the batch file). convert(key, value,
@@ -355,7 +521,9 @@ def load_batch(path: str | Path, base: Mapping[str, Any] | None = None, override
             key = k.replace("-", "_")
             key = FILE_KEYS.get(key, key)
             if key not in CASE_DEFAULTS:
-                raise ValueError(f"{where}: unknown key '{k}'; expected option names such as phi, alpha, pos, model")
+                raise ValueError(
+                    f"{where}: unknown key '{k}'; expected option names such as phi, alpha, pos, model"
+                )
             if key == "platform_file":
                 out[key] = str(Path(path).parent / str(v)) if not Path(str(v)).is_absolute() else str(v)
             else:
@@ -368,7 +536,13 @@ def load_batch(path: str | Path, base: Mapping[str, Any] | None = None, override
         raise ValueError(f"{path}: missing [[cases]]: expected at least one case")
     out = []
     for i, table in enumerate(cases, start=1):
-        c = {**CASE_DEFAULTS, **(base or {}), **defaults, **parse(table, f"{path}: case {i}"), **(overrides or {})}
+        c = {
+            **CASE_DEFAULTS,
+            **(base or {}),
+            **defaults,
+            **parse(table, f"{path}: case {i}"),
+            **(overrides or {}),
+        }
         c.setdefault("name", f"case{i}")
         out.append(c)
     names = [c["name"] for c in out]
@@ -415,8 +589,13 @@ def _safe(name: str) -> str:
     return "".join(ch if ch.isalnum() or ch in "-_." else "_" for ch in name)
 
 
-def run_batch(cases: Sequence[Mapping[str, Any]], *, plot_dir: str | Path | None = None,
-              series_dir: str | Path | None = None, progress: Callable[[int, int], Any] | None = None) -> list:
+def run_batch(
+    cases: Sequence[Mapping[str, Any]],
+    *,
+    plot_dir: str | Path | None = None,
+    series_dir: str | Path | None = None,
+    progress: Callable[[int, int], Any] | None = None,
+) -> list:
     """Fly every case (all checked first, check_cases); one figure per case in `plot_dir`
     (plot.trajectory, PNG) and one time-series CSV in `series_dir` (both created if missing).
     progress(cases done, total) after each. Returns the batch rows (batch_row)."""
@@ -435,8 +614,12 @@ def run_batch(cases: Sequence[Mapping[str, Any]], *, plot_dir: str | Path | None
         if plot_dir is not None:
             from gtmr_core import plot
 
-            plot.save(plot.trajectory(run.result, platform=run.platform, options=run.options,
-                                      title=f"{name}: {run.label()}"), Path(plot_dir) / f"{_safe(name)}.png")
+            plot.save(
+                plot.trajectory(
+                    run.result, platform=run.platform, options=run.options, title=f"{name}: {run.label()}"
+                ),
+                Path(plot_dir) / f"{_safe(name)}.png",
+            )
         if series_dir is not None:
             io.write_dataset(Path(series_dir) / f"{_safe(name)}.csv", series(run.result, {"case": name}))
         if progress is not None:

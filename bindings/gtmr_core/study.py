@@ -41,8 +41,19 @@ from gtmr_core._optimize import REQUIREMENTS, Margin, OptimizeResult, requiremen
 from gtmr_core.io import ChunkStore
 
 __all__ = [
-    "DIMENSIONS", "METRIC_ALIASES", "REQUIREMENTS", "Margin", "OptimizeResult", "SweepPlan", "SweepRun",
-    "dask_client", "optimize", "plan", "requirement", "resolve_metric", "sweep",
+    "DIMENSIONS",
+    "METRIC_ALIASES",
+    "REQUIREMENTS",
+    "Margin",
+    "OptimizeResult",
+    "SweepPlan",
+    "SweepRun",
+    "dask_client",
+    "optimize",
+    "plan",
+    "requirement",
+    "resolve_metric",
+    "sweep",
 ]
 
 # The issue's names for two metrics; files always use docs/model.md's names.
@@ -63,9 +74,10 @@ CONVENTIONS = (
     "axis Rz(gamma_i) Ry(beta) Rx((-1)^i alpha) e3, rotor 1 clockwise then alternating; inputs "
     "0 <= u_i <= u_max (squared rotor speed); force f = c_f u z, drag moment s kappa u z; hover force "
     "f_h = m g or sum c_f u_max / TWR; angles in degrees; flags 0/1; NaN where a metric is undefined "
-    "(tilt without level hover)")
+    "(tilt without level hover)"
+)
 TARGET_CHUNK_POINTS = 2048  # default chunk: whole rows, about this many points
-MAX_VALUES = 500_000_000    # the results are held in memory, 8 bytes each
+MAX_VALUES = 500_000_000  # the results are held in memory, 8 bytes each
 HOLD_ENV = "GTMR_SWEEP_HOLD_AFTER"
 
 Progress = Callable[[int, int], Any]
@@ -76,8 +88,10 @@ def resolve_metric(name: str) -> str:
     listing the known names."""
     m = METRIC_ALIASES.get(name, name)
     if m not in gtmr_core.METRICS:
-        raise ValueError(f"{name}: unknown metric; expected one of {', '.join(gtmr_core.METRICS)} "
-                         f"(or the aliases {', '.join(METRIC_ALIASES)})")
+        raise ValueError(
+            f"{name}: unknown metric; expected one of {', '.join(gtmr_core.METRICS)} "
+            f"(or the aliases {', '.join(METRIC_ALIASES)})"
+        )
     return m
 
 
@@ -157,12 +171,20 @@ class SweepPlan:
         a: dict = {}
         if d["platform"] is not None:
             positions, axes, spins, c_f, kappa, u_max, mass, inertia, g = d["platform"]
-            a.update({"platform": "fixed rotor geometry (see positions, axes, spins)", "n": len(spins),
-                      "positions": np.asarray(positions, float).ravel().tolist(),
-                      "axes": np.asarray(axes, float).ravel().tolist(), "spins": [int(s) for s in spins],
-                      "c_f": np.asarray(c_f, float).tolist(), "kappa": np.asarray(kappa, float).tolist(),
-                      "u_max": np.asarray(u_max, float).tolist(), "g": float(g),
-                      "inertia": np.asarray(inertia, float).ravel().tolist()})
+            a.update(
+                {
+                    "platform": "fixed rotor geometry (see positions, axes, spins)",
+                    "n": len(spins),
+                    "positions": np.asarray(positions, float).ravel().tolist(),
+                    "axes": np.asarray(axes, float).ravel().tolist(),
+                    "spins": [int(s) for s in spins],
+                    "c_f": np.asarray(c_f, float).tolist(),
+                    "kappa": np.asarray(kappa, float).tolist(),
+                    "u_max": np.asarray(u_max, float).tolist(),
+                    "g": float(g),
+                    "inertia": np.asarray(inertia, float).ravel().tolist(),
+                }
+            )
             if "thrust_to_weight" not in dims:
                 a["mass"] = float(mass)
         else:
@@ -222,23 +244,38 @@ class SweepPlan:
             col = np.asarray(values[:, j]).reshape(shape)
             if info.is_angle:
                 col = np.degrees(col)
-            attrs = {"units": units.metric_unit(name), "description": info.description,
-                     "long_name": info.description}
+            attrs = {
+                "units": units.metric_unit(name),
+                "description": info.description,
+                "long_name": info.description,
+            }
             if info.kind == "flag":
                 attrs.update({"flag_values": np.array([0, 1], dtype=np.int8), "flag_meanings": "no yes"})
             if info.kind in ("flag", "count") and not np.isnan(col).any():
                 col = col.astype(np.int8 if info.kind == "flag" else np.int16)
             data[name] = (self.dims, col, attrs)
         version = gtmr_core.__version__
-        attrs = {"title": f"gtmr sweep: {self.describe()}",
-                 "source": f"gtmr {version} sweep (exact static analysis, docs/model.md)",
-                 "gtmr_version": version, "conventions": CONVENTIONS, "metrics": " ".join(self.metrics),
-                 **self.attrs()}
+        attrs = {
+            "title": f"gtmr sweep: {self.describe()}",
+            "source": f"gtmr {version} sweep (exact static analysis, docs/model.md)",
+            "gtmr_version": version,
+            "conventions": CONVENTIONS,
+            "metrics": " ".join(self.metrics),
+            **self.attrs(),
+        }
         return xr.Dataset(data, coords=coords, attrs=attrs)
 
-    def run(self, *, threads: int = 0, backend: str | None = None, scheduler: Any = None,
-            workers: int | None = None, store: str | os.PathLike | ChunkStore | None = None,
-            resume: bool = False, progress: Progress | None = None) -> SweepRun:
+    def run(
+        self,
+        *,
+        threads: int = 0,
+        backend: str | None = None,
+        scheduler: Any = None,
+        workers: int | None = None,
+        store: str | os.PathLike | ChunkStore | None = None,
+        resume: bool = False,
+        progress: Progress | None = None,
+    ) -> SweepRun:
         """Evaluate every point; see :func:`sweep` for the keywords. Returns the values in engine
         units (SI, radians, flags 0/1) with timings. The store is left in place afterwards."""
         backend = _backend(backend, scheduler, workers)
@@ -274,9 +311,11 @@ class SweepPlan:
             if store is not None:
                 store.start(resume)
                 if resume:
-                    done = {i: v for i, v in store.finished(chunks).items() if v.shape[1] == len(self.metrics)}
+                    done = {
+                        i: v for i, v in store.finished(chunks).items() if v.shape[1] == len(self.metrics)
+                    }
             for i, v in done.items():
-                values[chunks[i][0]:chunks[i][1]] = v
+                values[chunks[i][0] : chunks[i][1]] = v
             pending = [i for i in range(len(chunks)) if i not in done]
             finished_points[0] = sum(chunks[i][1] - chunks[i][0] for i in done)
             report(finished_points[0])
@@ -284,8 +323,9 @@ class SweepPlan:
                 if client is not None:
                     from gtmr_core import _dask
 
-                    backend = _dask.run_chunks(client, self.to_dict()["grid"], self.metrics, chunks, pending,
-                                               finish, threads or 1)
+                    backend = _dask.run_chunks(
+                        client, self.to_dict()["grid"], self.metrics, chunks, pending, finish, threads or 1
+                    )
                     if isinstance(scheduler, str) or workers is not None:
                         backend += f" ({scheduler if isinstance(scheduler, str) else 'local cluster'})"
                 else:
@@ -293,15 +333,24 @@ class SweepPlan:
                         b, e = chunks[i]
                         base = finished_points[0]
                         hook = None if progress is None else (lambda d, t, base=base: report(base + d))
-                        finish(i, gtmr_core.sweep(self.grid, list(self.metrics), b, e, threads=threads,
-                                                  progress=hook))
+                        finish(
+                            i,
+                            gtmr_core.sweep(
+                                self.grid, list(self.metrics), b, e, threads=threads, progress=hook
+                            ),
+                        )
             except BaseException:
                 if store is not None and not done and saved[0] == 0:
                     store.remove()  # nothing worth resuming
                 raise
-        return SweepRun(values=values, seconds=time.perf_counter() - t0,
-                        computed_points=self.size - sum(chunks[i][1] - chunks[i][0] for i in done),
-                        resumed_chunks=len(done), chunks=len(chunks), backend=backend)
+        return SweepRun(
+            values=values,
+            seconds=time.perf_counter() - t0,
+            computed_points=self.size - sum(chunks[i][1] - chunks[i][0] for i in done),
+            resumed_chunks=len(done),
+            chunks=len(chunks),
+            backend=backend,
+        )
 
 
 @dataclasses.dataclass
@@ -392,6 +441,7 @@ def _failure_spec(failed: Any, n_min: int) -> tuple:
     """(failure_sets of a 'failed' axis, fixed failed set) of the `failed` keyword: None or
     'none' (every rotor works), a set of 0-based rotors [0, 3], 'any1'/'any2' (every single /
     double failure) or a list of sets and those words (an axis)."""
+
     def one(spec: Any) -> list:
         if isinstance(spec, str):
             s = spec.strip().lower()
@@ -400,12 +450,16 @@ def _failure_spec(failed: Any, n_min: int) -> tuple:
             if s in ("any1", "any2"):
                 k = int(s[3])
                 if k >= n_min:
-                    raise ValueError(f"failed {spec!r}: needs more than {k} rotors (the grid has n = {n_min})")
+                    raise ValueError(
+                        f"failed {spec!r}: needs more than {k} rotors (the grid has n = {n_min})"
+                    )
                 return [list(c) for c in gtmr_core.failure_sets(n_min, k)]
             raise ValueError(f"failed {spec!r}: expected 'none', 'any1', 'any2' or a list of 0-based rotors")
         rotors = [int(i) for i in spec]
         if any(not 0 <= i < n_min for i in rotors):
-            raise ValueError(f"failed {list(spec)}: rotor out of range; expected 0-based rotors 0..{n_min - 1}")
+            raise ValueError(
+                f"failed {list(spec)}: rotor out of range; expected 0-based rotors 0..{n_min - 1}"
+            )
         if len(set(rotors)) != len(rotors):
             raise ValueError(f"failed {list(spec)}: repeated rotor; expected distinct rotors")
         if len(rotors) >= n_min:
@@ -428,11 +482,25 @@ def _failure_spec(failed: Any, n_min: int) -> tuple:
     return sets, []
 
 
-def plan(n: int | Sequence[int] = 6, alpha: Any = None, beta: Any = None, metrics: Sequence[str] | None = None,
-         *, arm_length: Any = None, c_f: float | None = None, kappa: Any = None, u_max: float | None = None,
-         mass: float | None = None, thrust_to_weight: Any = None, inertia: Any = None, g: float | None = None,
-         platform: gtmr_core.Platform | None = None, failed: Any = None, chunk: int = 0,
-         name: str | None = None) -> SweepPlan:
+def plan(
+    n: int | Sequence[int] = 6,
+    alpha: Any = None,
+    beta: Any = None,
+    metrics: Sequence[str] | None = None,
+    *,
+    arm_length: Any = None,
+    c_f: float | None = None,
+    kappa: Any = None,
+    u_max: float | None = None,
+    mass: float | None = None,
+    thrust_to_weight: Any = None,
+    inertia: Any = None,
+    g: float | None = None,
+    platform: gtmr_core.Platform | None = None,
+    failed: Any = None,
+    chunk: int = 0,
+    name: str | None = None,
+) -> SweepPlan:
     """The plan of a sweep (the keywords of :func:`sweep`); ValueError naming a bad value."""
     names = tuple(dict.fromkeys(resolve_metric(m) for m in (metrics or gtmr_core.METRICS)))
     if mass is not None and thrust_to_weight is not None:
@@ -442,9 +510,20 @@ def plan(n: int | Sequence[int] = 6, alpha: Any = None, beta: Any = None, metric
     axes: dict = {}
     kw: dict = {}
     if platform is not None:
-        given = [k for k, v in (("alpha", alpha), ("beta", beta), ("arm_length", arm_length), ("c_f", c_f),
-                                ("kappa", kappa), ("u_max", u_max), ("inertia", inertia), ("g", g))
-                 if v is not None]
+        given = [
+            k
+            for k, v in (
+                ("alpha", alpha),
+                ("beta", beta),
+                ("arm_length", arm_length),
+                ("c_f", c_f),
+                ("kappa", kappa),
+                ("u_max", u_max),
+                ("inertia", inertia),
+                ("g", g),
+            )
+            if v is not None
+        ]
         if given or _is_axis(n) or int(n) not in (6, platform.n):
             what = given[0] if given else "n"
             raise ValueError(f"{what} needs a GTMR: a fixed platform varies only thrust_to_weight and failed")
@@ -454,14 +533,25 @@ def plan(n: int | Sequence[int] = 6, alpha: Any = None, beta: Any = None, metric
             axes["thrust_to_weight"] = np.asarray(thrust_to_weight, dtype=float)
             kw["mass"] = None
         else:
-            if thrust_to_weight is not None:  # mass from the thrust-to-weight ratio: m g = sum c_f u_max / TWR
+            if (
+                thrust_to_weight is not None
+            ):  # mass from the thrust-to-weight ratio: m g = sum c_f u_max / TWR
                 twr = float(thrust_to_weight)
                 if not (math.isfinite(twr) and twr > 0):
                     raise ValueError(f"thrust_to_weight = {thrust_to_weight!r}: expected a finite number > 0")
                 mass = p.max_total_thrust / (twr * p.g)
             if mass is not None:
-                p = gtmr_core.Platform(p.positions, p.axes, p.spins, c_f=p.c_f, kappa=p.kappa, u_max=p.u_max,
-                                       mass=float(mass), inertia=p.inertia, g=p.g)
+                p = gtmr_core.Platform(
+                    p.positions,
+                    p.axes,
+                    p.spins,
+                    c_f=p.c_f,
+                    kappa=p.kappa,
+                    u_max=p.u_max,
+                    mass=float(mass),
+                    inertia=p.inertia,
+                    g=p.g,
+                )
             kw["mass"] = float(p.mass)
         kw["platform"] = p
         default_name = f"n{platform.n}"
@@ -478,7 +568,11 @@ def plan(n: int | Sequence[int] = 6, alpha: Any = None, beta: Any = None, metric
                 raise ValueError(f"n = {n!r}: expected an integer rotor count")
             kw["n"] = n_min = int(n)
             default_name = f"n{int(n)}"
-        for key, value in (("arm_length", arm_length), ("kappa", kappa), ("thrust_to_weight", thrust_to_weight)):
+        for key, value in (
+            ("arm_length", arm_length),
+            ("kappa", kappa),
+            ("thrust_to_weight", thrust_to_weight),
+        ):
             if value is None:
                 continue
             if _is_axis(value):
@@ -501,20 +595,37 @@ def plan(n: int | Sequence[int] = 6, alpha: Any = None, beta: Any = None, metric
         kw["failed"] = fixed_failed
     ordered = [(d, axes[d]) for d in DIMENSIONS if d in axes]
     if not ordered:
-        raise ValueError("nothing to sweep: a fixed platform varies only thrust_to_weight (several values) "
-                         "and failed (several sets)")
+        raise ValueError(
+            "nothing to sweep: a fixed platform varies only thrust_to_weight (several values) "
+            "and failed (several sets)"
+        )
     size = math.prod(len(v) for _, v in ordered)
     if size * len(names) > MAX_VALUES:
-        raise ValueError(f"the grid has {size} points x {len(names)} metrics; expected at most {MAX_VALUES} "
-                         "values (use coarser steps, fewer metrics or several runs)")
+        raise ValueError(
+            f"the grid has {size} points x {len(names)} metrics; expected at most {MAX_VALUES} "
+            "values (use coarser steps, fewer metrics or several runs)"
+        )
     grid = gtmr_core.SweepGrid(ordered, **kw)  # ValueError naming a bad value
     return SweepPlan(grid=grid, metrics=names, chunk_rows=int(chunk), name=name or default_name)
 
 
-def sweep(n: int | Sequence[int] = 6, alpha: Any = None, beta: Any = None, metrics: Sequence[str] | None = None,
-          *, failed: Any = None, threads: int = 0, backend: str | None = None, scheduler: Any = None,
-          workers: int | None = None, store: str | os.PathLike | None = None, resume: bool = False,
-          progress: Progress | None = None, chunk: int = 0, **fixed: Any) -> Any:
+def sweep(
+    n: int | Sequence[int] = 6,
+    alpha: Any = None,
+    beta: Any = None,
+    metrics: Sequence[str] | None = None,
+    *,
+    failed: Any = None,
+    threads: int = 0,
+    backend: str | None = None,
+    scheduler: Any = None,
+    workers: int | None = None,
+    store: str | os.PathLike | None = None,
+    resume: bool = False,
+    progress: Progress | None = None,
+    chunk: int = 0,
+    **fixed: Any,
+) -> Any:
     """Every metric (or those named) over a grid of designs, as an ``xarray.Dataset``.
 
     n, alpha, beta [rad], arm_length [m], kappa [N m], thrust_to_weight: a scalar fixes the
@@ -539,9 +650,17 @@ def sweep(n: int | Sequence[int] = 6, alpha: Any = None, beta: Any = None, metri
     Returns the Dataset that ``gtmr sweep`` writes (docs/model.md section 11); ValueError
     names a bad value. The numbers equal point-by-point ``gtmr_core.analyze`` calls."""
     p = plan(n, alpha, beta, metrics, failed=failed, chunk=chunk, **fixed)
-    run = p.run(threads=threads, backend=backend, scheduler=scheduler, workers=workers, store=store,
-                resume=resume, progress=progress)
+    run = p.run(
+        threads=threads,
+        backend=backend,
+        scheduler=scheduler,
+        workers=workers,
+        store=store,
+        resume=resume,
+        progress=progress,
+    )
     return p.dataset(run.values)
+
 
 def _angle_range(value: Any, name: str) -> tuple:
     """(lo, hi) [deg] of an alpha/beta keyword: None (-90..90 deg), an angle [rad] (fixed) or
@@ -557,10 +676,21 @@ def _angle_range(value: Any, name: str) -> tuple:
     return (lo, hi)
 
 
-def optimize(objective: str, n: int = 6, require: Sequence[str] = (), min_tilt: float | None = None, *,
-             alpha: Any = None, beta: Any = None, minimize: bool = False, step: float = math.radians(5.0),
-             starts: int = 4, threads: int = 0, failed: Sequence[int] | None = None,
-             **fixed: Any) -> OptimizeResult:
+def optimize(
+    objective: str,
+    n: int = 6,
+    require: Sequence[str] = (),
+    min_tilt: float | None = None,
+    *,
+    alpha: Any = None,
+    beta: Any = None,
+    minimize: bool = False,
+    step: float = math.radians(5.0),
+    starts: int = 4,
+    threads: int = 0,
+    failed: Sequence[int] | None = None,
+    **fixed: Any,
+) -> OptimizeResult:
     """The GTMR design (alpha, beta) that maximises `objective` under constraints.
 
     objective: a metric name (docs/model.md section 10; aliases delta_omni, delta_max).
@@ -585,10 +715,16 @@ def optimize(objective: str, n: int = 6, require: Sequence[str] = (), min_tilt: 
         raise ValueError(f"step = {step!r}: expected a finite angle > 0 [rad]")
     if min_tilt is not None and not math.isfinite(min_tilt):
         raise ValueError(f"min_tilt = {min_tilt!r}: expected a finite angle [rad]")
-    p = _optimize.Problem(n=int(n), fixed={k: v for k, v in fixed.items() if v is not None}, objective=resolve_metric(objective),
-                requires=list(dict.fromkeys(_optimize.requirement(r) for r in require)),
-                min_tilt=None if min_tilt is None else units.degree(min_tilt),
-                alpha=_angle_range(alpha, "alpha"), beta=_angle_range(beta, "beta"), minimize=bool(minimize),
-                failed=list(failed or []))
+    p = _optimize.Problem(
+        n=int(n),
+        fixed={k: v for k, v in fixed.items() if v is not None},
+        objective=resolve_metric(objective),
+        requires=list(dict.fromkeys(_optimize.requirement(r) for r in require)),
+        min_tilt=None if min_tilt is None else units.degree(min_tilt),
+        alpha=_angle_range(alpha, "alpha"),
+        beta=_angle_range(beta, "beta"),
+        minimize=bool(minimize),
+        failed=list(failed or []),
+    )
     p.platform(0.5 * sum(p.alpha), 0.5 * sum(p.beta))  # ValueError for bad parameters before the sweep
     return _optimize.solve(p, step=units.degree(step), starts=starts, threads=threads)

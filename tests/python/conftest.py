@@ -15,8 +15,9 @@ import numpy as np
 import pytest
 from hypothesis import HealthCheck, settings
 
-settings.register_profile("ci", max_examples=40, deadline=None, derandomize=True,
-                          suppress_health_check=[HealthCheck.too_slow])
+settings.register_profile(
+    "ci", max_examples=40, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow]
+)
 settings.register_profile("long", max_examples=2000, deadline=None)
 settings.load_profile(os.environ.get("GTMR_HYPOTHESIS_PROFILE", "ci"))
 
@@ -26,16 +27,22 @@ def gtmr(n: int, alpha_deg: float, beta_deg: float, **kw) -> gtmr_core.Platform:
     return gtmr_core.make_gtmr(n, math.radians(alpha_deg), math.radians(beta_deg), **kw)
 
 
-def random_platform(rng: np.random.Generator, n: int, kappa: bool = True, bounds: bool = True) -> gtmr_core.Platform:
+def random_platform(
+    rng: np.random.Generator, n: int, kappa: bool = True, bounds: bool = True
+) -> gtmr_core.Platform:
     """A random platform: a perturbed star (rotors roughly on a circle, axes tilted up to
     about 45 degrees in random directions, alternating spins), so that Z0 is usually solid."""
     gamma = 2 * np.pi * np.arange(n) / n + rng.normal(scale=0.3, size=n)
     radius = rng.uniform(0.6, 1.4, n)
-    positions = np.column_stack([radius * np.cos(gamma), radius * np.sin(gamma), rng.normal(scale=0.1, size=n)])
+    positions = np.column_stack(
+        [radius * np.cos(gamma), radius * np.sin(gamma), rng.normal(scale=0.1, size=n)]
+    )
     axes = rng.normal(size=(n, 3)) * [0.6, 0.6, 0.0] + [0.0, 0.0, 1.0]
     spins = np.where(np.arange(n) % 2 == 0, 1, -1)
     return gtmr_core.Platform(
-        positions, axes, spins,
+        positions,
+        axes,
+        spins,
         c_f=rng.uniform(0.5, 1.5, n),
         kappa=rng.uniform(0.0, 0.1, n) if kappa else 0.0,
         u_max=rng.uniform(0.5, 2.0, n) if bounds else 1.0,

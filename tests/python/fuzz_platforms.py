@@ -9,18 +9,19 @@ import math
 import gtmr_core
 import numpy as np
 import pytest
+from conftest import force_moment
+from hover_reference import hover_margin_reference
 from hypothesis import strategies as st
 from scipy.optimize import linprog
 from scipy.spatial import ConvexHull, QhullError
-
-from conftest import force_moment
-from hover_reference import hover_margin_reference
 
 KINDS = ("gtmr", "gtmr_extreme", "random", "parallel", "coincident", "in_plane", "mixed")
 SCALES = (1e-4, 1e-2, 1.0, 1e2, 1e4)
 
 
-def build(kind: str, n: int, seed: int, scale: float, force_scale: float, bounds: bool, twr: float) -> gtmr_core.Platform:
+def build(
+    kind: str, n: int, seed: int, scale: float, force_scale: float, bounds: bool, twr: float
+) -> gtmr_core.Platform:
     """A valid platform of the given kind, deterministic in `seed`."""
     rng = np.random.default_rng(seed)
     if kind in ("gtmr", "gtmr_extreme"):
@@ -28,9 +29,16 @@ def build(kind: str, n: int, seed: int, scale: float, force_scale: float, bounds
             a, b = rng.uniform(-90, 90, 2)
         else:
             a, b = rng.choice([-90.0, -89.999, 0.0, 89.999, 90.0], 2)
-        return gtmr_core.make_gtmr(n, math.radians(a), math.radians(b), arm_length=scale,
-                                   c_f=force_scale, kappa=force_scale * scale * rng.uniform(0, 0.05),
-                                   u_max=rng.uniform(0.5, 2.0), thrust_to_weight=twr)
+        return gtmr_core.make_gtmr(
+            n,
+            math.radians(a),
+            math.radians(b),
+            arm_length=scale,
+            c_f=force_scale,
+            kappa=force_scale * scale * rng.uniform(0, 0.05),
+            u_max=rng.uniform(0.5, 2.0),
+            thrust_to_weight=twr,
+        )
     pos = rng.normal(size=(n, 3)) * scale
     axes = rng.normal(size=(n, 3))
     if kind == "parallel":
@@ -46,8 +54,15 @@ def build(kind: str, n: int, seed: int, scale: float, force_scale: float, bounds
         axes[: n // 2] = [0.0, 0.0, 1.0]
     spins = rng.choice([-1, 1], size=n)
     u_max = rng.uniform(0.1, 3.0, n) if bounds else 1.0
-    return gtmr_core.Platform(pos, axes, spins, c_f=force_scale * rng.uniform(0.5, 1.5, n),
-                              kappa=force_scale * scale * rng.uniform(0, 0.1, n), u_max=u_max, thrust_to_weight=twr)
+    return gtmr_core.Platform(
+        pos,
+        axes,
+        spins,
+        c_f=force_scale * rng.uniform(0.5, 1.5, n),
+        kappa=force_scale * scale * rng.uniform(0, 0.1, n),
+        u_max=u_max,
+        thrust_to_weight=twr,
+    )
 
 
 @st.composite
@@ -56,8 +71,15 @@ def platform_cases(draw, max_n: int = 16):
     small = st.integers(1, min(8, max_n))
     n = draw(st.one_of(small, small, st.integers(9, max_n)) if max_n > 8 else small)
     kind = draw(st.sampled_from(KINDS))
-    p = build(kind, n, draw(st.integers(0, 2**32 - 1)), draw(st.sampled_from(SCALES)), draw(st.sampled_from(SCALES)),
-              draw(st.booleans()), draw(st.sampled_from([1.01, 1.5, 2.0, 4.0, 20.0])))
+    p = build(
+        kind,
+        n,
+        draw(st.integers(0, 2**32 - 1)),
+        draw(st.sampled_from(SCALES)),
+        draw(st.sampled_from(SCALES)),
+        draw(st.booleans()),
+        draw(st.sampled_from([1.01, 1.5, 2.0, 4.0, 20.0])),
+    )
     failed = draw(st.lists(st.integers(0, n - 1), max_size=min(2, n - 1), unique=True))
     return p, sorted(failed)
 
@@ -81,7 +103,9 @@ def max_level_force(p: gtmr_core.Platform, failed: list[int]) -> float:
     A_eq = np.vstack([np.hstack([M, np.zeros((3, 1))]), np.hstack([F, -np.array([[0.0], [0.0], [1.0]])])])
     c = np.zeros(p.n + 1)
     c[-1] = -1.0
-    res = linprog(c, A_eq=A_eq, b_eq=np.zeros(6), bounds=[(0.0, h) for h in hi] + [(None, None)], method="highs")
+    res = linprog(
+        c, A_eq=A_eq, b_eq=np.zeros(6), bounds=[(0.0, h) for h in hi] + [(None, None)], method="highs"
+    )
     return -res.fun * force if res.status == 0 else -math.inf
 
 
@@ -150,7 +174,8 @@ def check_platform(p: gtmr_core.Platform, failed: list[int]) -> None:
     sh = gtmr_core.static_hover(p, failed)
     # Finite, or -inf when no widening of the bounds helps (docs/model.md 4.2).
     assert (math.isfinite(sh.margin) or sh.margin == -math.inf) and sh.hoverable == (
-        sh.rank_M == 3 and sh.margin > 1e-10 * p.u_max.max())
+        sh.rank_M == 3 and sh.margin > 1e-10 * p.u_max.max()
+    )
     if n <= 8:  # the reference enumerates every basic solution
         ref = hover_margin_reference(p, failed)
         umax = np.where(np.isin(np.arange(n), failed), 0.0, p.u_max).max()
@@ -164,20 +189,31 @@ def check_platform(p: gtmr_core.Platform, failed: list[int]) -> None:
     if n <= 10:
         working = [i for i in range(n) if i not in failed]
         if working:
-            r = gtmr_core.analyze(p, failed=failed, failures=1 if n <= 8 else 0, tilt_samples=24, certify=False)
+            r = gtmr_core.analyze(
+                p, failed=failed, failures=1 if n <= 8 else 0, tilt_samples=24, certify=False
+            )
             d = r.to_dict()
-            for name in ("force_volume", "moment_volume", "wrench_volume", "z0_volume", "max_force", "hover_volume",
-                         "cap_volume"):
+            for name in (
+                "force_volume",
+                "moment_volume",
+                "wrench_volume",
+                "z0_volume",
+                "max_force",
+                "hover_volume",
+                "cap_volume",
+            ):
                 assert math.isfinite(d[name]), name
             # The report computes on the platform without the failed rotors: rounding differs.
-            assert r.hover_margin == sh.margin or abs(r.hover_margin - sh.margin) <= 1e-9 * max(p.u_max.max(),
-                                                                                              abs(sh.margin))
+            assert r.hover_margin == sh.margin or abs(r.hover_margin - sh.margin) <= 1e-9 * max(
+                p.u_max.max(), abs(sh.margin)
+            )
             assert r.level_hover == level
             assert r.z0_volume == z0.volume or _close(r.z0_volume, z0.volume, 1e-9, 1e-14 * scale**3)
 
 
-def check_geometry(p: gtmr_core.Platform, failed: list[int], z0: gtmr_core.Polytope, fh: float, level: bool,
-                   scale: float) -> None:
+def check_geometry(
+    p: gtmr_core.Platform, failed: list[int], z0: gtmr_core.Polytope, fh: float, level: bool, scale: float
+) -> None:
     """The remaining platform-level functions: matrices and bases, points and hulls, clipping,
     radial and ball functions, the hover LP, failures, dynamics."""
     n = p.n
@@ -187,9 +223,14 @@ def check_geometry(p: gtmr_core.Platform, failed: list[int], z0: gtmr_core.Polyt
     K, R, E = gtmr_core.kernel_basis(M), gtmr_core.row_space_basis(M), gtmr_core.echelon_kernel_basis(M)
     assert R.shape == (n, rank) and K.shape == (n, n - rank) and E.shape == (n, n - rank)
     mscale = max(np.abs(M).max(), 1e-300)
-    assert np.abs(M @ K).max(initial=0.0) <= 1e-8 * mscale and np.abs(M @ E).max(initial=0.0) <= 1e-7 * mscale * n
+    assert (
+        np.abs(M @ K).max(initial=0.0) <= 1e-8 * mscale
+        and np.abs(M @ E).max(initial=0.0) <= 1e-7 * mscale * n
+    )
     gtmr_core.validate(p)
-    assert gtmr_core.hover_force(p) == pytest.approx(p.mass * p.g, rel=1e-15) and fh == gtmr_core.hover_force(p)
+    assert gtmr_core.hover_force(p) == pytest.approx(p.mass * p.g, rel=1e-15) and fh == gtmr_core.hover_force(
+        p
+    )
     assert gtmr_core.max_total_thrust(p) == pytest.approx(float(np.sum(p.c_f * p.u_max)), rel=1e-12)
     pts = gtmr_core.zero_moment_points(p, failed)
     assert np.isfinite(pts).all() and gtmr_core.convex_hull_volume(pts) == gtmr_core.convex_hull(pts).volume
@@ -244,7 +285,9 @@ def check_geometry(p: gtmr_core.Platform, failed: list[int], z0: gtmr_core.Polyt
     x[2], x[6] = 1.0, 0.1
     w = np.concatenate([np.array([0.0, 0.0, fh]), np.zeros(3)])
     dx = gtmr_core.state_derivative(p, x, w)
-    assert np.isfinite(dx).all() and abs(dx[8]) < 1e-9 * max(p.g, 1.0)  # m g balanced by f_h in level attitude
+    assert np.isfinite(dx).all() and abs(dx[8]) < 1e-9 * max(
+        p.g, 1.0
+    )  # m g balanced by f_h in level attitude
     assert np.isfinite(gtmr_core.rk4_step(p, x, w, 0.01)).all()
 
 
@@ -252,8 +295,17 @@ def check_relabel_and_rotation(p: gtmr_core.Platform, seed: int) -> None:
     """Metrics do not depend on the rotor numbering; volumes not on the frame; tilt limits not on a yaw of the frame."""
     rng = np.random.default_rng(seed)
     perm = rng.permutation(p.n)
-    q = gtmr_core.Platform(p.positions[perm], p.axes[perm], np.array(p.spins)[perm], c_f=p.c_f[perm],
-                           kappa=p.kappa[perm], u_max=p.u_max[perm], mass=p.mass, inertia=p.inertia, g=p.g)
+    q = gtmr_core.Platform(
+        p.positions[perm],
+        p.axes[perm],
+        np.array(p.spins)[perm],
+        c_f=p.c_f[perm],
+        kappa=p.kappa[perm],
+        u_max=p.u_max[perm],
+        mass=p.mass,
+        inertia=p.inertia,
+        g=p.g,
+    )
     # Every metric but the thesis's approximation, whose echelon kernel basis (thesis (3.6))
     # is defined by the rotor order.
     names = [m for m in gtmr_core.METRICS if m != "z0_volume_thesis"]
@@ -262,8 +314,11 @@ def check_relabel_and_rotation(p: gtmr_core.Platform, seed: int) -> None:
     # Volumes agree to the precision of the closed-form ball integral (about 1e-9 of the volume).
     fscale = float(np.linalg.norm(gtmr_core.force_matrix(p) * p.u_max, axis=0).sum())
     lscale = max(float(np.linalg.norm(p.positions, axis=1).max()), float((p.kappa / p.c_f).max()), 1e-300)
-    vscale = {"force_volume": fscale**3, "moment_volume": (fscale * lscale) ** 3,
-              "wrench_volume": fscale**6 * lscale**3}
+    vscale = {
+        "force_volume": fscale**3,
+        "moment_volume": (fscale * lscale) ** 3,
+        "wrench_volume": fscale**6 * lscale**3,
+    }
 
     def tol(name: str) -> float:
         # Absolute floors at the natural scales: values at rounding level are equal.
@@ -274,13 +329,20 @@ def check_relabel_and_rotation(p: gtmr_core.Platform, seed: int) -> None:
         if name == "hover_margin":
             return 1e-9 * p.u_max.max()
         return 1e-7
+
     for name in names:
         v1, v2 = r1.metric(name), r2.metric(name)
         if math.isnan(v1) or math.isnan(v2):  # undefined (tilt without level hover) on both or neither
             assert math.isnan(v1) and math.isnan(v2), (name, v1, v2)
             continue
-        if name == "z0_vertices" and v1 != v2 and not (vertex_count_is_well_posed(gtmr_core.zero_moment_polytope(p))
-                                                       and vertex_count_is_well_posed(gtmr_core.zero_moment_polytope(q))):
+        if (
+            name == "z0_vertices"
+            and v1 != v2
+            and not (
+                vertex_count_is_well_posed(gtmr_core.zero_moment_polytope(p))
+                and vertex_count_is_well_posed(gtmr_core.zero_moment_polytope(q))
+            )
+        ):
             continue
         if gtmr_core.metric_info(name).unit == "1" or v1 == v2:  # counts and flags: equal
             assert v1 == v2, (name, v1, v2)
@@ -290,7 +352,15 @@ def check_relabel_and_rotation(p: gtmr_core.Platform, seed: int) -> None:
     Rz = gtmr_core.rot_z(yaw)
     s = gtmr_core.rotated(p, Rz)
     r3 = gtmr_core.analyze(s, metrics=names)
-    for name in ("force_volume", "z0_volume", "max_force", "hover_volume", "cap_volume", "tilt_max", "tilt_omni"):
+    for name in (
+        "force_volume",
+        "z0_volume",
+        "max_force",
+        "hover_volume",
+        "cap_volume",
+        "tilt_max",
+        "tilt_omni",
+    ):
         v1, v3 = r1.metric(name), r3.metric(name)
         if math.isnan(v1) or math.isnan(v3):
             assert math.isnan(v1) and math.isnan(v3), (name, v1, v3)

@@ -21,10 +21,8 @@ import itertools
 
 import clarabel
 import numpy as np
-from scipy import sparse
-
 from conftest import force_moment
-
+from scipy import sparse
 
 RANK_TOL = 1e-10  # singular values below this (in units of the platform's scales) are rounding
 
@@ -53,7 +51,9 @@ class SliceVertices:
             if rank and abs(np.linalg.det(NB)) < 1e-9:
                 continue
             K = np.linalg.solve(NB, N[:, rest]) if rank else np.zeros((0, len(rest)))
-            upper = np.array(list(itertools.product((0.0, 1.0), repeat=len(rest))), dtype=float).reshape(2 ** len(rest), len(rest))
+            upper = np.array(list(itertools.product((0.0, 1.0), repeat=len(rest))), dtype=float).reshape(
+                2 ** len(rest), len(rest)
+            )
             # u_N = t at the lower bound, u_max - t at the upper one.
             n0 = upper * u_max[rest]
             n1 = 1.0 - 2.0 * upper
@@ -80,13 +80,15 @@ def nearest_side(F: np.ndarray, N: np.ndarray, u_max: np.ndarray, fh: float) -> 
     n = F.shape[1]
     rank = N.shape[0]
     eye, ones = np.eye(n), np.ones((n, 1))
-    A = np.vstack([
-        np.hstack([N, np.zeros((rank, 1))]),  # zero cone: N u = 0
-        np.hstack([-eye, ones]),              # u - t >= 0
-        np.hstack([eye, ones]),               # u_max - u - t >= 0
-        np.zeros((1, n + 1)),                 # second-order cone: (f_h, -F u)
-        np.hstack([F, np.zeros((3, 1))]),
-    ])
+    A = np.vstack(
+        [
+            np.hstack([N, np.zeros((rank, 1))]),  # zero cone: N u = 0
+            np.hstack([-eye, ones]),  # u - t >= 0
+            np.hstack([eye, ones]),  # u_max - u - t >= 0
+            np.zeros((1, n + 1)),  # second-order cone: (f_h, -F u)
+            np.hstack([F, np.zeros((3, 1))]),
+        ]
+    )
     b = np.concatenate([np.zeros(rank), np.zeros(n), u_max, [fh], np.zeros(3)])
     q = np.zeros(n + 1)
     q[-1] = -1.0
@@ -96,7 +98,9 @@ def nearest_side(F: np.ndarray, N: np.ndarray, u_max: np.ndarray, fh: float) -> 
     settings = clarabel.DefaultSettings()
     settings.verbose = False
     settings.tol_gap_abs = settings.tol_gap_rel = settings.tol_feas = 1e-11
-    solver = clarabel.DefaultSolver(sparse.csc_matrix((n + 1, n + 1)), q, sparse.csc_matrix(A), b, cones, settings)
+    solver = clarabel.DefaultSolver(
+        sparse.csc_matrix((n + 1, n + 1)), q, sparse.csc_matrix(A), b, cones, settings
+    )
     sol = solver.solve()
     assert str(sol.status) in ("Solved", "AlmostSolved"), sol.status
     return float(sol.x[-1])
@@ -110,7 +114,10 @@ def hover_margin_sides(platform, failed=()) -> tuple[float, float]:
     # In units of the platform's scales (docs/model.md 8.2): forces max c_f u_max, lengths
     # max(|p|, kappa / c_f), inputs max u_max; ranks below RANK_TOL there are rounding.
     force = float(np.max(platform.c_f * u_max))
-    length = float(max(np.linalg.norm(platform.positions, axis=1).max(), np.max(platform.kappa / platform.c_f))) or 1.0
+    length = (
+        float(max(np.linalg.norm(platform.positions, axis=1).max(), np.max(platform.kappa / platform.c_f)))
+        or 1.0
+    )
     scale = float(u_max.max())
     F, M, u_max = F * scale / force, M * scale / (force * length), u_max / scale
     fh = platform.hover_force / force

@@ -48,13 +48,31 @@ def test_analyze_json_values():
 def test_analyze_issue_example_with_two_failures():
     """Every single and double failure in the JSON against the numpy brute force (margin,
     hoverability, farthest zero-moment force); robust1 and robust2 follow from them."""
-    r = run("analyze", "--rotors", "6", "--alpha", "33", "--beta", "2", "--arm", "0.25", "--kappa", "0.016",
-            "--twr", "2", "--failures", "2", "--json")
+    r = run(
+        "analyze",
+        "--rotors",
+        "6",
+        "--alpha",
+        "33",
+        "--beta",
+        "2",
+        "--arm",
+        "0.25",
+        "--kappa",
+        "0.016",
+        "--twr",
+        "2",
+        "--failures",
+        "2",
+        "--json",
+    )
     assert r.exit_code == 0
     d = json.loads(r.stdout)
     sets = [[i] for i in range(6)] + [list(c) for c in itertools.combinations(range(6), 2)]
     assert [c["failed"] for c in d["failures"]] == [[i + 1 for i in s] for s in sets]  # 1-based on the CLI
-    p = gtmr_core.make_gtmr(6, math.radians(33), math.radians(2), arm_length=0.25, kappa=0.016, thrust_to_weight=2)
+    p = gtmr_core.make_gtmr(
+        6, math.radians(33), math.radians(2), arm_length=0.25, kappa=0.016, thrust_to_weight=2
+    )
     _, M = force_moment(p)
     hoverable = []
     for s, case in zip(sets, d["failures"]):
@@ -79,22 +97,25 @@ def test_analyze_platform_file_and_nan_as_null():
     assert d["metrics"]["level_hover"] is False and d["metrics"]["tilt_max"] is None
 
 
-@pytest.mark.parametrize("args,needle", [
-    (["analyze"], "--rotors"),
-    (["analyze", "--rotors", "0"], "--rotors"),
-    (["analyze", "--rotors", "six"], "--rotors"),
-    (["analyze", "--rotors", "6", "--alpha", "nan"], "--alpha"),
-    (["analyze", "--rotors", "6", "--alpha", "200"], "--alpha"),
-    (["analyze", "--rotors", "6", "--umax", "-1"], "--umax"),
-    (["analyze", "--rotors", "6", "--mass", "0"], "--mass"),
-    (["analyze", "--rotors", "6", "--twr", "2", "--mass", "1"], "--twr"),
-    (["analyze", "--rotors", "6", "--platform", "x.toml"], "--platform"),
-    (["analyze", "--platform", "/nonexistent/p.toml"], "no such file"),
-    (["analyze", "--rotors", "6", "--failures", "3"], "--failures"),
-    (["analyze", "--bogus"], "--bogus"),
-    (["nosuchcommand"], "nosuchcommand"),
-    (["polytope", "--rotors", "6", "--out", "fig.txt"], "--out"),
-])
+@pytest.mark.parametrize(
+    "args,needle",
+    [
+        (["analyze"], "--rotors"),
+        (["analyze", "--rotors", "0"], "--rotors"),
+        (["analyze", "--rotors", "six"], "--rotors"),
+        (["analyze", "--rotors", "6", "--alpha", "nan"], "--alpha"),
+        (["analyze", "--rotors", "6", "--alpha", "200"], "--alpha"),
+        (["analyze", "--rotors", "6", "--umax", "-1"], "--umax"),
+        (["analyze", "--rotors", "6", "--mass", "0"], "--mass"),
+        (["analyze", "--rotors", "6", "--twr", "2", "--mass", "1"], "--twr"),
+        (["analyze", "--rotors", "6", "--platform", "x.toml"], "--platform"),
+        (["analyze", "--platform", "/nonexistent/p.toml"], "no such file"),
+        (["analyze", "--rotors", "6", "--failures", "3"], "--failures"),
+        (["analyze", "--bogus"], "--bogus"),
+        (["nosuchcommand"], "nosuchcommand"),
+        (["polytope", "--rotors", "6", "--out", "fig.txt"], "--out"),
+    ],
+)
 def test_bad_input_exits_2_with_one_line(args, needle):
     r = run(*args)
     assert r.exit_code == 2, r.output
@@ -114,7 +135,19 @@ def test_help_shows_examples():
 
 def test_polytope_writes_figures(tmp_path):
     out, polar = tmp_path / "fig.png", tmp_path / "polar.svg"
-    r = run("polytope", "--rotors", "6", "--alpha", "35", "--beta", "10", "--out", str(out), "--tilt-out", str(polar))
+    r = run(
+        "polytope",
+        "--rotors",
+        "6",
+        "--alpha",
+        "35",
+        "--beta",
+        "10",
+        "--out",
+        str(out),
+        "--tilt-out",
+        str(polar),
+    )
     assert r.exit_code == 0, r.output
     assert out.stat().st_size > 20_000 and out.read_bytes()[:4] == b"\x89PNG"
     assert polar.read_text().lstrip().startswith("<?xml")

@@ -28,8 +28,10 @@ INPUT_FILES = {
     "unknown_key.toml": GOOD_PLATFORM + "wingspan = 3\n",
     "missing_field.toml": "[gtmr]\nalpha = 30\n",  # no rotor count
     "bad_value.toml": "[gtmr]\nrotors = 6\nalpha = 'steep'\n",
-    "px4_bad_direction.toml": ("[info]\nname = 'x'\n[rotor_default]\nCt = 1.0\nCm = 0.05\naxis = [0, 0, -1]\n"
-                               "[[rotors]]\nname = 'a'\nposition = [1, 0, 0]\ndirection = 'SIDEWAYS'\n"),
+    "px4_bad_direction.toml": (
+        "[info]\nname = 'x'\n[rotor_default]\nCt = 1.0\nCm = 0.05\naxis = [0, 0, -1]\n"
+        "[[rotors]]\nname = 'a'\nposition = [1, 0, 0]\ndirection = 'SIDEWAYS'\n"
+    ),
     "bad_batch.toml": "[defaults]\nalpha = 20\n[[cases]]\nphi = 'left'\n",
 }
 BINARY = bytes(range(128, 256)) * 4  # not UTF-8: an unreadable "text" file
@@ -49,8 +51,20 @@ OUTPUTS = {
 BASE = {
     "analyze": ["analyze", "--alpha", "30"],
     "polytope": ["polytope", "--alpha", "30", "--out", "fig.png", "--tilt-out", "tilt.png"],
-    "sweep": ["sweep", "--alpha", "0:30:30", "--beta", "0", "--metric", "rank_F", "--out", "grid.nc",
-              "--plots", "plots", "-q"],
+    "sweep": [
+        "sweep",
+        "--alpha",
+        "0:30:30",
+        "--beta",
+        "0",
+        "--metric",
+        "rank_F",
+        "--out",
+        "grid.nc",
+        "--plots",
+        "plots",
+        "-q",
+    ],
     "figures": ["figures", "--out", "figs", "--only", "fig3_4a_hexa_zonotope", "-q"],
     "optimize": ["optimize", "--objective", "force_volume", "--step", "30"],
     "simulate": ["simulate", "--duration", "0.04", "--out", "run.csv", "--plot", "run.png", "-q"],
@@ -168,8 +182,10 @@ def _prepare(directory: Path) -> None:
 
 def _snapshot(directory: Path) -> dict:
     """Every path below `directory` with its contents (None for directories)."""
-    return {str(p.relative_to(directory)): (None if p.is_dir() else p.read_bytes())
-            for p in sorted(directory.rglob("*"))}
+    return {
+        str(p.relative_to(directory)): (None if p.is_dir() else p.read_bytes())
+        for p in sorted(directory.rglob("*"))
+    }
 
 
 def _arguments(command: str, extra: list) -> list:
@@ -181,9 +197,12 @@ def _arguments(command: str, extra: list) -> list:
     return base + extra
 
 
-@pytest.mark.parametrize(("command", "case", "extra", "option"), MATRIX,
-                         ids=[f"{m[0]}-{m[1]}" for m in MATRIX])
-def test_bad_input_exits_2_with_one_line_naming_the_option(tmp_path, monkeypatch, command, case, extra, option):
+@pytest.mark.parametrize(
+    ("command", "case", "extra", "option"), MATRIX, ids=[f"{m[0]}-{m[1]}" for m in MATRIX]
+)
+def test_bad_input_exits_2_with_one_line_naming_the_option(
+    tmp_path, monkeypatch, command, case, extra, option
+):
     monkeypatch.chdir(tmp_path)
     _prepare(tmp_path)
     before = _snapshot(tmp_path)
@@ -208,7 +227,11 @@ class _CapHeader(ctypes.Structure):
 
 
 class _CapData(ctypes.Structure):
-    _fields_ = [("effective", ctypes.c_uint32), ("permitted", ctypes.c_uint32), ("inheritable", ctypes.c_uint32)]
+    _fields_ = [
+        ("effective", ctypes.c_uint32),
+        ("permitted", ctypes.c_uint32),
+        ("inheritable", ctypes.c_uint32),
+    ]
 
 
 @contextlib.contextmanager
@@ -282,24 +305,36 @@ def test_platform_file_that_is_a_socket(tmp_path, monkeypatch):
 
 def _snapshot_except(directory: Path, special: Path) -> dict:
     """_snapshot without the one file that cannot be read."""
-    return {str(p.relative_to(directory)): (None if p.is_dir() else p.read_bytes())
-            for p in sorted(directory.rglob("*")) if p != special}
+    return {
+        str(p.relative_to(directory)): (None if p.is_dir() else p.read_bytes())
+        for p in sorted(directory.rglob("*"))
+        if p != special
+    }
 
 
-@pytest.mark.parametrize(("command", "extra", "option"), [
-    ("analyze", ["--platform", "binary.toml"], "--platform"),
-    ("polytope", ["--rotors", "6", "--alpha", "nan", "--out", "fig.png"], "--alpha"),
-    ("sweep", ["--rotors", "6", "--metric", "agility", "--out", "grid.nc"], "--metric"),
-    ("figures", ["--out", "figs", "--only", "fig9_99"], "--only"),
-    ("optimize", ["--rotors", "6", "--objective", "agility"], "--objective"),
-    ("simulate", ["--rotors", "0"], "--rotors"),
-])
+@pytest.mark.parametrize(
+    ("command", "extra", "option"),
+    [
+        ("analyze", ["--platform", "binary.toml"], "--platform"),
+        ("polytope", ["--rotors", "6", "--alpha", "nan", "--out", "fig.png"], "--alpha"),
+        ("sweep", ["--rotors", "6", "--metric", "agility", "--out", "grid.nc"], "--metric"),
+        ("figures", ["--out", "figs", "--only", "fig9_99"], "--only"),
+        ("optimize", ["--rotors", "6", "--objective", "agility"], "--objective"),
+        ("simulate", ["--rotors", "0"], "--rotors"),
+    ],
+)
 def test_console_script_prints_one_line_and_no_traceback(tmp_path, command, extra, option):
     """The installed entry point, in a real process (the way users meet it)."""
     _prepare(tmp_path)
     before = _snapshot(tmp_path)
-    r = subprocess.run([sys.executable, "-m", "gtmr_cli", command, *extra], cwd=tmp_path, capture_output=True,
-                       check=False, text=True, timeout=120)
+    r = subprocess.run(
+        [sys.executable, "-m", "gtmr_cli", command, *extra],
+        cwd=tmp_path,
+        capture_output=True,
+        check=False,
+        text=True,
+        timeout=120,
+    )
     assert r.returncode == 2, r.stderr
     assert r.stderr.startswith("gtmr: error: ") and r.stderr.count("\n") == 1, r.stderr
     assert option in r.stderr and "Traceback" not in r.stderr

@@ -28,8 +28,9 @@ distributed = pytest.importorskip("distributed")
 @pytest.fixture(scope="module")
 def cluster():
     """One LocalCluster for the module: 2 worker processes, 1 thread each."""
-    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None,
-                                  silence_logs=logging.ERROR) as c:
+    with distributed.LocalCluster(
+        n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None, silence_logs=logging.ERROR
+    ) as c:
         yield c
 
 
@@ -44,8 +45,9 @@ def test_workers_are_separate_processes(cluster):
 
 
 def test_local_cluster_equals_local_engine(cluster):
-    plan = study.plan(6, np.radians(np.arange(-90, 91, 10.0)), np.radians(np.arange(-90, 91, 15.0)), chunk=2,
-                      kappa=0.01)
+    plan = study.plan(
+        6, np.radians(np.arange(-90, 91, 10.0)), np.radians(np.arange(-90, 91, 15.0)), chunk=2, kappa=0.01
+    )
     local = plan.run()
     remote = plan.run(scheduler=cluster.scheduler_address)
     assert remote.chunks == 10 and "Dask, 2 workers" in remote.backend
@@ -54,20 +56,43 @@ def test_local_cluster_equals_local_engine(cluster):
 
 
 def test_cli_on_the_cluster_writes_the_local_file(cluster, tmp_path):
-    args = ["sweep", "--rotors", "4,6", "--alpha", "0:80:20", "--beta", "-20:20:20", "--metric", "z0_volume",
-            "--metric", "hover_margin", "--metric", "tilt_max", "--no-plots", "-q"]
+    args = [
+        "sweep",
+        "--rotors",
+        "4,6",
+        "--alpha",
+        "0:80:20",
+        "--beta",
+        "-20:20:20",
+        "--metric",
+        "z0_volume",
+        "--metric",
+        "hover_margin",
+        "--metric",
+        "tilt_max",
+        "--no-plots",
+        "-q",
+    ]
     r = CliRunner().invoke(cli, [*args, "--out", str(tmp_path / "local.nc")])
     assert r.exit_code == 0, r.stderr
-    r = CliRunner().invoke(cli, [*args, "--out", str(tmp_path / "dask.nc"), "--scheduler", cluster.scheduler_address,
-                                 "--chunk", "1"])
+    r = CliRunner().invoke(
+        cli,
+        [*args, "--out", str(tmp_path / "dask.nc"), "--scheduler", cluster.scheduler_address, "--chunk", "1"],
+    )
     assert r.exit_code == 0, r.stderr
     xr.testing.assert_identical(open_grid(tmp_path / "local.nc"), open_grid(tmp_path / "dask.nc"))
 
 
 def test_library_sweep_on_the_cluster_is_the_local_dataset(cluster, tmp_path):
     """study.sweep(backend="dask") with an address or a Client, resumable, gives the local Dataset."""
-    keywords = dict(n=6, alpha=np.radians(np.arange(-90, 91, 15.0)), beta=np.radians(np.arange(-60, 61, 30.0)),
-                    metrics=["z0_volume", "tilt_omni", "robust1"], kappa=0.01, chunk=3)
+    keywords = dict(
+        n=6,
+        alpha=np.radians(np.arange(-90, 91, 15.0)),
+        beta=np.radians(np.arange(-60, 61, 30.0)),
+        metrics=["z0_volume", "tilt_omni", "robust1"],
+        kappa=0.01,
+        chunk=3,
+    )
     local = study.sweep(**keywords)
     xr.testing.assert_identical(study.sweep(**keywords, scheduler=cluster.scheduler_address), local)
     with distributed.Client(cluster) as client:
@@ -78,8 +103,25 @@ def test_library_sweep_on_the_cluster_is_the_local_dataset(cluster, tmp_path):
 
 
 def test_unreachable_scheduler_is_a_one_line_error(tmp_path):
-    r = CliRunner().invoke(cli, ["sweep", "--rotors", "6", "--alpha", "0", "--beta", "0", "--metric", "rank_F",
-                                 "--out", str(tmp_path / "x.nc"), "--scheduler", "tcp://127.0.0.1:9", "--no-plots"])
+    r = CliRunner().invoke(
+        cli,
+        [
+            "sweep",
+            "--rotors",
+            "6",
+            "--alpha",
+            "0",
+            "--beta",
+            "0",
+            "--metric",
+            "rank_F",
+            "--out",
+            str(tmp_path / "x.nc"),
+            "--scheduler",
+            "tcp://127.0.0.1:9",
+            "--no-plots",
+        ],
+    )
     assert r.exit_code == 2
     assert r.stderr.startswith("gtmr: error: --scheduler tcp://127.0.0.1:9: cannot connect")
     assert r.stderr.count("\n") == 1 and not (tmp_path / "x.nc").exists()
@@ -91,9 +133,24 @@ def test_killed_dask_sweep_resumes_to_the_uninterrupted_file(cluster, tmp_path):
     partial = tmp_path / "big.nc.partial"
     # The command holds after 6 stored chunks until it is killed: it cannot finish first.
     env = {**os.environ, "PYTHONUNBUFFERED": "1", HOLD_ENV: "6"}
-    proc = subprocess.Popen([sys.executable, "-m", "gtmr_cli", "sweep", *grid, "--out", str(out), "--scheduler",
-                             cluster.scheduler_address], cwd=tmp_path, env=env, stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True)
+    proc = subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "gtmr_cli",
+            "sweep",
+            *grid,
+            "--out",
+            str(out),
+            "--scheduler",
+            cluster.scheduler_address,
+        ],
+        cwd=tmp_path,
+        env=env,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
     try:
         t0 = time.monotonic()
         while len(list(partial.glob("chunk_*.npy"))) < 4:
@@ -106,10 +163,24 @@ def test_killed_dask_sweep_resumes_to_the_uninterrupted_file(cluster, tmp_path):
         proc.kill()
     done = len(list(partial.glob("chunk_*.npy")))
     assert 4 <= done <= 6 and not out.exists()
-    r = CliRunner().invoke(cli, ["sweep", *grid, "--out", str(out), "--scheduler", cluster.scheduler_address,
-                                 "--resume"])
+    r = CliRunner().invoke(
+        cli, ["sweep", *grid, "--out", str(out), "--scheduler", cluster.scheduler_address, "--resume"]
+    )
     assert r.exit_code == 0, r.stderr
     assert not partial.exists()
-    plan = build_plan(platform_file=None, rotors="6", alpha="-90:90:3", beta="-90:90:6", arm=None, kappa=None,
-                      twr=None, cf=None, umax=None, mass=None, failed=(), metrics=(), chunk_rows=1)
+    plan = build_plan(
+        platform_file=None,
+        rotors="6",
+        alpha="-90:90:3",
+        beta="-90:90:6",
+        arm=None,
+        kappa=None,
+        twr=None,
+        cf=None,
+        umax=None,
+        mass=None,
+        failed=(),
+        metrics=(),
+        chunk_rows=1,
+    )
     xr.testing.assert_identical(open_grid(out), plan.dataset(plan.run().values))

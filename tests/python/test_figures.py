@@ -46,8 +46,26 @@ def test_every_figure_is_written_and_not_empty(figure_dir):
 
 def test_every_thesis_heat_map_and_polytope_figure_is_covered():
     thesis = {f.thesis for f in FIGURES}
-    for wanted in ("3.4a", "3.4b", "3.5a", "3.5b", "3.6a", "3.6b", "3.7", "3.8", "3.9a", "3.9b", "3.10", "3.11",
-                   "3.14", "3.15a", "3.15b", "3.15c", "3.16", "3.19"):
+    for wanted in (
+        "3.4a",
+        "3.4b",
+        "3.5a",
+        "3.5b",
+        "3.6a",
+        "3.6b",
+        "3.7",
+        "3.8",
+        "3.9a",
+        "3.9b",
+        "3.10",
+        "3.11",
+        "3.14",
+        "3.15a",
+        "3.15b",
+        "3.15c",
+        "3.16",
+        "3.19",
+    ):
         assert wanted in thesis
     assert len({f.name for f in FIGURES}) == len(FIGURES)
 
@@ -57,7 +75,7 @@ def test_index_lists_each_figure_with_caption_parameters_and_thesis_number(figur
     assert page.startswith("<!DOCTYPE html>")
     figures = re.findall(r"<figure id=\"([^\"]+)\">(.*?)</figure>", page, flags=re.DOTALL)
     assert [name for name, _ in figures] == [f.name for f in FIGURES]
-    for (name, body), fig in zip(figures, FIGURES):
+    for (_name, body), fig in zip(figures, FIGURES):
         assert f'src="{fig.name}.png"' in body
         assert f"Thesis figure {fig.thesis}" in body
         assert html.escape(caption_text(fig)) in body and "{" not in caption_text(fig)
@@ -75,8 +93,12 @@ def test_index_lists_each_figure_with_caption_parameters_and_thesis_number(figur
 def test_what_a_figure_states_is_what_it_depends_on():
     """The force zonotope depends on neither l, kappa nor f_h: captions say so, the others state them."""
     p = gtmr_core.make_gtmr(6, math.radians(35), math.radians(10))
-    q = gtmr_core.make_gtmr(6, math.radians(35), math.radians(10), arm_length=0.3, kappa=0.05, thrust_to_weight=4)
-    assert gtmr_core.zonotope_volume(gtmr_core.force_matrix(p)) == gtmr_core.zonotope_volume(gtmr_core.force_matrix(q))
+    q = gtmr_core.make_gtmr(
+        6, math.radians(35), math.radians(10), arm_length=0.3, kappa=0.05, thrust_to_weight=4
+    )
+    assert gtmr_core.zonotope_volume(gtmr_core.force_matrix(p)) == gtmr_core.zonotope_volume(
+        gtmr_core.force_matrix(q)
+    )
     assert gtmr_core.zero_moment_polytope(p).volume != pytest.approx(gtmr_core.zero_moment_polytope(q).volume)
     for fig in FIGURES:
         zonotope_only = fig.metric == "force_volume" or (fig.kind == "polytope" and not fig.z0)
@@ -88,8 +110,12 @@ def test_sweeps_are_run_with_the_parameters_the_captions_state():
     datasets = run_sweeps(45.0, set(SWEEPS))
     for key, spec in SWEEPS.items():
         attrs = datasets[key].attrs
-        assert (attrs["n"], attrs["kappa"], attrs["arm_length"], attrs["thrust_to_weight"]) == (spec.n, spec.kappa,
-                                                                                                 1.0, 2.0)
+        assert (attrs["n"], attrs["kappa"], attrs["arm_length"], attrs["thrust_to_weight"]) == (
+            spec.n,
+            spec.kappa,
+            1.0,
+            2.0,
+        )
 
 
 def test_figures_rejects_bad_input(tmp_path):
@@ -133,14 +159,32 @@ def test_fixed_geometry_sweep_draws_curves_per_failure(tmp_path):
     """A PX4 file (no alpha/beta): thrust-to-weight on x, one line per failure set."""
     px4 = Path(__file__).resolve().parents[2] / "examples" / "px4_hex_tilted.toml"
     out = tmp_path / "px4.nc"
-    r = CliRunner().invoke(cli, ["sweep", "--platform", str(px4), "--twr", "1.5:3:0.5", "--failed", "none",
-                                 "--failed", "any1", "--metric", "hover_margin", "--out", str(out), "-q"])
+    r = CliRunner().invoke(
+        cli,
+        [
+            "sweep",
+            "--platform",
+            str(px4),
+            "--twr",
+            "1.5:3:0.5",
+            "--failed",
+            "none",
+            "--failed",
+            "any1",
+            "--metric",
+            "hover_margin",
+            "--out",
+            str(out),
+            "-q",
+        ],
+    )
     assert r.exit_code == 0, r.stderr
     assert [p.name for p in (tmp_path / "px4_plots").iterdir()] == ["hover_margin.png"]
     assert layout(open_grid(out)) == ("curve", "thrust_to_weight", "failed", [])
 
 
 # Independent computations (numpy and scipy, MODEL.md section 3) for the numbers of figure 3.6.
+
 
 def zonotope_volume(F: np.ndarray) -> float:
     """(3.3)-(3.4): the sum of |det| over every 3-subset of generators (u_max = 1)."""

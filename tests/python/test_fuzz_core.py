@@ -41,7 +41,9 @@ def test_nmpc_and_sweep_on_any_platform(case):
     step = solver.feedback(x0)
     # ok needs HPIPM's success, or its iteration or step limit within the accepted residual
     # (and a finite solution, which the report does not show).
-    accepted = step.status == 0 or (step.status in (1, 2) and step.qp_residual <= solver.options.qp_accept_residual)
+    accepted = step.status == 0 or (
+        step.status in (1, 2) and step.qp_residual <= solver.options.qp_accept_residual
+    )
     assert accepted or not step.ok, (step.status, step.qp_residual)
     assert step.status_name == gtmr_core.qp_status_name(step.status)
     u = solver.input()
@@ -51,8 +53,11 @@ def test_nmpc_and_sweep_on_any_platform(case):
     u_h = solver.hover_input()
     F, M = force_moment(p)
     w_h = np.r_[0.0, 0.0, p.mass * p.g, 0.0, 0.0, 0.0]
-    if (np.abs(np.vstack([F, M]) @ u_h - w_h).max() <= 1e-9 * p.mass * p.g
-            and (u_h >= 0).all() and (u_h <= u_max).all()):
+    if (
+        np.abs(np.vstack([F, M]) @ u_h - w_h).max() <= 1e-9 * p.mass * p.g
+        and (u_h >= 0).all()
+        and (u_h <= u_max).all()
+    ):
         assert step.ok
         np.testing.assert_allclose(u, u_h, rtol=0, atol=1e-5 * u_max.max())  # HPIPM's tolerance
     result = gtmr_core.simulate(p, gtmr_core.SimulationOptions(duration=0.06))
@@ -62,23 +67,44 @@ def test_nmpc_and_sweep_on_any_platform(case):
     values = gtmr_core.sweep(grid, ["z0_volume", "hover_margin", "tilt_max"], threads=1)
     for row, twr in zip(values, (1.5, 3.0)):
         # Rebuilt from arrays (axes normalised again): equal up to rounding.
-        q = gtmr_core.Platform(p.positions, p.axes, p.spins, c_f=p.c_f, kappa=p.kappa, u_max=p.u_max,
-                               mass=gtmr_core.max_total_thrust(p) / (twr * p.g), inertia=p.inertia, g=p.g)
+        q = gtmr_core.Platform(
+            p.positions,
+            p.axes,
+            p.spins,
+            c_f=p.c_f,
+            kappa=p.kappa,
+            u_max=p.u_max,
+            mass=gtmr_core.max_total_thrust(p) / (twr * p.g),
+            inertia=p.inertia,
+            g=p.g,
+        )
         r = gtmr_core.analyze(q, metrics=["z0_volume", "hover_margin", "tilt_max"])
         expected = np.array([r.z0_volume, r.hover_margin, r.tilt_max])
         assert np.array_equal(np.isnan(row), np.isnan(expected))
-        assert np.array_equal(np.isinf(row), np.isinf(expected)) and np.all(row[np.isinf(row)] == expected[np.isinf(row)])
+        assert np.array_equal(np.isinf(row), np.isinf(expected)) and np.all(
+            row[np.isinf(row)] == expected[np.isinf(row)]
+        )
         ok = np.isfinite(row)
-        assert np.allclose(row[ok], expected[ok], rtol=1e-7, atol=1e-9 * np.abs(expected[ok]).max(initial=1e-300))
+        assert np.allclose(
+            row[ok], expected[ok], rtol=1e-7, atol=1e-9 * np.abs(expected[ok]).max(initial=1e-300)
+        )
 
 
 # Public names of gtmr_core the fuzz profile does not call on platforms: pure functions of
 # numbers (tested against their definitions elsewhere), constants, types and the generated
 # model's raw entry points (tests/python/test_nmpc_model.py).
 NOT_PLATFORM_FUNCTIONS = {
-    "rot_x", "rot_y", "euler_rate_matrix", "euler_rates", "attitude_error", "metric_infos",
-    "generated_model_step", "generated_state_derivative",
-    "gtmr_spec_limits", "report_option_limits", "sweep_option_limits",  # option tables, no platform
+    "rot_x",
+    "rot_y",
+    "euler_rate_matrix",
+    "euler_rates",
+    "attitude_error",
+    "metric_infos",
+    "generated_model_step",
+    "generated_state_derivative",
+    "gtmr_spec_limits",
+    "report_option_limits",
+    "sweep_option_limits",  # option tables, no platform
 }
 
 
@@ -87,8 +113,13 @@ def test_the_fuzz_profile_calls_every_public_function():
 
     here = Path(__file__).parent
     source = (here / "fuzz_platforms.py").read_text() + Path(__file__).read_text()
-    public = [n for n in dir(gtmr_core) if not n.startswith("_") and callable(getattr(gtmr_core, n))
-              and not isinstance(getattr(gtmr_core, n), type)]
+    public = [
+        n
+        for n in dir(gtmr_core)
+        if not n.startswith("_")
+        and callable(getattr(gtmr_core, n))
+        and not isinstance(getattr(gtmr_core, n), type)
+    ]
     missing = [n for n in public if f"gtmr_core.{n}(" not in source and n not in NOT_PLATFORM_FUNCTIONS]
     assert not missing, f"public functions the fuzz profile never calls: {missing}"
 
@@ -104,8 +135,18 @@ BAD_ARRAYS = [
     {"positions": [[0, 0, 0]], "axes": [[0, 0, 1]], "spins": [1], "mass": 0.0},
     {"positions": [[0, 0, 0]], "axes": [[0, 0, 1]], "spins": [1], "mass": math.nan},
     {"positions": [[0, 0, 0]], "axes": [[0, 0, 1]], "spins": [1], "g": -9.81},
-    {"positions": [[0, 0, 0]], "axes": [[0, 0, 1]], "spins": [1], "inertia": [[1, 0, 0], [0, 1, 0], [0, 0, -1]]},
-    {"positions": [[0, 0, 0]], "axes": [[0, 0, 1]], "spins": [1], "inertia": [[1, 1, 0], [0, 1, 0], [0, 0, 1]]},
+    {
+        "positions": [[0, 0, 0]],
+        "axes": [[0, 0, 1]],
+        "spins": [1],
+        "inertia": [[1, 0, 0], [0, 1, 0], [0, 0, -1]],
+    },
+    {
+        "positions": [[0, 0, 0]],
+        "axes": [[0, 0, 1]],
+        "spins": [1],
+        "inertia": [[1, 1, 0], [0, 1, 0], [0, 0, 1]],
+    },
     {"positions": [[0, 0, 0]], "axes": [[0, 0, 1]], "spins": [1], "thrust_to_weight": 0.0},
     {"positions": np.zeros((0, 3)), "axes": np.zeros((0, 3)), "spins": []},
     {"positions": [[0, 0]], "axes": [[0, 0, 1]], "spins": [1]},
@@ -120,21 +161,24 @@ def test_invalid_platforms_raise_value_error(kw):
         gtmr_core.Platform(kw.pop("positions"), kw.pop("axes"), kw.pop("spins"), **kw)
 
 
-@pytest.mark.parametrize("call", [
-    lambda: gtmr_core.make_gtmr(0, 0.1, 0.1),
-    lambda: gtmr_core.make_gtmr(6, math.nan, 0.1),
-    lambda: gtmr_core.make_gtmr(6, 0.1, 0.1, arm_length=-1),
-    lambda: gtmr_core.make_gtmr(6, 0.1, 0.1, mass=math.nan),
-    lambda: gtmr_core.zero_moment_polytope(gtmr_core.make_gtmr(4, 0.1, 0.1), [4]),
-    lambda: gtmr_core.zero_moment_polytope(gtmr_core.make_gtmr(4, 0.1, 0.1), [-1]),
-    lambda: gtmr_core.analyze(gtmr_core.make_gtmr(4, 0.1, 0.1), failures=3),
-    lambda: gtmr_core.analyze(gtmr_core.make_gtmr(4, 0.1, 0.1), failed=[0, 1, 2, 3]),
-    lambda: gtmr_core.analyze(gtmr_core.make_gtmr(4, 0.1, 0.1), tilt_grid=2),
-    lambda: gtmr_core.convex_hull([[0, 0, math.nan]]),
-    lambda: gtmr_core.zonotope3(np.zeros((2, 3))),
-    lambda: gtmr_core.failure_sets(3, 4),
-    lambda: gtmr_core.metric_info("nope"),
-])
+@pytest.mark.parametrize(
+    "call",
+    [
+        lambda: gtmr_core.make_gtmr(0, 0.1, 0.1),
+        lambda: gtmr_core.make_gtmr(6, math.nan, 0.1),
+        lambda: gtmr_core.make_gtmr(6, 0.1, 0.1, arm_length=-1),
+        lambda: gtmr_core.make_gtmr(6, 0.1, 0.1, mass=math.nan),
+        lambda: gtmr_core.zero_moment_polytope(gtmr_core.make_gtmr(4, 0.1, 0.1), [4]),
+        lambda: gtmr_core.zero_moment_polytope(gtmr_core.make_gtmr(4, 0.1, 0.1), [-1]),
+        lambda: gtmr_core.analyze(gtmr_core.make_gtmr(4, 0.1, 0.1), failures=3),
+        lambda: gtmr_core.analyze(gtmr_core.make_gtmr(4, 0.1, 0.1), failed=[0, 1, 2, 3]),
+        lambda: gtmr_core.analyze(gtmr_core.make_gtmr(4, 0.1, 0.1), tilt_grid=2),
+        lambda: gtmr_core.convex_hull([[0, 0, math.nan]]),
+        lambda: gtmr_core.zonotope3(np.zeros((2, 3))),
+        lambda: gtmr_core.failure_sets(3, 4),
+        lambda: gtmr_core.metric_info("nope"),
+    ],
+)
 def test_invalid_calls_raise_value_error(call):
     with pytest.raises(ValueError):
         call()

@@ -3,10 +3,9 @@ independent reference of hover_reference.py, with the certificate checked on its
 
 from __future__ import annotations
 
+import gtmr_core
 import numpy as np
 import pytest
-
-import gtmr_core
 from conftest import force_moment, random_platform
 from hover_reference import hover_margin_reference, hover_margin_sides
 
@@ -20,9 +19,15 @@ def irregular_platform(rng: np.random.Generator) -> gtmr_core.Platform:
     positions = rng.uniform(-1.0, 1.0, (n, 3)) * [1.0, 1.0, 0.2]
     tilt, azimuth = np.radians(rng.uniform(0.0, 40.0, n)), rng.uniform(-np.pi, np.pi, n)
     axes = np.column_stack([np.sin(tilt) * np.cos(azimuth), np.sin(tilt) * np.sin(azimuth), np.cos(tilt)])
-    return gtmr_core.Platform(positions, axes, rng.choice([-1, 1], n), c_f=rng.uniform(0.5, 1.5, n),
-                              kappa=rng.uniform(0.0, 0.1, n), u_max=rng.uniform(0.5, 2.0, n),
-                              thrust_to_weight=float(rng.uniform(1.5, 8.0)))
+    return gtmr_core.Platform(
+        positions,
+        axes,
+        rng.choice([-1, 1], n),
+        c_f=rng.uniform(0.5, 1.5, n),
+        kappa=rng.uniform(0.0, 0.1, n),
+        u_max=rng.uniform(0.5, 2.0, n),
+        thrust_to_weight=float(rng.uniform(1.5, 8.0)),
+    )
 
 
 def cases(count: int, seed: int):
@@ -33,8 +38,15 @@ def cases(count: int, seed: int):
             p = irregular_platform(rng)
         else:
             s = random_platform(rng, int(rng.integers(6, 9)))
-            p = gtmr_core.Platform(s.positions, s.axes, s.spins, c_f=s.c_f, kappa=s.kappa, u_max=s.u_max,
-                                   thrust_to_weight=float(rng.uniform(1.2, 10.0)))
+            p = gtmr_core.Platform(
+                s.positions,
+                s.axes,
+                s.spins,
+                c_f=s.c_f,
+                kappa=s.kappa,
+                u_max=s.u_max,
+                thrust_to_weight=float(rng.uniform(1.2, 10.0)),
+            )
         failed = sorted(rng.choice(p.n, int(rng.choice([0, 0, 1, 2])), replace=False).tolist())
         yield p, failed
 
@@ -50,7 +62,9 @@ def check_certificate(p: gtmr_core.Platform, failed: list[int], h) -> None:
     assert abs(h.lp_margin - h.margin) <= 1e-9 * scale
     assert np.abs(M @ u).max() <= 1e-9 * np.abs(M).max() * scale
     assert np.all(u[~work] == 0.0)
-    assert np.all(u[work] >= h.margin - 1e-9 * scale) and np.all(u[work] <= u_max[work] - h.margin + 1e-9 * scale)
+    assert np.all(u[work] >= h.margin - 1e-9 * scale) and np.all(
+        u[work] <= u_max[work] - h.margin + 1e-9 * scale
+    )
     assert np.linalg.norm(F @ u) == pytest.approx(p.hover_force, rel=1e-9)
     assert np.allclose(F @ u, p.hover_force * np.asarray(h.direction), atol=1e-9 * p.hover_force)
 
@@ -81,11 +95,21 @@ def test_margin_does_not_depend_on_rotor_labels() -> None:
     rng = np.random.default_rng(7)
     for p, failed in cases(300, 2000):
         perm = rng.permutation(p.n)
-        q = gtmr_core.Platform(p.positions[perm], p.axes[perm], np.array(p.spins)[perm], c_f=p.c_f[perm],
-                               kappa=p.kappa[perm], u_max=p.u_max[perm], mass=p.mass, g=p.g)
+        q = gtmr_core.Platform(
+            p.positions[perm],
+            p.axes[perm],
+            np.array(p.spins)[perm],
+            c_f=p.c_f[perm],
+            kappa=p.kappa[perm],
+            u_max=p.u_max[perm],
+            mass=p.mass,
+            g=p.g,
+        )
         relabelled = sorted(int(np.flatnonzero(perm == i)[0]) for i in failed)
         a, b = gtmr_core.static_hover(p, failed), gtmr_core.static_hover(q, relabelled)
-        assert a.margin == pytest.approx(b.margin, abs=1e-9 * p.u_max.max()) or a.margin == b.margin == -np.inf
+        assert (
+            a.margin == pytest.approx(b.margin, abs=1e-9 * p.u_max.max()) or a.margin == b.margin == -np.inf
+        )
         assert a.hoverable == b.hoverable
 
 
@@ -95,7 +119,9 @@ def test_issue_cases_limited_by_the_nearest_force() -> None:
     perturbed stars: 0.200463 instead of 0.200742)."""
     rng = np.random.default_rng(31)
     s = random_platform(rng, 6)
-    p = gtmr_core.Platform(s.positions, s.axes, s.spins, c_f=s.c_f, kappa=s.kappa, u_max=s.u_max, thrust_to_weight=4)
+    p = gtmr_core.Platform(
+        s.positions, s.axes, s.spins, c_f=s.c_f, kappa=s.kappa, u_max=s.u_max, thrust_to_weight=4
+    )
     h = gtmr_core.static_hover(p, certify=True)
     assert h.certified
     assert h.margin == pytest.approx(hover_margin_reference(p), abs=1e-9)

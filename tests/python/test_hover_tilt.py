@@ -28,13 +28,18 @@ def inside(hull: ConvexHull, x: np.ndarray, tol: float = 0.0) -> np.ndarray:
 
 # --- ball intersection -------------------------------------------------------------------
 
+
 def cube(lo, hi):
-    return gtmr_core.convex_hull(np.array([[x, y, z] for x in (lo, hi) for y in (lo, hi) for z in (lo, hi)], float))
+    return gtmr_core.convex_hull(
+        np.array([[x, y, z] for x in (lo, hi) for y in (lo, hi) for z in (lo, hi)], float)
+    )
 
 
 def test_ball_volume_exact_cases():
     r = 0.5
-    assert gtmr_core.ball_intersection_volume(cube(-1, 1), r) == pytest.approx(4 / 3 * math.pi * r**3, rel=1e-12)
+    assert gtmr_core.ball_intersection_volume(cube(-1, 1), r) == pytest.approx(
+        4 / 3 * math.pi * r**3, rel=1e-12
+    )
     assert gtmr_core.ball_intersection_volume(cube(0, 1), r) == pytest.approx(math.pi * r**3 / 6, rel=1e-12)
     assert gtmr_core.ball_intersection_volume(cube(-1, 1), 10.0) == pytest.approx(8.0, rel=1e-12)
     # Ball of radius sqrt(2) about the centre of a cube of side 2: the cube minus 6 caps of height sqrt(2)-1.
@@ -45,7 +50,7 @@ def test_ball_volume_exact_cases():
 
 
 def test_ball_volume_against_monte_carlo(rng):
-    for trial in range(3):
+    for _ in range(3):
         pts = rng.normal(size=(30, 3)) + rng.normal(scale=0.5, size=3)
         poly = gtmr_core.convex_hull(pts)
         hull = ConvexHull(pts)
@@ -63,13 +68,19 @@ def test_ball_volume_against_monte_carlo(rng):
 
 # --- hover and cap volumes ---------------------------------------------------------------
 
+
 def clipped_volume_scipy(hull: ConvexHull, fh: float) -> float:
     """vol(hull with f_z >= f_h) by scipy's halfspace intersection."""
     hs = np.vstack([hull.equations, [0.0, 0.0, -1.0, fh]])
     # An interior point: the Chebyshev centre by linprog.
     A, b = hs[:, :3], -hs[:, 3]
-    res = linprog([0, 0, 0, -1], A_ub=np.column_stack([A, np.linalg.norm(A, axis=1)]), b_ub=b,
-                  bounds=[(None, None)] * 3 + [(0, None)], method="highs")
+    res = linprog(
+        [0, 0, 0, -1],
+        A_ub=np.column_stack([A, np.linalg.norm(A, axis=1)]),
+        b_ub=b,
+        bounds=[(None, None)] * 3 + [(0, None)],
+        method="highs",
+    )
     if res.status != 0 or res.x[3] <= 1e-9:
         return 0.0
     return ConvexHull(HalfspaceIntersection(hs, res.x[:3]).intersections).volume
@@ -81,7 +92,9 @@ def test_hover_and_cap_volume(rng, alpha, beta, twr):
     z0 = gtmr_core.zero_moment_polytope(p)
     fh = p.hover_force
     hull = scipy_hull(p)
-    assert gtmr_core.hover_volume(z0, fh) == pytest.approx(clipped_volume_scipy(hull, fh), rel=1e-9, abs=1e-12)
+    assert gtmr_core.hover_volume(z0, fh) == pytest.approx(
+        clipped_volume_scipy(hull, fh), rel=1e-9, abs=1e-12
+    )
     # Cap volume by Monte Carlo.
     lo, hi = hull.points.min(axis=0), hull.points.max(axis=0)
     N = 400_000
@@ -91,7 +104,9 @@ def test_hover_and_cap_volume(rng, alpha, beta, twr):
     sigma = math.sqrt(max(hit.mean() * (1 - hit.mean()), 1e-12) / N) * box
     assert abs(gtmr_core.cap_volume(z0, fh) - hit.mean() * box) <= 4 * sigma + 1e-9
     # A clipped polytope built explicitly has the same volume.
-    assert gtmr_core.clip(z0, [0, 0, -1], -fh).volume == pytest.approx(gtmr_core.hover_volume(z0, fh), rel=1e-9, abs=1e-12)
+    assert gtmr_core.clip(z0, [0, 0, -1], -fh).volume == pytest.approx(
+        gtmr_core.hover_volume(z0, fh), rel=1e-9, abs=1e-12
+    )
 
 
 def cap_volume_radial(z0, fh: float, apex: np.ndarray, rows: int = 1200) -> float:
@@ -124,8 +139,15 @@ def cap_volume_radial(z0, fh: float, apex: np.ndarray, rows: int = 1200) -> floa
     return total * (theta_max / rows) * (math.pi / rows)
 
 
-@pytest.mark.parametrize("alpha,beta,arm,c_f,near", [(0, 0, 0.01, 100.0, 0.992), (20, -10, 1.0, 1.0, 0.995),
-                                                     (35, 10, 0.3, 5.0, 0.9999), (-50, 30, 2.0, 0.1, 0.98)])
+@pytest.mark.parametrize(
+    "alpha,beta,arm,c_f,near",
+    [
+        (0, 0, 0.01, 100.0, 0.992),
+        (20, -10, 1.0, 1.0, 0.995),
+        (35, 10, 0.3, 5.0, 0.9999),
+        (-50, 30, 2.0, 0.1, 0.98),
+    ],
+)
 def test_cap_volume_when_hover_nears_the_maximum_force(alpha, beta, arm, c_f, near):
     """A sliver of Z0 at its apex outside a ball nearly as large (f_h = `near` times the
     largest zero-moment force): the closed form keeps its digits (its asin near 1 once lost
@@ -154,8 +176,9 @@ def test_cap_volume_of_the_long_fuzz_run_case():
 
 @given(alpha=st.floats(-85, 85), beta=st.floats(-85, 85), kappa=st.floats(0, 0.1), twr=st.floats(1.05, 6))
 def test_volume_order(alpha, beta, kappa, twr):
-    r = gtmr_core.analyze(gtmr(6, alpha, beta, kappa=kappa, thrust_to_weight=twr), failures=0, tilt_samples=0,
-                          certify=False)
+    r = gtmr_core.analyze(
+        gtmr(6, alpha, beta, kappa=kappa, thrust_to_weight=twr), failures=0, tilt_samples=0, certify=False
+    )
     eps = 1e-9 * max(1.0, r.z0_volume)
     assert 0.0 <= r.hover_volume <= r.cap_volume + eps
     assert r.cap_volume <= r.z0_volume + eps
@@ -163,6 +186,7 @@ def test_volume_order(alpha, beta, kappa, twr):
 
 
 # --- tilt --------------------------------------------------------------------------------
+
 
 def sampled_tilt(hull: ConvexHull, fh: float, psi: float, step: float) -> float:
     """First sampled delta (step [rad]) at which f_h d(delta, psi) leaves the hull."""
@@ -220,9 +244,12 @@ def test_tilt_curve_bounds_and_approaches_sampling(alpha, beta, kappa):
     assert_tilt_limits_exact(gtmr_core.tilt_limits(z0, fh), hull, fh, dense)
 
 
-def assert_tilt_limits_exact(lim: gtmr_core.TiltLimits, hull: ConvexHull, fh: float, dense: np.ndarray) -> None:
+def assert_tilt_limits_exact(
+    lim: gtmr_core.TiltLimits, hull: ConvexHull, fh: float, dense: np.ndarray
+) -> None:
     """The reported extremes [rad] are attained at their azimuths and no point of `dense` (the
     numpy curve on any grid) beats them; roll and pitch are the curve on the body axes."""
+
     def ref(psi: float) -> float:
         return float(tilt_curve_numpy(hull, fh, np.array([psi]))[0])
 
@@ -252,8 +279,13 @@ def test_roll_and_pitch_are_the_tilt_curve_on_the_axes():
     assert z0.contains(fh * np.array([-math.sin(theta), 0.0, math.cos(theta)]), 1e-9)
 
 
-@given(n=st.sampled_from([4, 6, 8]), alpha=st.floats(-80, 80), beta=st.floats(-80, 80), kappa=st.floats(0, 0.05),
-       psi=st.floats(-math.pi, math.pi))
+@given(
+    n=st.sampled_from([4, 6, 8]),
+    alpha=st.floats(-80, 80),
+    beta=st.floats(-80, 80),
+    kappa=st.floats(0, 0.05),
+    psi=st.floats(-math.pi, math.pi),
+)
 def test_tilt_symmetry_and_level_hover(n, alpha, beta, kappa, psi):
     p = gtmr(n, alpha, beta, kappa=kappa)
     z0 = gtmr_core.zero_moment_polytope(p)
@@ -277,6 +309,7 @@ def test_no_level_hover_gives_nan_tilt():
 
 
 # --- static hoverability -----------------------------------------------------------------
+
 
 def fibonacci_sphere(k: int) -> np.ndarray:
     i = np.arange(k) + 0.5
@@ -304,8 +337,15 @@ def lp_margin(p, failed, force):
     bounds = [(0, 0) if i in failed else (None, None) for i in range(n)] + [(-p.u_max.max(), None)]
     c = np.zeros(n + 1)
     c[n] = -1.0
-    res = linprog(c, A_ub=np.array(A_ub), b_ub=b_ub, A_eq=A_eq, b_eq=np.r_[np.zeros(3), force], bounds=bounds,
-                  method="highs")
+    res = linprog(
+        c,
+        A_ub=np.array(A_ub),
+        b_ub=b_ub,
+        A_eq=A_eq,
+        b_eq=np.r_[np.zeros(3), force],
+        bounds=bounds,
+        method="highs",
+    )
     return -res.fun if res.status == 0 else -np.inf
 
 
@@ -313,8 +353,9 @@ def lp_margin(p, failed, force):
 def test_static_margin_against_lp_over_directions(rng, twr):
     for _ in range(2):
         p0 = random_platform(rng, 6)
-        p = gtmr_core.Platform(p0.positions, p0.axes, p0.spins, c_f=p0.c_f, kappa=p0.kappa, u_max=p0.u_max,
-                               thrust_to_weight=twr)
+        p = gtmr_core.Platform(
+            p0.positions, p0.axes, p0.spins, c_f=p0.c_f, kappa=p0.kappa, u_max=p0.u_max, thrust_to_weight=twr
+        )
         sh = gtmr_core.static_hover(p, certify=True)
         fh = p.hover_force
         sampled = max(lp_margin(p, [], fh * d) for d in fibonacci_sphere(400))
@@ -329,7 +370,9 @@ def test_static_margin_against_lp_over_directions(rng, twr):
         # The margin and hoverability by the brute force (not from the core's own margin and rank).
         ref = margin_bruteforce(p)
         assert sh.margin == pytest.approx(ref, abs=1e-9)
-        assert sh.hoverable == (np.linalg.matrix_rank(force_moment(p)[1]) == 3 and ref > 1e-10 * p.u_max.max())
+        assert sh.hoverable == (
+            np.linalg.matrix_rank(force_moment(p)[1]) == 3 and ref > 1e-10 * p.u_max.max()
+        )
 
 
 def test_margin_with_failures_against_lp(rng):
@@ -363,7 +406,9 @@ class SliceForces:
             Mf, Ff = M[:, free], F[:, free]
             K = null_space(Mf, rcond=1e-12) if len(free) else np.zeros((0, 0))
             to_least = np.linalg.pinv(Ff @ K, rcond=1e-12).T @ K.T if K.shape[1] else None
-            self.faces.append((free, fixed, at_hi, Mf, Ff, np.linalg.pinv(Mf).T if len(free) else None, to_least))
+            self.faces.append(
+                (free, fixed, at_hi, Mf, Ff, np.linalg.pinv(Mf).T if len(free) else None, to_least)
+            )
 
     def extremes(self, lo: np.ndarray, hi: np.ndarray, nearest: bool = True) -> tuple[float, float]:
         """(min |F u|, max |F u|) [N], (inf, -inf) for an empty slice; without `nearest` the
@@ -433,7 +478,13 @@ def test_margin_of_symmetric_failures_is_symmetric():
     for _ in range(150):
         n = int(rng.choice([4, 6, 8]))
         a, b = rng.uniform(-90, 90, 2)
-        p = gtmr(n, a, b, kappa=float(rng.choice([0.0, 0.01, 0.064])), thrust_to_weight=float(rng.choice([1.2, 2, 3])))
+        p = gtmr(
+            n,
+            a,
+            b,
+            kappa=float(rng.choice([0.0, 0.01, 0.064])),
+            thrust_to_weight=float(rng.choice([1.2, 2, 3])),
+        )
         m = [gtmr_core.static_hover(p, [i]).margin for i in range(n)]
         # -inf for all when no widening helps (n = 4: three working rotors, rank M = 3)
         assert max(m) - min(m) <= 1e-9 or max(m) == -math.inf, (n, a, b, m)
@@ -442,8 +493,9 @@ def test_margin_of_symmetric_failures_is_symmetric():
 def random_with_twr(seed: int, n: int, twr: float) -> gtmr_core.Platform:
     """random_platform(default_rng(seed), n) with the given thrust-to-weight ratio."""
     p0 = random_platform(np.random.default_rng(seed), n)
-    return gtmr_core.Platform(p0.positions, p0.axes, p0.spins, c_f=p0.c_f, kappa=p0.kappa, u_max=p0.u_max,
-                              thrust_to_weight=twr)
+    return gtmr_core.Platform(
+        p0.positions, p0.axes, p0.spins, c_f=p0.c_f, kappa=p0.kappa, u_max=p0.u_max, thrust_to_weight=twr
+    )
 
 
 MARGIN_CASES = [
@@ -454,21 +506,28 @@ MARGIN_CASES = [
     # GTMR, margin 0: no zero-moment input keeps every working rotor above 0
     pytest.param(lambda: gtmr(6, 33.45, 1.18), [3], id="gtmr-33.45-1.18-fail4"),
     pytest.param(lambda: gtmr(6, 20, 10), [0], id="gtmr-20-10-fail1"),
-    pytest.param(lambda: gtmr(6, math.degrees(0.6), math.degrees(0.17), thrust_to_weight=10.0), [0],
-                 id="gtmr-twr10-fail1"),
+    pytest.param(
+        lambda: gtmr(6, math.degrees(0.6), math.degrees(0.17), thrust_to_weight=10.0),
+        [0],
+        id="gtmr-twr10-fail1",
+    ),
     # GTMR, positive margins: the farthest force binds, or the nearest (high thrust-to-weight)
     pytest.param(lambda: gtmr(6, 35, 10), [], id="gtmr-35-10"),
     pytest.param(lambda: gtmr(6, 33, 2, arm_length=0.25, kappa=0.016), [0], id="gtmr-33-2-drag-fail1"),
-    pytest.param(lambda: gtmr(6, math.degrees(0.6), math.degrees(0.17), thrust_to_weight=10.0), [],
-                 id="gtmr-twr10"),
+    pytest.param(
+        lambda: gtmr(6, math.degrees(0.6), math.degrees(0.17), thrust_to_weight=10.0), [], id="gtmr-twr10"
+    ),
     # irregular platforms
     pytest.param(lambda: random_with_twr(3, 6, 6.0), [0], id="random3-twr6-fail1"),
     pytest.param(lambda: random_with_twr(5, 6, 6.0), [], id="random5-twr6"),
     pytest.param(lambda: random_with_twr(0, 6, 6.0), [], id="random0-twr6"),  # the first core was low
     pytest.param(lambda: random_with_twr(5, 7, 8.0), [], id="random5-n7-twr8"),  # ... and high
     # below -u_max: a 1-D slice, u = s k with |F u| = f_h fixing s, margin -1.0670521 in closed form
-    pytest.param(lambda: gtmr(6, 20, 15, arm_length=0.5, kappa=0.05, thrust_to_weight=1.5), [1, 3],
-                 id="gtmr-20-15-fail2,4"),  # the first core floored it at -max u_max
+    pytest.param(
+        lambda: gtmr(6, 20, 15, arm_length=0.5, kappa=0.05, thrust_to_weight=1.5),
+        [1, 3],
+        id="gtmr-20-15-fail2,4",
+    ),  # the first core floored it at -max u_max
 ]
 
 
@@ -537,21 +596,32 @@ def test_tilt_limits_are_exact_on_random_platforms(seed):
     # Most random platforms have no upward zero-moment force at all: choose the body frame so
     # that e3 points at the centroid of Z0's vertices, an interior point.
     R = rotation_onto_e3(pts.mean(axis=0))
-    p1 = gtmr_core.Platform(p0.positions @ R.T, p0.axes @ R.T, p0.spins, c_f=p0.c_f, kappa=p0.kappa,
-                            u_max=p0.u_max)
+    p1 = gtmr_core.Platform(
+        p0.positions @ R.T, p0.axes @ R.T, p0.spins, c_f=p0.c_f, kappa=p0.kappa, u_max=p0.u_max
+    )
     fh = float(rng.uniform(0.3, 0.95)) * max_level_force(p1)
     total = float(np.sum(p0.c_f * p0.u_max))
-    p = gtmr_core.Platform(p1.positions, p1.axes, p1.spins, c_f=p1.c_f, kappa=p1.kappa, u_max=p1.u_max,
-                           thrust_to_weight=total / fh)
+    p = gtmr_core.Platform(
+        p1.positions,
+        p1.axes,
+        p1.spins,
+        c_f=p1.c_f,
+        kappa=p1.kappa,
+        u_max=p1.u_max,
+        thrust_to_weight=total / fh,
+    )
     assert p.hover_force == pytest.approx(fh, rel=1e-12)
     z0 = gtmr_core.zero_moment_polytope(p)
     assert gtmr_core.level_hover(z0, fh)  # every seed is exercised
     hull = ConvexHull(pts @ R.T)  # Z0 rotates with the body frame
     psis = np.linspace(-math.pi, math.pi, 721)
     ref = tilt_curve_numpy(hull, fh, psis)
+
     # The reference itself: just inside the hull below its curve, outside above it.
     def force(delta: np.ndarray) -> np.ndarray:
-        return fh * np.column_stack([np.sin(delta) * np.cos(psis), np.sin(delta) * np.sin(psis), np.cos(delta)])
+        return fh * np.column_stack(
+            [np.sin(delta) * np.cos(psis), np.sin(delta) * np.sin(psis), np.cos(delta)]
+        )
 
     assert inside(hull, force(ref - 1e-7), tol=1e-12).all()
     assert not inside(hull, force(ref + 1e-7), tol=1e-12)[ref < math.pi].any()

@@ -46,21 +46,92 @@ def deg(text: str) -> np.ndarray:
 
 
 SWEEP_CASES = {
-    "default_metrics": (["--rotors", "6", "--alpha", "-90:90:15", "--beta", "-90:90:30"],
-                        dict(n=6, alpha=deg("-90:90:15"), beta=deg("-90:90:30"))),
-    "failure_axis_and_drag": (["--rotors", "6", "--alpha", "0:60:20", "--beta", "-20:20:20", "--kappa", "0.02",
-                               "--failed", "none", "--failed", "1", "--metric", "z0_volume", "--metric",
-                               "hover_margin", "--metric", "delta_omni"],
-                              dict(n=6, alpha=deg("0:60:20"), beta=deg("-20:20:20"), kappa=0.02, failed=[[], [0]],
-                                   metrics=["z0_volume", "hover_margin", "delta_omni"])),
-    "rotors_and_twr_axes": (["--rotors", "4,6", "--twr", "1.5,2.5", "--alpha", "-30:30:30", "--beta", "0:30:30",
-                             "--arm", "0.25", "--metric", "level_hover", "--metric", "tilt_max"],
-                            dict(n=[4, 6], thrust_to_weight=[1.5, 2.5], alpha=deg("-30:30:30"), beta=deg("0:30:30"),
-                                 arm_length=0.25, metrics=["level_hover", "tilt_max"])),
-    "mass_and_fixed_failure": (["--rotors", "8", "--mass", "0.3", "--alpha", "10,20", "--beta", "5",
-                                "--failed", "2,5", "--metric", "hoverable", "--metric", "z0_vertices"],
-                               dict(n=8, mass=0.3, alpha=np.radians([10.0, 20.0]), beta=math.radians(5.0),
-                                    failed=[1, 4], metrics=["hoverable", "z0_vertices"])),
+    "default_metrics": (
+        ["--rotors", "6", "--alpha", "-90:90:15", "--beta", "-90:90:30"],
+        dict(n=6, alpha=deg("-90:90:15"), beta=deg("-90:90:30")),
+    ),
+    "failure_axis_and_drag": (
+        [
+            "--rotors",
+            "6",
+            "--alpha",
+            "0:60:20",
+            "--beta",
+            "-20:20:20",
+            "--kappa",
+            "0.02",
+            "--failed",
+            "none",
+            "--failed",
+            "1",
+            "--metric",
+            "z0_volume",
+            "--metric",
+            "hover_margin",
+            "--metric",
+            "delta_omni",
+        ],
+        dict(
+            n=6,
+            alpha=deg("0:60:20"),
+            beta=deg("-20:20:20"),
+            kappa=0.02,
+            failed=[[], [0]],
+            metrics=["z0_volume", "hover_margin", "delta_omni"],
+        ),
+    ),
+    "rotors_and_twr_axes": (
+        [
+            "--rotors",
+            "4,6",
+            "--twr",
+            "1.5,2.5",
+            "--alpha",
+            "-30:30:30",
+            "--beta",
+            "0:30:30",
+            "--arm",
+            "0.25",
+            "--metric",
+            "level_hover",
+            "--metric",
+            "tilt_max",
+        ],
+        dict(
+            n=[4, 6],
+            thrust_to_weight=[1.5, 2.5],
+            alpha=deg("-30:30:30"),
+            beta=deg("0:30:30"),
+            arm_length=0.25,
+            metrics=["level_hover", "tilt_max"],
+        ),
+    ),
+    "mass_and_fixed_failure": (
+        [
+            "--rotors",
+            "8",
+            "--mass",
+            "0.3",
+            "--alpha",
+            "10,20",
+            "--beta",
+            "5",
+            "--failed",
+            "2,5",
+            "--metric",
+            "hoverable",
+            "--metric",
+            "z0_vertices",
+        ],
+        dict(
+            n=8,
+            mass=0.3,
+            alpha=np.radians([10.0, 20.0]),
+            beta=math.radians(5.0),
+            failed=[1, 4],
+            metrics=["hoverable", "z0_vertices"],
+        ),
+    ),
 }
 
 
@@ -79,7 +150,9 @@ def test_library_sweep_is_the_file_of_gtmr_sweep(tmp_path, case):
 
 
 def test_library_sweep_values_are_point_by_point_analyses():
-    ds = study.sweep(6, np.radians([35.0, -50.0]), np.radians([10.0, 30.0]), ["z0_volume", "tilt_max", "hoverable"])
+    ds = study.sweep(
+        6, np.radians([35.0, -50.0]), np.radians([10.0, 30.0]), ["z0_volume", "tilt_max", "hoverable"]
+    )
     assert ds["z0_volume"].sel(alpha=35.0, beta=10.0) == pytest.approx(5.516206, abs=1e-6)  # docs/model.md
     for a in (35.0, -50.0):
         for b in (10.0, 30.0):
@@ -87,23 +160,46 @@ def test_library_sweep_values_are_point_by_point_analyses():
             p = ds.sel(alpha=a, beta=b)
             assert float(p.z0_volume) == r.z0_volume
             assert int(p.hoverable) == int(r.hoverable) and p.hoverable.dtype == np.int8
-            assert (np.isnan(float(p.tilt_max)) and np.isnan(r.tilt_max)) or float(p.tilt_max) == math.degrees(r.tilt_max)
+            assert (np.isnan(float(p.tilt_max)) and np.isnan(r.tilt_max)) or float(
+                p.tilt_max
+            ) == math.degrees(r.tilt_max)
     assert ds["tilt_max"].attrs["units"] == "deg" and ds.alpha.attrs["units"] == "deg"
 
 
 def test_fixed_platform_sweep_is_the_file_of_gtmr_sweep(tmp_path):
     px4 = EXAMPLES / "px4_hex_tilted.toml"
     out = tmp_path / "px4.nc"
-    gtmr("sweep", "--platform", px4, "--twr", "1.5:3:0.5", "--failed", "none", "--failed", "any1",
-         "--metric", "hover_margin", "--out", out, "--no-plots", "-q")
-    ds = study.sweep(platform=load_platform(px4), thrust_to_weight=[1.5, 2.0, 2.5, 3.0], failed=["none", "any1"],
-                     metrics=["hover_margin"])
+    gtmr(
+        "sweep",
+        "--platform",
+        px4,
+        "--twr",
+        "1.5:3:0.5",
+        "--failed",
+        "none",
+        "--failed",
+        "any1",
+        "--metric",
+        "hover_margin",
+        "--out",
+        out,
+        "--no-plots",
+        "-q",
+    )
+    ds = study.sweep(
+        platform=load_platform(px4),
+        thrust_to_weight=[1.5, 2.0, 2.5, 3.0],
+        failed=["none", "any1"],
+        metrics=["hover_margin"],
+    )
     xr.testing.assert_identical(io.open_dataset(out), ds)
     assert list(ds.failed.values) == ["none", "1", "2", "3", "4", "5", "6"]
 
 
 def test_stored_sweep_resumes_only_the_missing_chunks(tmp_path):
-    keywords = dict(n=6, alpha=deg("-90:90:10"), beta=deg("-90:90:30"), metrics=["z0_volume", "level_hover"], chunk=2)
+    keywords = dict(
+        n=6, alpha=deg("-90:90:10"), beta=deg("-90:90:30"), metrics=["z0_volume", "level_hover"], chunk=2
+    )
     whole = study.sweep(**keywords)
     store = tmp_path / "store"
     calls: list = []
@@ -125,14 +221,17 @@ def test_a_store_of_another_sweep_is_not_resumed(tmp_path):
         study.sweep(6, deg("0:30:10"), [0.0], ["z0_volume"], store=tmp_path / "s", resume=True)
 
 
-@pytest.mark.parametrize("bad, match", [
-    (dict(metrics=["nope"]), "unknown metric"),
-    (dict(mass=1.0, thrust_to_weight=2.0), "mutually exclusive"),
-    (dict(failed=[0, 0]), "repeated rotor"),
-    (dict(failed="any3"), "expected 'none'"),
-    (dict(backend="spark"), "expected 'local' or 'dask'"),
-    (dict(backend="local", workers=2), "need backend='dask'"),
-])
+@pytest.mark.parametrize(
+    "bad, match",
+    [
+        (dict(metrics=["nope"]), "unknown metric"),
+        (dict(mass=1.0, thrust_to_weight=2.0), "mutually exclusive"),
+        (dict(failed=[0, 0]), "repeated rotor"),
+        (dict(failed="any3"), "expected 'none'"),
+        (dict(backend="spark"), "expected 'local' or 'dask'"),
+        (dict(backend="local", workers=2), "need backend='dask'"),
+    ],
+)
 def test_bad_sweep_keywords_raise_value_error(bad, match):
     with pytest.raises(ValueError, match=match):
         study.sweep(6, [0.0], [0.0], **{"metrics": ["z0_volume"], **bad})
@@ -143,12 +242,40 @@ def test_bad_sweep_keywords_raise_value_error(bad, match):
 
 
 OPTIMIZE_CASES = [
-    (["--rotors", "6", "--objective", "tilt_omni", "--require", "hover"], dict(objective="tilt_omni", require=["hover"])),
-    (["--rotors", "6", "--objective", "force_volume", "--beta", "0"], dict(objective="force_volume", beta=0.0)),
-    (["--rotors", "6", "--arm", "0.25", "--kappa", "0.016", "--objective", "hover_volume", "--require", "hoverable",
-      "--min-tilt", "10", "--step", "10"],
-     dict(objective="hover_volume", require=["hoverable"], min_tilt=math.radians(10), step=math.radians(10),
-          arm_length=0.25, kappa=0.016)),
+    (
+        ["--rotors", "6", "--objective", "tilt_omni", "--require", "hover"],
+        dict(objective="tilt_omni", require=["hover"]),
+    ),
+    (
+        ["--rotors", "6", "--objective", "force_volume", "--beta", "0"],
+        dict(objective="force_volume", beta=0.0),
+    ),
+    (
+        [
+            "--rotors",
+            "6",
+            "--arm",
+            "0.25",
+            "--kappa",
+            "0.016",
+            "--objective",
+            "hover_volume",
+            "--require",
+            "hoverable",
+            "--min-tilt",
+            "10",
+            "--step",
+            "10",
+        ],
+        dict(
+            objective="hover_volume",
+            require=["hoverable"],
+            min_tilt=math.radians(10),
+            step=math.radians(10),
+            arm_length=0.25,
+            kappa=0.016,
+        ),
+    ),
 ]
 
 
@@ -165,8 +292,9 @@ def test_optimize_to_dict_is_what_gtmr_optimize_json_prints(args, keywords):
     assert platform.positions[0, 0] == fixed.get("arm_length", 1.0)
     r = gtmr_core.analyze(platform)
     v = r.metric(res.objective)
-    assert res.value == pytest.approx(math.degrees(v) if gtmr_core.metric_info(res.objective).kind == "angle" else v,
-                                      rel=1e-12)
+    assert res.value == pytest.approx(
+        math.degrees(v) if gtmr_core.metric_info(res.objective).kind == "angle" else v, rel=1e-12
+    )
     for name, margin in res.margins.items():
         assert margin.value >= 0, name
     for a, b in res.equivalent:
@@ -194,7 +322,9 @@ def test_polytope_draws_both_sets(hexa):
     fig = plot.polytope(hexa, hover_plane=True)
     assert isinstance(fig, Figure)
     assert fig.axes[0].get_legend_handles_labels()[1][:2] == ["force zonotope F U", "zero-moment set Z0"]
-    assert isinstance(plot.polytope_panels(hexa, "hexa"), Figure) and len(plot.polytope_panels(hexa).axes) == 3
+    assert (
+        isinstance(plot.polytope_panels(hexa, "hexa"), Figure) and len(plot.polytope_panels(hexa).axes) == 3
+    )
 
 
 def test_tilt_curve_draws_the_core_tilt_curve(hexa):
@@ -204,8 +334,9 @@ def test_tilt_curve_draws_the_core_tilt_curve(hexa):
     psi, delta = (np.asarray(x, dtype=float) for x in line.get_data())
     z0 = gtmr_core.zero_moment_polytope(hexa)
     assert np.allclose(delta, np.degrees(gtmr_core.tilt_curve(z0, hexa.hover_force, psi)))
-    assert np.nanmax(delta) == pytest.approx(math.degrees(gtmr_core.tilt_limits(z0, hexa.hover_force).tilt_max),
-                                             abs=0.05)  # 20.13 deg, sampled every 0.5 deg
+    assert np.nanmax(delta) == pytest.approx(
+        math.degrees(gtmr_core.tilt_limits(z0, hexa.hover_force).tilt_max), abs=0.05
+    )  # 20.13 deg, sampled every 0.5 deg
 
 
 def test_heatmap_shows_the_dataset():
@@ -227,7 +358,9 @@ def test_trajectory_draws_the_simulation(tmp_path):
     fig = plot.trajectory(run.result, platform=run.platform, options=run.options)
     assert isinstance(fig, Figure) and len(fig.axes) == 4
     t, x = fig.axes[1].lines[0].get_data()
-    assert np.array_equal(t, np.asarray(run.result.time)) and np.array_equal(x, np.asarray(run.result.states)[:, 0])
+    assert np.array_equal(t, np.asarray(run.result.time)) and np.array_equal(
+        x, np.asarray(run.result.states)[:, 0]
+    )
     assert plot.save(fig, tmp_path / "t.png").read_bytes().startswith(b"\x89PNG")
 
 
@@ -239,8 +372,9 @@ def same_platform(p: gtmr_core.Platform, q: gtmr_core.Platform) -> bool:
     """Every field equal, floats bit for bit (Platform has no ==): the state (axes as given)
     and what the API shows (unit axes)."""
     fields = ("positions", "axes", "spins", "c_f", "kappa", "u_max", "mass", "inertia", "g")
-    return (all(np.array_equal(np.asarray(a), np.asarray(b)) for a, b in zip(p.__getstate__(), q.__getstate__()))
-            and all(np.array_equal(np.asarray(getattr(p, f)), np.asarray(getattr(q, f))) for f in fields))
+    return all(
+        np.array_equal(np.asarray(a), np.asarray(b)) for a, b in zip(p.__getstate__(), q.__getstate__())
+    ) and all(np.array_equal(np.asarray(getattr(p, f)), np.asarray(getattr(q, f))) for f in fields)
 
 
 # Lengths the core accepts (docs/model.md section 8.2: 0 or 1e-30..1e30 m), so no values near 1e-38.
@@ -252,14 +386,32 @@ positive = st.floats(1e-3, 1e3, allow_nan=False)
 def platforms(draw):
     n = draw(st.integers(1, 8))
     positions = np.array(draw(st.lists(st.tuples(finite, finite, finite), min_size=n, max_size=n)))
-    axes = np.array(draw(st.lists(st.tuples(finite, finite, finite).filter(lambda v: np.linalg.norm(v) > 0.1),
-                                  min_size=n, max_size=n)))
+    axes = np.array(
+        draw(
+            st.lists(
+                st.tuples(finite, finite, finite).filter(lambda v: np.linalg.norm(v) > 0.1),
+                min_size=n,
+                max_size=n,
+            )
+        )
+    )
     spins = draw(st.lists(st.sampled_from([1, -1]), min_size=n, max_size=n))
-    per_rotor = lambda s: np.array(draw(st.lists(s, min_size=n, max_size=n)))
+
+    def per_rotor(s):
+        return np.array(draw(st.lists(s, min_size=n, max_size=n)))
+
     d = np.array(draw(st.tuples(positive, positive, positive)))
-    return gtmr_core.Platform(positions, axes, spins, c_f=per_rotor(positive), kappa=per_rotor(st.floats(0, 1).map(lambda x: 0.0 if x < 1e-6 else x)),
-                              u_max=per_rotor(positive), mass=draw(positive), inertia=np.diag(d),
-                              g=draw(st.floats(1.0, 20.0)))
+    return gtmr_core.Platform(
+        positions,
+        axes,
+        spins,
+        c_f=per_rotor(positive),
+        kappa=per_rotor(st.floats(0, 1).map(lambda x: 0.0 if x < 1e-6 else x)),
+        u_max=per_rotor(positive),
+        mass=draw(positive),
+        inertia=np.diag(d),
+        g=draw(st.floats(1.0, 20.0)),
+    )
 
 
 @settings(max_examples=60, deadline=None)
@@ -269,14 +421,17 @@ def test_saved_platforms_load_back_equal(tmp_path_factory, p):
     assert same_platform(load_platform(save_platform(path, p)), p)
 
 
-@pytest.mark.parametrize("source", ["hexa_tilted.toml", "hexa_explicit.toml", "px4_hex_tilted.toml", "px4_hex_x.toml"])
+@pytest.mark.parametrize(
+    "source", ["hexa_tilted.toml", "hexa_explicit.toml", "px4_hex_tilted.toml", "px4_hex_x.toml"]
+)
 def test_example_platforms_round_trip(tmp_path, source):
     p = load_platform(EXAMPLES / source)
     q = load_platform(save_platform(tmp_path / "p.toml", p, name=source))
     assert same_platform(p, q)
     a, b = gtmr_core.analyze(p), gtmr_core.analyze(q)
-    assert np.array_equal([a.metric(m) for m in gtmr_core.METRICS], [b.metric(m) for m in gtmr_core.METRICS],
-                          equal_nan=True)
+    assert np.array_equal(
+        [a.metric(m) for m in gtmr_core.METRICS], [b.metric(m) for m in gtmr_core.METRICS], equal_nan=True
+    )
 
 
 # ---------------------------------------------------------------------------------------------
@@ -288,15 +443,19 @@ def test_every_csv_has_the_one_units_line(tmp_path):
     write_dataset(tmp_path / "s.csv", ds)
     run = simulation.run_case({"duration": 0.1})
     write_dataset(tmp_path / "t.csv", simulation.series(run.result))
-    write_dataset(tmp_path / "b.csv", simulation.batch_table([simulation.batch_row(run.case, run.platform,
-                                                                                     run.options, run.result)]))
-    for name, wanted in (("s", {"alpha=deg", "z0_volume=N^3", "tilt_max=deg", "level_hover=1"}),
-                         ("t", {"time=s", "phi=deg", "wx=deg/s", "solve_time=ms"}),
-                         ("b", {"alpha=deg", "solve_time_median_ms=ms", "reached=1"})):
+    write_dataset(
+        tmp_path / "b.csv",
+        simulation.batch_table([simulation.batch_row(run.case, run.platform, run.options, run.result)]),
+    )
+    for name, wanted in (
+        ("s", {"alpha=deg", "z0_volume=N^3", "tilt_max=deg", "level_hover=1"}),
+        ("t", {"time=s", "phi=deg", "wx=deg/s", "solve_time=ms"}),
+        ("b", {"alpha=deg", "solve_time_median_ms=ms", "reached=1"}),
+    ):
         lines = (tmp_path / f"{name}.csv").read_text().splitlines()
         units = [x for x in lines if x.startswith("# units: ")]
         assert len(units) == 1, name
-        assert wanted <= set(units[0][len("# units: "):].split(", ")), name
+        assert wanted <= set(units[0][len("# units: ") :].split(", ")), name
     rows = [x for x in (tmp_path / "s.csv").read_text().splitlines() if not x.startswith("#")]
     assert rows[0] == "alpha,beta,z0_volume,tilt_max,level_hover" and rows[1].endswith(",1")  # flags 0/1
 
@@ -305,8 +464,15 @@ def test_every_csv_has_the_one_units_line(tmp_path):
 # Layers
 
 
-LIBRARY = ["gtmr_core", "gtmr_core.study", "gtmr_core.plot", "gtmr_core.io", "gtmr_core.simulation",
-           "gtmr_core.figures", "gtmr_core.units"]
+LIBRARY = [
+    "gtmr_core",
+    "gtmr_core.study",
+    "gtmr_core.plot",
+    "gtmr_core.io",
+    "gtmr_core.simulation",
+    "gtmr_core.figures",
+    "gtmr_core.units",
+]
 
 
 @pytest.mark.parametrize("module", LIBRARY)
@@ -328,8 +494,10 @@ def test_a_missing_optional_group_is_named(monkeypatch, tmp_path):
         study.sweep(6, [0.0], [0.0], ["z0_volume"], workers=1)
     with pytest.raises(gtmr_core.MissingDependencyError, match=r'pip install "gtmr\[zarr\]"'):
         write_dataset(tmp_path / "x.zarr", study.sweep(6, [0.0], [0.0], ["z0_volume"]))
-    for args, group in ((["sweep", "--rotors", "6", "--alpha", "0", "--beta", "0", "--workers", "1"], "dask"),
-                        (["sweep", "--rotors", "6", "--alpha", "0", "--beta", "0", "--out", "x.zarr"], "zarr")):
+    for args, group in (
+        (["sweep", "--rotors", "6", "--alpha", "0", "--beta", "0", "--workers", "1"], "dask"),
+        (["sweep", "--rotors", "6", "--alpha", "0", "--beta", "0", "--out", "x.zarr"], "zarr"),
+    ):
         r = CliRunner().invoke(cli, [*args, "--no-plots", "-q"])
         assert r.exit_code == 2, r.output
         assert r.stderr.count("\n") == 1 and f'pip install "gtmr[{group}]"' in r.stderr
@@ -395,15 +563,26 @@ def test_the_main_job_needs_no_optional_group(tmp_path):
     (tmp_path / "noextras.py").write_text(BLOCK_EXTRAS)
 
     def gtmr_without_extras(*args: str) -> subprocess.CompletedProcess:
-        return subprocess.run([sys.executable, "noextras.py", *args], cwd=tmp_path, capture_output=True, text=True,
-                              timeout=300, check=False)
+        return subprocess.run(
+            [sys.executable, "noextras.py", *args],
+            cwd=tmp_path,
+            capture_output=True,
+            text=True,
+            timeout=300,
+            check=False,
+        )
 
     r = gtmr_without_extras("sweep", "--rotors", "6", "--alpha", "-90:90:30", "--beta", "-90:90:30")
     assert r.returncode == 0, r.stderr
-    assert (tmp_path / "gtmr_sweep_n6.nc").is_file() and len(list((tmp_path / "gtmr_sweep_n6_plots").iterdir())) == 24
-    xr.testing.assert_identical(io.open_dataset(tmp_path / "gtmr_sweep_n6.nc"),
-                                study.sweep(6, deg("-90:90:30"), deg("-90:90:30")))
+    assert (tmp_path / "gtmr_sweep_n6.nc").is_file() and len(
+        list((tmp_path / "gtmr_sweep_n6_plots").iterdir())
+    ) == 24
+    xr.testing.assert_identical(
+        io.open_dataset(tmp_path / "gtmr_sweep_n6.nc"), study.sweep(6, deg("-90:90:30"), deg("-90:90:30"))
+    )
     for args, group in ((["--workers", "2"], "dask"), (["--out", "x.zarr"], "zarr")):
         r = gtmr_without_extras("sweep", "--rotors", "6", "--alpha", "0", "--beta", "0", "--no-plots", *args)
         assert r.returncode == 2 and r.stderr.count("\n") == 1, r.stderr
-        assert f"optional dependency group '{group}'" in r.stderr and f'pip install "gtmr[{group}]"' in r.stderr
+        assert (
+            f"optional dependency group '{group}'" in r.stderr and f'pip install "gtmr[{group}]"' in r.stderr
+        )

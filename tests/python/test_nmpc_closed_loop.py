@@ -15,8 +15,16 @@ U_MAX = 1.5 * 9.81 * 2 / 6  # TWR 2, six rotors, c_f = 1
 
 def physical(alpha_deg: float, beta_deg: float = 2.0) -> gtmr_core.Platform:
     """The physical defaults of MODEL.md section 8."""
-    return gtmr_core.make_gtmr(6, math.radians(alpha_deg), math.radians(beta_deg), arm_length=0.25, c_f=1.0,
-                               kappa=0.016, u_max=U_MAX, mass=1.5)
+    return gtmr_core.make_gtmr(
+        6,
+        math.radians(alpha_deg),
+        math.radians(beta_deg),
+        arm_length=0.25,
+        c_f=1.0,
+        kappa=0.016,
+        u_max=U_MAX,
+        mass=1.5,
+    )
 
 
 def run(p, duration=4.0, model=1, pos=(0, 0, 0), att_deg=(0, 0, 0), **kw):
@@ -41,7 +49,9 @@ def test_hover_holds_without_noise(model):
     assert np.abs(r.states).max() < 1e-6  # the QP tolerance, not drift
     np.testing.assert_allclose(r.inputs, np.tile(r.hover_input, (100, 1)), atol=1e-5)
     # Level hover of the GTMR with even n: every rotor at m g / (6 e3^T F 1) (1_n in Ker M).
-    assert r.hover_input == pytest.approx(np.full(6, p.mass * p.g / gtmr_core.allocation(p).F[2].sum()), abs=1e-9)
+    assert r.hover_input == pytest.approx(
+        np.full(6, p.mass * p.g / gtmr_core.allocation(p).F[2].sum()), abs=1e-9
+    )
     np.testing.assert_allclose(r.wrench[:, 2], p.mass * p.g, rtol=1e-6)
     assert (r.status == 0).all()
     assert_finite(r)
@@ -125,25 +135,42 @@ def test_unknown_rotor_failure_is_lost_but_reported_without_nan():
 
 
 def test_infeasible_hard_terminal_constraint_reports_hpipm_status():
-    r = run(physical(33), duration=1.0, pos=(3.0, 0, 0), nmpc=gtmr_core.NmpcOptions(terminal_constraint=True, soft_constraints=False))
+    r = run(
+        physical(33),
+        duration=1.0,
+        pos=(3.0, 0, 0),
+        nmpc=gtmr_core.NmpcOptions(terminal_constraint=True, soft_constraints=False),
+    )
     s = r.summary
     assert s.failed and s.failure_status in (1, 2, 3)  # max_iter / min_step / nan_sol
     assert gtmr_core.qp_status_name(s.failure_status) in s.message
     assert r.status[-1] == s.failure_status and s.steps == len(r.time) == 1
     assert_finite(r)
     # The same constraint with a reachable reference flies.
-    ok = run(physical(33), duration=1.0, pos=(0.05, 0, 0), nmpc=gtmr_core.NmpcOptions(terminal_constraint=True))
+    ok = run(
+        physical(33), duration=1.0, pos=(0.05, 0, 0), nmpc=gtmr_core.NmpcOptions(terminal_constraint=True)
+    )
     assert not ok.summary.failed and ok.summary.final_position_error < 0.01
 
 
 def test_options_are_validated():
     p = physical(33)
-    for kw, word in [({"duration": 0.0}, "duration"), ({"failed_rotor": 6}, "failed_rotor"),
-                     ({"force_noise": -1.0}, "force_noise"), ({"duration": float("nan")}, "duration")]:
+    for kw, word in [
+        ({"duration": 0.0}, "duration"),
+        ({"failed_rotor": 6}, "failed_rotor"),
+        ({"force_noise": -1.0}, "force_noise"),
+        ({"duration": float("nan")}, "duration"),
+    ]:
         with pytest.raises(ValueError, match=word):
             gtmr_core.simulate(p, gtmr_core.SimulationOptions(**kw))
-    for kw, word in [({"model": 3}, "model"), ({"horizon": 0}, "horizon"), ({"dt": 0.0}, "dt"),
-                     ({"dt": -1.0}, "dt"), ({"qp_mode": "fast"}, "qp_mode"), ({"bogus": 1}, "bogus")]:
+    for kw, word in [
+        ({"model": 3}, "model"),
+        ({"horizon": 0}, "horizon"),
+        ({"dt": 0.0}, "dt"),
+        ({"dt": -1.0}, "dt"),
+        ({"qp_mode": "fast"}, "qp_mode"),
+        ({"bogus": 1}, "bogus"),
+    ]:
         with pytest.raises(ValueError, match=word):
             gtmr_core.NmpcOptions(**kw)
     bad = gtmr_core.NmpcOptions()

@@ -15,14 +15,22 @@ import gtmr_core
 import numpy as np
 import pytest
 
-N = 10          # short horizon: IPOPT stays fast
+N = 10  # short horizon: IPOPT stays fast
 DT = 0.02
 U_MAX = 1.5 * 9.81 * 2 / 6
 
 
 def physical(alpha_deg: float, beta_deg: float) -> gtmr_core.Platform:
-    return gtmr_core.make_gtmr(6, math.radians(alpha_deg), math.radians(beta_deg), arm_length=0.25, c_f=1.0,
-                               kappa=0.016, u_max=U_MAX, mass=1.5)
+    return gtmr_core.make_gtmr(
+        6,
+        math.radians(alpha_deg),
+        math.radians(beta_deg),
+        arm_length=0.25,
+        c_f=1.0,
+        kappa=0.016,
+        u_max=U_MAX,
+        mass=1.5,
+    )
 
 
 def rot(eta):
@@ -91,40 +99,62 @@ def ocp_ipopt(p: gtmr_core.Platform, opts: gtmr_core.NmpcOptions, x0, p_ref, eta
         if opts.model == 1:
             a = ca.DM(A.T) @ u
             eps = opts.zero_moment_tolerance
-            g_con += [a + SL[k], a - SU[k]]       # a >= -eps - sl,  a <= eps + su
+            g_con += [a + SL[k], a - SU[k]]  # a >= -eps - sl,  a <= eps + su
             lbg += [-eps] * ns + [-np.inf] * ns
             ubg += [np.inf] * ns + [eps] * ns
         else:
-            g_con += [u + SL[k], u - SU[k]]       # u >= -sl,  u <= u_max + su
+            g_con += [u + SL[k], u - SU[k]]  # u >= -sl,  u <= u_max + su
             lbg += [0.0] * ns + [-np.inf] * ns
             ubg += [np.inf] * ns + list(p.u_max)
     J_obj += state_cost(X[N], opts.terminal_weight)
 
     w = ca.vertcat(*X[1:], *V, *SL, *SU)
     nx_all = 12 * N
-    lbw = [-np.inf] * nx_all + ([0.0] * (nv * N) if opts.model == 1 else [-np.inf] * (nv * N)) + [0.0] * (2 * ns * N)
-    ubw = [np.inf] * nx_all + (list(np.tile(p.u_max, N)) if opts.model == 1 else [np.inf] * (nv * N)) + \
-        [np.inf] * (2 * ns * N)
+    lbw = (
+        [-np.inf] * nx_all
+        + ([0.0] * (nv * N) if opts.model == 1 else [-np.inf] * (nv * N))
+        + [0.0] * (2 * ns * N)
+    )
+    ubw = (
+        [np.inf] * nx_all
+        + (list(np.tile(p.u_max, N)) if opts.model == 1 else [np.inf] * (nv * N))
+        + [np.inf] * (2 * ns * N)
+    )
     v0 = Um.T @ u_hover
     w0 = np.concatenate([np.tile(x0, N), np.tile(v0, N), np.zeros(2 * ns * N)])
-    solver = ca.nlpsol("ocp", "ipopt", {"x": w, "f": J_obj, "g": ca.vertcat(*g_con)},
-                       {"print_time": False, "ipopt": {"print_level": 0, "tol": 1e-12, "acceptable_tol": 1e-12,
-                                                       "max_iter": 500, "sb": "yes",
-                                                       "bound_relax_factor": 0.0}})
+    solver = ca.nlpsol(
+        "ocp",
+        "ipopt",
+        {"x": w, "f": J_obj, "g": ca.vertcat(*g_con)},
+        {
+            "print_time": False,
+            "ipopt": {
+                "print_level": 0,
+                "tol": 1e-12,
+                "acceptable_tol": 1e-12,
+                "max_iter": 500,
+                "sb": "yes",
+                "bound_relax_factor": 0.0,
+            },
+        },
+    )
     sol = solver(x0=w0, lbx=lbw, ubx=ubw, lbg=lbg, ubg=ubg)
     assert solver.stats()["success"], solver.stats()["return_status"]
     wopt = np.asarray(sol["x"]).ravel()
     Xo = np.vstack([x0, wopt[:nx_all].reshape(N, 12)])
-    Vo = wopt[nx_all:nx_all + nv * N].reshape(N, nv)
+    Vo = wopt[nx_all : nx_all + nv * N].reshape(N, nv)
     return Xo, Vo @ Um.T, float(sol["f"])
 
 
-@pytest.mark.parametrize("model, p_ref, eta_deg, slack, active", [
-    (1, [0.0, 0.0, 0.0], [-15.0, 0.0, 0.0], None, True),   # tilted hover: the zero-moment rows bind
-    (1, [0.2, -0.1, 0.1], [0.0, 5.0, 10.0], None, True),
-    (2, [0.2, 0.0, 0.1], [0.0, 0.0, 0.0], None, False),
-    (2, [0.0, 0.0, 1.5], [0.0, 0.0, 0.0], (0.0, 1.0), True),  # cheap slacks: the soft bounds are violated
-])
+@pytest.mark.parametrize(
+    "model, p_ref, eta_deg, slack, active",
+    [
+        (1, [0.0, 0.0, 0.0], [-15.0, 0.0, 0.0], None, True),  # tilted hover: the zero-moment rows bind
+        (1, [0.2, -0.1, 0.1], [0.0, 5.0, 10.0], None, True),
+        (2, [0.2, 0.0, 0.1], [0.0, 0.0, 0.0], None, False),
+        (2, [0.0, 0.0, 1.5], [0.0, 0.0, 0.0], (0.0, 1.0), True),  # cheap slacks: the soft bounds are violated
+    ],
+)
 def test_sqp_solve_matches_ipopt(model, p_ref, eta_deg, slack, active):
     p = physical(33, 2)
     opts = gtmr_core.NmpcOptions(model=model, horizon=N, dt=DT, qp_tolerance=1e-10, qp_max_iterations=100)
@@ -141,7 +171,9 @@ def test_sqp_solve_matches_ipopt(model, p_ref, eta_deg, slack, active):
     # The hover input is the least-norm solution of W u = [m g R^T e3; 0].
     al = gtmr_core.allocation(p)
     w_h = np.concatenate([p.mass * p.g * gtmr_core.euler_rotation(eta_ref).T @ [0, 0, 1], np.zeros(3)])
-    np.testing.assert_allclose(u_hover, np.linalg.lstsq(np.vstack([al.F, al.M]), w_h, rcond=None)[0], atol=1e-10)
+    np.testing.assert_allclose(
+        u_hover, np.linalg.lstsq(np.vstack([al.F, al.M]), w_h, rcond=None)[0], atol=1e-10
+    )
 
     X_ip, U_ip, J_ip = ocp_ipopt(p, opts, x0, p_ref, eta_ref, u_hover)
     X, U = solver.state_trajectory(), solver.input_trajectory()

@@ -26,7 +26,10 @@ def test_volumes_vanish_continuously_near_coplanar_generators(name):
 
 
 def test_max_force_is_continuous_near_coplanar_generators():
-    values = [gtmr_core.analyze(tilted_out_of_plane(e), metrics=["max_force"]).max_force for e in (1e-4, 1e-8, 1e-12, 0.0)]
+    values = [
+        gtmr_core.analyze(tilted_out_of_plane(e), metrics=["max_force"]).max_force
+        for e in (1e-4, 1e-8, 1e-12, 0.0)
+    ]
     assert max(values) - min(values) < 1e-3 * max(values)
 
 
@@ -35,7 +38,9 @@ def with_hover_force(fh: float) -> gtmr_core.Platform:
 
 
 def test_hover_force_at_the_largest_zero_moment_force():
-    top = gtmr_core.analyze(gtmr(6, 35, 10), metrics=["max_force"]).max_force  # attained on the z axis (u = 1)
+    top = gtmr_core.analyze(
+        gtmr(6, 35, 10), metrics=["max_force"]
+    ).max_force  # attained on the z axis (u = 1)
     below = gtmr_core.analyze(with_hover_force(top * (1 - 1e-12)), failures=0, certify=False)
     at = gtmr_core.analyze(with_hover_force(top), failures=0, certify=False)
     above = gtmr_core.analyze(with_hover_force(top * (1 + 1e-12)), failures=0, certify=False)
@@ -70,8 +75,9 @@ def test_near_coplanar_rotor_columns_keep_ranks_stable():
     axes = np.tile([0.0, 0.0, 1.0], (6, 1))
     pos = np.column_stack([np.cos(np.arange(6) * np.pi / 3), np.sin(np.arange(6) * np.pi / 3), np.zeros(6)])
     p0 = gtmr_core.Platform(pos, axes, [1, -1, 1, -1, 1, -1], kappa=0.02)
-    p1 = gtmr_core.Platform(pos, axes + 1e-13 * np.random.default_rng(0).normal(size=(6, 3)), [1, -1, 1, -1, 1, -1],
-                            kappa=0.02)
+    p1 = gtmr_core.Platform(
+        pos, axes + 1e-13 * np.random.default_rng(0).normal(size=(6, 3)), [1, -1, 1, -1, 1, -1], kappa=0.02
+    )
     r0, r1 = gtmr_core.analyze(p0, failures=1), gtmr_core.analyze(p1, failures=1)
     assert (r0.rank_F, r0.rank_M, r0.rank_W) == (r1.rank_F, r1.rank_M, r1.rank_W) == (1, 3, 4)
     assert r0.z0_volume == r1.z0_volume == 0.0

@@ -36,20 +36,33 @@ def test_star_hexarotor_force_volume_peaks_at_atan_sqrt2():
 
 
 def test_same_answer_from_a_coarser_grid_and_a_range():
-    res = optimize("--rotors", "6", "--objective", "force_volume", "--beta", "0", "--alpha", "10:80", "--step", "20")
+    res = optimize(
+        "--rotors", "6", "--objective", "force_volume", "--beta", "0", "--alpha", "10:80", "--step", "20"
+    )
     assert res["alpha_deg"] == pytest.approx(MAGIC, abs=0.1)
 
 
 def test_text_report_names_value_and_margin():
-    r = CliRunner().invoke(cli, ["optimize", "--rotors", "6", "--objective", "delta_omni", "--require", "hover",
-                                 "--beta", "0"])
+    r = CliRunner().invoke(
+        cli, ["optimize", "--rotors", "6", "--objective", "delta_omni", "--require", "hover", "--beta", "0"]
+    )
     assert r.exit_code == 0, r.stderr
     assert "maximum of tilt_omni" in r.stdout and "margin hover" in r.stdout and "deg" in r.stdout
 
 
 def test_constraints_hold_at_the_optimum():
-    res = optimize("--rotors", "6", "--objective", "hover_volume", "--require", "hoverable", "--min-tilt", "12",
-                   "--step", "10")
+    res = optimize(
+        "--rotors",
+        "6",
+        "--objective",
+        "hover_volume",
+        "--require",
+        "hoverable",
+        "--min-tilt",
+        "12",
+        "--step",
+        "10",
+    )
     assert res["metrics"]["hoverable"] == 1.0 and res["metrics"]["tilt_omni"] >= 12.0
     assert res["margins"]["hoverable"]["value"] > 0 and res["margins"]["min_tilt"]["value"] >= 0
     p = gtmr_core.make_gtmr(6, math.radians(res["alpha_deg"]), math.radians(res["beta_deg"]))
@@ -59,27 +72,62 @@ def test_constraints_hold_at_the_optimum():
 
 
 def test_robust1_with_drag_and_its_margin():
-    res = optimize("--rotors", "6", "--arm", "0.25", "--kappa", "0.016", "--twr", "3", "--objective", "z0_volume",
-                   "--require", "robust1", "--step", "10")
+    res = optimize(
+        "--rotors",
+        "6",
+        "--arm",
+        "0.25",
+        "--kappa",
+        "0.016",
+        "--twr",
+        "3",
+        "--objective",
+        "z0_volume",
+        "--require",
+        "robust1",
+        "--step",
+        "10",
+    )
     assert res["metrics"]["robust1"] == 1.0
     assert res["margins"]["robust1"]["value"] > 0
 
 
-@pytest.mark.parametrize("args, message", [
-    (["--rotors", "6", "--objective", "volume"], "--objective volume: unknown metric"),
-    (["--rotors", "6", "--objective", "z0_volume", "--require", "flying"], "--require flying: unknown constraint"),
-    (["--rotors", "6", "--objective", "z0_volume", "--require", "robust1"], "no design in the grid satisfies"),
-    (["--objective", "z0_volume"], "missing --rotors"),
-    (["--rotors", "6", "--objective", "z0_volume", "--alpha", "5:1"], "STOP 1 < START 5"),
-])
+@pytest.mark.parametrize(
+    "args, message",
+    [
+        (["--rotors", "6", "--objective", "volume"], "--objective volume: unknown metric"),
+        (
+            ["--rotors", "6", "--objective", "z0_volume", "--require", "flying"],
+            "--require flying: unknown constraint",
+        ),
+        (
+            ["--rotors", "6", "--objective", "z0_volume", "--require", "robust1"],
+            "no design in the grid satisfies",
+        ),
+        (["--objective", "z0_volume"], "missing --rotors"),
+        (["--rotors", "6", "--objective", "z0_volume", "--alpha", "5:1"], "STOP 1 < START 5"),
+    ],
+)
 def test_bad_input_is_one_line(args, message):
     r = CliRunner().invoke(cli, ["optimize", *args])
     assert r.exit_code == 2 and message in r.stderr and r.stderr.count("\n") == 1
 
 
 # The README's example: the supremum of z0_volume lies at beta = 0, where robust1 fails.
-README_ROBUST1 = ["--rotors", "6", "--arm", "0.25", "--kappa", "0.016", "--twr", "3", "--objective", "z0_volume",
-                  "--require", "robust1"]
+README_ROBUST1 = [
+    "--rotors",
+    "6",
+    "--arm",
+    "0.25",
+    "--kappa",
+    "0.016",
+    "--twr",
+    "3",
+    "--objective",
+    "z0_volume",
+    "--require",
+    "robust1",
+]
 
 
 def slice_margin_bound(p: gtmr_core.Platform, failed: int) -> float:
@@ -94,19 +142,27 @@ def slice_margin_bound(p: gtmr_core.Platform, failed: int) -> float:
     for i in (i for i in range(n) if i != failed):
         lo, hi = np.zeros(n + 1), np.zeros(n + 1)
         lo[i], lo[-1] = -1.0, 1.0  # t - u_i <= 0
-        hi[i], hi[-1] = 1.0, 1.0   # u_i + t <= u_max
+        hi[i], hi[-1] = 1.0, 1.0  # u_i + t <= u_max
         rows += [lo, hi]
         rhs += [0.0, p.u_max[i]]
     bounds = [(0.0, 0.0) if i == failed else (0.0, None) for i in range(n)] + [(None, None)]
-    res = linprog(c, A_ub=np.array(rows), b_ub=rhs, A_eq=np.hstack([M, np.zeros((3, 1))]), b_eq=np.zeros(3),
-                  bounds=bounds, method="highs")
+    res = linprog(
+        c,
+        A_ub=np.array(rows),
+        b_ub=rhs,
+        A_eq=np.hstack([M, np.zeros((3, 1))]),
+        b_eq=np.zeros(3),
+        bounds=bounds,
+        method="highs",
+    )
     assert res.status == 0
     return float(res.x[-1])
 
 
 def readme_platform(alpha_deg: float, beta_deg: float) -> gtmr_core.Platform:
-    return gtmr_core.make_gtmr(6, math.radians(alpha_deg), math.radians(beta_deg), arm_length=0.25, kappa=0.016,
-                               thrust_to_weight=3)
+    return gtmr_core.make_gtmr(
+        6, math.radians(alpha_deg), math.radians(beta_deg), arm_length=0.25, kappa=0.016, thrust_to_weight=3
+    )
 
 
 def test_readme_robust1_design_is_feasible_as_printed():
@@ -151,7 +207,9 @@ def test_closed_constraint_optimum_is_on_its_boundary():
     """beta = 0, TWR 1.3: level hover needs 6 cos(alpha) >= 6 / 1.3 (MODEL.md (3.9)-(3.10)), and
     z0_volume grows with alpha up to atan(sqrt 2): the maximiser is alpha = acos(1 / 1.3), and the
     design printed is the largest 0.0001 deg step below it."""
-    res = optimize("--rotors", "6", "--objective", "z0_volume", "--require", "hover", "--twr", "1.3", "--beta", "0")
+    res = optimize(
+        "--rotors", "6", "--objective", "z0_volume", "--require", "hover", "--twr", "1.3", "--beta", "0"
+    )
     edge = math.degrees(math.acos(1 / 1.3))
     assert res["status"] == "boundary" and res["active_constraints"] == ["hover"]
     assert res["alpha_deg"] == math.floor(edge * 1e4) / 1e4
@@ -159,12 +217,15 @@ def test_closed_constraint_optimum_is_on_its_boundary():
     assert 6 * math.cos(math.radians(res["alpha_deg"])) >= 6 / 1.3  # hovers, by the closed form
 
 
-@pytest.mark.parametrize("args", [
-    ["--objective", "force_volume", "--beta", "0"],
-    ["--objective", "hover_volume", "--require", "hoverable", "--min-tilt", "10"],
-    ["--objective", "force_volume", "--min-tilt", "10"],
-    ["--objective", "hover_margin", "--minimize", "--require", "hoverable", "--beta", "0"],
-])
+@pytest.mark.parametrize(
+    "args",
+    [
+        ["--objective", "force_volume", "--beta", "0"],
+        ["--objective", "hover_volume", "--require", "hoverable", "--min-tilt", "10"],
+        ["--objective", "force_volume", "--min-tilt", "10"],
+        ["--objective", "hover_margin", "--minimize", "--require", "hoverable", "--beta", "0"],
+    ],
+)
 def test_every_printed_design_satisfies_its_constraints(args):
     res = optimize("--rotors", "6", *args)
     a, b = res["alpha_deg"], res["beta_deg"]

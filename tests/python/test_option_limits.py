@@ -24,9 +24,15 @@ def outside(limit: gtmr_core.OptionLimit) -> list[float]:
 
 
 def test_tables_are_dicts_of_limits_in_order():
-    for table in (gtmr_core.NmpcOptions.limits(), gtmr_core.SimulationOptions.limits(), gtmr_core.Platform.limits(),
-                  gtmr_core.SweepGrid.limits(), gtmr_core.gtmr_spec_limits(), gtmr_core.report_option_limits(),
-                  gtmr_core.sweep_option_limits()):
+    for table in (
+        gtmr_core.NmpcOptions.limits(),
+        gtmr_core.SimulationOptions.limits(),
+        gtmr_core.Platform.limits(),
+        gtmr_core.SweepGrid.limits(),
+        gtmr_core.gtmr_spec_limits(),
+        gtmr_core.report_option_limits(),
+        gtmr_core.sweep_option_limits(),
+    ):
         assert table and all(isinstance(v, gtmr_core.OptionLimit) and v.name == k for k, v in table.items())
         assert all(v.expected for v in table.values())
     assert list(gtmr_core.SweepGrid.limits()) == list(gtmr_core.SWEEP_AXES)
@@ -34,7 +40,13 @@ def test_tables_are_dicts_of_limits_in_order():
     assert (h.min, h.max, h.integer, h.expected) == (1, 10000, True, "an integer in 1..10000")
     dt = gtmr_core.NmpcOptions.limits()["dt"]
     assert (dt.min, dt.min_open, dt.max, dt.max_open, dt.unit) == (0, True, 10, False, "s")
-    assert gtmr_core.NmpcOptions.limits()["qp_mode"].choices == ["auto", "speed_abs", "speed", "balance", "robust"]
+    assert gtmr_core.NmpcOptions.limits()["qp_mode"].choices == [
+        "auto",
+        "speed_abs",
+        "speed",
+        "balance",
+        "robust",
+    ]
 
 
 def test_nmpc_limits_are_what_validate_enforces():
@@ -52,7 +64,9 @@ def test_nmpc_limits_are_what_validate_enforces():
                 w = np.array(value, dtype=float)
                 w[0] = bad
                 setattr(o, name, w)
-                with pytest.raises(ValueError, match=rf"^{name}\[x\] = .*: expected {re.escape(limit.expected)}$"):
+                with pytest.raises(
+                    ValueError, match=rf"^{name}\[x\] = .*: expected {re.escape(limit.expected)}$"
+                ):
                     o.validate()
                 continue
             try:
@@ -67,8 +81,16 @@ def test_nmpc_limits_are_what_validate_enforces():
 def test_simulation_limits_are_what_validate_enforces():
     p = gtmr_core.make_gtmr(6, 0.3, 0.0, arm_length=0.25, kappa=0.016, mass=1.5)
     limits = gtmr_core.SimulationOptions.limits()
-    for name in ("duration", "plant_substeps", "force_noise", "torque_noise", "failure_time", "position_tolerance",
-                 "attitude_tolerance", "settle_time"):
+    for name in (
+        "duration",
+        "plant_substeps",
+        "force_noise",
+        "torque_noise",
+        "failure_time",
+        "position_tolerance",
+        "attitude_tolerance",
+        "settle_time",
+    ):
         limit = limits[name]
         assert limit.accepts(getattr(gtmr_core.SimulationOptions(), name))
         for bad in outside(limit):
@@ -83,7 +105,9 @@ def test_simulation_limits_are_what_validate_enforces():
     assert pitch.max == pytest.approx(math.pi / 2) and pitch.max_open and not pitch.accepts(math.pi / 2)
     with pytest.raises(ValueError, match=r"^attitude_reference\[theta\] = 2: expected \|theta\| < 90 deg"):
         gtmr_core.SimulationOptions(attitude_reference=[0, 2.0, 0]).validate(p)
-    with pytest.raises(ValueError, match=r"^failed_rotor = 6: expected -1 \(none\) or a rotor index in 0\.\.5$"):
+    with pytest.raises(
+        ValueError, match=r"^failed_rotor = 6: expected -1 \(none\) or a rotor index in 0\.\.5$"
+    ):
         gtmr_core.SimulationOptions(failed_rotor=6).validate(p)
 
 
@@ -94,7 +118,9 @@ def test_platform_and_gtmr_limits_are_what_validation_enforces():
         for bad in outside(limit):
             with pytest.raises(ValueError, match=rf"^{name} = .*: expected {re.escape(limit.expected)}$"):
                 gtmr_core.make_gtmr(6, 0.0, 0.0, **{name: bad})
-            with pytest.raises(ValueError, match=rf"^rotor 1 {name} = .*: expected {re.escape(limit.expected)}$"):
+            with pytest.raises(
+                ValueError, match=rf"^rotor 1 {name} = .*: expected {re.escape(limit.expected)}$"
+            ):
                 gtmr_core.Platform([[1, 0, 0]], [[0, 0, 1]], [1], mass=1.0, **{name: bad})
     assert gtmr_core.gtmr_spec_limits()["n"].min == 1
     with pytest.raises(ValueError, match=r"^rotors = 2000: expected an integer in 1\.\.1024$"):
@@ -107,8 +133,18 @@ def test_python_defaults_are_the_cpp_ones():
     # The keyword defaults of the bindings are read from the C++ structs: a GTMR made with
     # every default equals one made with the documented values (docs/model.md section 8.1).
     a = gtmr_core.make_gtmr(6, 0.2, 0.1)
-    b = gtmr_core.make_gtmr(6, 0.2, 0.1, arm_length=1.0, c_f=1.0, kappa=0.0, u_max=1.0, thrust_to_weight=2.0,
-                            inertia=[0.029, 0.029, 0.055], g=9.81)
+    b = gtmr_core.make_gtmr(
+        6,
+        0.2,
+        0.1,
+        arm_length=1.0,
+        c_f=1.0,
+        kappa=0.0,
+        u_max=1.0,
+        thrust_to_weight=2.0,
+        inertia=[0.029, 0.029, 0.055],
+        g=9.81,
+    )
     assert np.array_equal(a.inertia, b.inertia) and a.mass == b.mass and a.g == b.g
     q = gtmr_core.Platform([[1, 0, 0]], [[0, 0, 1]], [1])
     assert np.array_equal(q.inertia, a.inertia)

@@ -18,8 +18,9 @@ def test_px4_and_own_toml_describe_the_same_hexarotor():
     for p in (own, px4):
         np.testing.assert_allclose(gtmr_core.force_matrix(p), gtmr_core.force_matrix(gen), atol=1e-15)
         np.testing.assert_allclose(gtmr_core.moment_matrix(p), gtmr_core.moment_matrix(gen), atol=1e-15)
-    expected = gtmr_core.make_gtmr(6, math.radians(33), math.radians(2), arm_length=0.25, kappa=0.016, u_max=4.905,
-                                   mass=1.5)
+    expected = gtmr_core.make_gtmr(
+        6, math.radians(33), math.radians(2), arm_length=0.25, kappa=0.016, u_max=4.905, mass=1.5
+    )
     np.testing.assert_allclose(gtmr_core.moment_matrix(gen), gtmr_core.moment_matrix(expected), atol=1e-15)
     assert gen.mass == 1.5 and gen.hover_force == pytest.approx(1.5 * 9.81)
 
@@ -27,9 +28,11 @@ def test_px4_and_own_toml_describe_the_same_hexarotor():
 def test_px4_frd_conversion(tmp_path):
     # One rotor in front (FRD x), thrust up (FRD -z), spinning CW, and one to the right (FRD +y).
     f = tmp_path / "two.toml"
-    f.write_text('[info]\nkey = "t"\n[rotor_default]\naxis = [0.0, 0.0, -1.0]\nCt = 2.0\nCm = 0.1\n'
-                 '[[rotors]]\nname = "front"\nposition = [1.0, 0.0, 0.0]\ndirection = "CW"\n'
-                 '[[rotors]]\nname = "right"\nposition = [0.0, 1.0, 0.5]\ndirection = "CCW"\nCt = 3.0\n')
+    f.write_text(
+        '[info]\nkey = "t"\n[rotor_default]\naxis = [0.0, 0.0, -1.0]\nCt = 2.0\nCm = 0.1\n'
+        '[[rotors]]\nname = "front"\nposition = [1.0, 0.0, 0.0]\ndirection = "CW"\n'
+        '[[rotors]]\nname = "right"\nposition = [0.0, 1.0, 0.5]\ndirection = "CCW"\nCt = 3.0\n'
+    )
     p = load_platform(f)
     np.testing.assert_allclose(p.positions, [[1, 0, 0], [0, -1, -0.5]])
     np.testing.assert_allclose(p.axes, [[0, 0, 1], [0, 0, 1]])
@@ -48,21 +51,35 @@ def test_planar_px4_hex_x_is_not_fully_actuated():
 
 
 BAD = {
-    "unknown_key": ('[platform]\nmas = 1.0\n[gtmr]\nrotors = 6\n', "unknown key 'mas'"),
+    "unknown_key": ("[platform]\nmas = 1.0\n[gtmr]\nrotors = 6\n", "unknown key 'mas'"),
     "missing_rotors": ("[platform]\nmass = 1.0\n", "either a [gtmr] table or [[rotors]]"),
     "missing_field": ('[[rotors]]\nposition = [1.0, 0.0, 0.0]\nspin = "cw"\n', "missing 'axis'"),
     "bad_spin": ('[[rotors]]\nposition = [1.0, 0, 0]\naxis = [0, 0, 1]\nspin = "left"\n', "spin"),
     "zero_axis": ('[[rotors]]\nposition = [1.0, 0, 0]\naxis = [0, 0, 0]\nspin = "cw"\n', "axis"),
-    "nan": ('[gtmr]\nrotors = 6\nalpha = nan\n', "alpha"),
-    "bad_mass": ('[platform]\nmass = -2.0\n[gtmr]\nrotors = 6\n', "mass"),
-    "inertia": ('[platform]\ninertia = [[1.0, 2.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]\n[gtmr]\nrotors = 4\n',
-                "inertia"),
-    "px4_direction": (('[info]\nkey = "x"\n[rotor_default]\naxis = [0.0, 0.0, -1.0]\nCt = 1.0\nCm = 0.05\n'
-                      '[[rotors]]\nname = "a"\nposition = [1.0, 0.0, 0.0]\ndirection = "SIDEWAYS"\n'), "direction"),
-    "px4_missing": ('[info]\nkey = "x"\n[[rotors]]\nname = "a"\nposition = [1.0, 0.0, 0.0]\ndirection = "CW"\n',
-                    "missing 'axis'"),
-    "px4_unknown": (('[info]\nkey = "x"\n[rotor_default]\naxis = [0.0, 0.0, -1.0]\nCt = 1.0\nCm = 0.05\n'
-                    '[[rotors]]\nname = "a"\nposition = [1.0, 0.0, 0.0]\ndirection = "CW"\nspeed = 3\n'), "speed"),
+    "nan": ("[gtmr]\nrotors = 6\nalpha = nan\n", "alpha"),
+    "bad_mass": ("[platform]\nmass = -2.0\n[gtmr]\nrotors = 6\n", "mass"),
+    "inertia": (
+        "[platform]\ninertia = [[1.0, 2.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]\n[gtmr]\nrotors = 4\n",
+        "inertia",
+    ),
+    "px4_direction": (
+        (
+            '[info]\nkey = "x"\n[rotor_default]\naxis = [0.0, 0.0, -1.0]\nCt = 1.0\nCm = 0.05\n'
+            '[[rotors]]\nname = "a"\nposition = [1.0, 0.0, 0.0]\ndirection = "SIDEWAYS"\n'
+        ),
+        "direction",
+    ),
+    "px4_missing": (
+        '[info]\nkey = "x"\n[[rotors]]\nname = "a"\nposition = [1.0, 0.0, 0.0]\ndirection = "CW"\n',
+        "missing 'axis'",
+    ),
+    "px4_unknown": (
+        (
+            '[info]\nkey = "x"\n[rotor_default]\naxis = [0.0, 0.0, -1.0]\nCt = 1.0\nCm = 0.05\n'
+            '[[rotors]]\nname = "a"\nposition = [1.0, 0.0, 0.0]\ndirection = "CW"\nspeed = 3\n'
+        ),
+        "speed",
+    ),
     "not_toml": ("this is = = not toml", "invalid TOML"),
 }
 

@@ -57,8 +57,8 @@ except ModuleNotFoundError:  # Python < 3.11
 ROOT = Path(__file__).resolve().parents[2]
 README = ROOT / "README.md"
 SMALL = os.environ.get("GTMR_README_SMALL", "1") != "0"
-SMALL_STEP = 10.0      # [deg], the coarsest alpha/beta step a small sweep uses
-SMALL_DURATION = 0.5   # [s], simulated time of each batch case in small runs
+SMALL_STEP = 10.0  # [deg], the coarsest alpha/beta step a small sweep uses
+SMALL_DURATION = 0.5  # [s], simulated time of each batch case in small runs
 TIMEOUT = 180 if SMALL else 1800  # [s] per command
 
 # Command prefixes (as shlex reads them: $SUDO is not expanded) that are not run, and why.
@@ -68,7 +68,10 @@ SKIPS = [
     (("$SUDO", "apt-get"), "installs Debian packages: needs root and the network"),
     (("python3", "-m", "venv"), "creates a virtualenv; the test runs in the environment it was started from"),
     ((".", ".venv/bin/activate"), "enters that virtualenv"),
-    (("pip", "install"), "builds and installs gtmr from source (minutes of C++); the test uses the build installed"),
+    (
+        ("pip", "install"),
+        "builds and installs gtmr from source (minutes of C++); the test uses the build installed",
+    ),
     (("cmake",), "configures and builds the C++ tests, which run in their own CI step"),
     (("ctest",), "runs the C++ tests, their own CI step"),
     (("pytest",), "runs the Python test suite, which this test is part of"),
@@ -84,7 +87,7 @@ class Block:
     """One fenced block of the README."""
 
     lang: str
-    line: int   # README line of the block's first line
+    line: int  # README line of the block's first line
     text: str
     source: str = "README.md"
 
@@ -98,8 +101,8 @@ class Command:
     """One simple command of a shell line: its words and how it ends ('&' = in the background)."""
 
     words: list
-    line: int       # README line
-    comment: str    # the line's trailing comment
+    line: int  # README line
+    comment: str  # the line's trailing comment
     background: bool = False
 
 
@@ -129,7 +132,7 @@ def split_comment(line: str) -> tuple:
         elif ch in "'\"":
             quote = ch
         elif ch == "#" and (i == 0 or line[i - 1].isspace()):
-            return line[:i], line[i + 1:].strip()
+            return line[:i], line[i + 1 :].strip()
     return line, ""
 
 
@@ -156,7 +159,8 @@ def shell_commands(block: Block) -> list:
             else:
                 assert token not in ("|", "(", ")", "<", ">"), (
                     f"{block.name} line {number}: '{token}' in {code.strip()!r}: teach tests/python/test_readme.py "
-                    "to run it")
+                    "to run it"
+                )
                 words.append(token)
     return out
 
@@ -166,13 +170,17 @@ def classify(cmd: Command, block: Block) -> tuple:
     if cmd.words[0] == "gtmr":
         return "run", ""
     if tuple(cmd.words[:2]) in SERVICES:
-        assert cmd.background, f"{block.name} line {cmd.line}: {' '.join(cmd.words)} should run in the background"
+        assert cmd.background, (
+            f"{block.name} line {cmd.line}: {' '.join(cmd.words)} should run in the background"
+        )
         return "service", ""
     for prefix, reason in SKIPS:
-        if tuple(cmd.words[:len(prefix)]) == prefix:
+        if tuple(cmd.words[: len(prefix)]) == prefix:
             return "skip", reason
-    raise AssertionError(f"{block.name} line {cmd.line}: {shlex.join(cmd.words)!r} is neither a gtmr command nor "
-                         "an install step: teach tests/python/test_readme.py to run it or say why it is skipped")
+    raise AssertionError(
+        f"{block.name} line {cmd.line}: {shlex.join(cmd.words)!r} is neither a gtmr command nor "
+        "an install step: teach tests/python/test_readme.py to run it or say why it is skipped"
+    )
 
 
 def small_arguments(words: list) -> list:
@@ -206,15 +214,20 @@ def expected_outputs(words: list) -> list:
         out = option_values(words, "--out")
         if not out:
             rotors = option_values(words, "--rotors")
-            assert len(rotors) == 1 and rotors[0].isdigit(), f"{shlex.join(words)}: teach the test its default output"
+            assert len(rotors) == 1 and rotors[0].isdigit(), (
+                f"{shlex.join(words)}: teach the test its default output"
+            )
             out = [f"gtmr_sweep_n{rotors[0]}.nc"]
             paths.append(out[0])
         if "--no-plots" not in words and not option_values(words, "--plots"):
             target = Path(out[-1])
             paths.append(str(target.with_name(target.stem + "_plots")))
     if words[1] == "figures":
-        paths.append(str(Path(option_values(words, "--out")[-1] if "--out" in words else "gtmr_figures")
-                         / "index.html"))
+        paths.append(
+            str(
+                Path(option_values(words, "--out")[-1] if "--out" in words else "gtmr_figures") / "index.html"
+            )
+        )
     return paths
 
 
@@ -223,8 +236,11 @@ def reported_outputs(stdout: str) -> list:
     out = []
     for line in stdout.splitlines():
         if line.startswith("wrote "):
-            out += [w.rstrip(",") for w in line.split()[1:]
-                    if w.rstrip(",/").endswith(OUTPUT_SUFFIXES) or w.endswith("/")]
+            out += [
+                w.rstrip(",")
+                for w in line.split()[1:]
+                if w.rstrip(",/").endswith(OUTPUT_SUFFIXES) or w.endswith("/")
+            ]
     return out
 
 
@@ -236,7 +252,9 @@ def check_documented(comment: str, stdout: str, where: str) -> None:
     for name, value in re.findall(rf"\b(\w+) = ({NUMBER})(?![\w(])", comment):
         m = re.search(rf"\b{name} = ({NUMBER})", stdout)
         assert m, f"{where}: the comment documents {name} = {value}, the output has no {name}:\n{stdout}"
-        assert same_to_digits(value, m.group(1)), f"{where}: documented {name} = {value}, printed {m.group(1)}"
+        assert same_to_digits(value, m.group(1)), (
+            f"{where}: documented {name} = {value}, printed {m.group(1)}"
+        )
 
 
 def same_to_digits(shown: str, printed: str) -> bool:
@@ -304,8 +322,16 @@ def services(directory: Path, env: dict) -> Iterator:
 
     def start(words: list) -> None:
         logs.append(open(directory / f".service{len(logs)}.log", "w"))  # noqa: SIM115 - closed below
-        started.append(subprocess.Popen(words, cwd=directory, env=env, stdout=logs[-1], stderr=subprocess.STDOUT,
-                                        start_new_session=True))
+        started.append(
+            subprocess.Popen(
+                words,
+                cwd=directory,
+                env=env,
+                stdout=logs[-1],
+                stderr=subprocess.STDOUT,
+                start_new_session=True,
+            )
+        )
 
     try:
         yield start
@@ -355,12 +381,21 @@ def run_shell_block(block: Block, directory: Path) -> list:
                 start(words)
                 log.append((where, "started in the background"))
                 continue
-            assert not any(ch in SHELL_SYNTAX for w in words for ch in w), f"{where}: teach the test shell syntax"
+            assert not any(ch in SHELL_SYNTAX for w in words for ch in w), (
+                f"{where}: teach the test shell syntax"
+            )
             if "--scheduler" in words:
                 wait_for_workers(option_values(words, "--scheduler")[-1])
             extra = small_arguments(words)
-            r = subprocess.run(words + extra, cwd=directory, env=env, capture_output=True, text=True,
-                               timeout=TIMEOUT, check=False)
+            r = subprocess.run(
+                words + extra,
+                cwd=directory,
+                env=env,
+                capture_output=True,
+                text=True,
+                timeout=TIMEOUT,
+                check=False,
+            )
             shown = where + (f" (small run: + {shlex.join(extra)})" if extra else "")
             assert r.returncode == 0, f"{shown}: exit code {r.returncode}\n{r.stderr[-3000:]}"
             for path in expected_outputs(words) + reported_outputs(r.stdout):
@@ -403,8 +438,15 @@ def run_python_block(block: Block, directory: Path) -> dict:
     AssertionError naming the block when it fails or prints other values than documented."""
     (directory / "readme_block.py").write_text(block.text + "\n")
     (directory / "readme_driver.py").write_text(DRIVER)
-    r = subprocess.run([sys.executable, "readme_driver.py"], cwd=directory, env=environment(), capture_output=True,
-                       text=True, timeout=TIMEOUT, check=False)
+    r = subprocess.run(
+        [sys.executable, "readme_driver.py"],
+        cwd=directory,
+        env=environment(),
+        capture_output=True,
+        text=True,
+        timeout=TIMEOUT,
+        check=False,
+    )
     assert r.returncode == 0, f"{block.name}: exit code {r.returncode}\n{r.stderr[-3000:]}"
     parts = re.split(r"\x00(\d+)\x00", r.stdout)
     printed: dict = {}
@@ -415,7 +457,9 @@ def run_python_block(block: Block, directory: Path) -> dict:
         assert line in printed, f"{where}: print() did not run"
         for text in printed[line]:
             tokens = value_tokens(text) or re.findall(rf"{NUMBER}|\bTrue\b|\bFalse\b|\bNone\b", text)
-            assert same_values(documented, tokens), f"{where}: documented {', '.join(documented)}, printed {text}"
+            assert same_values(documented, tokens), (
+                f"{where}: documented {', '.join(documented)}, printed {text}"
+            )
     return printed
 
 
@@ -446,8 +490,15 @@ def test_toml_block_is_a_platform_file(block: Block, tmp_path: Path) -> None:
     tomllib.loads(block.text)
     directory = fresh_clone(tmp_path)
     (directory / "platform.toml").write_text(block.text)
-    r = subprocess.run(["gtmr", "analyze", "--platform", "platform.toml"], cwd=directory, env=environment(),
-                       capture_output=True, text=True, timeout=TIMEOUT, check=False)
+    r = subprocess.run(
+        ["gtmr", "analyze", "--platform", "platform.toml"],
+        cwd=directory,
+        env=environment(),
+        capture_output=True,
+        text=True,
+        timeout=TIMEOUT,
+        check=False,
+    )
     assert r.returncode == 0, f"{block.name}: gtmr analyze --platform rejects it: {r.stderr}"
 
 
@@ -461,9 +512,18 @@ def test_readme_has_the_blocks_this_test_runs() -> None:
     assert len([b for b in BLOCKS if b.lang == "python"]) >= 2
     # The Python library section runs each part of the library it describes.
     library = "\n".join(b.text for b in BLOCKS if b.lang == "python")
-    for call in ("study.sweep(", "study.optimize(", "io.write_dataset(", "plot.heatmap(", "plot.tilt_curve(",
-                 "plot.polytope(", "plot.trajectory(", "io.load_platform(", "io.save_platform(",
-                 "simulation.static_prediction("):
+    for call in (
+        "study.sweep(",
+        "study.optimize(",
+        "io.write_dataset(",
+        "plot.heatmap(",
+        "plot.tilt_curve(",
+        "plot.polytope(",
+        "plot.trajectory(",
+        "io.load_platform(",
+        "io.save_platform(",
+        "simulation.static_prediction(",
+    ):
         assert call in library, call
 
 
@@ -474,23 +534,37 @@ def fake_block(lang: str, text: str) -> Block:
     return readme_blocks(f"# Title\n\n```{lang}\n{text}\n```\n", source="FAKE.md")[0]
 
 
-@pytest.mark.parametrize("text, message", [
-    ("gtmr analyze --rotors 6 --alpha 35\ngtmr analyze --rotors 0", r"FAKE\.md:4 \(sh block\) line 5: .*exit code 2"),
-    ("gtmr optimize --rotors 6 --objective force_volume --beta 0  # alpha = 54.7366",
-     r"FAKE\.md:4 .*documented alpha = 54\.7366, printed 54\.7356"),
-    ("ls -l", r"FAKE\.md:4 .*'ls -l' is neither a gtmr command"),
-    ("gtmr analyze --rotors 6 | head", r"FAKE\.md:4 .*'\|'"),
-])
+@pytest.mark.parametrize(
+    "text, message",
+    [
+        (
+            "gtmr analyze --rotors 6 --alpha 35\ngtmr analyze --rotors 0",
+            r"FAKE\.md:4 \(sh block\) line 5: .*exit code 2",
+        ),
+        (
+            "gtmr optimize --rotors 6 --objective force_volume --beta 0  # alpha = 54.7366",
+            r"FAKE\.md:4 .*documented alpha = 54\.7366, printed 54\.7356",
+        ),
+        ("ls -l", r"FAKE\.md:4 .*'ls -l' is neither a gtmr command"),
+        ("gtmr analyze --rotors 6 | head", r"FAKE\.md:4 .*'\|'"),
+    ],
+)
 def test_a_broken_shell_block_fails_naming_it(tmp_path: Path, text: str, message: str) -> None:
     with pytest.raises(AssertionError, match=message):
         run_shell_block(fake_block("sh", text), tmp_path)
 
 
-@pytest.mark.parametrize("text, message", [
-    ("print(1.25)  # 1.24", r"FAKE\.md:4 \(python block\), README line 4: documented 1\.24, printed 1\.25"),
-    ("print(2.5, True)  # 2.5, False", r"documented 2\.5, False, printed 2\.5 True"),
-    ("import gtmr_core\ngtmr_core.make_gtmr(0, 0, 0)", r"FAKE\.md:4 \(python block\): exit code 1"),
-])
+@pytest.mark.parametrize(
+    "text, message",
+    [
+        (
+            "print(1.25)  # 1.24",
+            r"FAKE\.md:4 \(python block\), README line 4: documented 1\.24, printed 1\.25",
+        ),
+        ("print(2.5, True)  # 2.5, False", r"documented 2\.5, False, printed 2\.5 True"),
+        ("import gtmr_core\ngtmr_core.make_gtmr(0, 0, 0)", r"FAKE\.md:4 \(python block\): exit code 1"),
+    ],
+)
 def test_a_broken_python_block_fails_naming_it(tmp_path: Path, text: str, message: str) -> None:
     with pytest.raises(AssertionError, match=message):
         run_python_block(fake_block("python", text), tmp_path)

@@ -50,7 +50,12 @@ def test_star_hexarotor_volume_formula(alpha):
 
 def test_star_hexarotor_volume_maximum_is_8():
     alphas = np.radians(np.linspace(0.0, 90.0, 9001))
-    vols = [gtmr_core.zonotope_volume(gtmr_core.force_matrix(gtmr_core.make_gtmr(6, a, 0.0))) for a in alphas[::10]]
+    vols = [
+        gtmr_core.zonotope_volume(gtmr_core.force_matrix(gtmr_core.make_gtmr(6, a, 0.0)))
+        for a in alphas[::10]
+    ]
     best = math.atan(math.sqrt(2.0))
     assert max(vols) <= 8.0 + 1e-12
-    assert gtmr_core.zonotope_volume(gtmr_core.force_matrix(gtmr_core.make_gtmr(6, best, 0.0))) == pytest.approx(8.0, rel=1e-13)
+    assert gtmr_core.zonotope_volume(
+        gtmr_core.force_matrix(gtmr_core.make_gtmr(6, best, 0.0))
+    ) == pytest.approx(8.0, rel=1e-13)

@@ -9,24 +9,37 @@ import math
 import gtmr_core
 import numpy as np
 import pytest
+from conftest import gtmr, random_platform
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from conftest import gtmr, random_platform
-
 # How each metric scales with the force (f), length (l) and input (u) units.
 SCALING = {
-    "force_volume": (3, 0, 0), "moment_volume": (3, 3, 0), "wrench_volume": (6, 3, 0),
-    "z0_volume": (3, 0, 0), "z0_volume_thesis": (3, 0, 0), "max_force": (1, 0, 0),
-    "hover_volume": (3, 0, 0), "cap_volume": (3, 0, 0), "hover_margin": (0, 0, 1),
+    "force_volume": (3, 0, 0),
+    "moment_volume": (3, 3, 0),
+    "wrench_volume": (6, 3, 0),
+    "z0_volume": (3, 0, 0),
+    "z0_volume_thesis": (3, 0, 0),
+    "max_force": (1, 0, 0),
+    "hover_volume": (3, 0, 0),
+    "cap_volume": (3, 0, 0),
+    "hover_margin": (0, 0, 1),
 }
 
 
 def rescaled(p: gtmr_core.Platform, f: float, length: float, u: float) -> gtmr_core.Platform:
     """The same platform with forces in units 1/f, lengths 1/length and inputs 1/u:
     u_max * u, c_f * f / u, kappa * f * length / u, positions * length, mass * f."""
-    return gtmr_core.Platform(p.positions * length, p.axes, p.spins, c_f=p.c_f * f / u,
-                              kappa=p.kappa * f * length / u, u_max=p.u_max * u, mass=p.mass * f, g=p.g)
+    return gtmr_core.Platform(
+        p.positions * length,
+        p.axes,
+        p.spins,
+        c_f=p.c_f * f / u,
+        kappa=p.kappa * f * length / u,
+        u_max=p.u_max * u,
+        mass=p.mass * f,
+        g=p.g,
+    )
 
 
 def assert_scaled(r0, r1, f: float, length: float, u: float, p: gtmr_core.Platform) -> None:
@@ -34,8 +47,13 @@ def assert_scaled(r0, r1, f: float, length: float, u: float, p: gtmr_core.Platfo
     rounding level of p's natural scales (force sum c_f u_max, length, input) may differ by it."""
     force = float(np.sum(p.c_f * p.u_max))
     arm = max(float(np.linalg.norm(p.positions, axis=1).max()), float(np.max(p.kappa / p.c_f)), 1e-300)
-    natural = {(3, 0, 0): force**3, (3, 3, 0): (force * arm) ** 3, (6, 3, 0): force**6 * arm**3,
-               (1, 0, 0): force, (0, 0, 1): float(p.u_max.max())}
+    natural = {
+        (3, 0, 0): force**3,
+        (3, 3, 0): (force * arm) ** 3,
+        (6, 3, 0): force**6 * arm**3,
+        (1, 0, 0): force,
+        (0, 0, 1): float(p.u_max.max()),
+    }
     for name in gtmr_core.METRICS:
         v0, v1 = r0.metric(name), r1.metric(name)
         if math.isnan(v0) or math.isnan(v1):
@@ -62,18 +80,35 @@ SCALE = st.floats(-6.0, 6.0).map(lambda e: 10.0**e)
 def test_every_metric_scales_exactly(seed: int, f: float, length: float, u: float, kind: str) -> None:
     rng = np.random.default_rng(seed)
     if kind == "gtmr":
-        p = gtmr(6, float(rng.uniform(-90, 90)), float(rng.uniform(-90, 90)), kappa=float(rng.choice([0.0, 0.02])),
-                 thrust_to_weight=float(rng.choice([1.5, 2.0, 4.0])))
+        p = gtmr(
+            6,
+            float(rng.uniform(-90, 90)),
+            float(rng.uniform(-90, 90)),
+            kappa=float(rng.choice([0.0, 0.02])),
+            thrust_to_weight=float(rng.choice([1.5, 2.0, 4.0])),
+        )
     else:
         s = random_platform(rng, int(rng.integers(4, 8)))
-        p = gtmr_core.Platform(s.positions, s.axes, s.spins, c_f=s.c_f, kappa=s.kappa, u_max=s.u_max,
-                               thrust_to_weight=float(rng.uniform(1.2, 6.0)))
+        p = gtmr_core.Platform(
+            s.positions,
+            s.axes,
+            s.spins,
+            c_f=s.c_f,
+            kappa=s.kappa,
+            u_max=s.u_max,
+            thrust_to_weight=float(rng.uniform(1.2, 6.0)),
+        )
     r0 = gtmr_core.analyze(p, failures=1)
     r1 = gtmr_core.analyze(rescaled(p, f, length, u), failures=1)
     assert_scaled(r0, r1, f, length, u, p)
     for c0, c1 in zip(r0.failures, r1.failures):
         assert (c0.rank_F, c0.rank_M, c0.rank_W, c0.hoverable, c0.level_hover) == (
-            c1.rank_F, c1.rank_M, c1.rank_W, c1.hoverable, c1.level_hover)
+            c1.rank_F,
+            c1.rank_M,
+            c1.rank_W,
+            c1.hoverable,
+            c1.level_hover,
+        )
         assert c1.z0_volume == pytest.approx(c0.z0_volume * f**3, rel=1e-9, abs=1e-12 * f**3)
         assert c1.hover_margin == pytest.approx(c0.hover_margin * u, rel=1e-9, abs=1e-12 * u * p.u_max.max())
 
@@ -94,8 +129,11 @@ def test_scales_by_powers_of_two_are_bit_exact() -> None:
 # (or beta = +-90, alpha = 0), Z0 is the regular hexagon of three segments [-2, 2] d_k with
 # d_k 120 degrees apart: 6 vertices, max |f| = 2 c_f u_max, and the margin solves
 # 2 c_f (u_max - 2 t) = f_h.
-@pytest.mark.parametrize("alpha,beta", [(a, b) for a in (-90, 90) for b in range(-90, 91, 30)]
-                         + [(a, b) for b in (-90, 90) for a in range(-90, 91, 30)])
+@pytest.mark.parametrize(
+    "alpha,beta",
+    [(a, b) for a in (-90, 90) for b in range(-90, 91, 30)]
+    + [(a, b) for b in (-90, 90) for a in range(-90, 91, 30)],
+)
 @pytest.mark.parametrize("kappa", [0.0, 0.016])
 def test_horizontal_rows_of_the_grid(alpha: float, beta: float, kappa: float) -> None:
     p = gtmr(6, alpha, beta, kappa=kappa, arm_length=0.25)
@@ -141,12 +179,21 @@ def test_hull_volume_at_any_coordinate_scale() -> None:
         assert gtmr_core.convex_hull(tetra).volume == pytest.approx(s**3 / 6, rel=1e-14)
 
 
-@pytest.mark.parametrize("kw,expected", [
-    (dict(u_max=1e100), r"force scale max c_f u_max = 1e\+100: expected 1e-30\.\.1e\+30 N"),
-    (dict(c_f=1e-40), r"force scale max c_f u_max = 1e-40: expected 1e-30\.\.1e\+30 N"),
-    (dict(arm_length=1e-160), r"length scale max\(\|position\|, kappa / c_f\) = 1(\.0*\d)?e-160: expected 0 or 1e-30\.\.1e\+30 m"),
-    (dict(arm_length=1e40), r"length scale max\(\|position\|, kappa / c_f\) = 1(\.0*\d)?e\+40: expected 0 or 1e-30\.\.1e\+30 m"),
-])
+@pytest.mark.parametrize(
+    "kw,expected",
+    [
+        (dict(u_max=1e100), r"force scale max c_f u_max = 1e\+100: expected 1e-30\.\.1e\+30 N"),
+        (dict(c_f=1e-40), r"force scale max c_f u_max = 1e-40: expected 1e-30\.\.1e\+30 N"),
+        (
+            dict(arm_length=1e-160),
+            r"length scale max\(\|position\|, kappa / c_f\) = 1(\.0*\d)?e-160: expected 0 or 1e-30\.\.1e\+30 m",
+        ),
+        (
+            dict(arm_length=1e40),
+            r"length scale max\(\|position\|, kappa / c_f\) = 1(\.0*\d)?e\+40: expected 0 or 1e-30\.\.1e\+30 m",
+        ),
+    ],
+)
 def test_scales_outside_the_range_are_refused(kw: dict, expected: str) -> None:
     with pytest.raises(ValueError, match=expected):
         gtmr_core.make_gtmr(6, 0.5, 0.2, **kw)

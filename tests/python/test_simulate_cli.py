@@ -34,8 +34,9 @@ def read_csv(path):
 
 def test_tilted_hover_summary_and_files(capsys, tmp_path):
     csv, nc, png = tmp_path / "run.csv", tmp_path / "run.nc", tmp_path / "run.png"
-    code, out, err = gtmr(capsys, "--phi", -15, "--alpha", 33, "--beta", 2, "--duration", 4, "--out", csv,
-                          "--plot", png)
+    code, out, err = gtmr(
+        capsys, "--phi", -15, "--alpha", 33, "--beta", 2, "--duration", 4, "--out", csv, "--plot", png
+    )
     assert code == 0 and err == ""
     assert "reference reached       yes" in out
     assert "static prediction       feasible" in out and "tilt limit 18 deg" in out
@@ -44,13 +45,15 @@ def test_tilted_hover_summary_and_files(capsys, tmp_path):
     assert header[:7] == ["time", "x", "y", "z", "phi", "theta", "psi"]
     assert {"u1", "u6", "fx", "tz", "moment_norm", "solve_time", "status"} <= set(header)
     # The one units line of every gtmr CSV (gtmr_core.io.write_dataset).
-    units = next(c for c in comments if c.startswith("# units: "))[len("# units: "):].split(", ")
+    units = next(c for c in comments if c.startswith("# units: "))[len("# units: ") :].split(", ")
     assert {"time=s", "phi=deg", "wx=deg/s", "solve_time=ms"} <= set(units)
     assert data.shape == (200, len(header)) and np.isfinite(data).all()
     assert data[-1, header.index("phi")] == pytest.approx(-15.0, abs=0.2)  # degrees in files
     assert png.stat().st_size > 10000
 
-    code, out, _ = gtmr(capsys, "--phi", -15, "--alpha", 33, "--beta", 2, "--duration", 1, "--out", nc, "--json")
+    code, out, _ = gtmr(
+        capsys, "--phi", -15, "--alpha", 33, "--beta", 2, "--duration", 1, "--out", nc, "--json"
+    )
     assert code == 0
     d = json.loads(out)
     assert d["steps"] == 50 and d["static_prediction"]["feasible"] is True
@@ -63,8 +66,23 @@ def test_tilted_hover_summary_and_files(capsys, tmp_path):
 
 def test_infeasible_reference_with_hard_constraints_exits_1_and_keeps_rows(capsys, tmp_path):
     csv = tmp_path / "fail.csv"
-    code, out, _ = gtmr(capsys, "--alpha", 33, "--beta", 2, "--pos", 3, 0, 0, "--hard", "--terminal-constraint",
-                          "--duration", 1, "--out", csv)
+    code, out, _ = gtmr(
+        capsys,
+        "--alpha",
+        33,
+        "--beta",
+        2,
+        "--pos",
+        3,
+        0,
+        0,
+        "--hard",
+        "--terminal-constraint",
+        "--duration",
+        1,
+        "--out",
+        csv,
+    )
     assert code == 1
     assert "STOPPED: HPIPM status" in out
     _, header, data = read_csv(csv)
@@ -83,27 +101,32 @@ def test_static_prediction_for_an_infeasible_tilt(capsys):
     assert code == 0 and "static prediction       NOT feasible: tilt 5 deg" in out
 
 
-@pytest.mark.parametrize("args, words", [
-    (["--model", "3"], "'3' is not one of"),
-    (["--horizon", "0"], "--horizon"),
-    (["--dt", "0"], "--dt"),
-    (["--dt", "-0.01"], "--dt"),
-    (["--dt", "nan"], "not finite"),
-    (["--duration", "inf"], "not finite"),
-    (["--phi", "95"], "--phi"),
-    (["--fail-rotor", "7"], "1..6"),
-    (["--rotors", "4", "--fail-rotor", "5"], "1..4"),
-    (["--noise", "-1"], "--noise"),
-    (["--mass", "1", "--twr", "2", "--umax", "3"], "over-determine"),
-    (["--out", "run.txt"], "expected one of .nc (NetCDF), .csv, .zarr"),
-    (["--plot", "fig.gif"], "expected .png"),
-    (["--out", "/nonexistent/dir/run.csv"], "does not exist"),
-    (["--platform", "/nonexistent.toml"], "no such file"),
-    (["--rotors", "3", "--model", "2"], "model"),
-])
+@pytest.mark.parametrize(
+    "args, words",
+    [
+        (["--model", "3"], "'3' is not one of"),
+        (["--horizon", "0"], "--horizon"),
+        (["--dt", "0"], "--dt"),
+        (["--dt", "-0.01"], "--dt"),
+        (["--dt", "nan"], "not finite"),
+        (["--duration", "inf"], "not finite"),
+        (["--phi", "95"], "--phi"),
+        (["--fail-rotor", "7"], "1..6"),
+        (["--rotors", "4", "--fail-rotor", "5"], "1..4"),
+        (["--noise", "-1"], "--noise"),
+        (["--mass", "1", "--twr", "2", "--umax", "3"], "over-determine"),
+        (["--out", "run.txt"], "expected one of .nc (NetCDF), .csv, .zarr"),
+        (["--plot", "fig.gif"], "expected .png"),
+        (["--out", "/nonexistent/dir/run.csv"], "does not exist"),
+        (["--platform", "/nonexistent.toml"], "no such file"),
+        (["--rotors", "3", "--model", "2"], "model"),
+    ],
+)
 def test_bad_options_exit_2_with_one_line(capsys, tmp_path, monkeypatch, args, words):
     monkeypatch.chdir(tmp_path)
-    code, out, err = gtmr(capsys, *args, "--duration", "0.1") if "--duration" not in args else gtmr(capsys, *args)
+    code, out, err = (
+        gtmr(capsys, *args, "--duration", "0.1") if "--duration" not in args else gtmr(capsys, *args)
+    )
     assert code == 2
     assert out == ""
     assert err.startswith("gtmr: error: ") and err.count("\n") == 1, err
@@ -156,12 +179,23 @@ def test_thesis_batch_file_reproduces_chapter_4(capsys, tmp_path):
     """The example batch file, shortened: the feasibility pattern of figures 4.3-4.5 shows
     already after 3 s, and every case runs."""
     out_csv = tmp_path / "ch4.csv"
-    code, _, _ = gtmr(capsys, "--batch", ROOT / "examples" / "thesis_chapter4.toml", "--duration", 3,
-                      "--out", out_csv, "--quiet")
+    code, _, _ = gtmr(
+        capsys,
+        "--batch",
+        ROOT / "examples" / "thesis_chapter4.toml",
+        "--duration",
+        3,
+        "--out",
+        out_csv,
+        "--quiet",
+    )
     assert code == 0
     import csv
 
-    rows = {r["name"]: r for r in csv.DictReader(x for x in out_csv.read_text().splitlines() if not x.startswith("#"))}
+    rows = {
+        r["name"]: r
+        for r in csv.DictReader(x for x in out_csv.read_text().splitlines() if not x.startswith("#"))
+    }
     assert len(rows) == 15
     assert rows["fig4.4"]["reached"] == "1" and rows["fig4.4"]["static_feasible"] == "1"  # flags 0/1 in files
     assert rows["fig4.3"]["static_feasible"] == "0" and rows["fig4.5"]["static_feasible"] == "0"
@@ -171,14 +205,21 @@ def test_thesis_batch_file_reproduces_chapter_4(capsys, tmp_path):
 
 
 def test_console_script_prints_no_traceback():
-    r = subprocess.run([sys.executable, "-m", "gtmr_cli", "simulate", "--horizon", "-1"],
-                       capture_output=True, text=True, timeout=120, check=False)
+    r = subprocess.run(
+        [sys.executable, "-m", "gtmr_cli", "simulate", "--horizon", "-1"],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        check=False,
+    )
     assert r.returncode == 2 and r.stdout == ""
     assert r.stderr.startswith("gtmr: error:") and "Traceback" not in r.stderr
 
 
-TWO_CASES = "[defaults]\nalpha = 33.0\nbeta = 2.0\n[[cases]]\nname = 'tilt'\nphi = -15.0\n[[cases]]\nname = 'move'\n" \
-            "pos = [0.2, 0.0, 0.0]\nmodel = 2\n"
+TWO_CASES = (
+    "[defaults]\nalpha = 33.0\nbeta = 2.0\n[[cases]]\nname = 'tilt'\nphi = -15.0\n[[cases]]\nname = 'move'\n"
+    "pos = [0.2, 0.0, 0.0]\nmodel = 2\n"
+)
 
 
 def test_batch_creates_the_plot_and_series_directories(capsys, tmp_path, monkeypatch):
@@ -186,8 +227,20 @@ def test_batch_creates_the_plot_and_series_directories(capsys, tmp_path, monkeyp
     trailing slash as in the README, and hold one file per case."""
     monkeypatch.chdir(tmp_path)
     Path("cases.toml").write_text(TWO_CASES)
-    code, _, err = gtmr(capsys, "--batch", "cases.toml", "--duration", 0.2, "--out", "rows.csv",
-                        "--plot-dir", "figures/", "--series-dir", "series", "-q")
+    code, _, err = gtmr(
+        capsys,
+        "--batch",
+        "cases.toml",
+        "--duration",
+        0.2,
+        "--out",
+        "rows.csv",
+        "--plot-dir",
+        "figures/",
+        "--series-dir",
+        "series",
+        "-q",
+    )
     assert code == 0, err
     assert sorted(p.name for p in Path("figures").iterdir()) == ["move.png", "tilt.png"]
     assert sorted(p.name for p in Path("series").iterdir()) == ["move.csv", "tilt.csv"]
@@ -202,16 +255,23 @@ def test_batch_creates_the_plot_and_series_directories(capsys, tmp_path, monkeyp
 
 
 @pytest.mark.parametrize("option", ["--plot-dir", "--series-dir"])
-@pytest.mark.parametrize("target, words", [
-    ("nowhere/figs", "directory nowhere does not exist"),
-    ("afile", "is a file"),
-])
-def test_batch_output_directories_are_checked_before_work(capsys, tmp_path, monkeypatch, option, target, words):
+@pytest.mark.parametrize(
+    "target, words",
+    [
+        ("nowhere/figs", "directory nowhere does not exist"),
+        ("afile", "is a file"),
+    ],
+)
+def test_batch_output_directories_are_checked_before_work(
+    capsys, tmp_path, monkeypatch, option, target, words
+):
     monkeypatch.chdir(tmp_path)
     Path("cases.toml").write_text(TWO_CASES)
     Path("afile").write_text("keep")
     before = sorted(str(p) for p in tmp_path.rglob("*"))
-    code, out, err = gtmr(capsys, "--batch", "cases.toml", "--duration", 0.2, "--out", "rows.csv", option, target)
+    code, out, err = gtmr(
+        capsys, "--batch", "cases.toml", "--duration", 0.2, "--out", "rows.csv", option, target
+    )
     assert code == 2 and out == "" and err.count("\n") == 1 and option in err and words in err, err
     assert sorted(str(p) for p in tmp_path.rglob("*")) == before
 
@@ -220,7 +280,8 @@ def test_a_bad_case_fails_before_anything_is_written(capsys, tmp_path, monkeypat
     """The second case is invalid: no directory, figure or table from the first one."""
     monkeypatch.chdir(tmp_path)
     Path("cases.toml").write_text(TWO_CASES + "[[cases]]\nname = 'bad'\nfail_rotor = 9\n")
-    code, _, err = gtmr(capsys, "--batch", "cases.toml", "--duration", 0.2, "--out", "rows.csv",
-                        "--plot-dir", "figures", "-q")
+    code, _, err = gtmr(
+        capsys, "--batch", "cases.toml", "--duration", 0.2, "--out", "rows.csv", "--plot-dir", "figures", "-q"
+    )
     assert code == 2 and "case 'bad'" in err and "--fail-rotor" in err, err
     assert sorted(p.name for p in tmp_path.iterdir()) == ["cases.toml"]

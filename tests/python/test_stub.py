@@ -74,8 +74,13 @@ def test_stub_defines_exactly_the_public_names():
     stub = {n for n in defined_names(stub_module().body) if not n.startswith("_")}
     assert sorted(public_names() - stub) == [], "names missing from gtmr_core.pyi (regenerate it)"
     assert sorted(stub - public_names()) == [], "names in gtmr_core.pyi that gtmr_core lacks (regenerate it)"
-    declared = [node for node in stub_module().body if isinstance(node, ast.AnnAssign)
-                and isinstance(node.target, ast.Name) and node.target.id == "__all__"]
+    declared = [
+        node
+        for node in stub_module().body
+        if isinstance(node, ast.AnnAssign)
+        and isinstance(node.target, ast.Name)
+        and node.target.id == "__all__"
+    ]
     assert len(declared) == 1
     assert sorted(ast.literal_eval(declared[0].value)) == sorted(public_names())
 
@@ -98,8 +103,9 @@ def test_stub_functions_have_the_runtime_parameters():
         pairs.append((name, getattr(core, name), fn))
     for cname, cls in stub_classes().items():
         for node in cls.body:
-            if not isinstance(node, ast.FunctionDef) or any(isinstance(d, ast.Name) and d.id == "property"
-                                                               for d in node.decorator_list):
+            if not isinstance(node, ast.FunctionDef) or any(
+                isinstance(d, ast.Name) and d.id == "property" for d in node.decorator_list
+            ):
                 continue
             if node.name.startswith("_") and node.name != "__init__":
                 continue
@@ -120,7 +126,11 @@ def test_public_callables_have_docstrings():
     for name in sorted(public_names()):
         obj = getattr(core, name)
         # pybind11 puts the signature first; a docstring must say more than that.
-        lines = [ln for ln in (inspect.getdoc(obj) or "").splitlines() if ln.strip() and not ln.startswith(f"{name}(")]
+        lines = [
+            ln
+            for ln in (inspect.getdoc(obj) or "").splitlines()
+            if ln.strip() and not ln.startswith(f"{name}(")
+        ]
         if callable(obj) and not lines:
             undocumented.append(name)
     assert not undocumented, undocumented
@@ -131,12 +141,19 @@ def test_committed_stub_is_what_pybind11_stubgen_writes(tmp_path):
     compiled module; a change to the bindings without `pybind11-stubgen gtmr_core._core -o
     bindings` fails here with the first differing lines."""
     committed = Path(__file__).resolve().parents[2] / "bindings" / "gtmr_core" / "_core.pyi"
-    done = subprocess.run([sys.executable, "-m", "pybind11_stubgen", "gtmr_core._core", "-o", str(tmp_path)],
-                          capture_output=True, text=True, timeout=300)
+    done = subprocess.run(
+        [sys.executable, "-m", "pybind11_stubgen", "gtmr_core._core", "-o", str(tmp_path)],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
     assert done.returncode == 0, done.stderr
     fresh = (tmp_path / "gtmr_core" / "_core.pyi").read_text().splitlines()
-    diff = list(difflib.unified_diff(committed.read_text().splitlines(), fresh, "committed", "regenerated",
-                                     lineterm="", n=1))
+    diff = list(
+        difflib.unified_diff(
+            committed.read_text().splitlines(), fresh, "committed", "regenerated", lineterm="", n=1
+        )
+    )
     assert not diff, "stale bindings/gtmr_core/_core.pyi; regenerate it:\n" + "\n".join(diff[:40])
 
 

@@ -75,8 +75,10 @@ def tilt_extremes_numpy(hull: ConvexHull, fh: float) -> tuple[float, float]:
     for sign in (1.0, -1.0):
         v = sign * d
         peaks = np.flatnonzero((v >= np.roll(v, 1)) & (v >= np.roll(v, -1)) & (v >= v.max() - 1e-3))
-        best = max(float((sign * tilt_curve_numpy(hull, fh, np.linspace(psi[i] - step, psi[i] + step, 2001))).max())
-                   for i in peaks)
+        best = max(
+            float((sign * tilt_curve_numpy(hull, fh, np.linspace(psi[i] - step, psi[i] + step, 2001))).max())
+            for i in peaks
+        )
         out.append(sign * best)
     return out[0], out[1]
 
@@ -88,9 +90,13 @@ def independent_metrics(p: gtmr_core.Platform, failed=(), margin: bool = False) 
     F, M = force_moment(p)
     working = [i for i in range(p.n) if i not in failed]
     W = np.vstack([F, M])[:, working]
-    out = {"rank_F": rank(F[:, working]), "rank_M": rank(M[:, working]), "rank_W": rank(W),
-           "force_volume": zonotope_volume_numpy((F * p.u_max)[:, working]),
-           "moment_volume": zonotope_volume_numpy((M * p.u_max)[:, working])}
+    out = {
+        "rank_F": rank(F[:, working]),
+        "rank_M": rank(M[:, working]),
+        "rank_W": rank(W),
+        "force_volume": zonotope_volume_numpy((F * p.u_max)[:, working]),
+        "moment_volume": zonotope_volume_numpy((M * p.u_max)[:, working]),
+    }
     out["fully_actuated"] = float(out["rank_W"] == 6)
     out["wrench_volume"] = zonotope_volume_numpy(W * p.u_max[working]) if len(working) >= 6 else 0.0
     pts = z0_points_bruteforce(p, failed)
@@ -128,9 +134,21 @@ def independent_metrics(p: gtmr_core.Platform, failed=(), margin: bool = False) 
 
 # Tolerances against the references: exact formulas and hulls to rounding; the tilt extremes
 # to the refinement of tilt_extremes_numpy; the margin to its bisection.
-TOLERANCE = {"force_volume": 1e-12, "moment_volume": 1e-12, "wrench_volume": 1e-12, "z0_volume": 1e-9,
-             "max_force": 1e-12, "hover_volume": 1e-9, "tilt_max": 1e-6, "tilt_omni": 1e-6, "roll_min": 1e-9,
-             "roll_max": 1e-9, "pitch_min": 1e-9, "pitch_max": 1e-9, "hover_margin": 1e-9}
+TOLERANCE = {
+    "force_volume": 1e-12,
+    "moment_volume": 1e-12,
+    "wrench_volume": 1e-12,
+    "z0_volume": 1e-9,
+    "max_force": 1e-12,
+    "hover_volume": 1e-9,
+    "tilt_max": 1e-6,
+    "tilt_omni": 1e-6,
+    "roll_min": 1e-9,
+    "roll_max": 1e-9,
+    "pitch_min": 1e-9,
+    "pitch_max": 1e-9,
+    "hover_margin": 1e-9,
+}
 
 
 def assert_metrics(values: dict[str, float], expected: dict[str, float], where: object) -> None:
@@ -169,27 +187,41 @@ def test_sweep_over_rotors_kappa_twr_and_failures():
     """A 6-axis grid against the numpy/scipy references: Z0's volume and the tilt everywhere,
     the margin and robust1 at a few points (their brute force is slow)."""
     sets = [[], [0], [1, 3]]
-    axes = [("rotors", [4, 6]), ("kappa", [0.0, 0.05]), ("thrust_to_weight", [1.5, 3.0]),
-            ("failed", [0, 1, 2]), ("alpha", np.radians([20.0, 40.0])), ("beta", np.radians([-5.0, 15.0]))]
+    axes = [
+        ("rotors", [4, 6]),
+        ("kappa", [0.0, 0.05]),
+        ("thrust_to_weight", [1.5, 3.0]),
+        ("failed", [0, 1, 2]),
+        ("alpha", np.radians([20.0, 40.0])),
+        ("beta", np.radians([-5.0, 15.0])),
+    ]
     metrics = ["z0_volume", "hover_margin", "tilt_omni", "robust1"]
     grid = gtmr_core.SweepGrid(axes, n=6, arm_length=0.5, failure_sets=sets)
     values = gtmr_core.sweep(grid, metrics, threads=3)
     assert grid.shape == (2, 2, 2, 3, 2, 2)
-    with_margin = {(4, 0.05, 3.0, 0, 40.0, 15.0), (6, 0.05, 3.0, 0, 20.0, 15.0), (6, 0.05, 1.5, 0, 40.0, -5.0),
-                   (6, 0.05, 3.0, 1, 40.0, 15.0), (6, 0.05, 3.0, 2, 20.0, 15.0)}
+    with_margin = {
+        (4, 0.05, 3.0, 0, 40.0, 15.0),
+        (6, 0.05, 3.0, 0, 20.0, 15.0),
+        (6, 0.05, 1.5, 0, 40.0, -5.0),
+        (6, 0.05, 3.0, 1, 40.0, 15.0),
+        (6, 0.05, 3.0, 2, 20.0, 15.0),
+    }
     tilted, robust = 0, []
     points = itertools.product((4, 6), (0.0, 0.05), (1.5, 3.0), range(3), (20.0, 40.0), (-5.0, 15.0))
     for k, (n, kappa, twr, s, a, b) in enumerate(points):
-        p = gtmr_core.make_gtmr(n, math.radians(a), math.radians(b), arm_length=0.5, kappa=kappa,
-                                thrust_to_weight=twr)
+        p = gtmr_core.make_gtmr(
+            n, math.radians(a), math.radians(b), arm_length=0.5, kappa=kappa, thrust_to_weight=twr
+        )
         ref = independent_metrics(p, sets[s], margin=(n, kappa, twr, s, a, b) in with_margin)
         expected = {m: ref[m] for m in ("z0_volume", "tilt_omni", "hover_margin") if m in ref}
         tilted += "tilt_omni" in expected and not math.isnan(expected["tilt_omni"])
         if "hover_margin" in ref:  # robust1: hoverable after any one more failure
             working = [j for j in range(n) if j not in sets[s]]
             single = [margin_bruteforce(p, [*sets[s], i]) for i in working]
-            hoverable = [m > 1e-10 and rank(force_moment(p)[1][:, [j for j in working if j != i]]) == 3
-                         for i, m in zip(working, single)]
+            hoverable = [
+                m > 1e-10 and rank(force_moment(p)[1][:, [j for j in working if j != i]]) == 3
+                for i, m in zip(working, single)
+            ]
             expected["robust1"] = float(all(hoverable))
             robust.append(expected["robust1"])
         assert_metrics(dict(zip(metrics, values[k])), expected, (n, kappa, twr, sets[s], a, b))
@@ -200,7 +232,9 @@ def test_sweep_over_rotors_kappa_twr_and_failures():
 def test_chunks_and_threads_give_identical_numbers():
     plan = study.plan(6, np.radians(np.arange(-90, 91, 20.0)), np.radians(np.arange(-90, 91, 30.0)), chunk=2)
     whole = gtmr_core.sweep(plan.grid, list(plan.metrics), threads=1)
-    parts = np.vstack([gtmr_core.sweep(plan.grid, list(plan.metrics), b, e, threads=2) for b, e in plan.chunks()])
+    parts = np.vstack(
+        [gtmr_core.sweep(plan.grid, list(plan.metrics), b, e, threads=2) for b, e in plan.chunks()]
+    )
     assert len(plan.chunks()) == 5
     assert same(whole, parts)
 
@@ -256,7 +290,18 @@ def small_nc(tmp_path_factory):
     """A small every-metric sweep written by the command line."""
     d = tmp_path_factory.mktemp("sweep")
     out = d / "hexa.nc"
-    r = run("sweep", "--rotors", "6", "--alpha", "-60:60:5", "--beta", "-30:30:10", "--out", str(out), "--no-plots")
+    r = run(
+        "sweep",
+        "--rotors",
+        "6",
+        "--alpha",
+        "-60:60:5",
+        "--beta",
+        "-30:30:10",
+        "--out",
+        str(out),
+        "--no-plots",
+    )
     assert r.exit_code == 0, r.output + r.stderr
     return out, r
 
@@ -272,8 +317,15 @@ def test_netcdf_has_degrees_units_and_descriptions(small_nc):
         info = gtmr_core.metric_info(name)
         assert ds[name].attrs["units"] == ("deg" if info.is_angle else info.unit)
         assert ds[name].attrs["description"] == info.description
-    for key, value in {"n": 6, "arm_length": 1.0, "kappa": 0.0, "c_f": 1.0, "u_max": 1.0, "thrust_to_weight": 2.0,
-                       "failed": "none"}.items():
+    for key, value in {
+        "n": 6,
+        "arm_length": 1.0,
+        "kappa": 0.0,
+        "c_f": 1.0,
+        "u_max": 1.0,
+        "thrust_to_weight": 2.0,
+        "failed": "none",
+    }.items():
         assert ds.attrs[key] == value
     assert ds.attrs["gtmr_version"] == gtmr_core.__version__ and "docs/model.md" in ds.attrs["conventions"]
     # MODEL.md section 9 at alpha = 35, beta = 10 (angles in degrees in the file).
@@ -302,7 +354,9 @@ def test_file_values_equal_point_calls_in_cli_units(small_nc):
     for a, b in [(-55.0, -30.0), (0.0, 0.0), (35.0, 10.0), (60.0, 20.0)]:
         expected = analyze_point(6, a, b)
         got = np.array([float(ds[m].sel(alpha=a, beta=b)) for m in ALL])
-        conv = np.array([math.degrees(x) if gtmr_core.metric_info(m).is_angle else x for m, x in zip(ALL, expected)])
+        conv = np.array(
+            [math.degrees(x) if gtmr_core.metric_info(m).is_angle else x for m, x in zip(ALL, expected)]
+        )
         assert np.allclose(got, conv, rtol=0, atol=1e-12, equal_nan=True), (a, b)
 
 
@@ -315,8 +369,23 @@ def test_summary_reports_peaks_and_hoverable_share(small_nc):
 
 @pytest.mark.parametrize("suffix", [".csv", ".zarr"])
 def test_csv_and_zarr_hold_the_same_grid(tmp_path, suffix):
-    args = ["sweep", "--rotors", "6", "--alpha", "0:60:30", "--beta", "-10:10:10", "--metric", "z0_volume",
-            "--metric", "tilt_max", "--metric", "level_hover", "--no-plots", "-q"]
+    args = [
+        "sweep",
+        "--rotors",
+        "6",
+        "--alpha",
+        "0:60:30",
+        "--beta",
+        "-10:10:10",
+        "--metric",
+        "z0_volume",
+        "--metric",
+        "tilt_max",
+        "--metric",
+        "level_hover",
+        "--no-plots",
+        "-q",
+    ]
     assert run(*args, "--out", str(tmp_path / "a.nc")).exit_code == 0
     r = run(*args, "--out", str(tmp_path / f"a{suffix}"))
     assert r.exit_code == 0, r.stderr
@@ -338,8 +407,27 @@ def test_csv_and_zarr_hold_the_same_grid(tmp_path, suffix):
 
 def test_swept_parameters_become_dimensions(tmp_path):
     out = tmp_path / "study.nc"
-    r = run("sweep", "--rotors", "4,6", "--twr", "2:3:1", "--failed", "none", "--failed", "1",
-            "--alpha", "30", "--beta", "0,10", "--metric", "delta_omni", "--out", str(out), "--no-plots", "-q")
+    r = run(
+        "sweep",
+        "--rotors",
+        "4,6",
+        "--twr",
+        "2:3:1",
+        "--failed",
+        "none",
+        "--failed",
+        "1",
+        "--alpha",
+        "30",
+        "--beta",
+        "0,10",
+        "--metric",
+        "delta_omni",
+        "--out",
+        str(out),
+        "--no-plots",
+        "-q",
+    )
     assert r.exit_code == 0, r.stderr
     ds = xr.open_dataset(out)
     assert dict(ds.sizes) == {"rotors": 2, "thrust_to_weight": 2, "failed": 2, "alpha": 1, "beta": 2}
@@ -355,21 +443,50 @@ def test_swept_parameters_become_dimensions(tmp_path):
 
 def test_platform_file_gives_the_fixed_parameters(tmp_path):
     f = tmp_path / "hexa.toml"
-    f.write_text("[platform]\nthrust_to_weight = 3\n[gtmr]\nrotors = 6\nalpha = 33\nbeta = 2\n"
-                 "arm_length = 0.25\nkappa = 0.016\n")
+    f.write_text(
+        "[platform]\nthrust_to_weight = 3\n[gtmr]\nrotors = 6\nalpha = 33\nbeta = 2\n"
+        "arm_length = 0.25\nkappa = 0.016\n"
+    )
     out = tmp_path / "f.nc"
-    r = run("sweep", "--platform", str(f), "--alpha", "30:40:10", "--beta", "0", "--metric", "robust1",
-            "--out", str(out), "--no-plots", "-q")
+    r = run(
+        "sweep",
+        "--platform",
+        str(f),
+        "--alpha",
+        "30:40:10",
+        "--beta",
+        "0",
+        "--metric",
+        "robust1",
+        "--out",
+        str(out),
+        "--no-plots",
+        "-q",
+    )
     assert r.exit_code == 0, r.stderr
     ds = xr.open_dataset(out)
-    assert ds.attrs["arm_length"] == 0.25 and ds.attrs["kappa"] == 0.016 and ds.attrs["thrust_to_weight"] == 3.0
+    assert (
+        ds.attrs["arm_length"] == 0.25 and ds.attrs["kappa"] == 0.016 and ds.attrs["thrust_to_weight"] == 3.0
+    )
     p = gtmr_core.make_gtmr(6, math.radians(40), 0.0, arm_length=0.25, kappa=0.016, thrust_to_weight=3.0)
     assert int(ds.robust1.sel(alpha=40.0, beta=0.0)) == int(gtmr_core.analyze(p, metrics=["robust1"]).robust1)
 
 
 def test_default_plan_is_the_readme_job():
-    plan = build_plan(platform_file=None, rotors="6", alpha=None, beta=None, arm=None, kappa=None, twr=None,
-                      cf=None, umax=None, mass=None, failed=(), metrics=())
+    plan = build_plan(
+        platform_file=None,
+        rotors="6",
+        alpha=None,
+        beta=None,
+        arm=None,
+        kappa=None,
+        twr=None,
+        cf=None,
+        umax=None,
+        mass=None,
+        failed=(),
+        metrics=(),
+    )
     assert plan.shape == (181, 181) and list(plan.metrics) == ALL
     assert plan.coords()["alpha"][0] == -90 and plan.coords()["alpha"][-1] == 90
     base = plan.grid.to_dict()["base"]
@@ -378,8 +495,19 @@ def test_default_plan_is_the_readme_job():
 
 def test_default_output_names_and_heat_maps(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
-    r = run("sweep", "--rotors", "6", "--alpha", "-90:90:30", "--beta", "-90:90:45", "--metric", "force_volume",
-            "--metric", "level_hover")
+    r = run(
+        "sweep",
+        "--rotors",
+        "6",
+        "--alpha",
+        "-90:90:30",
+        "--beta",
+        "-90:90:45",
+        "--metric",
+        "force_volume",
+        "--metric",
+        "level_hover",
+    )
     assert r.exit_code == 0, r.stderr
     assert Path("gtmr_sweep_n6.nc").is_file()
     pngs = sorted(Path("gtmr_sweep_n6_plots").glob("*.png"))
@@ -389,22 +517,25 @@ def test_default_output_names_and_heat_maps(tmp_path, monkeypatch):
     assert not list(tmp_path.glob("*.partial")) and not list(tmp_path.glob(".*tmp*"))
 
 
-@pytest.mark.parametrize("args, message", [
-    (["--alpha", "0:90"], "--alpha '0:90': expected X, START:STOP:STEP"),
-    (["--alpha", "0:90:0"], "step 0 must be > 0"),
-    (["--beta", "10:0:1"], "STOP 0 < START 10"),
-    (["--alpha", "nan"], "--alpha"),
-    (["--metric", "volume"], "--metric volume: unknown metric"),
-    (["--out", "x.txt"], "unknown extension '.txt'"),
-    (["--out", "missing/x.nc"], "does not exist"),
-    (["--twr", "2", "--mass", "1"], "--twr and --mass are mutually exclusive"),
-    (["--workers", "2", "--scheduler", "tcp://127.0.0.1:1"], "mutually exclusive"),
-    (["--scheduler", "localhost"], "expected an address like tcp://HOST:PORT"),
-    (["--failed", "9"], "rotor 9 out of range; expected rotors 1..6"),
-    (["--failed", "1,2,3,4,5,6"], "every rotor off"),
-    (["--arm", "-1"], "--arm -1: -1 is out of range"),
-    (["--plots", "d", "--no-plots"], "--plots and --no-plots are mutually exclusive"),
-])
+@pytest.mark.parametrize(
+    "args, message",
+    [
+        (["--alpha", "0:90"], "--alpha '0:90': expected X, START:STOP:STEP"),
+        (["--alpha", "0:90:0"], "step 0 must be > 0"),
+        (["--beta", "10:0:1"], "STOP 0 < START 10"),
+        (["--alpha", "nan"], "--alpha"),
+        (["--metric", "volume"], "--metric volume: unknown metric"),
+        (["--out", "x.txt"], "unknown extension '.txt'"),
+        (["--out", "missing/x.nc"], "does not exist"),
+        (["--twr", "2", "--mass", "1"], "--twr and --mass are mutually exclusive"),
+        (["--workers", "2", "--scheduler", "tcp://127.0.0.1:1"], "mutually exclusive"),
+        (["--scheduler", "localhost"], "expected an address like tcp://HOST:PORT"),
+        (["--failed", "9"], "rotor 9 out of range; expected rotors 1..6"),
+        (["--failed", "1,2,3,4,5,6"], "every rotor off"),
+        (["--arm", "-1"], "--arm -1: -1 is out of range"),
+        (["--plots", "d", "--no-plots"], "--plots and --no-plots are mutually exclusive"),
+    ],
+)
 def test_bad_input_exits_2_with_one_line_and_writes_nothing(tmp_path, monkeypatch, args, message):
     monkeypatch.chdir(tmp_path)
     r = run("sweep", "--rotors", "6", *args)
@@ -435,8 +566,21 @@ def test_failed_write_leaves_no_file_and_keeps_the_old_one(tmp_path, monkeypatch
         raise OSError(28, "No space left on device")
 
     monkeypatch.setattr(xr.Dataset, "to_netcdf", broken)
-    r = run("sweep", "--rotors", "6", "--alpha", "0", "--beta", "0", "--metric", "rank_F", "--out", str(out),
-            "--no-plots", "-q")
+    r = run(
+        "sweep",
+        "--rotors",
+        "6",
+        "--alpha",
+        "0",
+        "--beta",
+        "0",
+        "--metric",
+        "rank_F",
+        "--out",
+        str(out),
+        "--no-plots",
+        "-q",
+    )
     assert r.exit_code == 2 and "No space left on device" in r.stderr
     assert out.read_bytes() == b"old contents"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["a.nc", "a.nc.partial"]  # the chunks survive
@@ -445,16 +589,35 @@ def test_failed_write_leaves_no_file_and_keeps_the_old_one(tmp_path, monkeypatch
 # ---------------------------------------------------------------------------------------------
 # Interrupt and resume (a real process, Ctrl-C and kill -9)
 
-SLOW = ["sweep", "--rotors", "6", "--alpha", "-90:90:2", "--beta", "-90:90:4", "--chunk", "1", "--threads", "1",
-        "--no-plots", "-q"]
+SLOW = [
+    "sweep",
+    "--rotors",
+    "6",
+    "--alpha",
+    "-90:90:2",
+    "--beta",
+    "-90:90:4",
+    "--chunk",
+    "1",
+    "--threads",
+    "1",
+    "--no-plots",
+    "-q",
+]
 
 
 def _start(args: list, cwd: Path, hold: int) -> subprocess.Popen:
     """`gtmr ARGS` in a process that waits at the boundary after `hold` chunks until it is
     signalled (gtmr_core.study.HOLD_ENV): it cannot finish first, however fast the machine."""
     env = {**os.environ, "PYTHONUNBUFFERED": "1", HOLD_ENV: str(hold)}
-    return subprocess.Popen([sys.executable, "-m", "gtmr_cli", *args], cwd=cwd, env=env, stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True)
+    return subprocess.Popen(
+        [sys.executable, "-m", "gtmr_cli", *args],
+        cwd=cwd,
+        env=env,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
 
 
 def _wait_for_chunks(partial: Path, count: int, proc: subprocess.Popen, timeout: float = 60.0) -> None:
@@ -505,7 +668,9 @@ def test_interrupted_sweep_resumes_to_the_uninterrupted_file(tmp_path, reference
     done = len(list(partial.glob("chunk_*.npy")))
     assert count <= done <= count + 2 < 91, "the signal must land mid-way"
     assert not out.exists()
-    assert not [p for p in tmp_path.iterdir() if p.name not in ("r.nc.partial",)], "a half-written file was left"
+    assert not [p for p in tmp_path.iterdir() if p.name not in ("r.nc.partial",)], (
+        "a half-written file was left"
+    )
     r = run(*SLOW, "--out", str(out), "--resume")
     assert r.exit_code == 0, r.stderr
     assert not partial.exists()
@@ -518,6 +683,8 @@ def test_resume_refuses_chunks_of_another_sweep(tmp_path):
     partial = tmp_path / "x.nc.partial"
     partial.mkdir()
     (partial / "plan.json").write_text('{"fingerprint": "something else"}')
-    r = run("sweep", "--rotors", "6", "--alpha", "0", "--beta", "0", "--out", str(out), "--resume", "--no-plots")
+    r = run(
+        "sweep", "--rotors", "6", "--alpha", "0", "--beta", "0", "--out", str(out), "--resume", "--no-plots"
+    )
     assert r.exit_code == 2 and "different sweep" in r.stderr
     assert not out.exists()

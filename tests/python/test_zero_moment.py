@@ -32,8 +32,13 @@ def lp_feasible_force(p, failed, f):
     F, M = force_moment(p)
     ub = p.u_max.copy()
     ub[list(failed)] = 0.0
-    res = linprog(np.zeros(p.n), A_eq=np.vstack([M, F]), b_eq=np.r_[np.zeros(3), f],
-                  bounds=list(zip(np.zeros(p.n), ub)), method="highs")
+    res = linprog(
+        np.zeros(p.n),
+        A_eq=np.vstack([M, F]),
+        b_eq=np.r_[np.zeros(3), f],
+        bounds=list(zip(np.zeros(p.n), ub)),
+        method="highs",
+    )
     return res.status == 0
 
 
@@ -95,7 +100,9 @@ def test_z0_edges_form_a_polyhedron(rng):
     assert V - E + Fc == 2  # Euler
 
 
-@given(n=st.sampled_from([4, 6, 8]), alpha=st.floats(-85, 85), beta=st.floats(-85, 85), kappa=st.floats(0, 0.1))
+@given(
+    n=st.sampled_from([4, 6, 8]), alpha=st.floats(-85, 85), beta=st.floats(-85, 85), kappa=st.floats(0, 0.1)
+)
 def test_z0_inside_force_zonotope_and_thesis_inside_z0(n, alpha, beta, kappa):
     p = gtmr(n, alpha, beta, kappa=kappa)
     z0 = gtmr_core.zero_moment_polytope(p)
@@ -117,8 +124,11 @@ def test_thesis_approximation_needs_ones_in_kernel(rng):
     assert np.isnan(gtmr_core.analyze(random_platform(rng, 6), metrics=["z0_volume_thesis"]).z0_volume_thesis)
 
 
-@given(points=st.lists(st.tuples(*[st.integers(-4, 4)] * 3), min_size=1, max_size=30),
-       scale=st.sampled_from([1e-6, 1.0, 1e5]), flat=st.booleans())
+@given(
+    points=st.lists(st.tuples(*[st.integers(-4, 4)] * 3), min_size=1, max_size=30),
+    scale=st.sampled_from([1e-6, 1.0, 1e5]),
+    flat=st.booleans(),
+)
 def test_hull_volume_alone_equals_the_hull_and_scipy(points, scale, flat):
     pts = np.array(points, float) * scale
     if flat:
@@ -131,7 +141,12 @@ def test_hull_volume_alone_equals_the_hull_and_scipy(points, scale, flat):
         assert v == 0.0
 
 
-@given(n=st.sampled_from([4, 5, 6, 8]), alpha=st.floats(-90, 90), beta=st.floats(-90, 90), kappa=st.floats(0, 0.1))
+@given(
+    n=st.sampled_from([4, 5, 6, 8]),
+    alpha=st.floats(-90, 90),
+    beta=st.floats(-90, 90),
+    kappa=st.floats(0, 0.1),
+)
 def test_thesis_volume_alone_equals_the_thesis_polytope(n, alpha, beta, kappa):
     p = gtmr(n, alpha, beta, kappa=kappa)
     th = gtmr_core.zero_moment_polytope_thesis(p)
@@ -144,9 +159,23 @@ def test_thesis_volume_alone_equals_the_thesis_polytope(n, alpha, beta, kappa):
 
 
 # What the degenerate cases are: Z0's dimension, and whether f_h e3 is in it.
-DEGENERATE_DIMENSION = {"planar": 1, "alpha90": 2, "coincident": 1, "n1": 0, "n2": 1, "n3": 0, "all_failed": 0}
-DEGENERATE_LEVEL_HOVER = {"planar": True, "alpha90": False, "coincident": True, "n1": False, "n2": False,
-                          "n3": False}
+DEGENERATE_DIMENSION = {
+    "planar": 1,
+    "alpha90": 2,
+    "coincident": 1,
+    "n1": 0,
+    "n2": 1,
+    "n3": 0,
+    "all_failed": 0,
+}
+DEGENERATE_LEVEL_HOVER = {
+    "planar": True,
+    "alpha90": False,
+    "coincident": True,
+    "n1": False,
+    "n2": False,
+    "n3": False,
+}
 
 
 @pytest.mark.parametrize("case", ["planar", "alpha90", "coincident", "n1", "n2", "n3", "all_failed"])
@@ -222,11 +251,14 @@ def test_near_coplanar_hull_pieces_form_one_facet():
     assert gtmr_core.clip(z0, a, b).volume == pytest.approx(ref, rel=1e-10)
 
 
-@pytest.mark.parametrize("spec,failed", [
-    (("gtmr_extreme", 12, 406294427, 1.0, 1e4, False, 2.0), [2]),      # nearly coplanar facets at 2e-5 rad
-    (("gtmr_extreme", 9, 3893875792, 0.01, 1.0, True, 2.0), [7]),      # a slab 4e-10 of its width thick
-    (("gtmr_extreme", 10, 932501946, 0.01, 0.01, True, 2.0), [4, 9]),
-])
+@pytest.mark.parametrize(
+    "spec,failed",
+    [
+        (("gtmr_extreme", 12, 406294427, 1.0, 1e4, False, 2.0), [2]),  # nearly coplanar facets at 2e-5 rad
+        (("gtmr_extreme", 9, 3893875792, 0.01, 1.0, True, 2.0), [7]),  # a slab 4e-10 of its width thick
+        (("gtmr_extreme", 10, 932501946, 0.01, 0.01, True, 2.0), [4, 9]),
+    ],
+)
 def test_degenerate_hulls_have_consistent_facets(spec, failed):
     """Symmetric and nearly flat force sets: the facets close up (Euler's formula), every
     vertex satisfies every facet, and the volume is scipy's."""

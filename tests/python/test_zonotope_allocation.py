@@ -49,19 +49,29 @@ def test_matrices_match_model(rng):
 
 
 def test_gtmr_geometry_follows_the_thesis():
-    a, b, n, l = math.radians(30), math.radians(-12), 6, 0.4
-    p = gtmr_core.make_gtmr(n, a, b, arm_length=l)
+    a, b, n, arm = math.radians(30), math.radians(-12), 6, 0.4
+    p = gtmr_core.make_gtmr(n, a, b, arm_length=arm)
     for i in range(1, n + 1):
         g = (i - 1) * 2 * math.pi / n
         Rz = Rotation.from_euler("z", g).as_matrix()
-        z = Rz @ Rotation.from_euler("y", b).as_matrix() @ Rotation.from_euler("x", (-1) ** i * a).as_matrix() @ [0, 0, 1]
+        z = (
+            Rz
+            @ Rotation.from_euler("y", b).as_matrix()
+            @ Rotation.from_euler("x", (-1) ** i * a).as_matrix()
+            @ [0, 0, 1]
+        )
         np.testing.assert_allclose(p.axes[i - 1], z, atol=1e-15)
-        np.testing.assert_allclose(p.positions[i - 1], Rz @ [l, 0, 0], atol=1e-15)
+        np.testing.assert_allclose(p.positions[i - 1], Rz @ [arm, 0, 0], atol=1e-15)
         assert p.spins[i - 1] == (-1) ** (i + 1)
 
 
-@given(n=st.sampled_from([4, 6, 8, 10, 12]), alpha=st.floats(-90, 90), beta=st.floats(-90, 90),
-       arm=st.floats(0.01, 10), kappa=st.floats(0, 1))
+@given(
+    n=st.sampled_from([4, 6, 8, 10, 12]),
+    alpha=st.floats(-90, 90),
+    beta=st.floats(-90, 90),
+    arm=st.floats(0.01, 10),
+    kappa=st.floats(0, 1),
+)
 def test_ones_in_kernel_of_M_for_even_gtmr(n, alpha, beta, arm, kappa):
     p = gtmr(n, alpha, beta, arm_length=arm, kappa=kappa)
     M = gtmr_core.moment_matrix(p)
@@ -73,7 +83,9 @@ def test_ones_in_kernel_fails_for_the_birotor_with_drag():
     # cancel when beta tilts the axes apart (the in-plane parts need n/2 >= 2 rotors per spin).
     M = gtmr_core.moment_matrix(gtmr(2, 0, 20, kappa=0.1))
     np.testing.assert_allclose(M @ np.ones(2), [2 * 0.1 * math.sin(math.radians(20)), 0, 0], atol=1e-15)
-    assert np.abs(gtmr_core.moment_matrix(gtmr(2, 30, 20)) @ np.ones(2)).max() < 1e-15  # without drag it holds
+    assert (
+        np.abs(gtmr_core.moment_matrix(gtmr(2, 30, 20)) @ np.ones(2)).max() < 1e-15
+    )  # without drag it holds
 
 
 @given(n=st.integers(1, 12), alpha=st.floats(-90, 90), beta=st.floats(-90, 90), kappa=st.floats(0, 0.2))
@@ -99,15 +111,21 @@ def test_echelon_kernel_basis_like_sagemath():
     np.testing.assert_allclose(B @ B.T @ E, E, atol=1e-12)
 
 
-@given(alpha=st.floats(-89, 89), beta=st.floats(-89, 89), kappa=st.floats(0, 0.5),
-       angles=st.tuples(st.floats(-3.1, 3.1), st.floats(-1.5, 1.5), st.floats(-3.1, 3.1)))
+@given(
+    alpha=st.floats(-89, 89),
+    beta=st.floats(-89, 89),
+    kappa=st.floats(0, 0.5),
+    angles=st.tuples(st.floats(-3.1, 3.1), st.floats(-1.5, 1.5), st.floats(-3.1, 3.1)),
+)
 def test_volumes_invariant_under_rotation_and_independent_of_kappa(alpha, beta, kappa, angles):
     p = gtmr(6, alpha, beta, kappa=kappa)
     R = Rotation.from_euler("zyx", angles).as_matrix()
     q = gtmr_core.rotated(p, R)
     vf = gtmr_core.zonotope_volume(gtmr_core.force_matrix(p))
     assert gtmr_core.zonotope_volume(gtmr_core.force_matrix(q)) == pytest.approx(vf, rel=1e-9, abs=1e-12)
-    assert gtmr_core.zonotope_volume(gtmr_core.force_matrix(gtmr(6, alpha, beta))) == pytest.approx(vf, rel=1e-12, abs=1e-14)
+    assert gtmr_core.zonotope_volume(gtmr_core.force_matrix(gtmr(6, alpha, beta))) == pytest.approx(
+        vf, rel=1e-12, abs=1e-14
+    )
     vm = gtmr_core.zonotope_volume(gtmr_core.moment_matrix(p))
     assert gtmr_core.zonotope_volume(gtmr_core.moment_matrix(q)) == pytest.approx(vm, rel=1e-9, abs=1e-12)
 
