@@ -62,7 +62,7 @@ void bind_analysis(py::module_& m) {
   m.def("hover_force", &hover_force, py::arg("platform"), "f_h = m g [N].");
   m.def("level_hover", &level_hover, py::arg("z0"), py::arg("hover_force"), "Whether f_h e3 lies in Z0.");
 
-  py::class_<StaticHover>(m, "StaticHover", "Static hoverability and its margin (MODEL.md section 4).")
+  py::class_<StaticHover>(m, "StaticHover", "Static hoverability and its margin (docs/model.md section 4).")
       .def_readonly("hoverable", &StaticHover::hoverable)
       .def_readonly("rank_M", &StaticHover::rank_M, "rank of M over the working rotors")
       .def_readonly("margin", &StaticHover::margin,
@@ -148,7 +148,7 @@ void bind_analysis(py::module_& m) {
     m.attr("METRICS") = py::tuple(names);
   }
 
-  auto report = py::class_<Report>(m, "Report", "Every metric of MODEL.md section 10 (SI units, radians).");
+  auto report = py::class_<Report>(m, "Report", "Every metric of docs/model.md section 10 (SI units, radians).");
   for (const MetricInfo& info : metric_infos()) {
     const MetricInfo i = info;
     report.def_property_readonly(i.name.c_str(), [i](const Report& r) { return metric_py(r, i); }, (i.description + " [" + i.unit + "]").c_str());
@@ -199,7 +199,7 @@ void bind_analysis(py::module_& m) {
       py::arg("robust2") = ReportOptions{}.robust2, py::arg("tilt_samples") = ReportOptions{}.tilt_samples,
       py::arg("tilt_grid") = ReportOptions{}.tilt_grid, py::arg("certify") = ReportOptions{}.certify,
       py::arg("metrics") = py::none(), py::arg("failed") = py::none(),
-      R"doc(The full static analysis of a platform (MODEL.md sections 2-5).
+      R"doc(The full static analysis of a platform (docs/model.md sections 2-5).
 
 failures     : list every failure set of size 1..failures (0, 1, 2)
 robust2      : evaluate robust2 even when failures < 2

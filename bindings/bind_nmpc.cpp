@@ -114,7 +114,7 @@ void bind_nmpc(py::module_& m) {
   m.def("state_derivative", [](const Platform& p, const py::object& x, const py::object& w, const py::object& d) {
         return State(state_derivative(fixed<12>(x, "x"), fixed<6>(w, "wrench"), body_of(p), disturbance_or_zero(d)));
       }, py::arg("platform"), py::arg("x"), py::arg("wrench"), py::arg("disturbance") = py::none(),
-      R"doc(x_dot of MODEL.md section 6 (the C++ plant model).
+      R"doc(x_dot of docs/model.md section 6 (the C++ plant model).
 
 x = [p (m), eta (rad), v (m/s), omega (rad/s, body)]; wrench = [f (N), tau (N m)] in the
 body frame; disturbance = [f_ext (N, world), tau_ext (N m, body)]. Mass, inertia and g
@@ -147,7 +147,7 @@ come from the platform.)doc");
 
   // --- NmpcOptions ---------------------------------------------------------------------------
   py::class_<NmpcOptions>(m, "NmpcOptions", R"doc(
-Options of the NMPC (MODEL.md section 7). NmpcOptions(**fields); every field is an attribute.
+Options of the NMPC (docs/model.md section 7). NmpcOptions(**fields); every field is an attribute.
 
 model                 1 (input u, hard 0 <= u <= u_max, soft |A^T u| <= eps) or
                       2 (u = B u~_B: zero moment by construction, soft 0 <= u <= u_max)
@@ -218,7 +218,7 @@ qp_max_iterations, qp_tolerance, qp_accept_residual, qp_warm_start   HPIPM setti
       });
 
   py::class_<NmpcSolver>(m, "NmpcSolver", R"doc(
-The multiple-shooting Gauss-Newton NMPC with HPIPM (MODEL.md section 7).
+The multiple-shooting Gauss-Newton NMPC with HPIPM (docs/model.md section 7).
 
 NmpcSolver(platform, options=NmpcOptions(), failed=())  -- failed: 0-based rotor indices
 removed from the controller's model. Real-time iteration: prepare(), feedback(x0), shift();

@@ -98,7 +98,7 @@ void bind_platform(py::module_& m) {
   m.def("rot_z", &rot_z, py::arg("angle"), "Rotation about z by `angle` [rad], thesis (2.3).");
 
   py::class_<Platform>(m, "Platform", R"doc(
-A rigid body with n rotors (MODEL.md section 1), body frame z up.
+A rigid body with n rotors (docs/model.md section 1), body frame z up.
 
 Platform(positions, axes, spins, c_f=1.0, kappa=0.0, u_max=1.0, mass=None,
          thrust_to_weight=2.0, inertia=None, g=9.81)
@@ -182,7 +182,7 @@ mass None: from thrust_to_weight (m g = n c_f u_max / thrust_to_weight).)doc");
         py::arg("A"), py::arg("rel_tol") = kRankTolerance,
         "Kernel basis in SageMath's echelon form (first rows the identity), thesis (3.6).");
 
-  py::class_<Allocation>(m, "Allocation", "F, M, W, ranks and the decoupling T = [A | B] (MODEL.md section 2).")
+  py::class_<Allocation>(m, "Allocation", "F, M, W, ranks and the decoupling T = [A | B] (docs/model.md section 2).")
       .def_readonly("F", &Allocation::F, "(3, n) force matrix.")
       .def_readonly("M", &Allocation::M, "(3, n) moment matrix.")
       .def_readonly("W", &Allocation::W, "(6, n) wrench matrix [F; M].")

@@ -1,4 +1,4 @@
-"""Generate the C code of the NMPC prediction model with CasADi (MODEL.md section 6).
+"""Generate the C code of the NMPC prediction model with CasADi (docs/model.md section 6).
 
 Run by CMake at build time:
 
@@ -67,7 +67,7 @@ def inertia(q: ca.SX) -> ca.SX:
 
 
 def ode(x: ca.SX, w: ca.SX, q: ca.SX, Jinv: ca.SX) -> ca.SX:
-    """Continuous dynamics of MODEL.md section 6; Jinv = J^-1, inverted once per call of
+    """Continuous dynamics of docs/model.md section 6; Jinv = J^-1, inverted once per call of
     the generated function (a symbolic solve in every RK4 stage cost 8 % more time)."""
     eta, v, omega = x[3:6], x[6:9], x[9:12]
     m, J = q[0], inertia(q)

@@ -526,7 +526,7 @@ TiltLimits tilt_limits(const Polytope& z0, double fh, int grid) {
       if (std::hypot(x.x(), x.y()) > 0.0) try_psi(std::atan2(x.y(), x.x()));
     }
   }
-  // The other local maxima of delta_max(psi) (MODEL.md section 4: the curve is the
+  // The other local maxima of delta_max(psi) (docs/model.md section 4: the curve is the
   // first entry into the caps {d : a . d > beta}): between kinks it follows one
   // cap's near boundary, which only rises toward the meridians tangent to the cap
   // (where the curve jumps up to the next cap: evaluate just past the tangency) or,

@@ -24,7 +24,7 @@ Platform hexa(double a, double b, double kappa = 0.0, double arm = 1.0) {
 double deg(double r) { return r * 180.0 / M_PI; }
 }  // namespace
 
-TEST_CASE("MODEL.md section 9: static metrics of the reference hexarotor") {
+TEST_CASE("docs/model.md section 9: static metrics of the reference hexarotor") {
   const Platform p = hexa(35, 10);
   const Report r = analyze(p);
   CHECK(r.hover_force == Approx(3.0).epsilon(1e-14));
@@ -49,7 +49,7 @@ TEST_CASE("z0 share at alpha 34, beta 10") {
 TEST_CASE("level hover and the tilt curve's domain against thesis (3.9)-(3.10)") {
   // 1_n is in Ker M for the even-n GTMR, so the largest level zero-moment force is the
   // all-u_max input's e3^T F 1 u_max = n cos(alpha) cos(beta) (c_f = u_max = 1): written out
-  // here, not read from Z0; f_h = n c_f u_max / TWR (MODEL.md section 4).
+  // here, not read from Z0; f_h = n c_f u_max / TWR (docs/model.md section 4).
   int level = 0, not_level = 0;
   for (int n : {4, 6, 8})
     for (double twr : {1.5, 2.0, 3.0})

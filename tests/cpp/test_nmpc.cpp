@@ -13,7 +13,7 @@ using namespace gtmr;
 
 namespace {
 
-// The physical defaults of MODEL.md section 8 (c_f = 1, u_max from TWR = 2).
+// The physical defaults of docs/model.md section 8 (c_f = 1, u_max from TWR = 2).
 Platform physical(double alpha_deg, double beta_deg = 2.0) {
   GtmrSpec s;
   s.n = 6;

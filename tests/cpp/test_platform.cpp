@@ -21,7 +21,7 @@ Platform hexa(double alpha_deg, double beta_deg, double kappa = 0.0, double arm 
 }
 }  // namespace
 
-TEST_CASE("MODEL.md section 9: force zonotope volume of the reference hexarotor") {
+TEST_CASE("docs/model.md section 9: force zonotope volume of the reference hexarotor") {
   const Platform p = hexa(35, 10);
   const Mat3X F = force_matrix(p);
   CHECK(zonotope_volume(F) == Approx(7.885639253311726).epsilon(1e-12));

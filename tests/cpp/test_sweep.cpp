@@ -101,7 +101,7 @@ TEST_CASE("failure-set and thrust-to-weight axes") {
   o.metrics = {"z0_volume", "hover_margin"};
   const SweepResult r = sweep(g, o);
   REQUIRE(r.values.rows() == 6);
-  // MODEL.md section 9: the reference hexarotor, no failure.
+  // docs/model.md section 9: the reference hexarotor, no failure.
   CHECK(r.values(0, 0) == Approx(5.516206).epsilon(1e-6));
   GtmrSpec s = g.base;
   s.thrust_to_weight = 3.0;

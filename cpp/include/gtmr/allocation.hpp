@@ -1,5 +1,5 @@
 // Allocation matrices F, M, W = [F; M], ranks, and the force-moment decoupling
-// T = [A | B] of MODEL.md section 2 (thesis (2.23)-(2.51)).
+// T = [A | B] of docs/model.md section 2 (thesis (2.23)-(2.51)).
 #pragma once
 
 #include <vector>

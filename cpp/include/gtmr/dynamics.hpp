@@ -1,4 +1,4 @@
-// Rigid-body model of MODEL.md section 6 (thesis (2.31)-(2.40), (4.3)-(4.7)) and
+// Rigid-body model of docs/model.md section 6 (thesis (2.31)-(2.40), (4.3)-(4.7)) and
 // the simulated plant: RK4 at a fine step, rotor saturation and failures, and
 // seeded random force/torque disturbances (thesis 4.2.2).
 //

@@ -1,4 +1,4 @@
-// Rotor failures (MODEL.md section 5): a failure set S forces u_i = 0 for i in S.
+// Rotor failures (docs/model.md section 5): a failure set S forces u_i = 0 for i in S.
 #pragma once
 
 #include <vector>

@@ -1,4 +1,4 @@
-// Hover (MODEL.md section 4): level hover, static hoverability and its margin,
+// Hover (docs/model.md section 4): level hover, static hoverability and its margin,
 // hover and cap volumes, and the hover tilt curve delta_max(psi) with its
 // extremes and the roll and pitch ranges - all exact, from the geometry of Z0.
 #pragma once

@@ -1,6 +1,6 @@
-// Rotor, Platform, the GTMR generator of MODEL.md section 1, and validation.
+// Rotor, Platform, the GTMR generator of docs/model.md section 1, and validation.
 //
-// Conventions (MODEL.md section 1): body frame with z up; rotor i produces the
+// Conventions (docs/model.md section 1): body frame with z up; rotor i produces the
 // thrust c_f u_i along its unit axis z_i and the drag moment s_i kappa_i u_i z_i,
 // with s_i = +1 for a rotor spinning clockwise seen from above along z_i.
 // Inputs are bounded 0 <= u_i <= u_max,i.

@@ -1,4 +1,4 @@
-// Design-space sweeps: Report metrics (MODEL.md section 10) evaluated over a
+// Design-space sweeps: Report metrics (docs/model.md section 10) evaluated over a
 // Cartesian grid of GTMR parameters and rotor-failure sets, on all cores.
 //
 // Every point is one call of `analyze` with `ReportOptions::metrics`, so a

@@ -1,4 +1,4 @@
-// The zero-moment force polytope Z0 = { F u : u in U, M u = 0 } (MODEL.md
+// The zero-moment force polytope Z0 = { F u : u in U, M u = 0 } (docs/model.md
 // section 3), exact, and the thesis's inner approximation (3.6)-(3.8).
 //
 // Z0 is the image under F of the slice S = { u : lo <= u <= hi, M u = 0 } of the
@@ -29,7 +29,7 @@ Mat3X zero_moment_points(const Platform& platform, const std::vector<int>& faile
 // Z0, exact (up to the tolerance of polytope.hpp).
 Polytope zero_moment_polytope(const Platform& platform, const std::vector<int>& failed = {});
 
-// The thesis approximation (MODEL.md section 3): echelon kernel basis, each
+// The thesis approximation (docs/model.md section 3): echelon kernel basis, each
 // column shifted by its minimum times 1_n and scaled to u_max, hull of F w_S over
 // the subset sums w_S, each scaled into the input box. Needs 1_n in Ker M;
 // otherwise the result is empty (dimension -1).

@@ -1,6 +1,6 @@
 // Zonotopes Z = { G x : 0 <= x <= 1 } of a generator set G (d x n): exact volume
 // in any dimension and, for d = 3, vertices and facets in closed form
-// (MODEL.md section 3, thesis (3.3)-(3.4)). For the force set, G = F diag(u_max).
+// (docs/model.md section 3, thesis (3.3)-(3.4)). For the force set, G = F diag(u_max).
 #pragma once
 
 #include <vector>
