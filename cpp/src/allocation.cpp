@@ -162,6 +162,10 @@ detail::Ranks detail::ranks(const Mat3X& F, const Mat3X& M, const VecX& working)
 
 detail::Normalized detail::normalize(const Platform& p, const std::vector<int>& failed) {
   validate(p);
+  return normalize_validated(p, failed);
+}
+
+detail::Normalized detail::normalize_validated(const Platform& p, const std::vector<int>& failed) {
   Normalized out;
   out.scales = platform_scales(p);
   const Platform q = normalized(p, out.scales);
@@ -186,7 +190,7 @@ Allocation allocation(const Platform& p) {
   a.W.resize(6, a.F.cols());
   a.W << a.F, a.M;
   // Decisions in the platform's units (docs/model.md section 8.2).
-  const detail::Normalized q = detail::normalize(p);
+  const detail::Normalized q = detail::normalize_validated(p);
   const Mat3X& Mq = q.M;
   const detail::Ranks r = detail::ranks(q.F, q.M, q.u_max);
   a.rank_F = r.F;

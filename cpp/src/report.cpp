@@ -28,24 +28,42 @@ const OptionLimits& report_option_limits() {
 
 double metric_value(const Report& r, const std::string& name) { return metric_info(name).value(r); }
 
-Report analyze(const Platform& platform, const ReportOptions& o) {
-  validate(platform);
-  const Platform p = o.failed.empty() ? platform : without_rotors(platform, o.failed);
-  if (p.rotors.empty()) throw std::invalid_argument("failed: every rotor is off; expected at least one working rotor");
+void validate(const ReportOptions& o) {
   static const OptionLimits& t = report_option_limits();
   static const OptionLimit &failures = find_limit(t, "failures"), &tilt_samples = find_limit(t, "tilt_samples"),
                            &tilt_grid = find_limit(t, "tilt_grid");
   check(failures, o.failures);
   check(tilt_samples, o.tilt_samples);
   check(tilt_grid, o.tilt_grid);
-  // The stages the requested metrics need (metrics.hpp); every stage for a full report.
-  const bool full = o.metrics.empty();
-  unsigned stages = full ? ~0u : 0u;
+  for (const std::string& m : o.metrics) metric_info(m);  // throws for unknown names
+}
+
+unsigned detail::report_stages(const ReportOptions& o) {
+  if (o.metrics.empty()) return ~0u;  // a full report: every stage
+  unsigned stages = 0u;
   for (const std::string& m : o.metrics) stages |= metric_info(m).stages;
+  return stages;
+}
+
+Report analyze(const Platform& platform, const ReportOptions& o) {
+  validate(platform);
+  validate(o);
+  return detail::analyze_validated(platform, o, detail::report_stages(o));
+}
+
+Report detail::analyze_validated(const Platform& platform, const ReportOptions& o, unsigned stages) {
+  Platform reduced;
+  if (!o.failed.empty()) {
+    reduced = without_rotors(platform, o.failed);
+    if (reduced.rotors.empty()) throw std::invalid_argument("failed: every rotor is off; expected at least one working rotor");
+    validate(reduced);  // another platform: its scales are those of the remaining rotors
+  }
+  const Platform& p = o.failed.empty() ? platform : reduced;
+  const bool full = o.metrics.empty();
   auto need = [&](unsigned stage) { return (stages & stage) != 0; };
 
   // Every decision on the normalized platform, every result rescaled (docs/model.md 8.2).
-  const detail::Normalized q = detail::normalize(p);
+  const detail::Normalized q = detail::normalize_validated(p);
   const double f = q.scales.force, L = q.scales.length, us = q.scales.input;
   const double f3 = f * f * f, fl3 = f3 * L * L * L;
   Report r;
@@ -99,10 +117,11 @@ Report analyze(const Platform& platform, const ReportOptions& o) {
   }
   if (need(kStageThesis)) {
     if (full) {
-      r.z0_thesis = zero_moment_polytope_thesis(p);
+      const Polytope z = detail::zero_moment_polytope_thesis(q);
+      r.z0_thesis = z.dimension < 0 ? z : scaled(z, f);
       r.z0_volume_thesis = r.z0_thesis.dimension < 0 ? kNaN : r.z0_thesis.volume;
     } else {
-      r.z0_volume_thesis = zero_moment_volume_thesis(p);  // metrics only: no facets needed
+      r.z0_volume_thesis = detail::zero_moment_volume_thesis(q) * f3;  // metrics only: no facets needed
     }
   }
   if (need(kStageStaticHover)) {

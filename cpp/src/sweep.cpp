@@ -71,11 +71,18 @@ bool has_axis(const SweepGrid& g, const char* name) {
   return false;
 }
 
+// The platform of a point, validated once: a GTMR as make_gtmr() makes it, a fixed
+// platform with the grid (validate(SweepGrid)) and, when its mass follows the swept
+// thrust-to-weight ratio, that mass here.
 Platform platform_of(const SweepGrid& g, const GtmrSpec& spec) {
   if (!g.platform) return make_gtmr(spec);
   Platform p = *g.platform;
   // A fixed platform keeps its mass unless the thrust-to-weight ratio is swept.
-  if (has_axis(g, "thrust_to_weight")) p.mass = max_total_thrust(p) / (spec.thrust_to_weight * p.g);
+  if (has_axis(g, "thrust_to_weight")) {
+    static const OptionLimit& mass = find_limit(platform_limits(), "mass");
+    p.mass = max_total_thrust(p) / (spec.thrust_to_weight * p.g);
+    check(mass, p.mass);
+  }
   return p;
 }
 
@@ -242,6 +249,8 @@ SweepResult sweep(const SweepGrid& g, const SweepOptions& o, const SweepProgress
   ro.tilt_samples = 0;
   ro.certify = false;
   ro.tilt_grid = o.tilt_grid;
+  validate(ro);  // once; every point then runs analyze() without validating again
+  const unsigned stages = detail::report_stages(ro);
 
   unsigned hw = std::thread::hardware_concurrency();
   std::size_t threads = o.threads > 0 ? static_cast<std::size_t>(o.threads) : (hw > 0 ? hw : 1);
@@ -265,7 +274,7 @@ SweepResult sweep(const SweepGrid& g, const SweepOptions& o, const SweepProgress
         try {
           const PointParams pp = point_params(g, index);
           local.failed = pp.failed;
-          const Report r = analyze(platform_of(g, pp.spec), local);
+          const Report r = detail::analyze_validated(platform_of(g, pp.spec), local, stages);
           for (Eigen::Index j = 0; j < n_metrics; ++j)
             res.values(static_cast<Eigen::Index>(row), j) = infos[static_cast<std::size_t>(j)]->value(r);
         } catch (const std::exception& e) {

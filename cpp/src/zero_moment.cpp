@@ -263,17 +263,26 @@ bool thesis_points(const detail::Normalized& q, Mat3X& pts) {
 
 }  // namespace
 
+Polytope detail::zero_moment_polytope_thesis(const Normalized& q) {
+  Mat3X pts;
+  return thesis_points(q, pts) ? convex_hull(pts) : Polytope{};
+}
+
+double detail::zero_moment_volume_thesis(const Normalized& q) {
+  Mat3X pts;
+  return thesis_points(q, pts) ? convex_hull_volume(pts) : std::numeric_limits<double>::quiet_NaN();
+}
+
 Polytope zero_moment_polytope_thesis(const Platform& p) {
   const detail::Normalized q = detail::normalize(p);
-  Mat3X pts;
-  return thesis_points(q, pts) ? scaled(convex_hull(pts), q.scales.force) : Polytope{};
+  const Polytope z = detail::zero_moment_polytope_thesis(q);
+  return z.dimension < 0 ? z : scaled(z, q.scales.force);
 }
 
 double zero_moment_volume_thesis(const Platform& p) {
   const detail::Normalized q = detail::normalize(p);
   const double f = q.scales.force;
-  Mat3X pts;
-  return thesis_points(q, pts) ? convex_hull_volume(pts) * f * f * f : std::numeric_limits<double>::quiet_NaN();
+  return detail::zero_moment_volume_thesis(q) * f * f * f;
 }
 
 }  // namespace gtmr

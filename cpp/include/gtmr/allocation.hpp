@@ -83,6 +83,9 @@ struct Normalized {
 };
 // Throws std::invalid_argument for an invalid platform or failed-rotor index.
 Normalized normalize(const Platform& platform, const std::vector<int>& failed = {});
+// The same for a platform validate() has accepted (not checked again: the hot paths of
+// analyze() and sweep() validate each platform once); failed indices are still checked.
+Normalized normalize_validated(const Platform& platform, const std::vector<int>& failed = {});
 }  // namespace detail
 
 }  // namespace gtmr

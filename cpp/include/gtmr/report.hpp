@@ -65,7 +65,19 @@ struct Report {
 // The accepted values of the numeric ReportOptions fields (option_limits.hpp).
 const OptionLimits& report_option_limits();
 
+// Throws std::invalid_argument for options outside report_option_limits() or an unknown metric.
+void validate(const ReportOptions& options);
+
+// Validates the platform and the options once, then analyses (docs/model.md sections 2-5).
 Report analyze(const Platform& platform, const ReportOptions& options = {});
+
+namespace detail {
+// The stages (metrics.hpp) the options' metrics need; every stage for a full report.
+unsigned report_stages(const ReportOptions& options);
+// analyze() for a platform and options already validated, with their stages: the sweep
+// engine's entry, which validates each point's platform once (when it is made).
+Report analyze_validated(const Platform& platform, const ReportOptions& options, unsigned stages);
+}  // namespace detail
 
 // The value of a metric as a double (flags 0/1, NaN when not evaluated); the metrics
 // and their names are the registry of metrics.hpp.

@@ -10,6 +10,7 @@
 #include <functional>
 #include <vector>
 
+#include "gtmr/allocation.hpp"
 #include "gtmr/platform.hpp"
 #include "gtmr/polytope.hpp"
 #include "gtmr/types.hpp"
@@ -56,6 +57,10 @@ Mat3X in_span(const ZeroMomentSubspaces& subspaces, const Mat3X& F);
 // (0 for failed rotors), ranks decided with the reference scale 1.
 Mat3X zero_moment_points(const Mat3X& F, const Mat3X& M, const VecX& u_max);
 Polytope zero_moment_polytope(const Mat3X& F, const Mat3X& M, const VecX& u_max);
+// The thesis approximation and its volume for a normalized platform (no failed rotors),
+// in normalized units.
+Polytope zero_moment_polytope_thesis(const Normalized& platform);
+double zero_moment_volume_thesis(const Normalized& platform);
 }  // namespace detail
 
 }  // namespace gtmr
