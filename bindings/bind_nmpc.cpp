@@ -114,7 +114,7 @@ void bind_nmpc(py::module_& m) {
   m.def("state_derivative", [](const Platform& p, const py::object& x, const py::object& w, const py::object& d) {
         return State(state_derivative(fixed<12>(x, "x"), fixed<6>(w, "wrench"), body_of(p), disturbance_or_zero(d)));
       }, py::arg("platform"), py::arg("x"), py::arg("wrench"), py::arg("disturbance") = py::none(),
-      R"doc(x_dot of docs/model.md section 6 (the C++ plant model).
+      R"doc(x_dot of docs/model.md section 6: the plant, which evaluates the generated model.
 
 x = [p (m), eta (rad), v (m/s), omega (rad/s, body)]; wrench = [f (N), tau (N m)] in the
 body frame; disturbance = [f_ext (N, world), tau_ext (N m, body)]. Mass, inertia and g
@@ -122,7 +122,7 @@ come from the platform.)doc");
   m.def("rk4_step", [](const Platform& p, const py::object& x, const py::object& w, double dt, const py::object& d) {
         return State(rk4_step(fixed<12>(x, "x"), fixed<6>(w, "wrench"), body_of(p), dt, disturbance_or_zero(d)));
       }, py::arg("platform"), py::arg("x"), py::arg("wrench"), py::arg("dt"), py::arg("disturbance") = py::none(),
-      "One explicit RK4 step of length dt [s] of the C++ plant model, wrench and disturbance held.");
+      "One explicit RK4 step of length dt [s] of the plant (the generated model), wrench and disturbance held.");
 
   // --- nmpc.hpp: generated model -----------------------------------------------------------
   m.def("generated_model_step", [](const Platform& p, const py::object& x, const py::object& w, double dt,

@@ -10,7 +10,6 @@ add_library(gtmr STATIC
   src/failure.cpp
   src/metrics.cpp
   src/report.cpp
-  src/dynamics.cpp
   src/sweep.cpp
   src/option_limits.cpp
 )

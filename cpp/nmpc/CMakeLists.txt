@@ -61,6 +61,7 @@ target_link_libraries(gtmr_hpipm INTERFACE "${GTMR_HPIPM_LIBRARY}" "${GTMR_BLASF
 add_library(gtmr_nmpc STATIC
   "${_gen_dir}/gtmr_nmpc_model.h"
   generated_model.cpp
+  ../src/dynamics.cpp
   ../src/detail/nmpc_qp.cpp
   ../src/nmpc.cpp
   ../src/simulation.cpp

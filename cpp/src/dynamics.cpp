@@ -5,9 +5,19 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "generated_model.hpp"  // the one definition of the equations (cpp/nmpc/generate_model.py)
 #include "gtmr/allocation.hpp"
 
 namespace gtmr {
+
+namespace {
+// The generated model's work arrays, one set per thread (the plant steps every control
+// interval: no allocation per call).
+nmpc_detail::GeneratedModel& generated_model() {
+  thread_local nmpc_detail::GeneratedModel model;
+  return model;
+}
+}  // namespace
 
 Body body_of(const Platform& p) {
   Body b;
@@ -40,22 +50,18 @@ Vec3 euler_rates(const Vec3& eta, const Vec3& omega) {
   return Winv * omega;
 }
 
+// The rigid body of docs/model.md section 6 is written once, in generate_model.py: the
+// plant evaluates the same generated code the NMPC predicts with.
 State state_derivative(const State& x, const Vec6& w, const Body& body, const Vec6& d) {
-  const Vec3 eta = x.segment<3>(3), v = x.segment<3>(6), omega = x.segment<3>(9);
   State xd;
-  xd.segment<3>(0) = v;
-  xd.segment<3>(3) = euler_rates(eta, omega);
-  xd.segment<3>(6) = -body.g * Vec3::UnitZ() + (euler_rotation(eta) * w.head<3>() + d.head<3>()) / body.mass;
-  xd.segment<3>(9) = body.inertia.ldlt().solve(-omega.cross(body.inertia * omega) + w.tail<3>() + d.tail<3>());
+  generated_model().ode(x.data(), w.data(), nmpc_detail::model_params(body, 0.0, d), xd.data());
   return xd;
 }
 
 State rk4_step(const State& x, const Vec6& w, const Body& body, double dt, const Vec6& d) {
-  const State k1 = state_derivative(x, w, body, d);
-  const State k2 = state_derivative(x + 0.5 * dt * k1, w, body, d);
-  const State k3 = state_derivative(x + 0.5 * dt * k2, w, body, d);
-  const State k4 = state_derivative(x + dt * k3, w, body, d);
-  return x + dt / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+  State xn;
+  generated_model().rk4(x.data(), w.data(), nmpc_detail::model_params(body, dt, d), xn.data());
+  return xn;
 }
 
 State rest_state(const Vec3& position, const Vec3& eta) {

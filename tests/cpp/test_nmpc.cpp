@@ -32,21 +32,58 @@ State some_state() {
   return x;
 }
 
+// docs/model.md section 6 written out here, independently of the generated model the
+// plant and the NMPC share: W(eta) solved rather than inverted in closed form, J by LU.
+State reference_derivative(const State& x, const Vec6& w, const Body& b, const Vec6& d) {
+  const double phi = x[3], theta = x[4], psi = x[5];
+  Mat3 Rx, Ry, Rz, W;
+  Rx << 1, 0, 0, 0, std::cos(phi), -std::sin(phi), 0, std::sin(phi), std::cos(phi);
+  Ry << std::cos(theta), 0, std::sin(theta), 0, 1, 0, -std::sin(theta), 0, std::cos(theta);
+  Rz << std::cos(psi), -std::sin(psi), 0, std::sin(psi), std::cos(psi), 0, 0, 0, 1;
+  W << 1, 0, -std::sin(theta), 0, std::cos(phi), std::cos(theta) * std::sin(phi), 0, -std::sin(phi),
+      std::cos(theta) * std::cos(phi);
+  const Vec3 v = x.segment<3>(6), om = x.segment<3>(9);
+  State xd;
+  xd << v, W.partialPivLu().solve(om),
+      Vec3(0, 0, -b.g) + (Rz * Ry * Rx * w.head<3>() + d.head<3>()) / b.mass,
+      b.inertia.partialPivLu().solve(-om.cross(b.inertia * om) + w.tail<3>() + d.tail<3>());
+  return xd;
+}
+
+State reference_rk4(const State& x, const Vec6& w, const Body& b, double dt, const Vec6& d = Vec6::Zero()) {
+  const State k1 = reference_derivative(x, w, b, d);
+  const State k2 = reference_derivative(x + 0.5 * dt * k1, w, b, d);
+  const State k3 = reference_derivative(x + 0.5 * dt * k2, w, b, d);
+  const State k4 = reference_derivative(x + dt * k3, w, b, d);
+  return x + dt / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+}
+
 }  // namespace
 
-TEST_CASE("generated RK4 step equals the C++ plant model") {
-  const Platform p = physical(33);
+TEST_CASE("the plant and the generated prediction model follow an independent RK4 of the equations") {
+  Platform p = physical(33);
+  p.inertia << 0.031, 0.002, -0.001, 0.002, 0.027, 0.0015, -0.001, 0.0015, 0.057;  // layout of J
   const Body b = body_of(p);
   Vec6 w, d;
   w << 1.0, -0.5, 16.0, 0.05, -0.02, 0.01;
   d << 0.3, -0.2, 0.1, 0.01, 0.0, -0.01;
   const State x = some_state();
-  const ModelStep s = generated_model_step(x, w, b, 0.02, d);
-  CHECK((s.x_next - rk4_step(x, w, b, 0.02, d)).cwiseAbs().maxCoeff() < 1e-13);
-  CHECK((generated_state_derivative(x, w, b, d) - state_derivative(x, w, b, d)).cwiseAbs().maxCoeff() < 1e-12);
+  const State ref = reference_rk4(x, w, b, 0.02, d);
+  CHECK((generated_model_step(x, w, b, 0.02, d).x_next - ref).cwiseAbs().maxCoeff() < 1e-13);
+  CHECK((rk4_step(x, w, b, 0.02, d) - ref).cwiseAbs().maxCoeff() < 1e-13);
+  const State xd = reference_derivative(x, w, b, d);
+  CHECK((generated_state_derivative(x, w, b, d) - xd).cwiseAbs().maxCoeff() < 1e-12);
+  CHECK((state_derivative(x, w, b, d) - xd).cwiseAbs().maxCoeff() < 1e-12);
+  // The plant's substeps: four RK4 steps of dt / 4 with the saturated input's wrench.
+  const Plant plant = make_plant(p);
+  const VecX u = VecX::Constant(6, 2.5);
+  const Vec6 wu = plant.W * u;
+  State y = x;
+  for (int i = 0; i < 4; ++i) y = reference_rk4(y, wu, b, 0.005, d);
+  CHECK((plant_step(plant, x, u, 0.02, 4, d) - y).cwiseAbs().maxCoeff() < 1e-13);
 }
 
-TEST_CASE("generated Jacobians match central differences of the plant") {
+TEST_CASE("generated Jacobians match central differences of the independent RK4") {
   const Platform p = physical(33);
   const Body b = body_of(p);
   Vec6 w;
@@ -57,13 +94,13 @@ TEST_CASE("generated Jacobians match central differences of the plant") {
   for (int j = 0; j < 12; ++j) {
     State e = State::Zero();
     e[j] = h;
-    const State fd = (rk4_step(x + e, w, b, 0.02) - rk4_step(x - e, w, b, 0.02)) / (2 * h);
+    const State fd = (reference_rk4(x + e, w, b, 0.02) - reference_rk4(x - e, w, b, 0.02)) / (2 * h);
     CHECK((s.A.col(j) - fd).cwiseAbs().maxCoeff() < 1e-7);
   }
   for (int j = 0; j < 6; ++j) {
     Vec6 e = Vec6::Zero();
     e[j] = h;
-    const State fd = (rk4_step(x, w + e, b, 0.02) - rk4_step(x, w - e, b, 0.02)) / (2 * h);
+    const State fd = (reference_rk4(x, w + e, b, 0.02) - reference_rk4(x, w - e, b, 0.02)) / (2 * h);
     CHECK((s.B.col(j) - fd).cwiseAbs().maxCoeff() < 1e-7);
   }
 }

@@ -2,6 +2,11 @@
 // the simulated plant: RK4 at a fine step, rotor saturation and failures, and
 // seeded random force/torque disturbances (thesis 4.2.2).
 //
+// The equations are written once, in cpp/nmpc/generate_model.py: state_derivative() and
+// rk4_step() evaluate the CasADi-generated code the NMPC predicts with (so the plant and
+// the prediction model cannot drift apart; the tests compare both with independent
+// implementations). Part of the NMPC library (GTMR_BUILD_NMPC).
+//
 // State x = [p, eta, v, omega] (12): position [m] and velocity [m/s] in the
 // world frame (z up), Euler angles eta = [phi, theta, psi] [rad] with
 // R = Rz(psi) Ry(theta) Rx(phi), angular velocity omega [rad/s] in the body frame.
