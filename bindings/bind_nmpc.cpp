@@ -92,6 +92,27 @@ py::dict nmpc_dict(const NmpcOptions& o) {
   return d;
 }
 
+py::dict simulation_dict(const SimulationOptions& o) {
+  py::dict d;
+  d["nmpc"] = nmpc_dict(o.nmpc);
+  d["position_reference"] = Vec3(o.position_reference);
+  d["attitude_reference"] = Vec3(o.attitude_reference);
+  d["initial_state"] = State(o.initial_state);
+  d["duration"] = o.duration;
+  d["plant_substeps"] = o.plant_substeps;
+  d["force_noise"] = o.force_noise;
+  d["torque_noise"] = o.torque_noise;
+  d["seed"] = o.seed;
+  d["failed_rotor"] = o.failed_rotor;
+  d["failure_time"] = o.failure_time;
+  d["failure_known"] = o.failure_known;
+  d["failure_retarget"] = o.failure_retarget;
+  d["position_tolerance"] = o.position_tolerance;
+  d["attitude_tolerance"] = o.attitude_tolerance;
+  d["settle_time"] = o.settle_time;
+  return d;
+}
+
 }  // namespace
 
 void bind_nmpc(py::module_& m) {
@@ -291,7 +312,8 @@ position_tolerance [m], attitude_tolerance [rad], settle_time [s]: "reference re
       .def_readwrite("position_tolerance", &SimulationOptions::position_tolerance)
       .def_readwrite("attitude_tolerance", &SimulationOptions::attitude_tolerance)
       .def_readwrite("settle_time", &SimulationOptions::settle_time)
-      .def("validate", [](const SimulationOptions& o, const Platform& p) { validate(o, p); }, py::arg("platform"));
+      .def("validate", [](const SimulationOptions& o, const Platform& p) { validate(o, p); }, py::arg("platform"))
+      .def("to_dict", &simulation_dict, "Every field as plain Python values (nmpc as NmpcOptions.to_dict()).");
 
   py::class_<SimulationSummary>(m, "SimulationSummary", "Summary of a closed-loop run (SI units, radians, seconds).")
       .def_readonly("steps", &SimulationSummary::steps)

@@ -161,6 +161,24 @@ alpha, beta in radians; rotor i (1-based) at Rz(gamma_i) l e1 with axis
 Rz(gamma_i) Ry(beta) Rx((-1)^i alpha) e3, rotor 1 clockwise then alternating.
 mass None: from thrust_to_weight (m g = n c_f u_max / thrust_to_weight).)doc");
 
+  m.def("physical_gtmr_spec", [] {
+        const GtmrSpec s = physical_gtmr_spec();
+        py::dict d;
+        d["n"] = s.n;
+        d["alpha"] = s.alpha;
+        d["beta"] = s.beta;
+        d["arm_length"] = s.arm_length;
+        d["c_f"] = s.c_f;
+        d["kappa"] = s.kappa;
+        d["u_max"] = s.u_max;
+        d["mass"] = s.mass;
+        d["thrust_to_weight"] = s.thrust_to_weight;
+        d["inertia"] = s.inertia;
+        d["g"] = s.g;
+        return d;
+      }, R"doc(The physical default platform of the simulation (docs/model.md section 8.1) as
+make_gtmr keywords: n = 6, l = 0.25 m, m = 1.5 kg, c_f = 1, kappa = 0.016, TWR = 2
+(u_max = m g TWR / (n c_f)), g = 9.81, J = diag(0.029, 0.029, 0.055); alpha = beta = 0.)doc");
   m.def("validate", &validate, py::arg("platform"), "Raise ValueError naming the first invalid field.");
   m.def("without_rotors", &without_rotors, py::arg("platform"), py::arg("removed"),
         "The platform without the rotors in `removed` (0-based); mass, inertia, g kept.");

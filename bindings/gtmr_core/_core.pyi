@@ -10,7 +10,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['Allocation', 'FailureCase', 'GEOMETRY_TOLERANCE', 'METRICS', 'MetricInfo', 'NmpcOptions', 'NmpcSolver', 'OptionLimit', 'Platform', 'Polytope', 'RANK_TOLERANCE', 'Report', 'STATE_NAMES', 'SWEEP_AXES', 'SimulationOptions', 'SimulationResult', 'SimulationSummary', 'StaticHover', 'StepReport', 'SweepGrid', 'TiltLimits', 'Zonotope3', 'allocation', 'analyze', 'analyze_failure', 'attitude_error', 'ball_intersection_volume', 'cap_volume', 'clip', 'clipped_volume', 'convex_hull', 'convex_hull_volume', 'echelon_kernel_basis', 'euler_rate_matrix', 'euler_rates', 'euler_rotation', 'failure_sets', 'force_matrix', 'generated_model_step', 'generated_state_derivative', 'gtmr_spec_limits', 'hover_attitude', 'hover_force', 'hover_lp', 'hover_volume', 'kernel_basis', 'level_hover', 'make_gtmr', 'max_total_thrust', 'metric_info', 'metric_infos', 'moment_matrix', 'numerical_rank', 'qp_status_name', 'radial_function', 'report_option_limits', 'rk4_step', 'robust_to_failures', 'rot_x', 'rot_y', 'rot_z', 'rotated', 'row_space_basis', 'simulate', 'state_derivative', 'static_hover', 'sweep', 'sweep_option_limits', 'tilt_curve', 'tilt_limit', 'tilt_limits', 'validate', 'without_rotors', 'wrench_matrix', 'zero_moment_points', 'zero_moment_polytope', 'zero_moment_polytope_thesis', 'zero_moment_volume_thesis', 'zonotope3', 'zonotope_volume']
+__all__: list[str] = ['Allocation', 'FailureCase', 'GEOMETRY_TOLERANCE', 'METRICS', 'MetricInfo', 'NmpcOptions', 'NmpcSolver', 'OptionLimit', 'Platform', 'Polytope', 'RANK_TOLERANCE', 'Report', 'STATE_NAMES', 'SWEEP_AXES', 'SimulationOptions', 'SimulationResult', 'SimulationSummary', 'StaticHover', 'StepReport', 'SweepGrid', 'TiltLimits', 'Zonotope3', 'allocation', 'analyze', 'analyze_failure', 'attitude_error', 'ball_intersection_volume', 'cap_volume', 'clip', 'clipped_volume', 'convex_hull', 'convex_hull_volume', 'echelon_kernel_basis', 'euler_rate_matrix', 'euler_rates', 'euler_rotation', 'failure_sets', 'force_matrix', 'generated_model_step', 'generated_state_derivative', 'gtmr_spec_limits', 'hover_attitude', 'hover_force', 'hover_lp', 'hover_volume', 'kernel_basis', 'level_hover', 'make_gtmr', 'max_total_thrust', 'metric_info', 'metric_infos', 'moment_matrix', 'numerical_rank', 'physical_gtmr_spec', 'qp_status_name', 'radial_function', 'report_option_limits', 'rk4_step', 'robust_to_failures', 'rot_x', 'rot_y', 'rot_z', 'rotated', 'row_space_basis', 'simulate', 'state_derivative', 'static_hover', 'sweep', 'sweep_option_limits', 'tilt_curve', 'tilt_limit', 'tilt_limits', 'validate', 'without_rotors', 'wrench_matrix', 'zero_moment_points', 'zero_moment_polytope', 'zero_moment_polytope_thesis', 'zero_moment_volume_thesis', 'zonotope3', 'zonotope_volume']
 class OptionLimit:
     """
     The accepted values of one option, from the C++ table its validator reads (option_limits.hpp).
@@ -72,7 +72,7 @@ class OptionLimit:
         ...
 class Platform:
     """
-    A rigid body with n rotors (MODEL.md section 1), body frame z up.
+    A rigid body with n rotors (docs/model.md section 1), body frame z up.
     
     Platform(positions, axes, spins, c_f=1.0, kappa=0.0, u_max=1.0, mass=None,
              thrust_to_weight=2.0, inertia=None, g=9.81)
@@ -162,7 +162,7 @@ class Platform:
         """
 class Allocation:
     """
-    F, M, W, ranks and the decoupling T = [A | B] (MODEL.md section 2).
+    F, M, W, ranks and the decoupling T = [A | B] (docs/model.md section 2).
     """
     @property
     def A(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
@@ -277,7 +277,7 @@ class Polytope:
         ...
 class StaticHover:
     """
-    Static hoverability and its margin (MODEL.md section 4).
+    Static hoverability and its margin (docs/model.md section 4).
     """
     @property
     def certified(self) -> bool:
@@ -413,7 +413,7 @@ class MetricInfo:
         """
 class Report:
     """
-    Every metric of MODEL.md section 10 (SI units, radians).
+    Every metric of docs/model.md section 10 (SI units, radians).
     """
     def metric(self, name: str) -> float:
         """
@@ -591,7 +591,7 @@ class Report:
         """
 class NmpcOptions:
     """
-    Options of the NMPC (MODEL.md section 7). NmpcOptions(**fields); every field is an attribute.
+    Options of the NMPC (docs/model.md section 7). NmpcOptions(**fields); every field is an attribute.
     
     model                 1 (input u, hard 0 <= u <= u_max, soft |A^T u| <= eps) or
                           2 (u = B u~_B: zero moment by construction, soft 0 <= u <= u_max)
@@ -735,7 +735,7 @@ class StepReport:
         ...
 class NmpcSolver:
     """
-    The multiple-shooting Gauss-Newton NMPC with HPIPM (MODEL.md section 7).
+    The multiple-shooting Gauss-Newton NMPC with HPIPM (docs/model.md section 7).
     
     NmpcSolver(platform, options=NmpcOptions(), failed=())  -- failed: 0-based rotor indices
     removed from the controller's model. Real-time iteration: prepare(), feedback(x0), shift();
@@ -825,6 +825,10 @@ class SimulationOptions:
         """
     def __init__(self, **kwargs) -> None:
         ...
+    def to_dict(self) -> dict:
+        """
+        Every field as plain Python values (nmpc as NmpcOptions.to_dict()).
+        """
     def validate(self, platform: Platform) -> None:
         ...
     @property
@@ -1095,7 +1099,7 @@ def allocation(platform: Platform) -> Allocation:
     """
 def analyze(platform: Platform, failures: typing.SupportsInt | typing.SupportsIndex = 1, robust2: bool = False, tilt_samples: typing.SupportsInt | typing.SupportsIndex = 360, tilt_grid: typing.SupportsInt | typing.SupportsIndex = 36, certify: bool = True, metrics: typing.Any = None, failed: typing.Any = None) -> Report:
     """
-    The full static analysis of a platform (MODEL.md sections 2-5).
+    The full static analysis of a platform (docs/model.md sections 2-5).
     
     failures     : list every failure set of size 1..failures (0, 1, 2)
     robust2      : evaluate robust2 even when failures < 2
@@ -1225,6 +1229,12 @@ def numerical_rank(A: typing.Any, rel_tol: typing.SupportsFloat | typing.Support
     """
     Singular values above rel_tol times the largest one.
     """
+def physical_gtmr_spec() -> dict:
+    """
+    The physical default platform of the simulation (docs/model.md section 8.1) as
+    make_gtmr keywords: n = 6, l = 0.25 m, m = 1.5 kg, c_f = 1, kappa = 0.016, TWR = 2
+    (u_max = m g TWR / (n c_f)), g = 9.81, J = diag(0.029, 0.029, 0.055); alpha = beta = 0.
+    """
 def qp_status_name(status: typing.SupportsInt | typing.SupportsIndex) -> str:
     """
     HPIPM status name: success, max_iter, min_step, nan_sol, incons_eq.
@@ -1239,7 +1249,7 @@ def report_option_limits() -> dict:
     """
 def rk4_step(platform: Platform, x: typing.Any, wrench: typing.Any, dt: typing.SupportsFloat | typing.SupportsIndex, disturbance: typing.Any = None) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[12, 1]"]:
     """
-    One explicit RK4 step of length dt [s] of the C++ plant model, wrench and disturbance held.
+    One explicit RK4 step of length dt [s] of the plant (the generated model), wrench and disturbance held.
     """
 def robust_to_failures(platform: Platform, k: typing.SupportsInt | typing.SupportsIndex) -> bool:
     """
@@ -1276,7 +1286,7 @@ def simulate(platform: Platform, options: SimulationOptions = ..., progress: typ
     """
 def state_derivative(platform: Platform, x: typing.Any, wrench: typing.Any, disturbance: typing.Any = None) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[12, 1]"]:
     """
-    x_dot of MODEL.md section 6 (the C++ plant model).
+    x_dot of docs/model.md section 6: the plant, which evaluates the generated model.
     
     x = [p (m), eta (rad), v (m/s), omega (rad/s, body)]; wrench = [f (N), tau (N m)] in the
     body frame; disturbance = [f_ext (N, world), tau_ext (N m, body)]. Mass, inertia and g

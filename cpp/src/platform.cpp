@@ -117,6 +117,18 @@ void validate(const Platform& p) {
   }
 }
 
+GtmrSpec physical_gtmr_spec() {
+  GtmrSpec s;
+  s.n = 6;
+  s.arm_length = 0.25;
+  s.c_f = 1.0;
+  s.kappa = 0.016;
+  s.mass = 1.5;
+  s.thrust_to_weight = 2.0;
+  s.u_max = s.mass * s.g * s.thrust_to_weight / (s.n * s.c_f);
+  return s;
+}
+
 Platform make_gtmr(const GtmrSpec& s) {
   static const OptionLimits& t = gtmr_spec_limits();
   auto limit = [](const char* name) -> const OptionLimit& { return find_limit(t, name); };

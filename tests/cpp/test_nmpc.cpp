@@ -15,14 +15,9 @@ namespace {
 
 // The physical defaults of docs/model.md section 8 (c_f = 1, u_max from TWR = 2).
 Platform physical(double alpha_deg, double beta_deg = 2.0) {
-  GtmrSpec s;
-  s.n = 6;
+  GtmrSpec s = physical_gtmr_spec();
   s.alpha = alpha_deg * M_PI / 180.0;
   s.beta = beta_deg * M_PI / 180.0;
-  s.arm_length = 0.25;
-  s.kappa = 0.016;
-  s.mass = 1.5;
-  s.u_max = 1.5 * 9.81 * 2.0 / 6.0;
   return make_gtmr(s);
 }
 

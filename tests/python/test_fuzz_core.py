@@ -79,6 +79,7 @@ NOT_PLATFORM_FUNCTIONS = {
     "rot_x", "rot_y", "euler_rate_matrix", "euler_rates", "attitude_error", "metric_infos",
     "generated_model_step", "generated_state_derivative",
     "gtmr_spec_limits", "report_option_limits", "sweep_option_limits",  # option tables, no platform
+    "physical_gtmr_spec",
 }
 
 

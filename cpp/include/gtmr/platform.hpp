@@ -52,6 +52,11 @@ struct GtmrSpec {
   double g = 9.81;
 };
 
+// The physical default platform of the simulation (docs/model.md section 8.1): n = 6,
+// l = 0.25 m, m = 1.5 kg, c_f = 1 (u is the thrust in N), kappa = 0.016, g = 9.81,
+// default_inertia(), u_max = m g TWR / (n c_f) with TWR = 2; alpha = beta = 0.
+GtmrSpec physical_gtmr_spec();
+
 // The GTMR platform: gamma_i = (i-1) 2 pi / n, p_i = Rz(gamma_i) l e1,
 // z_i = Rz(gamma_i) Ry(beta) Rx((-1)^i alpha) e3, s_i = (-1)^(i+1).
 // Throws std::invalid_argument on invalid parameters.
