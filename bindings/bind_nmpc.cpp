@@ -92,6 +92,27 @@ py::dict nmpc_dict(const NmpcOptions& o) {
   return d;
 }
 
+py::dict simulation_dict(const SimulationOptions& o) {
+  py::dict d;
+  d["nmpc"] = nmpc_dict(o.nmpc);
+  d["position_reference"] = Vec3(o.position_reference);
+  d["attitude_reference"] = Vec3(o.attitude_reference);
+  d["initial_state"] = State(o.initial_state);
+  d["duration"] = o.duration;
+  d["plant_substeps"] = o.plant_substeps;
+  d["force_noise"] = o.force_noise;
+  d["torque_noise"] = o.torque_noise;
+  d["seed"] = o.seed;
+  d["failed_rotor"] = o.failed_rotor;
+  d["failure_time"] = o.failure_time;
+  d["failure_known"] = o.failure_known;
+  d["failure_retarget"] = o.failure_retarget;
+  d["position_tolerance"] = o.position_tolerance;
+  d["attitude_tolerance"] = o.attitude_tolerance;
+  d["settle_time"] = o.settle_time;
+  return d;
+}
+
 }  // namespace
 
 void bind_nmpc(py::module_& m) {
@@ -114,7 +135,7 @@ void bind_nmpc(py::module_& m) {
   m.def("state_derivative", [](const Platform& p, const ArrayLike& x, const ArrayLike& w, const OptionalArrayLike& d) {
         return State(state_derivative(fixed<12>(x, "x"), fixed<6>(w, "wrench"), body_of(p), disturbance_or_zero(d)));
       }, py::arg("platform"), py::arg("x"), py::arg("wrench"), py::arg("disturbance") = py::none(),
-      R"doc(x_dot of MODEL.md section 6 (the C++ plant model).
+      R"doc(x_dot of docs/model.md section 6: the plant, which evaluates the generated model.
 
 x = [p (m), eta (rad), v (m/s), omega (rad/s, body)]; wrench = [f (N), tau (N m)] in the
 body frame; disturbance = [f_ext (N, world), tau_ext (N m, body)]. Mass, inertia and g
@@ -122,7 +143,7 @@ come from the platform.)doc");
   m.def("rk4_step", [](const Platform& p, const ArrayLike& x, const ArrayLike& w, double dt, const OptionalArrayLike& d) {
         return State(rk4_step(fixed<12>(x, "x"), fixed<6>(w, "wrench"), body_of(p), dt, disturbance_or_zero(d)));
       }, py::arg("platform"), py::arg("x"), py::arg("wrench"), py::arg("dt"), py::arg("disturbance") = py::none(),
-      "One explicit RK4 step of length dt [s] of the C++ plant model, wrench and disturbance held.");
+      "One explicit RK4 step of length dt [s] of the plant (the generated model), wrench and disturbance held.");
 
   // --- nmpc.hpp: generated model -----------------------------------------------------------
   m.def("generated_model_step", [](const Platform& p, const ArrayLike& x, const ArrayLike& w, double dt,
@@ -147,7 +168,7 @@ come from the platform.)doc");
 
   // --- NmpcOptions ---------------------------------------------------------------------------
   py::class_<NmpcOptions>(m, "NmpcOptions", R"doc(
-Options of the NMPC (MODEL.md section 7). NmpcOptions(**fields); every field is an attribute.
+Options of the NMPC (docs/model.md section 7). NmpcOptions(**fields); every field is an attribute.
 
 model                 1 (input u, hard 0 <= u <= u_max, soft |A^T u| <= eps) or
                       2 (u = B u~_B: zero moment by construction, soft 0 <= u <= u_max)
@@ -218,7 +239,7 @@ qp_max_iterations, qp_tolerance, qp_accept_residual, qp_warm_start   HPIPM setti
       });
 
   py::class_<NmpcSolver>(m, "NmpcSolver", R"doc(
-The multiple-shooting Gauss-Newton NMPC with HPIPM (MODEL.md section 7).
+The multiple-shooting Gauss-Newton NMPC with HPIPM (docs/model.md section 7).
 
 NmpcSolver(platform, options=NmpcOptions(), failed=())  -- failed: 0-based rotor indices
 removed from the controller's model. Real-time iteration: prepare(), feedback(x0), shift();
@@ -291,7 +312,8 @@ position_tolerance [m], attitude_tolerance [rad], settle_time [s]: "reference re
       .def_readwrite("position_tolerance", &SimulationOptions::position_tolerance)
       .def_readwrite("attitude_tolerance", &SimulationOptions::attitude_tolerance)
       .def_readwrite("settle_time", &SimulationOptions::settle_time)
-      .def("validate", [](const SimulationOptions& o, const Platform& p) { validate(o, p); }, py::arg("platform"));
+      .def("validate", [](const SimulationOptions& o, const Platform& p) { validate(o, p); }, py::arg("platform"))
+      .def("to_dict", &simulation_dict, "Every field as plain Python values (nmpc as NmpcOptions.to_dict()).");
 
   py::class_<SimulationSummary>(m, "SimulationSummary", "Summary of a closed-loop run (SI units, radians, seconds).")
       .def_readonly("steps", &SimulationSummary::steps)

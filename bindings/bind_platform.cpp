@@ -98,7 +98,7 @@ void bind_platform(py::module_& m) {
   m.def("rot_z", &rot_z, py::arg("angle"), "Rotation about z by `angle` [rad], thesis (2.3).");
 
   py::class_<Platform>(m, "Platform", R"doc(
-A rigid body with n rotors (MODEL.md section 1), body frame z up.
+A rigid body with n rotors (docs/model.md section 1), body frame z up.
 
 Platform(positions, axes, spins, c_f=1.0, kappa=0.0, u_max=1.0, mass=None,
          thrust_to_weight=2.0, inertia=None, g=9.81)
@@ -161,6 +161,24 @@ alpha, beta in radians; rotor i (1-based) at Rz(gamma_i) l e1 with axis
 Rz(gamma_i) Ry(beta) Rx((-1)^i alpha) e3, rotor 1 clockwise then alternating.
 mass None: from thrust_to_weight (m g = n c_f u_max / thrust_to_weight).)doc");
 
+  m.def("physical_gtmr_spec", [] {
+        const GtmrSpec s = physical_gtmr_spec();
+        py::dict d;
+        d["n"] = s.n;
+        d["alpha"] = s.alpha;
+        d["beta"] = s.beta;
+        d["arm_length"] = s.arm_length;
+        d["c_f"] = s.c_f;
+        d["kappa"] = s.kappa;
+        d["u_max"] = s.u_max;
+        d["mass"] = s.mass;
+        d["thrust_to_weight"] = s.thrust_to_weight;
+        d["inertia"] = s.inertia;
+        d["g"] = s.g;
+        return d;
+      }, R"doc(The physical default platform of the simulation (docs/model.md section 8.1) as
+make_gtmr keywords: n = 6, l = 0.25 m, m = 1.5 kg, c_f = 1, kappa = 0.016, TWR = 2
+(u_max = m g TWR / (n c_f)), g = 9.81, J = diag(0.029, 0.029, 0.055); alpha = beta = 0.)doc");
   m.def("validate", &validate, py::arg("platform"), "Raise ValueError naming the first invalid field.");
   m.def("without_rotors", &without_rotors, py::arg("platform"), py::arg("removed"),
         "The platform without the rotors in `removed` (0-based); mass, inertia, g kept.");
@@ -182,7 +200,7 @@ mass None: from thrust_to_weight (m g = n c_f u_max / thrust_to_weight).)doc");
         py::arg("A"), py::arg("rel_tol") = kRankTolerance,
         "Kernel basis in SageMath's echelon form (first rows the identity), thesis (3.6).");
 
-  py::class_<Allocation>(m, "Allocation", "F, M, W, ranks and the decoupling T = [A | B] (MODEL.md section 2).")
+  py::class_<Allocation>(m, "Allocation", "F, M, W, ranks and the decoupling T = [A | B] (docs/model.md section 2).")
       .def_readonly("F", &Allocation::F, "(3, n) force matrix.")
       .def_readonly("M", &Allocation::M, "(3, n) moment matrix.")
       .def_readonly("W", &Allocation::W, "(6, n) wrench matrix [F; M].")

@@ -1,5 +1,5 @@
 // Allocation matrices F, M, W = [F; M], ranks, and the force-moment decoupling
-// T = [A | B] of MODEL.md section 2 (thesis (2.23)-(2.51)).
+// T = [A | B] of docs/model.md section 2 (thesis (2.23)-(2.51)).
 #pragma once
 
 #include <vector>
@@ -83,6 +83,9 @@ struct Normalized {
 };
 // Throws std::invalid_argument for an invalid platform or failed-rotor index.
 Normalized normalize(const Platform& platform, const std::vector<int>& failed = {});
+// The same for a platform validate() has accepted (not checked again: the hot paths of
+// analyze() and sweep() validate each platform once); failed indices are still checked.
+Normalized normalize_validated(const Platform& platform, const std::vector<int>& failed = {});
 }  // namespace detail
 
 }  // namespace gtmr

@@ -1,6 +1,11 @@
-// Rigid-body model of MODEL.md section 6 (thesis (2.31)-(2.40), (4.3)-(4.7)) and
+// Rigid-body model of docs/model.md section 6 (thesis (2.31)-(2.40), (4.3)-(4.7)) and
 // the simulated plant: RK4 at a fine step, rotor saturation and failures, and
 // seeded random force/torque disturbances (thesis 4.2.2).
+//
+// The equations are written once, in cpp/nmpc/generate_model.py: state_derivative() and
+// rk4_step() evaluate the CasADi-generated code the NMPC predicts with (so the plant and
+// the prediction model cannot drift apart; the tests compare both with independent
+// implementations). Part of the NMPC library (GTMR_BUILD_NMPC).
 //
 // State x = [p, eta, v, omega] (12): position [m] and velocity [m/s] in the
 // world frame (z up), Euler angles eta = [phi, theta, psi] [rad] with

@@ -1,6 +1,6 @@
-// Rotor, Platform, the GTMR generator of MODEL.md section 1, and validation.
+// Rotor, Platform, the GTMR generator of docs/model.md section 1, and validation.
 //
-// Conventions (MODEL.md section 1): body frame with z up; rotor i produces the
+// Conventions (docs/model.md section 1): body frame with z up; rotor i produces the
 // thrust c_f u_i along its unit axis z_i and the drag moment s_i kappa_i u_i z_i,
 // with s_i = +1 for a rotor spinning clockwise seen from above along z_i.
 // Inputs are bounded 0 <= u_i <= u_max,i.
@@ -51,6 +51,11 @@ struct GtmrSpec {
   Mat3 inertia = default_inertia();
   double g = 9.81;
 };
+
+// The physical default platform of the simulation (docs/model.md section 8.1): n = 6,
+// l = 0.25 m, m = 1.5 kg, c_f = 1 (u is the thrust in N), kappa = 0.016, g = 9.81,
+// default_inertia(), u_max = m g TWR / (n c_f) with TWR = 2; alpha = beta = 0.
+GtmrSpec physical_gtmr_spec();
 
 // The GTMR platform: gamma_i = (i-1) 2 pi / n, p_i = Rz(gamma_i) l e1,
 // z_i = Rz(gamma_i) Ry(beta) Rx((-1)^i alpha) e3, s_i = (-1)^(i+1).

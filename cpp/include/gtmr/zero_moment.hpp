@@ -1,4 +1,4 @@
-// The zero-moment force polytope Z0 = { F u : u in U, M u = 0 } (MODEL.md
+// The zero-moment force polytope Z0 = { F u : u in U, M u = 0 } (docs/model.md
 // section 3), exact, and the thesis's inner approximation (3.6)-(3.8).
 //
 // Z0 is the image under F of the slice S = { u : lo <= u <= hi, M u = 0 } of the
@@ -10,6 +10,7 @@
 #include <functional>
 #include <vector>
 
+#include "gtmr/allocation.hpp"
 #include "gtmr/platform.hpp"
 #include "gtmr/polytope.hpp"
 #include "gtmr/types.hpp"
@@ -29,7 +30,7 @@ Mat3X zero_moment_points(const Platform& platform, const std::vector<int>& faile
 // Z0, exact (up to the tolerance of polytope.hpp).
 Polytope zero_moment_polytope(const Platform& platform, const std::vector<int>& failed = {});
 
-// The thesis approximation (MODEL.md section 3): echelon kernel basis, each
+// The thesis approximation (docs/model.md section 3): echelon kernel basis, each
 // column shifted by its minimum times 1_n and scaled to u_max, hull of F w_S over
 // the subset sums w_S, each scaled into the input box. Needs 1_n in Ker M;
 // otherwise the result is empty (dimension -1).
@@ -56,6 +57,10 @@ Mat3X in_span(const ZeroMomentSubspaces& subspaces, const Mat3X& F);
 // (0 for failed rotors), ranks decided with the reference scale 1.
 Mat3X zero_moment_points(const Mat3X& F, const Mat3X& M, const VecX& u_max);
 Polytope zero_moment_polytope(const Mat3X& F, const Mat3X& M, const VecX& u_max);
+// The thesis approximation and its volume for a normalized platform (no failed rotors),
+// in normalized units.
+Polytope zero_moment_polytope_thesis(const Normalized& platform);
+double zero_moment_volume_thesis(const Normalized& platform);
 }  // namespace detail
 
 }  // namespace gtmr
