@@ -69,30 +69,41 @@ void bind_analysis(py::module_& m) {
                     "largest t with some u, t <= u_i <= u_max - t, M u = 0, |F u| = f_h [unit input]; -inf when no "
                     "widening of the bounds gives one (docs/model.md 4.2)")
       .def_readonly("direction", &StaticHover::direction, "body direction of the hover force at the margin")
-      .def_readonly("input", &StaticHover::input, "an input at the margin with F u = f_h direction (the exact LP's when certified)")
-      .def_readonly("lp_margin", &StaticHover::lp_margin, "the exact LP's optimum at `direction` (certify=True; NaN if it failed)")
-      .def_readonly("certified", &StaticHover::certified, "lp_margin equals margin within 1e-9 max u_max (certify=True)");
-  m.def("static_hover", [](const Platform& p, const OptionalRotorIndices& failed, bool certify) {
+      .def_readonly("input", &StaticHover::input,
+                    "an input at the margin with F u = f_h direction (the exact LP's when certified)")
+      .def_readonly("lp_margin", &StaticHover::lp_margin,
+                    "the exact LP's optimum at `direction` (certify=True; NaN if it failed)")
+      .def_readonly("certified", &StaticHover::certified,
+                    "lp_margin equals margin within 1e-9 max u_max (certify=True)");
+  m.def(
+      "static_hover",
+      [](const Platform& p, const OptionalRotorIndices& failed, bool certify) {
         const auto f = to_indices(failed, static_cast<int>(p.rotors.size()), "failed");
         py::gil_scoped_release release;
         return static_hover(p, f, certify);
-      }, py::arg("platform"), py::arg("failed") = py::none(), py::arg("certify") = false,
+      },
+      py::arg("platform"), py::arg("failed") = py::none(), py::arg("certify") = false,
       "Static hoverability, exact margin and (certify=True) an LP-certified hover input.");
-  m.def("hover_lp", [](const Platform& p, const OptionalRotorIndices& failed, const ArrayLike& force) -> HoverLpResult {
+  m.def(
+      "hover_lp",
+      [](const Platform& p, const OptionalRotorIndices& failed, const ArrayLike& force) -> HoverLpResult {
         const auto f = to_indices(failed, static_cast<int>(p.rotors.size()), "failed");
         double t = 0.0;
         VecX u;
         const bool ok = hover_lp(p, f, to_vector(force, 3, "force"), t, u);
         if (!ok) return HoverLpResult(py::make_tuple(py::none(), py::none()));
         return HoverLpResult(py::make_tuple(t, u));
-      }, py::arg("platform"), py::arg("failed"), py::arg("force"),
+      },
+      py::arg("platform"), py::arg("failed"), py::arg("force"),
       "Exact LP: max t s.t. M u = 0, F u = force, t <= u_i <= u_max,i - t. Returns (t, u) or (None, None).");
   m.def("hover_volume", &hover_volume, py::arg("z0"), py::arg("hover_force"), "vol(Z0 with f_z >= f_h) [N^3].");
   m.def("cap_volume", &cap_volume, py::arg("z0"), py::arg("hover_force"), "vol(Z0 outside Ball(f_h)) [N^3].");
   m.def("tilt_limit", &tilt_limit, py::arg("z0"), py::arg("hover_force"), py::arg("psi"),
         "delta_max(psi) [rad]; NaN without level hover, pi when the whole meridian is feasible.");
-  m.def("tilt_curve", [](const Polytope& z0, double fh, const ArrayLike& psi) { return tilt_curve(z0, fh, to_vector(psi, -1, "psi")); },
-        py::arg("z0"), py::arg("hover_force"), py::arg("psi"), "delta_max at every azimuth of `psi` [rad].");
+  m.def(
+      "tilt_curve",
+      [](const Polytope& z0, double fh, const ArrayLike& psi) { return tilt_curve(z0, fh, to_vector(psi, -1, "psi")); },
+      py::arg("z0"), py::arg("hover_force"), py::arg("psi"), "delta_max at every azimuth of `psi` [rad].");
   py::class_<TiltLimits>(m, "TiltLimits", "Extremes of the tilt curve and roll/pitch ranges [rad].")
       .def_readonly("tilt_max", &TiltLimits::tilt_max)
       .def_readonly("tilt_max_azimuth", &TiltLimits::tilt_max_azimuth)
@@ -119,11 +130,14 @@ void bind_analysis(py::module_& m) {
       .def_readonly("tilt_omni", &FailureCase::tilt_omni)
       .def("to_dict", &failure_dict);
   m.def("failure_sets", &failure_sets, py::arg("n"), py::arg("k"), "All k-subsets of range(n).");
-  m.def("analyze_failure", [](const Platform& p, const RotorIndices& failed, int grid) {
+  m.def(
+      "analyze_failure",
+      [](const Platform& p, const RotorIndices& failed, int grid) {
         const auto f = to_indices(failed, static_cast<int>(p.rotors.size()), "failed");
         py::gil_scoped_release release;
         return analyze_failure(p, f, grid);
-      }, py::arg("platform"), py::arg("failed"), py::arg("tilt_grid") = ReportOptions{}.tilt_grid,
+      },
+      py::arg("platform"), py::arg("failed"), py::arg("tilt_grid") = ReportOptions{}.tilt_grid,
       "Ranks, hoverability and margin, Z0 and tilt limits with the rotors in `failed` (0-based) off.");
   m.def("robust_to_failures", &robust_to_failures, py::arg("platform"), py::arg("k"),
         "Statically hoverable after every failure set of size k.");
@@ -133,15 +147,18 @@ void bind_analysis(py::module_& m) {
                          "description and the analysis stages it needs.")
       .def_readonly("name", &MetricInfo::name)
       .def_readonly("unit", &MetricInfo::unit, "SI unit; 'rad' for angles, '1' for counts and flags")
-      .def_property_readonly("kind", [](const MetricInfo& i) { return std::string(metric_kind_name(i.kind)); },
-                             "'count', 'flag', 'real' or 'angle'")
+      .def_property_readonly(
+          "kind", [](const MetricInfo& i) { return std::string(metric_kind_name(i.kind)); },
+          "'count', 'flag', 'real' or 'angle'")
       .def_readonly("description", &MetricInfo::description)
-      .def_property_readonly("stages", [](const MetricInfo& i) { return stage_names(i.stages); },
-                             "the parts of analyze() the metric needs")
+      .def_property_readonly(
+          "stages", [](const MetricInfo& i) { return stage_names(i.stages); },
+          "the parts of analyze() the metric needs")
       .def_property_readonly("is_angle", &MetricInfo::is_angle, "kind == 'angle'")
       .def("__repr__", [](const MetricInfo& i) { return "MetricInfo(" + i.name + " [" + i.unit + "])"; });
   m.def("metric_infos", &metric_infos, "The metrics of the registry (docs/model.md section 10), in order.");
-  m.def("metric_info", &metric_info, py::arg("name"), "The MetricInfo of a metric name; ValueError lists the known names.");
+  m.def("metric_info", &metric_info, py::arg("name"),
+        "The MetricInfo of a metric name; ValueError lists the known names.");
   {
     py::list names;
     for (const MetricInfo& i : metric_infos()) names.append(i.name);
@@ -154,11 +171,14 @@ void bind_analysis(py::module_& m) {
     const std::string doc = i.description + " [" + i.unit + "]";
     // One getter per kind, so that the signature names the Python type of the value.
     if (i.kind == MetricKind::flag)
-      report.def_property_readonly(i.name.c_str(), [i](const Report& r) { return OptionalFlag(metric_py(r, i)); }, doc.c_str());
+      report.def_property_readonly(
+          i.name.c_str(), [i](const Report& r) { return OptionalFlag(metric_py(r, i)); }, doc.c_str());
     else if (i.kind == MetricKind::count)
-      report.def_property_readonly(i.name.c_str(), [i](const Report& r) { return py::int_(metric_py(r, i)); }, doc.c_str());
+      report.def_property_readonly(
+          i.name.c_str(), [i](const Report& r) { return py::int_(metric_py(r, i)); }, doc.c_str());
     else
-      report.def_property_readonly(i.name.c_str(), [i](const Report& r) { return py::float_(metric_py(r, i)); }, doc.c_str());
+      report.def_property_readonly(
+          i.name.c_str(), [i](const Report& r) { return py::float_(metric_py(r, i)); }, doc.c_str());
   }
   report.def_readonly("hover_force", &Report::hover_force, "m g [N]")
       .def_readonly("tilt_max_azimuth", &Report::tilt_max_azimuth, "[rad]")
@@ -172,26 +192,32 @@ void bind_analysis(py::module_& m) {
       .def_readonly("hover_direction", &Report::hover_direction)
       .def_readonly("hover_input", &Report::hover_input)
       .def_readonly("level_input", &Report::level_input)
-      .def("metric", [](const Report& r, const std::string& name) { return metric_value(r, name); }, py::arg("name"),
-           "A metric as a float (flags 0/1, NaN when not evaluated).")
-      .def("to_dict", [](const Report& r) {
-        py::dict d;
-        for (const MetricInfo& i : metric_infos()) d[i.name.c_str()] = metric_py(r, i);
-        d["hover_force"] = r.hover_force;
-        d["tilt_max_azimuth"] = r.tilt_max_azimuth;
-        d["tilt_omni_azimuth"] = r.tilt_omni_azimuth;
-        py::list fails;
-        for (const FailureCase& c : r.failures) fails.append(failure_dict(c));
-        d["failures"] = fails;
-        d["tilt_curve"] = py::dict(py::arg("psi") = r.tilt_psi, py::arg("delta") = r.tilt_delta);
-        d["hover_direction"] = r.hover_direction;
-        d["hover_input"] = r.hover_input;
-        d["level_input"] = r.level_input;
-        return d;
-      }, "Metrics (SI, radians) and details as plain Python values and arrays.");
+      .def(
+          "metric", [](const Report& r, const std::string& name) { return metric_value(r, name); }, py::arg("name"),
+          "A metric as a float (flags 0/1, NaN when not evaluated).")
+      .def(
+          "to_dict",
+          [](const Report& r) {
+            py::dict d;
+            for (const MetricInfo& i : metric_infos()) d[i.name.c_str()] = metric_py(r, i);
+            d["hover_force"] = r.hover_force;
+            d["tilt_max_azimuth"] = r.tilt_max_azimuth;
+            d["tilt_omni_azimuth"] = r.tilt_omni_azimuth;
+            py::list fails;
+            for (const FailureCase& c : r.failures) fails.append(failure_dict(c));
+            d["failures"] = fails;
+            d["tilt_curve"] = py::dict(py::arg("psi") = r.tilt_psi, py::arg("delta") = r.tilt_delta);
+            d["hover_direction"] = r.hover_direction;
+            d["hover_input"] = r.hover_input;
+            d["level_input"] = r.level_input;
+            return d;
+          },
+          "Metrics (SI, radians) and details as plain Python values and arrays.");
 
-  m.def("analyze", [](const Platform& p, int failures, bool robust2, int tilt_samples, int tilt_grid, bool certify,
-                      const MetricNames& metrics, const OptionalRotorIndices& failed) {
+  m.def(
+      "analyze",
+      [](const Platform& p, int failures, bool robust2, int tilt_samples, int tilt_grid, bool certify,
+         const MetricNames& metrics, const OptionalRotorIndices& failed) {
         ReportOptions o;
         o.failed = to_indices(failed, static_cast<int>(p.rotors.size()), "failed");
         o.failures = failures;
@@ -202,10 +228,10 @@ void bind_analysis(py::module_& m) {
         o.metrics = to_names(metrics);
         py::gil_scoped_release release;
         return analyze(p, o);
-      }, py::arg("platform"), py::arg("failures") = ReportOptions{}.failures,
-      py::arg("robust2") = ReportOptions{}.robust2, py::arg("tilt_samples") = ReportOptions{}.tilt_samples,
-      py::arg("tilt_grid") = ReportOptions{}.tilt_grid, py::arg("certify") = ReportOptions{}.certify,
-      py::arg("metrics") = py::none(), py::arg("failed") = py::none(),
+      },
+      py::arg("platform"), py::arg("failures") = ReportOptions{}.failures, py::arg("robust2") = ReportOptions{}.robust2,
+      py::arg("tilt_samples") = ReportOptions{}.tilt_samples, py::arg("tilt_grid") = ReportOptions{}.tilt_grid,
+      py::arg("certify") = ReportOptions{}.certify, py::arg("metrics") = py::none(), py::arg("failed") = py::none(),
       R"doc(The full static analysis of a platform (docs/model.md sections 2-5).
 
 failures     : list every failure set of size 1..failures (0, 1, 2)

@@ -38,35 +38,52 @@ dimension: affine dimension 0..3, -1 when empty)doc")
       .def_readonly("facets", &Polytope::facets)
       .def_readonly("edges", &Polytope::edges)
       .def_readonly("volume", &Polytope::volume)
-      .def("contains", [](const Polytope& p, const ArrayLike& x, double tol) { return contains(p, to_vec3(x, "x"), tol); },
-           py::arg("x"), py::arg("tol") = 1e-9, "Whether A x <= b + tol.")
+      .def(
+          "contains",
+          [](const Polytope& p, const ArrayLike& x, double tol) { return contains(p, to_vec3(x, "x"), tol); },
+          py::arg("x"), py::arg("tol") = 1e-9, "Whether A x <= b + tol.")
       .def("__repr__", [](const Polytope& p) {
         return "Polytope(dimension=" + std::to_string(p.dimension) + ", vertices=" + std::to_string(p.vertices.cols()) +
                ", facets=" + std::to_string(p.facets.size()) + ", volume=" + std::to_string(p.volume) + ")";
       });
-  m.def("convex_hull", [](const ArrayLike& pts) { return convex_hull(points_from_rows(pts)); }, py::arg("points"),
-        "Convex hull of (N, 3) points with CGAL's exact predicates; flat inputs give flat polytopes.");
-  m.def("convex_hull_volume", [](const ArrayLike& pts) { return convex_hull_volume(points_from_rows(pts)); },
-        py::arg("points"), "Volume of the convex hull of (N, 3) points, equal to convex_hull(points).volume, "
-        "without building its facets (0 for flat inputs).");
-  m.def("clip", [](const Polytope& p, const ArrayLike& a, double b) { return clip(p, to_vec3(a, "a"), b); },
-        py::arg("polytope"), py::arg("a"), py::arg("b"), "The polytope intersected with {x : a . x <= b}.");
-  m.def("clipped_volume", [](const Polytope& p, const ArrayLike& a, double b) { return clipped_volume(p, to_vec3(a, "a"), b); },
-        py::arg("polytope"), py::arg("a"), py::arg("b"), "vol(P intersected with {x : a . x <= b}).");
-  m.def("radial_function", [](const Polytope& p, const ArrayLike& d) { return radial_function(p, to_vec3(d, "direction")); },
-        py::arg("polytope"), py::arg("direction"), "max {s >= 0 : s d in P}; NaN when the origin is outside P.");
+  m.def(
+      "convex_hull", [](const ArrayLike& pts) { return convex_hull(points_from_rows(pts)); }, py::arg("points"),
+      "Convex hull of (N, 3) points with CGAL's exact predicates; flat inputs give flat polytopes.");
+  m.def(
+      "convex_hull_volume", [](const ArrayLike& pts) { return convex_hull_volume(points_from_rows(pts)); },
+      py::arg("points"),
+      "Volume of the convex hull of (N, 3) points, equal to convex_hull(points).volume, "
+      "without building its facets (0 for flat inputs).");
+  m.def(
+      "clip", [](const Polytope& p, const ArrayLike& a, double b) { return clip(p, to_vec3(a, "a"), b); },
+      py::arg("polytope"), py::arg("a"), py::arg("b"), "The polytope intersected with {x : a . x <= b}.");
+  m.def(
+      "clipped_volume",
+      [](const Polytope& p, const ArrayLike& a, double b) { return clipped_volume(p, to_vec3(a, "a"), b); },
+      py::arg("polytope"), py::arg("a"), py::arg("b"), "vol(P intersected with {x : a . x <= b}).");
+  m.def(
+      "radial_function",
+      [](const Polytope& p, const ArrayLike& d) { return radial_function(p, to_vec3(d, "direction")); },
+      py::arg("polytope"), py::arg("direction"), "max {s >= 0 : s d in P}; NaN when the origin is outside P.");
   m.def("ball_intersection_volume", &ball_intersection_volume, py::arg("polytope"), py::arg("radius"),
         "Exact vol(P intersected with the ball of the given radius about the origin).");
 
-  m.def("zero_moment_points", [](const Platform& p, const OptionalRotorIndices& failed) {
-        return MatX3(zero_moment_points(p, to_indices(failed, static_cast<int>(p.rotors.size()), "failed")).transpose());
-      }, py::arg("platform"), py::arg("failed") = py::none(),
+  m.def(
+      "zero_moment_points",
+      [](const Platform& p, const OptionalRotorIndices& failed) {
+        return MatX3(
+            zero_moment_points(p, to_indices(failed, static_cast<int>(p.rotors.size()), "failed")).transpose());
+      },
+      py::arg("platform"), py::arg("failed") = py::none(),
       "(V, 3) forces F u at the vertices of the zero-moment input slice (with repeats).");
-  m.def("zero_moment_polytope", [](const Platform& p, const OptionalRotorIndices& failed) {
+  m.def(
+      "zero_moment_polytope",
+      [](const Platform& p, const OptionalRotorIndices& failed) {
         const auto f = to_indices(failed, static_cast<int>(p.rotors.size()), "failed");
         py::gil_scoped_release release;
         return zero_moment_polytope(p, f);
-      }, py::arg("platform"), py::arg("failed") = py::none(),
+      },
+      py::arg("platform"), py::arg("failed") = py::none(),
       "Z0 = {F u : 0 <= u <= u_max, M u = 0}, exact; `failed` rotors (0-based) have u_i = 0.");
   m.def("zero_moment_polytope_thesis", &zero_moment_polytope_thesis, py::arg("platform"),
         "The thesis's inner approximation of Z0 (3.6)-(3.8); empty when 1_n is not in Ker M.");

@@ -122,47 +122,64 @@ void bind_nmpc(py::module_& m) {
     for (const char* name : kStateNames) names.append(name);
     m.attr("STATE_NAMES") = py::tuple(names);
   }
-  m.def("euler_rotation", [](const ArrayLike& eta) { return euler_rotation(fixed<3>(eta, "eta")); }, py::arg("eta"),
-        "R = Rz(psi) Ry(theta) Rx(phi) for eta = [phi, theta, psi] [rad] (body to world).");
-  m.def("euler_rate_matrix", [](const ArrayLike& eta) { return euler_rate_matrix(fixed<3>(eta, "eta")); },
-        py::arg("eta"), "W(eta) of thesis (2.38): omega = W(eta) eta_dot.");
-  m.def("euler_rates", [](const ArrayLike& eta, const ArrayLike& w) {
+  m.def(
+      "euler_rotation", [](const ArrayLike& eta) { return euler_rotation(fixed<3>(eta, "eta")); }, py::arg("eta"),
+      "R = Rz(psi) Ry(theta) Rx(phi) for eta = [phi, theta, psi] [rad] (body to world).");
+  m.def(
+      "euler_rate_matrix", [](const ArrayLike& eta) { return euler_rate_matrix(fixed<3>(eta, "eta")); }, py::arg("eta"),
+      "W(eta) of thesis (2.38): omega = W(eta) eta_dot.");
+  m.def(
+      "euler_rates",
+      [](const ArrayLike& eta, const ArrayLike& w) {
         return Vec3(euler_rates(fixed<3>(eta, "eta"), fixed<3>(w, "omega")));
-      }, py::arg("eta"), py::arg("omega"), "eta_dot = W(eta)^-1 omega [rad/s].");
-  m.def("attitude_error", [](const ArrayLike& a, const ArrayLike& b) {
-        return attitude_error(fixed<3>(a, "eta_a"), fixed<3>(b, "eta_b"));
-      }, py::arg("eta_a"), py::arg("eta_b"), "Rotation angle [rad] between two attitudes (geodesic on SO(3)).");
-  m.def("state_derivative", [](const Platform& p, const ArrayLike& x, const ArrayLike& w, const OptionalArrayLike& d) {
+      },
+      py::arg("eta"), py::arg("omega"), "eta_dot = W(eta)^-1 omega [rad/s].");
+  m.def(
+      "attitude_error",
+      [](const ArrayLike& a, const ArrayLike& b) { return attitude_error(fixed<3>(a, "eta_a"), fixed<3>(b, "eta_b")); },
+      py::arg("eta_a"), py::arg("eta_b"), "Rotation angle [rad] between two attitudes (geodesic on SO(3)).");
+  m.def(
+      "state_derivative",
+      [](const Platform& p, const ArrayLike& x, const ArrayLike& w, const OptionalArrayLike& d) {
         return State(state_derivative(fixed<12>(x, "x"), fixed<6>(w, "wrench"), body_of(p), disturbance_or_zero(d)));
-      }, py::arg("platform"), py::arg("x"), py::arg("wrench"), py::arg("disturbance") = py::none(),
+      },
+      py::arg("platform"), py::arg("x"), py::arg("wrench"), py::arg("disturbance") = py::none(),
       R"doc(x_dot of docs/model.md section 6: the plant, which evaluates the generated model.
 
 x = [p (m), eta (rad), v (m/s), omega (rad/s, body)]; wrench = [f (N), tau (N m)] in the
 body frame; disturbance = [f_ext (N, world), tau_ext (N m, body)]. Mass, inertia and g
 come from the platform.)doc");
-  m.def("rk4_step", [](const Platform& p, const ArrayLike& x, const ArrayLike& w, double dt, const OptionalArrayLike& d) {
+  m.def(
+      "rk4_step",
+      [](const Platform& p, const ArrayLike& x, const ArrayLike& w, double dt, const OptionalArrayLike& d) {
         return State(rk4_step(fixed<12>(x, "x"), fixed<6>(w, "wrench"), body_of(p), dt, disturbance_or_zero(d)));
-      }, py::arg("platform"), py::arg("x"), py::arg("wrench"), py::arg("dt"), py::arg("disturbance") = py::none(),
+      },
+      py::arg("platform"), py::arg("x"), py::arg("wrench"), py::arg("dt"), py::arg("disturbance") = py::none(),
       "One explicit RK4 step of length dt [s] of the plant (the generated model), wrench and disturbance held.");
 
   // --- nmpc.hpp: generated model -----------------------------------------------------------
-  m.def("generated_model_step", [](const Platform& p, const ArrayLike& x, const ArrayLike& w, double dt,
-                                   const OptionalArrayLike& d) {
+  m.def(
+      "generated_model_step",
+      [](const Platform& p, const ArrayLike& x, const ArrayLike& w, double dt, const OptionalArrayLike& d) {
         check(nmpc_limit("dt"), dt);
-        const ModelStep s = generated_model_step(fixed<12>(x, "x"), fixed<6>(w, "wrench"), body_of(p), dt,
-                                                 disturbance_or_zero(d));
+        const ModelStep s =
+            generated_model_step(fixed<12>(x, "x"), fixed<6>(w, "wrench"), body_of(p), dt, disturbance_or_zero(d));
         return py::make_tuple(State(s.x_next), Mat12(s.A), Eigen::Matrix<double, 12, 6>(s.B));
-      }, py::arg("platform"), py::arg("x"), py::arg("wrench"), py::arg("dt"), py::arg("disturbance") = py::none(),
+      },
+      py::arg("platform"), py::arg("x"), py::arg("wrench"), py::arg("dt"), py::arg("disturbance") = py::none(),
       R"doc(The CasADi-generated RK4 step used by the NMPC: (x_next, A = dx+/dx (12x12), B = dx+/dwrench (12x6)).)doc");
-  m.def("generated_state_derivative", [](const Platform& p, const ArrayLike& x, const ArrayLike& w,
-                                         const OptionalArrayLike& d) {
-        return State(generated_state_derivative(fixed<12>(x, "x"), fixed<6>(w, "wrench"), body_of(p),
-                                                disturbance_or_zero(d)));
-      }, py::arg("platform"), py::arg("x"), py::arg("wrench"), py::arg("disturbance") = py::none(),
+  m.def(
+      "generated_state_derivative",
+      [](const Platform& p, const ArrayLike& x, const ArrayLike& w, const OptionalArrayLike& d) {
+        return State(
+            generated_state_derivative(fixed<12>(x, "x"), fixed<6>(w, "wrench"), body_of(p), disturbance_or_zero(d)));
+      },
+      py::arg("platform"), py::arg("x"), py::arg("wrench"), py::arg("disturbance") = py::none(),
       "x_dot from the CasADi-generated model.");
-  m.def("hover_attitude", [](const ArrayLike& d, double psi) { return hover_attitude(fixed<3>(d, "direction"), psi); },
-        py::arg("direction"), py::arg("psi") = 0.0,
-        "Attitude eta [rad] with yaw psi whose hover force R^T e3 points along the body direction.");
+  m.def(
+      "hover_attitude", [](const ArrayLike& d, double psi) { return hover_attitude(fixed<3>(d, "direction"), psi); },
+      py::arg("direction"), py::arg("psi") = 0.0,
+      "Attitude eta [rad] with yaw psi whose hover force R^T e3 points along the body direction.");
   m.def("qp_status_name", &qp_status_name, py::arg("status"),
         "HPIPM status name: success, max_iter, min_step, nan_sol, incons_eq.");
 
@@ -187,27 +204,36 @@ qp_mode               "auto" (speed_abs; robust with the terminal constraint), "
 qp_max_iterations, qp_tolerance, qp_accept_residual, qp_warm_start   HPIPM settings
 )doc")
       .def(py::init([](const py::kwargs& kw) { return from_kwargs<NmpcOptions>(kw, "NmpcOptions"); }))
-      .def_static("limits", [] { return limits_dict(nmpc_option_limits()); },
-                  "The accepted values of the fields (weights per component; booleans not listed): "
-                  "name -> OptionLimit, the table validate() reads.")
+      .def_static(
+          "limits", [] { return limits_dict(nmpc_option_limits()); },
+          "The accepted values of the fields (weights per component; booleans not listed): "
+          "name -> OptionLimit, the table validate() reads.")
       // model, horizon, dt and qp_mode are checked on assignment too; every field by validate().
-      .def_property("model", [](const NmpcOptions& o) { return o.model; }, [](NmpcOptions& o, int v) {
-        check(nmpc_limit("model"), v);
-        o.model = v;
-      })
-      .def_property("horizon", [](const NmpcOptions& o) { return o.horizon; }, [](NmpcOptions& o, int v) {
-        check(nmpc_limit("horizon"), v);
-        o.horizon = v;
-      })
-      .def_property("dt", [](const NmpcOptions& o) { return o.dt; }, [](NmpcOptions& o, double v) {
-        check(nmpc_limit("dt"), v);
-        o.dt = v;
-      })
+      .def_property(
+          "model", [](const NmpcOptions& o) { return o.model; },
+          [](NmpcOptions& o, int v) {
+            check(nmpc_limit("model"), v);
+            o.model = v;
+          })
+      .def_property(
+          "horizon", [](const NmpcOptions& o) { return o.horizon; },
+          [](NmpcOptions& o, int v) {
+            check(nmpc_limit("horizon"), v);
+            o.horizon = v;
+          })
+      .def_property(
+          "dt", [](const NmpcOptions& o) { return o.dt; },
+          [](NmpcOptions& o, double v) {
+            check(nmpc_limit("dt"), v);
+            o.dt = v;
+          })
       .def_readwrite("sqp_iterations", &NmpcOptions::sqp_iterations)
-      .def_property("state_weight", [](const NmpcOptions& o) { return VecX(o.state_weight); },
-                    [](NmpcOptions& o, const ArrayLike& v) { o.state_weight = fixed<12>(v, "state_weight"); })
-      .def_property("terminal_weight", [](const NmpcOptions& o) { return VecX(o.terminal_weight); },
-                    [](NmpcOptions& o, const ArrayLike& v) { o.terminal_weight = fixed<12>(v, "terminal_weight"); })
+      .def_property(
+          "state_weight", [](const NmpcOptions& o) { return VecX(o.state_weight); },
+          [](NmpcOptions& o, const ArrayLike& v) { o.state_weight = fixed<12>(v, "state_weight"); })
+      .def_property(
+          "terminal_weight", [](const NmpcOptions& o) { return VecX(o.terminal_weight); },
+          [](NmpcOptions& o, const ArrayLike& v) { o.terminal_weight = fixed<12>(v, "terminal_weight"); })
       .def_readwrite("input_weight", &NmpcOptions::input_weight)
       .def_readwrite("zero_moment_tolerance", &NmpcOptions::zero_moment_tolerance)
       .def_readwrite("soft_constraints", &NmpcOptions::soft_constraints)
@@ -215,17 +241,21 @@ qp_max_iterations, qp_tolerance, qp_accept_residual, qp_warm_start   HPIPM setti
       .def_readwrite("slack_quadratic", &NmpcOptions::slack_quadratic)
       .def_readwrite("terminal_constraint", &NmpcOptions::terminal_constraint)
       .def_readwrite("terminal_tolerance", &NmpcOptions::terminal_tolerance)
-      .def_property("qp_mode", [](const NmpcOptions& o) { return o.qp_mode; }, [](NmpcOptions& o, const std::string& v) {
-        check(nmpc_limit("qp_mode"), v);
-        o.qp_mode = v;
-      })
+      .def_property(
+          "qp_mode", [](const NmpcOptions& o) { return o.qp_mode; },
+          [](NmpcOptions& o, const std::string& v) {
+            check(nmpc_limit("qp_mode"), v);
+            o.qp_mode = v;
+          })
       .def_readwrite("qp_max_iterations", &NmpcOptions::qp_max_iterations)
       .def_readwrite("qp_tolerance", &NmpcOptions::qp_tolerance)
       .def_readwrite("qp_accept_residual", &NmpcOptions::qp_accept_residual)
       .def_readwrite("qp_warm_start", &NmpcOptions::qp_warm_start)
-      .def("validate", [](const NmpcOptions& o) { validate(o); }, "Raise ValueError naming the first invalid field.")
+      .def(
+          "validate", [](const NmpcOptions& o) { validate(o); }, "Raise ValueError naming the first invalid field.")
       .def("to_dict", &nmpc_dict)
-      .def("__repr__", [](const NmpcOptions& o) { return "NmpcOptions(" + py::repr(nmpc_dict(o)).cast<std::string>() + ")"; });
+      .def("__repr__",
+           [](const NmpcOptions& o) { return "NmpcOptions(" + py::repr(nmpc_dict(o)).cast<std::string>() + ")"; });
 
   py::class_<StepReport>(m, "StepReport", "Outcome of one NMPC step: HPIPM status, QP iterations, residual, ok.")
       .def_readonly("status", &StepReport::status)
@@ -246,30 +276,42 @@ removed from the controller's model. Real-time iteration: prepare(), feedback(x0
 solve(x0, iterations) runs full SQP iterations.)doc")
       .def(py::init([](const Platform& p, const NmpcOptions& o, const RotorIndices& failed) {
              return NmpcSolver(p, o, to_indices(failed, static_cast<int>(p.rotors.size()), "failed"));
-           }), py::arg("platform"), py::arg_v("options", NmpcOptions(), "NmpcOptions()"), py::arg_v("failed", py::tuple(), "()"))
+           }),
+           py::arg("platform"), py::arg_v("options", NmpcOptions(), "NmpcOptions()"),
+           py::arg_v("failed", py::tuple(), "()"))
       .def_property_readonly("options", &NmpcSolver::options)
       .def_property_readonly("rotor_count", &NmpcSolver::rotor_count)
       .def_property_readonly("input_size", &NmpcSolver::input_size, "Decision inputs per stage.")
-      .def("set_reference", [](NmpcSolver& s, const ArrayLike& p, const ArrayLike& a) {
-             s.set_reference(fixed<3>(p, "position"), fixed<3>(a, "attitude"));
-           }, py::arg("position"), py::arg("attitude"), "Position [m] and attitude eta [rad] to hold.")
+      .def(
+          "set_reference",
+          [](NmpcSolver& s, const ArrayLike& p, const ArrayLike& a) {
+            s.set_reference(fixed<3>(p, "position"), fixed<3>(a, "attitude"));
+          },
+          py::arg("position"), py::arg("attitude"), "Position [m] and attitude eta [rad] to hold.")
       .def("hover_input", &NmpcSolver::hover_input, "Least-norm input holding the reference attitude in hover (n,).")
       .def("zero_moment_basis", &NmpcSolver::zero_moment_basis, "Model 1's A (n x rank M).")
-      .def("initialize", [](NmpcSolver& s, const ArrayLike& x) { s.initialize(fixed<12>(x, "x0")); }, py::arg("x0"),
-           "Initial guess: x0 at every stage, the hover input at every stage.")
+      .def(
+          "initialize", [](NmpcSolver& s, const ArrayLike& x) { s.initialize(fixed<12>(x, "x0")); }, py::arg("x0"),
+          "Initial guess: x0 at every stage, the hover input at every stage.")
       .def("prepare", &NmpcSolver::prepare, py::call_guard<py::gil_scoped_release>(),
            "Linearise at the current guess (before the state is measured).")
-      .def("feedback", [](NmpcSolver& s, const ArrayLike& x) {
-             const State x0 = fixed<12>(x, "x0");
-             py::gil_scoped_release release;
-             return s.feedback(x0);
-           }, py::arg("x0"), "Solve the QP for the measured state x0 and update the guess.")
+      .def(
+          "feedback",
+          [](NmpcSolver& s, const ArrayLike& x) {
+            const State x0 = fixed<12>(x, "x0");
+            py::gil_scoped_release release;
+            return s.feedback(x0);
+          },
+          py::arg("x0"), "Solve the QP for the measured state x0 and update the guess.")
       .def("shift", &NmpcSolver::shift, "Shift the guess one interval ahead.")
-      .def("solve", [](NmpcSolver& s, const ArrayLike& x, int iterations) {
-             const State x0 = fixed<12>(x, "x0");
-             py::gil_scoped_release release;
-             return s.solve(x0, iterations);
-           }, py::arg("x0"), py::arg("iterations") = 1, "Full SQP iterations (prepare + feedback) for x0.")
+      .def(
+          "solve",
+          [](NmpcSolver& s, const ArrayLike& x, int iterations) {
+            const State x0 = fixed<12>(x, "x0");
+            py::gil_scoped_release release;
+            return s.solve(x0, iterations);
+          },
+          py::arg("x0"), py::arg("iterations") = 1, "Full SQP iterations (prepare + feedback) for x0.")
       .def("input", &NmpcSolver::input, "First input of the guess (n rotors).")
       .def("state_trajectory", &NmpcSolver::state_trajectory, "(N+1, 12) predicted states.")
       .def("input_trajectory", &NmpcSolver::input_trajectory, "(N, n) predicted rotor inputs.")
@@ -289,17 +331,21 @@ failure_retarget (then hold the most robust hover attitude if the reference is i
 position_tolerance [m], attitude_tolerance [rad], settle_time [s]: "reference reached"
 )doc")
       .def(py::init([](const py::kwargs& kw) { return from_kwargs<SimulationOptions>(kw, "SimulationOptions"); }))
-      .def_static("limits", [] { return limits_dict(simulation_option_limits()); },
-                  "The accepted values of the fields (vectors per component, the pitch entries "
-                  "'initial_state[theta]' and 'attitude_reference[theta]', failed_rotor up to n - 1; "
-                  "nmpc: NmpcOptions.limits()): name -> OptionLimit, the table validate() reads.")
+      .def_static(
+          "limits", [] { return limits_dict(simulation_option_limits()); },
+          "The accepted values of the fields (vectors per component, the pitch entries "
+          "'initial_state[theta]' and 'attitude_reference[theta]', failed_rotor up to n - 1; "
+          "nmpc: NmpcOptions.limits()): name -> OptionLimit, the table validate() reads.")
       .def_readwrite("nmpc", &SimulationOptions::nmpc)
-      .def_property("position_reference", [](const SimulationOptions& o) { return Vec3(o.position_reference); },
-                    [](SimulationOptions& o, const ArrayLike& v) { o.position_reference = fixed<3>(v, "position_reference"); })
-      .def_property("attitude_reference", [](const SimulationOptions& o) { return Vec3(o.attitude_reference); },
-                    [](SimulationOptions& o, const ArrayLike& v) { o.attitude_reference = fixed<3>(v, "attitude_reference"); })
-      .def_property("initial_state", [](const SimulationOptions& o) { return State(o.initial_state); },
-                    [](SimulationOptions& o, const ArrayLike& v) { o.initial_state = fixed<12>(v, "initial_state"); })
+      .def_property(
+          "position_reference", [](const SimulationOptions& o) { return Vec3(o.position_reference); },
+          [](SimulationOptions& o, const ArrayLike& v) { o.position_reference = fixed<3>(v, "position_reference"); })
+      .def_property(
+          "attitude_reference", [](const SimulationOptions& o) { return Vec3(o.attitude_reference); },
+          [](SimulationOptions& o, const ArrayLike& v) { o.attitude_reference = fixed<3>(v, "attitude_reference"); })
+      .def_property(
+          "initial_state", [](const SimulationOptions& o) { return State(o.initial_state); },
+          [](SimulationOptions& o, const ArrayLike& v) { o.initial_state = fixed<12>(v, "initial_state"); })
       .def_readwrite("duration", &SimulationOptions::duration)
       .def_readwrite("plant_substeps", &SimulationOptions::plant_substeps)
       .def_readwrite("force_noise", &SimulationOptions::force_noise)
@@ -312,7 +358,8 @@ position_tolerance [m], attitude_tolerance [rad], settle_time [s]: "reference re
       .def_readwrite("position_tolerance", &SimulationOptions::position_tolerance)
       .def_readwrite("attitude_tolerance", &SimulationOptions::attitude_tolerance)
       .def_readwrite("settle_time", &SimulationOptions::settle_time)
-      .def("validate", [](const SimulationOptions& o, const Platform& p) { validate(o, p); }, py::arg("platform"))
+      .def(
+          "validate", [](const SimulationOptions& o, const Platform& p) { validate(o, p); }, py::arg("platform"))
       .def("to_dict", &simulation_dict, "Every field as plain Python values (nmpc as NmpcOptions.to_dict()).");
 
   py::class_<SimulationSummary>(m, "SimulationSummary", "Summary of a closed-loop run (SI units, radians, seconds).")
@@ -325,8 +372,9 @@ position_tolerance [m], attitude_tolerance [rad], settle_time [s]: "reference re
       .def_readonly("final_position_error", &SimulationSummary::final_position_error, "[m]")
       .def_readonly("final_attitude_error", &SimulationSummary::final_attitude_error, "[rad]")
       .def_readonly("reached", &SimulationSummary::reached)
-      .def_property_readonly("attitude_reference", [](const SimulationSummary& s) { return Vec3(s.attitude_reference); },
-                             "Attitude reference in force at the end [rad] (changed by a failure retarget).")
+      .def_property_readonly(
+          "attitude_reference", [](const SimulationSummary& s) { return Vec3(s.attitude_reference); },
+          "Attitude reference in force at the end [rad] (changed by a failure retarget).")
       .def_readonly("retargeted", &SimulationSummary::retargeted)
       .def_readonly("saturation_fraction", &SimulationSummary::saturation_fraction)
       .def_readonly("peak_moment", &SimulationSummary::peak_moment, "max |M u| [N m]")
@@ -353,7 +401,9 @@ and the last applied input; the run stops there. No value is ever NaN.)doc")
       .def_readonly("hover_input", &SimulationResult::hover_input)
       .def_readonly("summary", &SimulationResult::summary);
 
-  m.def("simulate", [](const Platform& p, const SimulationOptions& o, const SimulationProgressCallback& progress) {
+  m.def(
+      "simulate",
+      [](const Platform& p, const SimulationOptions& o, const SimulationProgressCallback& progress) {
         // Every few steps: take the GIL, let Ctrl-C through, report progress.
         const SimulationProgress cb = [&progress](int done, int total) {
           py::gil_scoped_acquire acquire;
@@ -364,7 +414,9 @@ and the last applied input; the run stops there. No value is ever NaN.)doc")
         };
         py::gil_scoped_release release;
         return simulate(p, o, cb);
-      }, py::arg("platform"), py::arg_v("options", SimulationOptions(), "SimulationOptions()"), py::arg("progress") = py::none(),
+      },
+      py::arg("platform"), py::arg_v("options", SimulationOptions(), "SimulationOptions()"),
+      py::arg("progress") = py::none(),
       R"doc(Fly the platform with the NMPC in closed loop (RK4 plant, saturation, noise, rotor failure).
 
 progress: optional callable(done, total) called every 100 steps; a false return stops the

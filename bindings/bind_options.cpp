@@ -60,24 +60,35 @@ expected             the accepted values in words, as in the ValueError messages
       .def_readonly("unit", &OptionLimit::unit)
       .def_readonly("description", &OptionLimit::description)
       .def_property_readonly("expected", &expected_text, "The accepted values in words.")
-      .def("accepts", [](const OptionLimit& l, const OptionValue& v) {
-             if (py::isinstance<py::str>(v)) return accepts(l, v.cast<std::string>());
-             if (!l.choices.empty()) return false;
-             return accepts(l, v.cast<double>());
-           }, py::arg("value"), "Whether the validator accepts the value (a number, or a word for a word option).")
-      .def("check", [](const OptionLimit& l, const OptionValue& v, const std::string& label) {
-             if (py::isinstance<py::str>(v)) check(l, v.cast<std::string>(), label);
-             else check(l, v.cast<double>(), label);
-           }, py::arg("value"), py::arg("label") = "",
-           "Raise ValueError 'label = value: expected ...' (label: the name) unless accepted.")
+      .def(
+          "accepts",
+          [](const OptionLimit& l, const OptionValue& v) {
+            if (py::isinstance<py::str>(v)) return accepts(l, v.cast<std::string>());
+            if (!l.choices.empty()) return false;
+            return accepts(l, v.cast<double>());
+          },
+          py::arg("value"), "Whether the validator accepts the value (a number, or a word for a word option).")
+      .def(
+          "check",
+          [](const OptionLimit& l, const OptionValue& v, const std::string& label) {
+            if (py::isinstance<py::str>(v))
+              check(l, v.cast<std::string>(), label);
+            else
+              check(l, v.cast<double>(), label);
+          },
+          py::arg("value"), py::arg("label") = "",
+          "Raise ValueError 'label = value: expected ...' (label: the name) unless accepted.")
       .def("__repr__", &limit_repr);
 
-  m.def("gtmr_spec_limits", [] { return limits_dict(gtmr_spec_limits()); },
-        "The accepted values of make_gtmr's parameters (and SweepGrid's fixed ones): name -> OptionLimit.");
-  m.def("report_option_limits", [] { return limits_dict(report_option_limits()); },
-        "The accepted values of analyze()'s numeric options: name -> OptionLimit.");
-  m.def("sweep_option_limits", [] { return limits_dict(sweep_option_limits()); },
-        "The accepted values of sweep()'s numeric options: name -> OptionLimit.");
+  m.def(
+      "gtmr_spec_limits", [] { return limits_dict(gtmr_spec_limits()); },
+      "The accepted values of make_gtmr's parameters (and SweepGrid's fixed ones): name -> OptionLimit.");
+  m.def(
+      "report_option_limits", [] { return limits_dict(report_option_limits()); },
+      "The accepted values of analyze()'s numeric options: name -> OptionLimit.");
+  m.def(
+      "sweep_option_limits", [] { return limits_dict(sweep_option_limits()); },
+      "The accepted values of sweep()'s numeric options: name -> OptionLimit.");
 }
 
 }  // namespace gtmr_bindings

@@ -20,7 +20,8 @@ namespace {
 
 Platform platform_from_arrays(const ArrayLike& positions, const ArrayLike& axes, const ArrayLike& spins,
                               const ArrayLike& c_f, const ArrayLike& kappa, const ArrayLike& u_max,
-                              const OptionalFloat& mass, double thrust_to_weight, const OptionalArrayLike& inertia, double g) {
+                              const OptionalFloat& mass, double thrust_to_weight, const OptionalArrayLike& inertia,
+                              double g) {
   const MatX P = to_matrix(positions, -1, 3, "positions");
   const long n = static_cast<long>(P.rows());
   if (n < 1) throw py::value_error("positions: expected at least 1 rotor");
@@ -118,28 +119,48 @@ g         : [m/s^2]
            py::arg("mass") = py::none(), py::arg("thrust_to_weight") = GtmrSpec{}.thrust_to_weight,
            py::arg("inertia") = py::none(), py::arg("g") = Platform{}.g)
       .def(py::pickle(&platform_state, &platform_from_state))
-      .def_static("limits", [] { return limits_dict(platform_limits()); },
-                  "The accepted values of the rotor fields (per rotor; position and axis per component), mass and g: "
-                  "name -> OptionLimit.")
-      .def_property_readonly("n", [](const Platform& p) { return p.rotors.size(); }, "Rotor count.")
-      .def_property_readonly("positions", [](const Platform& p) {
-        MatX3 P(static_cast<Eigen::Index>(p.rotors.size()), 3);
-        for (std::size_t i = 0; i < p.rotors.size(); ++i) P.row(static_cast<Eigen::Index>(i)) = p.rotors[i].position.transpose();
-        return P;
-      }, "(n, 3) rotor positions [m].")
-      .def_property_readonly("axes", [](const Platform& p) { return rows_of(unit_axes(p)); }, "(n, 3) unit thrust axes.")
-      .def_property_readonly("spins", [](const Platform& p) {
-        std::vector<int> s;
-        for (const Rotor& r : p.rotors) s.push_back(r.spin);
-        return s;
-      }, "Spin directions, +1 clockwise, -1 counter-clockwise.")
-      .def_property_readonly("c_f", [](const Platform& p) { return per_rotor(p, [](const Rotor& r) { return r.c_f; }); }, "Thrust coefficients.")
-      .def_property_readonly("kappa", [](const Platform& p) { return per_rotor(p, [](const Rotor& r) { return r.kappa; }); }, "Drag coefficients.")
-      .def_property_readonly("u_max", [](const Platform& p) { return per_rotor(p, [](const Rotor& r) { return r.u_max; }); }, "Input upper bounds.")
-      .def_property_readonly("mass", [](const Platform& p) { return p.mass; }, "Mass [kg].")
-      .def_property_readonly("inertia", [](const Platform& p) { return p.inertia; }, "Inertia [kg m^2].")
-      .def_property_readonly("g", [](const Platform& p) { return p.g; }, "Gravity [m/s^2].")
-      .def_property_readonly("hover_force", [](const Platform& p) { return p.mass * p.g; }, "m g [N].")
+      .def_static(
+          "limits", [] { return limits_dict(platform_limits()); },
+          "The accepted values of the rotor fields (per rotor; position and axis per component), mass and g: "
+          "name -> OptionLimit.")
+      .def_property_readonly(
+          "n", [](const Platform& p) { return p.rotors.size(); }, "Rotor count.")
+      .def_property_readonly(
+          "positions",
+          [](const Platform& p) {
+            MatX3 P(static_cast<Eigen::Index>(p.rotors.size()), 3);
+            for (std::size_t i = 0; i < p.rotors.size(); ++i)
+              P.row(static_cast<Eigen::Index>(i)) = p.rotors[i].position.transpose();
+            return P;
+          },
+          "(n, 3) rotor positions [m].")
+      .def_property_readonly(
+          "axes", [](const Platform& p) { return rows_of(unit_axes(p)); }, "(n, 3) unit thrust axes.")
+      .def_property_readonly(
+          "spins",
+          [](const Platform& p) {
+            std::vector<int> s;
+            for (const Rotor& r : p.rotors) s.push_back(r.spin);
+            return s;
+          },
+          "Spin directions, +1 clockwise, -1 counter-clockwise.")
+      .def_property_readonly(
+          "c_f", [](const Platform& p) { return per_rotor(p, [](const Rotor& r) { return r.c_f; }); },
+          "Thrust coefficients.")
+      .def_property_readonly(
+          "kappa", [](const Platform& p) { return per_rotor(p, [](const Rotor& r) { return r.kappa; }); },
+          "Drag coefficients.")
+      .def_property_readonly(
+          "u_max", [](const Platform& p) { return per_rotor(p, [](const Rotor& r) { return r.u_max; }); },
+          "Input upper bounds.")
+      .def_property_readonly(
+          "mass", [](const Platform& p) { return p.mass; }, "Mass [kg].")
+      .def_property_readonly(
+          "inertia", [](const Platform& p) { return p.inertia; }, "Inertia [kg m^2].")
+      .def_property_readonly(
+          "g", [](const Platform& p) { return p.g; }, "Gravity [m/s^2].")
+      .def_property_readonly(
+          "hover_force", [](const Platform& p) { return p.mass * p.g; }, "m g [N].")
       .def_property_readonly("max_total_thrust", &max_total_thrust, "sum_i c_f,i u_max,i [N].")
       .def("__repr__", [](const Platform& p) {
         std::ostringstream os;
@@ -147,9 +168,12 @@ g         : [m/s^2]
         return os.str();
       });
 
-  m.def("make_gtmr", [](int n, double alpha, double beta, double arm_length, double c_f, double kappa, double u_max,
-                        const OptionalFloat& mass, double thrust_to_weight, const OptionalArrayLike& inertia, double g) {
-        return make_gtmr(to_gtmr_spec(n, alpha, beta, arm_length, c_f, kappa, u_max, mass, thrust_to_weight, inertia, g));
+  m.def(
+      "make_gtmr",
+      [](int n, double alpha, double beta, double arm_length, double c_f, double kappa, double u_max,
+         const OptionalFloat& mass, double thrust_to_weight, const OptionalArrayLike& inertia, double g) {
+        return make_gtmr(
+            to_gtmr_spec(n, alpha, beta, arm_length, c_f, kappa, u_max, mass, thrust_to_weight, inertia, g));
       },
       py::arg("n"), py::arg("alpha"), py::arg("beta"), py::arg("arm_length") = GtmrSpec{}.arm_length,
       py::arg("c_f") = GtmrSpec{}.c_f, py::arg("kappa") = GtmrSpec{}.kappa, py::arg("u_max") = GtmrSpec{}.u_max,
@@ -161,7 +185,9 @@ alpha, beta in radians; rotor i (1-based) at Rz(gamma_i) l e1 with axis
 Rz(gamma_i) Ry(beta) Rx((-1)^i alpha) e3, rotor 1 clockwise then alternating.
 mass None: from thrust_to_weight (m g = n c_f u_max / thrust_to_weight).)doc");
 
-  m.def("physical_gtmr_spec", [] {
+  m.def(
+      "physical_gtmr_spec",
+      [] {
         const GtmrSpec s = physical_gtmr_spec();
         py::dict d;
         d["n"] = s.n;
@@ -176,7 +202,8 @@ mass None: from thrust_to_weight (m g = n c_f u_max / thrust_to_weight).)doc");
         d["inertia"] = s.inertia;
         d["g"] = s.g;
         return d;
-      }, R"doc(The physical default platform of the simulation (docs/model.md section 8.1) as
+      },
+      R"doc(The physical default platform of the simulation (docs/model.md section 8.1) as
 make_gtmr keywords: n = 6, l = 0.25 m, m = 1.5 kg, c_f = 1, kappa = 0.016, TWR = 2
 (u_max = m g TWR / (n c_f)), g = 9.81, J = diag(0.029, 0.029, 0.055); alpha = beta = 0.)doc");
   m.def("validate", &validate, py::arg("platform"), "Raise ValueError naming the first invalid field.");
@@ -187,18 +214,23 @@ make_gtmr keywords: n = 6, l = 0.25 m, m = 1.5 kg, c_f = 1, kappa = 0.016, TWR =
 
   m.attr("RANK_TOLERANCE") = kRankTolerance;
   m.def("force_matrix", &force_matrix, py::arg("platform"), "F (3, n): column i = c_f,i z_i (2.23).");
-  m.def("moment_matrix", &moment_matrix, py::arg("platform"), "M (3, n): column i = c_f,i p_i x z_i + s_i kappa_i z_i.");
+  m.def("moment_matrix", &moment_matrix, py::arg("platform"),
+        "M (3, n): column i = c_f,i p_i x z_i + s_i kappa_i z_i.");
   m.def("wrench_matrix", &wrench_matrix, py::arg("platform"), "W = [F; M] (6, n).");
-  m.def("numerical_rank", [](const ArrayLike& A, double tol) { return numerical_rank(to_matrix(A, -1, -1, "A"), tol); },
-        py::arg("A"), py::arg("rel_tol") = kRankTolerance,
-        "Singular values above rel_tol times the largest one.");
-  m.def("kernel_basis", [](const ArrayLike& A, double tol) { return kernel_basis(to_matrix(A, -1, -1, "A"), tol); },
-        py::arg("A"), py::arg("rel_tol") = kRankTolerance, "Orthonormal basis of Ker A (columns).");
-  m.def("row_space_basis", [](const ArrayLike& A, double tol) { return row_space_basis(to_matrix(A, -1, -1, "A"), tol); },
-        py::arg("A"), py::arg("rel_tol") = kRankTolerance, "Orthonormal basis of Im A^T (columns).");
-  m.def("echelon_kernel_basis", [](const ArrayLike& A, double tol) { return echelon_kernel_basis(to_matrix(A, -1, -1, "A"), tol); },
-        py::arg("A"), py::arg("rel_tol") = kRankTolerance,
-        "Kernel basis in SageMath's echelon form (first rows the identity), thesis (3.6).");
+  m.def(
+      "numerical_rank", [](const ArrayLike& A, double tol) { return numerical_rank(to_matrix(A, -1, -1, "A"), tol); },
+      py::arg("A"), py::arg("rel_tol") = kRankTolerance, "Singular values above rel_tol times the largest one.");
+  m.def(
+      "kernel_basis", [](const ArrayLike& A, double tol) { return kernel_basis(to_matrix(A, -1, -1, "A"), tol); },
+      py::arg("A"), py::arg("rel_tol") = kRankTolerance, "Orthonormal basis of Ker A (columns).");
+  m.def(
+      "row_space_basis", [](const ArrayLike& A, double tol) { return row_space_basis(to_matrix(A, -1, -1, "A"), tol); },
+      py::arg("A"), py::arg("rel_tol") = kRankTolerance, "Orthonormal basis of Im A^T (columns).");
+  m.def(
+      "echelon_kernel_basis",
+      [](const ArrayLike& A, double tol) { return echelon_kernel_basis(to_matrix(A, -1, -1, "A"), tol); }, py::arg("A"),
+      py::arg("rel_tol") = kRankTolerance,
+      "Kernel basis in SageMath's echelon form (first rows the identity), thesis (3.6).");
 
   py::class_<Allocation>(m, "Allocation", "F, M, W, ranks and the decoupling T = [A | B] (docs/model.md section 2).")
       .def_readonly("F", &Allocation::F, "(3, n) force matrix.")
@@ -213,17 +245,19 @@ make_gtmr keywords: n = 6, l = 0.25 m, m = 1.5 kg, c_f = 1, kappa = 0.016, TWR =
       .def_readonly("T", &Allocation::T, "(n, n) [A | B], orthogonal.");
   m.def("allocation", &allocation, py::arg("platform"), "Allocation matrices, ranks and decoupling of a platform.");
 
-  m.def("zonotope_volume", [](const ArrayLike& G) { return zonotope_volume(to_matrix(G, -1, -1, "generators")); },
-        py::arg("generators"),
-        "Exact volume of {G x : 0 <= x <= 1} for G of shape (d, n): sum over d-subsets of |det|.");
+  m.def(
+      "zonotope_volume", [](const ArrayLike& G) { return zonotope_volume(to_matrix(G, -1, -1, "generators")); },
+      py::arg("generators"), "Exact volume of {G x : 0 <= x <= 1} for G of shape (d, n): sum over d-subsets of |det|.");
   py::class_<Zonotope3>(m, "Zonotope3", "A 3-D zonotope in closed form.")
       .def_readonly("dimension", &Zonotope3::dimension, "Affine dimension 0..3.")
-      .def_property_readonly("vertices", [](const Zonotope3& z) { return rows_of(z.vertices); }, "(V, 3) vertices.")
+      .def_property_readonly(
+          "vertices", [](const Zonotope3& z) { return rows_of(z.vertices); }, "(V, 3) vertices.")
       .def_readonly("A", &Zonotope3::A, "(m, 3) unit facet normals.")
       .def_readonly("b", &Zonotope3::b, "(m,) offsets: A f <= b.")
       .def_readonly("facets", &Zonotope3::facets, "Vertex indices of each facet, counter-clockwise from outside.");
-  m.def("zonotope3", [](const ArrayLike& G) { return zonotope3(to_matrix(G, 3, -1, "generators")); },
-        py::arg("generators"), "Vertices and facets of {G x : 0 <= x <= 1}, G of shape (3, n).");
+  m.def(
+      "zonotope3", [](const ArrayLike& G) { return zonotope3(to_matrix(G, 3, -1, "generators")); },
+      py::arg("generators"), "Vertices and facets of {G x : 0 <= x <= 1}, G of shape (3, n).");
 }
 
 }  // namespace gtmr_bindings

@@ -130,11 +130,12 @@ failure_sets  : lists of 0-based rotors the 'failed' axis selects from ([] = non
 failed        : rotors (0-based) off at every point when there is no 'failed' axis.)doc")
       .def(py::init([](const SweepAxes& axes, int n, double alpha, double beta, double arm_length, double c_f,
                        double kappa, double u_max, const OptionalFloat& mass, double thrust_to_weight,
-                       const OptionalArrayLike& inertia, double g, const OptionalPlatform& platform, const OptionalFailureSets& failure_sets,
-                       const OptionalRotorIndices& failed) {
+                       const OptionalArrayLike& inertia, double g, const OptionalPlatform& platform,
+                       const OptionalFailureSets& failure_sets, const OptionalRotorIndices& failed) {
              SweepGrid grid;
              grid.axes = to_axes(axes);
-             grid.base = to_gtmr_spec(n, alpha, beta, arm_length, c_f, kappa, u_max, mass, thrust_to_weight, inertia, g);
+             grid.base =
+                 to_gtmr_spec(n, alpha, beta, arm_length, c_f, kappa, u_max, mass, thrust_to_weight, inertia, g);
              if (!platform.is_none()) grid.platform = platform.cast<Platform>();
              grid.failure_sets = to_sets(failure_sets);
              grid.failed = to_ints(failed, "failed");
@@ -147,33 +148,45 @@ failed        : rotors (0-based) off at every point when there is no 'failed' ax
            py::arg("mass") = py::none(), py::arg("thrust_to_weight") = GtmrSpec{}.thrust_to_weight,
            py::arg("inertia") = py::none(), py::arg("g") = GtmrSpec{}.g, py::arg("platform") = py::none(),
            py::arg("failure_sets") = py::none(), py::arg("failed") = py::none())
-      .def_static("limits", [] { return limits_dict(sweep_axis_limits()); },
-                  "The accepted values of every axis (name -> OptionLimit); the fixed parameters are "
-                  "gtmr_spec_limits().")
+      .def_static(
+          "limits", [] { return limits_dict(sweep_axis_limits()); },
+          "The accepted values of every axis (name -> OptionLimit); the fixed parameters are "
+          "gtmr_spec_limits().")
       .def(py::pickle(&grid_state, [](const py::dict& d) { return grid_from_state(d); }))
       .def("to_dict", &grid_state, "The grid as plain Python values (axes, base, platform state, failure sets).")
       .def_static("from_dict", &grid_from_state, py::arg("state"), "The grid of a to_dict() result (validated).")
       .def_property_readonly("axes", &axes_list, "[(name, values)] in grid order.")
-      .def_property_readonly("axis_names", [](const SweepGrid& g) {
-        std::vector<std::string> names;
-        for (const SweepAxis& a : g.axes) names.push_back(a.name);
-        return names;
-      }, "Axis names in grid order.")
-      .def_property_readonly("shape", [](const SweepGrid& g) {
-        py::list shape;
-        for (std::size_t s : sweep_shape(g)) shape.append(s);
-        return py::tuple(shape);
-      }, "Length of every axis.")
+      .def_property_readonly(
+          "axis_names",
+          [](const SweepGrid& g) {
+            std::vector<std::string> names;
+            for (const SweepAxis& a : g.axes) names.push_back(a.name);
+            return names;
+          },
+          "Axis names in grid order.")
+      .def_property_readonly(
+          "shape",
+          [](const SweepGrid& g) {
+            py::list shape;
+            for (std::size_t s : sweep_shape(g)) shape.append(s);
+            return py::tuple(shape);
+          },
+          "Length of every axis.")
       .def_property_readonly("size", &sweep_size, "Number of points.")
       .def_readonly("failure_sets", &SweepGrid::failure_sets, "Rotor sets (0-based) the 'failed' axis selects from.")
       .def_readonly("failed", &SweepGrid::failed, "Rotors (0-based) off at every point (no 'failed' axis).")
-      .def("point", [](const SweepGrid& g, std::size_t index) {
-        SweepPoint p = sweep_point(g, index);
-        return py::make_tuple(p.platform, p.failed);
-      }, py::arg("index"), "(Platform, failed rotors) at flat row-major index `index`.");
+      .def(
+          "point",
+          [](const SweepGrid& g, std::size_t index) {
+            SweepPoint p = sweep_point(g, index);
+            return py::make_tuple(p.platform, p.failed);
+          },
+          py::arg("index"), "(Platform, failed rotors) at flat row-major index `index`.");
 
-  m.def("sweep", [](const SweepGrid& grid, const MetricNames& metrics, std::size_t begin, const OptionalIndex& end,
-                    int threads, int tilt_grid, const SweepProgressCallback& progress, double progress_interval) {
+  m.def(
+      "sweep",
+      [](const SweepGrid& grid, const MetricNames& metrics, std::size_t begin, const OptionalIndex& end, int threads,
+         int tilt_grid, const SweepProgressCallback& progress, double progress_interval) {
         SweepOptions o;
         if (!metrics.is_none()) {
           if (py::isinstance<py::str>(metrics)) {

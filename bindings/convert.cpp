@@ -9,9 +9,8 @@ namespace {
 
 py::array_t<double> as_array(const py::handle& obj, const std::string& name) {
   try {
-    return py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(obj);
-  } catch (const py::error_already_set&) {
-  }
+    return py::array_t < double, py::array::c_style | py::array::forcecast > ::ensure(obj);
+  } catch (const py::error_already_set&) {}
   throw py::value_error(name + ": expected an array of numbers");
 }
 
@@ -75,9 +74,8 @@ gtmr::Mat3 to_inertia(const py::object& inertia, const gtmr::Mat3& fallback) {
   return to_matrix(inertia, 3, 3, "inertia");
 }
 
-gtmr::GtmrSpec to_gtmr_spec(int n, double alpha, double beta, double arm_length, double c_f, double kappa,
-                            double u_max, const py::object& mass, double thrust_to_weight,
-                            const py::object& inertia, double g) {
+gtmr::GtmrSpec to_gtmr_spec(int n, double alpha, double beta, double arm_length, double c_f, double kappa, double u_max,
+                            const py::object& mass, double thrust_to_weight, const py::object& inertia, double g) {
   gtmr::GtmrSpec s;
   s.n = n;
   s.alpha = alpha;

@@ -25,9 +25,8 @@ std::vector<int> to_indices(const py::handle& obj, int n, const std::string& nam
 // An inertia from None (the fallback), a length-3 diagonal or a 3x3 matrix.
 gtmr::Mat3 to_inertia(const py::object& inertia, const gtmr::Mat3& fallback);
 // The GTMR parameters of make_gtmr's keyword arguments (mass None: from thrust_to_weight).
-gtmr::GtmrSpec to_gtmr_spec(int n, double alpha, double beta, double arm_length, double c_f, double kappa,
-                            double u_max, const py::object& mass, double thrust_to_weight,
-                            const py::object& inertia, double g);
+gtmr::GtmrSpec to_gtmr_spec(int n, double alpha, double beta, double arm_length, double c_f, double kappa, double u_max,
+                            const py::object& mass, double thrust_to_weight, const py::object& inertia, double g);
 
 // An option table as a dict name -> OptionLimit, in the table's order (bind_options.cpp).
 py::dict limits_dict(const gtmr::OptionLimits& limits);

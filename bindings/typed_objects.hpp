@@ -12,18 +12,18 @@ inline bool accept_any(PyObject* /*object*/) { return true; }
 
 }  // namespace gtmr_bindings
 
-#define GTMR_TYPED_OBJECT(Name, hint)                                        \
-  namespace gtmr_bindings {                                                  \
-  class Name : public pybind11::object {                                     \
-   public:                                                                   \
-    PYBIND11_OBJECT_DEFAULT(Name, pybind11::object, accept_any)              \
-  };                                                                         \
-  }                                                                          \
-  namespace pybind11::detail {                                               \
-  template <>                                                                \
-  struct handle_type_name<gtmr_bindings::Name> {                             \
-    static constexpr auto name = const_name(hint);                           \
-  };                                                                         \
+#define GTMR_TYPED_OBJECT(Name, hint)                           \
+  namespace gtmr_bindings {                                     \
+  class Name : public pybind11::object {                        \
+   public:                                                      \
+    PYBIND11_OBJECT_DEFAULT(Name, pybind11::object, accept_any) \
+  };                                                            \
+  }                                                             \
+  namespace pybind11::detail {                                  \
+  template <>                                                   \
+  struct handle_type_name<gtmr_bindings::Name> {                \
+    static constexpr auto name = const_name(hint);              \
+  };                                                            \
   }
 
 GTMR_TYPED_OBJECT(ArrayLike, "numpy.typing.ArrayLike")
@@ -43,7 +43,6 @@ GTMR_TYPED_OBJECT(SweepAxes,
 GTMR_TYPED_OBJECT(SimulationProgressCallback, "collections.abc.Callable[[int, int], bool | None] | None")
 GTMR_TYPED_OBJECT(SweepProgressCallback, "collections.abc.Callable[[int, int], None] | None")
 GTMR_TYPED_OBJECT(OptionalFlag, "bool | None")
-GTMR_TYPED_OBJECT(HoverLpResult,
-                  "tuple[float, numpy.typing.NDArray[numpy.float64]] | tuple[None, None]")
+GTMR_TYPED_OBJECT(HoverLpResult, "tuple[float, numpy.typing.NDArray[numpy.float64]] | tuple[None, None]")
 
 #undef GTMR_TYPED_OBJECT

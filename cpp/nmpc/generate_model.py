@@ -56,9 +56,9 @@ def euler_rates(eta: ca.SX, omega: ca.SX) -> ca.SX:
     phi, theta = eta[0], eta[1]
     cx, sx = ca.cos(phi), ca.sin(phi)
     cy, ty = ca.cos(theta), ca.tan(theta)
-    winv = ca.vertcat(ca.horzcat(1, sx * ty, cx * ty),
-                      ca.horzcat(0, cx, -sx),
-                      ca.horzcat(0, sx / cy, cx / cy))
+    winv = ca.vertcat(
+        ca.horzcat(1, sx * ty, cx * ty), ca.horzcat(0, cx, -sx), ca.horzcat(0, sx / cy, cx / cy)
+    )
     return winv @ omega
 
 
@@ -95,11 +95,17 @@ def functions() -> list:
     ed = euler_rates(x[3:6], x[9:12])
     dense = ca.densify
     return [
-        ca.Function("gtmr_nmpc_ode", [x, w, q], [ode(x, w, q, ca.inv(inertia(q)))], ["x", "w", "q"], ["xdot"]),
+        ca.Function(
+            "gtmr_nmpc_ode", [x, w, q], [ode(x, w, q, ca.inv(inertia(q)))], ["x", "w", "q"], ["xdot"]
+        ),
         ca.Function("gtmr_nmpc_rk4", [x, w, q], [xn], ["x", "w", "q"], ["x_next"]),
-        ca.Function("gtmr_nmpc_rk4_sens", [x, w, q],
-                    [xn, dense(ca.jacobian(xn, x)), dense(ca.jacobian(xn, w))],
-                    ["x", "w", "q"], ["x_next", "A", "Bw"]),
+        ca.Function(
+            "gtmr_nmpc_rk4_sens",
+            [x, w, q],
+            [xn, dense(ca.jacobian(xn, x)), dense(ca.jacobian(xn, w))],
+            ["x", "w", "q"],
+            ["x_next", "A", "Bw"],
+        ),
         ca.Function("gtmr_nmpc_euler_rates", [x], [ed, dense(ca.jacobian(ed, x))], ["x"], ["eta_dot", "E"]),
     ]
 
@@ -110,7 +116,9 @@ def main(argv: list) -> int:
         return 2
     out = Path(argv[1])
     out.mkdir(parents=True, exist_ok=True)
-    gen = ca.CodeGenerator(f"{NAME}.c", {"with_header": True, "casadi_real": "double", "casadi_int": "long long"})
+    gen = ca.CodeGenerator(
+        f"{NAME}.c", {"with_header": True, "casadi_real": "double", "casadi_int": "long long"}
+    )
     for f in functions():
         gen.add(f)
     gen.generate(f"{out}/")

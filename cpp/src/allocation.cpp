@@ -175,7 +175,8 @@ detail::Normalized detail::normalize_validated(const Platform& p, const std::vec
   out.u_max.resize(n);
   for (int i = 0; i < n; ++i) out.u_max[i] = q.rotors[static_cast<std::size_t>(i)].u_max;
   for (int i : failed) {
-    if (i < 0 || i >= n) detail::invalid("failed rotor " + std::to_string(i), "a rotor index in 0.." + std::to_string(n - 1));
+    if (i < 0 || i >= n)
+      detail::invalid("failed rotor " + std::to_string(i), "a rotor index in 0.." + std::to_string(n - 1));
     out.u_max[i] = 0.0;
   }
   out.hover_force = q.mass * q.g;

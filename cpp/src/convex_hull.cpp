@@ -39,7 +39,9 @@ constexpr double kSliverQuality = 1e-8;
 // products), rounded once: accurate to the last bit even for the thinnest
 // triangles, so that facet planes are those of the exact input points.
 Vec3 accurate_cross(const Vec3& a, const Vec3& b, const Vec3& c) {
-  struct DD { double hi, lo; };
+  struct DD {
+    double hi, lo;
+  };
   auto two_sum = [](double x, double y) {
     const double s = x + y, bb = s - x;
     return DD{s, (x - (s - bb)) + (y - bb)};
@@ -101,21 +103,33 @@ Frame affine_frame(const std::vector<Vec3>& P) {
   for (std::size_t i = 0; i < P.size(); ++i) {
     magnitude = std::max(magnitude, P[i].cwiseAbs().maxCoeff());
     const double d = (P[i] - P[0]).norm();
-    if (d > d1) { d1 = d; i1 = i; }
+    if (d > d1) {
+      d1 = d;
+      i1 = i;
+    }
   }
   f.diameter = d1;
-  if (!(d1 > kGeometryTolerance * magnitude) || d1 == 0.0) { f.dim = 0; return f; }
+  if (!(d1 > kGeometryTolerance * magnitude) || d1 == 0.0) {
+    f.dim = 0;
+    return f;
+  }
   f.u = (P[i1] - P[0]) / d1;
   double d2 = 0.0;
   std::size_t i2 = 0;
   for (std::size_t i = 0; i < P.size(); ++i) {
     const Vec3 w = P[i] - P[0];
     const double d = (w - w.dot(f.u) * f.u).norm();
-    if (d > d2) { d2 = d; i2 = i; }
+    if (d > d2) {
+      d2 = d;
+      i2 = i;
+    }
   }
   f.n = f.u.unitOrthogonal();
   f.v = f.n.cross(f.u);
-  if (!(d2 > kGeometryTolerance * d1)) { f.dim = 1; return f; }
+  if (!(d2 > kGeometryTolerance * d1)) {
+    f.dim = 1;
+    return f;
+  }
   f.n = accurate_cross(P[0], P[i1], P[i2]).normalized();
   f.v = f.n.cross(f.u);
   double d3 = 0.0;
@@ -223,7 +237,13 @@ int find_root(std::vector<int>& parent, int x) {
 
 // The triangulated hull surface of P: outward triangles (ids into P) and the
 // enclosed volume. solid = false when CGAL finds P flat (then no triangles).
-struct HullTriangle { std::array<int, 3> v; Vec3 n; double b; double area; bool sliver; };
+struct HullTriangle {
+  std::array<int, 3> v;
+  Vec3 n;
+  double b;
+  double area;
+  bool sliver;
+};
 struct HullSurface {
   bool solid = false;
   std::vector<HullTriangle> tris;
@@ -254,9 +274,13 @@ HullSurface hull_surface(const std::vector<Vec3>& P) {
     const int inf = c->index(t.infinite_vertex());
     std::array<int, 3> v;
     for (int j = 0; j < 3; ++j) v[static_cast<std::size_t>(j)] = c->vertex((inf + 1 + j) % 4)->info().id;
-    const Vec3 &a = P[static_cast<std::size_t>(v[0])], &b = P[static_cast<std::size_t>(v[1])], &cc = P[static_cast<std::size_t>(v[2])];
+    const Vec3 &a = P[static_cast<std::size_t>(v[0])], &b = P[static_cast<std::size_t>(v[1])],
+               &cc = P[static_cast<std::size_t>(v[2])];
     Vec3 n = accurate_cross(a, b, cc);
-    if (n.dot(a - inside) < 0.0) { std::swap(v[1], v[2]); n = -n; }
+    if (n.dot(a - inside) < 0.0) {
+      std::swap(v[1], v[2]);
+      n = -n;
+    }
     const double twice_area = n.norm();
     out.volume += n.dot(a - inside) / 6.0;
     const double longest = std::max({(b - a).squaredNorm(), (cc - b).squaredNorm(), (a - cc).squaredNorm()});
@@ -270,7 +294,9 @@ HullSurface hull_surface(const std::vector<Vec3>& P) {
 
 // The directed edges of the triangulated hull surface, sorted: each occurs once,
 // and its reverse belongs to the neighbouring triangle.
-struct HullEdge { int a, b, tri; };
+struct HullEdge {
+  int a, b, tri;
+};
 struct HullEdges {
   std::vector<HullEdge> edges;
   int neighbour(int a, int b) const {  // the triangle holding a -> b, or -1
@@ -319,7 +345,10 @@ Polytope exact_faces(const std::vector<Vec3>& P, const std::vector<HullTriangle>
                      double volume) {
   const std::vector<HullEdge>& edges = surface_edges.edges;
   auto neighbour = [&](int a, int b) { return surface_edges.neighbour(a, b); };
-  auto point = [&](int i) { const Vec3& p = P[static_cast<std::size_t>(i)]; return K::Point_3(p.x(), p.y(), p.z()); };
+  auto point = [&](int i) {
+    const Vec3& p = P[static_cast<std::size_t>(i)];
+    return K::Point_3(p.x(), p.y(), p.z());
+  };
   std::vector<int> parent(tris.size());
   std::iota(parent.begin(), parent.end(), 0);
   for (const HullEdge& e : edges) {
@@ -352,7 +381,8 @@ Polytope exact_faces(const std::vector<Vec3>& P, const std::vector<HullTriangle>
   std::vector<int> next(P.size(), -1);
   for (std::size_t g = 0; g < tris.size(); ++g) {
     if (boundary[g].empty()) continue;
-    for (int i : boundary[g]) next[static_cast<std::size_t>(edges[static_cast<std::size_t>(i)].a)] = edges[static_cast<std::size_t>(i)].b;
+    for (int i : boundary[g])
+      next[static_cast<std::size_t>(edges[static_cast<std::size_t>(i)].a)] = edges[static_cast<std::size_t>(i)].b;
     const int start = edges[static_cast<std::size_t>(boundary[g].front())].a;
     std::vector<int> loop{start};
     for (int v = next[static_cast<std::size_t>(start)]; v != start && v >= 0 && loop.size() <= P.size();
@@ -410,7 +440,8 @@ Polytope solid_polytope(const std::vector<Vec3>& P, const Frame& frame) {
     for (std::size_t k = 0; k < tris.size(); ++k) {
       if (placed[k]) continue;
       for (int j = 0; j < 3 && !placed[k]; ++j) {
-        const int o = neighbour(tris[k].v[static_cast<std::size_t>((j + 1) % 3)], tris[k].v[static_cast<std::size_t>(j)]);
+        const int o =
+            neighbour(tris[k].v[static_cast<std::size_t>((j + 1) % 3)], tris[k].v[static_cast<std::size_t>(j)]);
         if (o < 0 || !placed[static_cast<std::size_t>(o)]) continue;
         const HullTriangle& ref = tris[static_cast<std::size_t>(find_root(parent, o))];
         const HullTriangle& nb = tris[static_cast<std::size_t>(o)];
@@ -433,7 +464,12 @@ Polytope solid_polytope(const std::vector<Vec3>& P, const Frame& frame) {
   for (std::size_t k = 0; k < tris.size(); ++k) root[k] = find_root(parent, static_cast<int>(k));
   // Each group's plane: area-weighted normal of the well-shaped members; a group of
   // slivers only (a thin strip of the hull) takes its largest sliver's plane.
-  struct Group { Vec3 n; double b; double area; std::vector<int> members; };
+  struct Group {
+    Vec3 n;
+    double b;
+    double area;
+    std::vector<int> members;
+  };
   std::vector<Group> groups;
   for (std::size_t g = 0; g < tris.size(); ++g) {
     if (root[g] != static_cast<int>(g)) continue;
@@ -443,8 +479,12 @@ Polytope solid_polytope(const std::vector<Vec3>& P, const Frame& frame) {
     for (std::size_t k = 0; k < tris.size(); ++k) {
       if (root[k] != static_cast<int>(g)) continue;
       area += tris[k].area;
-      if (!tris[k].sliver) n += tris[k].area * tris[k].n;
-      else if (tris[k].area > strip_area) { strip_area = tris[k].area; strip = tris[k].n; }
+      if (!tris[k].sliver)
+        n += tris[k].area * tris[k].n;
+      else if (tris[k].area > strip_area) {
+        strip_area = tris[k].area;
+        strip = tris[k].n;
+      }
       for (int q : tris[k].v) members.push_back(q);
     }
     if (!(n.norm() > 0.0)) n = strip;
@@ -483,7 +523,8 @@ Polytope solid_polytope(const std::vector<Vec3>& P, const Frame& frame) {
     // pinched boundaries of sliver-laden groups), counter-clockwise about n.
     const Vec3 e1 = n.unitOrthogonal(), e2 = n.cross(e1);
     std::vector<K::Point_2> pts2;
-    for (int q : members) pts2.emplace_back(e1.dot(P[static_cast<std::size_t>(q)]), e2.dot(P[static_cast<std::size_t>(q)]));
+    for (int q : members)
+      pts2.emplace_back(e1.dot(P[static_cast<std::size_t>(q)]), e2.dot(P[static_cast<std::size_t>(q)]));
     std::vector<std::size_t> idx(members.size()), hull2;
     std::iota(idx.begin(), idx.end(), 0);
     using Traits2 = CGAL::Convex_hull_traits_adapter_2<K, CGAL::Pointer_property_map<K::Point_2>::type>;
@@ -499,7 +540,8 @@ Polytope solid_polytope(const std::vector<Vec3>& P, const Frame& frame) {
   // The toleranced facets must close up (Euler's formula); in degenerate symmetric or
   // nearly flat sets they may not, and then the exact faces of the hull decide.
   if (poly.vertices.cols() - static_cast<Eigen::Index>(poly.edges.size()) +
-      static_cast<Eigen::Index>(poly.facets.size()) != 2)
+          static_cast<Eigen::Index>(poly.facets.size()) !=
+      2)
     return exact_faces(P, tris, surface_edges, volume);
   return poly;
 }

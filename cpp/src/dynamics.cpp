@@ -33,9 +33,7 @@ Mat3 euler_rate_matrix(const Vec3& eta) {
   const double cx = std::cos(eta[0]), sx = std::sin(eta[0]);
   const double cy = std::cos(eta[1]), sy = std::sin(eta[1]);
   Mat3 W;
-  W << 1, 0, -sy,
-       0, cx, cy * sx,
-       0, -sx, cy * cx;
+  W << 1, 0, -sy, 0, cx, cy * sx, 0, -sx, cy * cx;
   return W;
 }
 
@@ -44,9 +42,7 @@ Vec3 euler_rates(const Vec3& eta, const Vec3& omega) {
   const double cx = std::cos(eta[0]), sx = std::sin(eta[0]);
   const double cy = std::cos(eta[1]), ty = std::tan(eta[1]);
   Mat3 Winv;
-  Winv << 1, sx * ty, cx * ty,
-          0, cx, -sx,
-          0, sx / cy, cx / cy;
+  Winv << 1, sx * ty, cx * ty, 0, cx, -sx, 0, sx / cy, cx / cy;
   return Winv * omega;
 }
 
@@ -85,7 +81,8 @@ Plant make_plant(const Platform& platform) {
   p.body = body_of(platform);
   p.W = wrench_matrix(platform);
   p.u_max.resize(static_cast<Eigen::Index>(platform.rotors.size()));
-  for (std::size_t i = 0; i < platform.rotors.size(); ++i) p.u_max[static_cast<Eigen::Index>(i)] = platform.rotors[i].u_max;
+  for (std::size_t i = 0; i < platform.rotors.size(); ++i)
+    p.u_max[static_cast<Eigen::Index>(i)] = platform.rotors[i].u_max;
   p.failed.assign(platform.rotors.size(), false);
   return p;
 }
@@ -113,8 +110,10 @@ VecX saturate(const Plant& p, const VecX& u) {
 
 State plant_step(const Plant& p, const State& x, const VecX& u, double dt, int substeps, const Vec6& d) {
   require_size(u, p);
-  if (!(dt > 0.0) || !std::isfinite(dt)) throw std::invalid_argument("dt = " + std::to_string(dt) + ": expected a number > 0");
-  if (substeps < 1) throw std::invalid_argument("substeps = " + std::to_string(substeps) + ": expected an integer >= 1");
+  if (!(dt > 0.0) || !std::isfinite(dt))
+    throw std::invalid_argument("dt = " + std::to_string(dt) + ": expected a number > 0");
+  if (substeps < 1)
+    throw std::invalid_argument("substeps = " + std::to_string(substeps) + ": expected an integer >= 1");
   const Vec6 w = p.W * u;
   const double h = dt / substeps;
   State y = x;

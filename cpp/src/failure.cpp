@@ -3,15 +3,16 @@
 #include <stdexcept>
 #include <string>
 
+#include "detail/subsets.hpp"
 #include "gtmr/allocation.hpp"
 #include "gtmr/hover.hpp"
 #include "gtmr/zero_moment.hpp"
-#include "detail/subsets.hpp"
 
 namespace gtmr {
 
 std::vector<std::vector<int>> failure_sets(int n, int k) {
-  if (k < 0 || k > n) throw std::invalid_argument("failure set size " + std::to_string(k) + ": expected 0.." + std::to_string(n));
+  if (k < 0 || k > n)
+    throw std::invalid_argument("failure set size " + std::to_string(k) + ": expected 0.." + std::to_string(n));
   std::vector<std::vector<int>> out;
   detail::for_each_subset(n, k, [&](const std::vector<int>& s) { out.push_back(s); });
   return out;

@@ -31,7 +31,10 @@ void shrunk_bounds(const VecX& umax, double t, VecX& lo, VecX& hi) {
   lo = VecX::Zero(n);
   hi = VecX::Zero(n);
   for (Eigen::Index i = 0; i < n; ++i)
-    if (umax[i] > 0.0) { lo[i] = t; hi[i] = umax[i] - t; }
+    if (umax[i] > 0.0) {
+      lo[i] = t;
+      hi[i] = umax[i] - t;
+    }
 }
 
 // Bland's pivoting rule: CGAL's default pricing can cycle on the degenerate programs of
@@ -76,7 +79,10 @@ double farthest_vertex_input(const Mat3X& F, const Mat3X& M, const VecX& lo, con
   double best = -kInf;
   for_each_slice_vertex(M, lo, hi, [&](const VecX& v) {
     const double d = (F * v).norm();
-    if (d > best) { best = d; u = v; }
+    if (d > best) {
+      best = d;
+      u = v;
+    }
   });
   return best;
 }
@@ -137,11 +143,17 @@ StaticHover detail::static_hover_bisection(const Mat3X& F_raw, const Mat3X& M, c
   out.rank_M = detail::slice_system(M, VecX::Zero(n), umax).rank;
   double umax_max = 0.0, t_hi = kInf;
   for (int i = 0; i < n; ++i)
-    if (umax[i] > 0.0) { umax_max = std::max(umax_max, umax[i]); t_hi = std::min(t_hi, 0.5 * umax[i]); }
+    if (umax[i] > 0.0) {
+      umax_max = std::max(umax_max, umax[i]);
+      t_hi = std::min(t_hi, 0.5 * umax[i]);
+    }
   // Forces in the span of Z0, moments in the rank-decided rows (docs/model.md 8.2).
   const detail::ZeroMomentSubspaces sub = detail::zero_moment_subspaces(F_raw, M, umax);
   const Mat3X F = detail::in_span(sub, F_raw);
-  if (umax_max == 0.0 || sub.Q.cols() == 0) { out.margin = -kInf; return out; }
+  if (umax_max == 0.0 || sub.Q.cols() == 0) {
+    out.margin = -kInf;
+    return out;
+  }
   VecX lo, hi, u_near, u_far;
   // Some u in S(t) has |F u| = f_h iff min |F u| <= f_h <= max |F u| over S(t) (S(t) is convex).
   auto feasible = [&](double t) {
@@ -153,7 +165,10 @@ StaticHover detail::static_hover_bisection(const Mat3X& F_raw, const Mat3X& M, c
   // double the lower end until it is feasible.
   double a = -umax_max, b = t_hi;
   for (int k = 0; k < 64 && !feasible(a); ++k) a *= 2.0;
-  if (!feasible(a)) { out.margin = -kInf; return out; }
+  if (!feasible(a)) {
+    out.margin = -kInf;
+    return out;
+  }
   if (feasible(b)) {
     a = b;
   } else {
@@ -194,7 +209,7 @@ StaticHover detail::static_hover_parametric(const Mat3X& F_raw, const Mat3X& M, 
   }
   // docs/model.md section 4.2: margin = min(t_far, t_near) where S(t) shrinks with t,
   // t_far = sup{t : max |F u| over S(t) >= f_h} and t_near = sup{t : min |F u| over S(t) <= f_h}.
-  const double t_lo = -kInf;  // the bounds may widen without limit (docs/model.md 4.2)
+  const double t_lo = -kInf;              // the bounds may widen without limit (docs/model.md 4.2)
   const double slack = 1e-12 * umax_max;  // rounding of the basic solutions
   constexpr double kFlat = 1e-12;         // |d u_B / d t| - 1 below this: the bound does not move with t
 
@@ -221,7 +236,7 @@ StaticHover detail::static_hover_parametric(const Mat3X& F_raw, const Mat3X& M, 
     // Nonbasic inputs: u_N(t) = c0 + t c1 (at the lower bound: t; upper: u_max - t).
     c0.setZero(m);
     c1.setOnes(m);
-    a0 = b.x0;               // u_B(t) = a0 + t a1
+    a0 = b.x0;  // u_B(t) = a0 + t a1
     a1 = -(b.K * c1);
     Vec3 f0 = FB * b.x0, f1 = G * c1;  // F u(t) = f0 + t f1
     const unsigned long count = 1ul << m;
@@ -248,12 +263,18 @@ StaticHover detail::static_hover_parametric(const Mat3X& F_raw, const Mat3X& M, 
         // t <= a0 + t a1  and  a0 + t a1 <= u_max - t
         const double k1 = 1.0 - a1[j], r1 = a0[j] + slack;
         const double k2 = 1.0 + a1[j], r2 = ub - a0[j] + slack;
-        if (k1 > kFlat) hi_t = std::min(hi_t, r1 / k1);
-        else if (k1 < -kFlat) lo_t = std::max(lo_t, r1 / k1);
-        else if (r1 < 0.0) hi_t = -kInf;
-        if (k2 > kFlat) hi_t = std::min(hi_t, r2 / k2);
-        else if (k2 < -kFlat) lo_t = std::max(lo_t, r2 / k2);
-        else if (r2 < 0.0) hi_t = -kInf;
+        if (k1 > kFlat)
+          hi_t = std::min(hi_t, r1 / k1);
+        else if (k1 < -kFlat)
+          lo_t = std::max(lo_t, r1 / k1);
+        else if (r1 < 0.0)
+          hi_t = -kInf;
+        if (k2 > kFlat)
+          hi_t = std::min(hi_t, r2 / k2);
+        else if (k2 < -kFlat)
+          lo_t = std::max(lo_t, r2 / k2);
+        else if (r2 < 0.0)
+          hi_t = -kInf;
       }
       if (lo_t > hi_t) continue;
       const double A = f1.squaredNorm(), B = 2.0 * f0.dot(f1), C = f0.squaredNorm() - fh * fh;
@@ -323,8 +344,10 @@ StaticHover detail::static_hover_parametric(const Mat3X& F_raw, const Mat3X& M, 
       d_near = (F * u_near).norm();
     }
     if (d_near > fh) {
-      if (nearest_force_input(F, sub.N, lo, hi, u_t)) u_near = u_t;
-      else u_near = u_far;
+      if (nearest_force_input(F, sub.N, lo, hi, u_t))
+        u_near = u_t;
+      else
+        u_near = u_far;
       d_near = std::min(d_near, (F * u_near).norm());
     }
     if (d_near > fh * (1.0 + 1e-14)) {
@@ -512,7 +535,10 @@ TiltLimits tilt_limits(const Polytope& z0, double fh, int grid) {
   double best = -1.0, best_psi = 0.0;
   auto try_psi = [&](double psi) {
     const double d = tilt_at(t, psi);
-    if (d > best) { best = d; best_psi = psi; }
+    if (d > best) {
+      best = d;
+      best_psi = psi;
+    }
     return d;
   };
   for (const auto& e : z0.edges) {
@@ -556,12 +582,24 @@ TiltLimits tilt_limits(const Polytope& z0, double fh, int grid) {
                     [](const auto& x, const auto& y) { return x.first > y.first; });
   const double g = 0.5 * (std::sqrt(5.0) - 1.0);
   for (int k = 0; k < 2; ++k) {
-    double a = samples[static_cast<std::size_t>(k)].second - step, b = samples[static_cast<std::size_t>(k)].second + step;
+    double a = samples[static_cast<std::size_t>(k)].second - step,
+           b = samples[static_cast<std::size_t>(k)].second + step;
     double x1 = b - g * (b - a), x2 = a + g * (b - a);
     double f1 = try_psi(x1), f2 = try_psi(x2);
     while (b - a > 1e-9) {
-      if (f1 >= f2) { b = x2; x2 = x1; f2 = f1; x1 = b - g * (b - a); f1 = try_psi(x1); }
-      else { a = x1; x1 = x2; f1 = f2; x2 = a + g * (b - a); f2 = try_psi(x2); }
+      if (f1 >= f2) {
+        b = x2;
+        x2 = x1;
+        f2 = f1;
+        x1 = b - g * (b - a);
+        f1 = try_psi(x1);
+      } else {
+        a = x1;
+        x1 = x2;
+        f1 = f2;
+        x2 = a + g * (b - a);
+        f2 = try_psi(x2);
+      }
     }
   }
   L.tilt_max = best;

@@ -2,8 +2,8 @@
 
 #include <limits>
 
-#include "gtmr/report.hpp"
 #include "detail/invalid_argument.hpp"
+#include "gtmr/report.hpp"
 
 namespace gtmr {
 
@@ -22,7 +22,8 @@ const std::vector<MetricInfo>& metric_infos() {
   static const std::vector<MetricInfo> table = {
       {"rank_F", "1", K::count, "rank of the force matrix F", 0, [](const Report& r) { return double(r.rank_F); }},
       {"rank_M", "1", K::count, "rank of the moment matrix M", 0, [](const Report& r) { return double(r.rank_M); }},
-      {"rank_W", "1", K::count, "rank of the wrench matrix W = [F; M]", 0, [](const Report& r) { return double(r.rank_W); }},
+      {"rank_W", "1", K::count, "rank of the wrench matrix W = [F; M]", 0,
+       [](const Report& r) { return double(r.rank_W); }},
       {"fully_actuated", "1", K::flag, "rank W = 6 (1 yes, 0 no)", 0,
        [](const Report& r) { return r.fully_actuated ? 1.0 : 0.0; }},
       {"force_volume", "N^3", K::real, "volume of the force zonotope F U", kStageForceZonotope,
@@ -35,15 +36,17 @@ const std::vector<MetricInfo>& metric_infos() {
        [](const Report& r) { return r.z0_volume; }},
       {"z0_volume_thesis", "N^3", K::real, "volume of the thesis's inner approximation of Z0 (3.6)-(3.8)", kStageThesis,
        [](const Report& r) { return r.z0_volume_thesis; }},
-      {"z0_vertices", "1", K::count, "number of vertices of Z0", kZ0, [](const Report& r) { return double(r.z0_vertices); }},
+      {"z0_vertices", "1", K::count, "number of vertices of Z0", kZ0,
+       [](const Report& r) { return double(r.z0_vertices); }},
       {"level_hover", "1", K::flag, "f_h e3 in Z0: level hover possible (1 yes, 0 no)", kZ0,
        [](const Report& r) { return r.level_hover ? 1.0 : 0.0; }},
-      {"hoverable", "1", K::flag, "statically hoverable (rank M = 3 and positive margin; 1 yes, 0 no)", kStageStaticHover,
-       [](const Report& r) { return r.hoverable ? 1.0 : 0.0; }},
+      {"hoverable", "1", K::flag, "statically hoverable (rank M = 3 and positive margin; 1 yes, 0 no)",
+       kStageStaticHover, [](const Report& r) { return r.hoverable ? 1.0 : 0.0; }},
       {"hover_margin", "unit input", K::real,
        "largest t with t <= u_i <= u_max - t at a zero-moment hover at some attitude (-inf: unreachable)",
        kStageStaticHover, [](const Report& r) { return r.hover_margin; }},
-      {"max_force", "N", K::real, "largest zero-moment force max |f| over Z0", kZ0, [](const Report& r) { return r.max_force; }},
+      {"max_force", "N", K::real, "largest zero-moment force max |f| over Z0", kZ0,
+       [](const Report& r) { return r.max_force; }},
       {"hover_volume", "N^3", K::real, "vol(Z0 with f_z >= f_h)", kZ0 | kStageHoverVolume,
        [](const Report& r) { return r.hover_volume; }},
       {"cap_volume", "N^3", K::real, "vol(Z0 outside the ball of radius f_h)", kZ0 | kStageCapVolume,
@@ -78,18 +81,22 @@ const MetricInfo& metric_info(const std::string& name) {
 
 const char* metric_kind_name(MetricKind kind) {
   switch (kind) {
-    case MetricKind::count: return "count";
-    case MetricKind::flag: return "flag";
-    case MetricKind::real: return "real";
-    case MetricKind::angle: return "angle";
+    case MetricKind::count:
+      return "count";
+    case MetricKind::flag:
+      return "flag";
+    case MetricKind::real:
+      return "real";
+    case MetricKind::angle:
+      return "angle";
   }
   return "real";
 }
 
 std::vector<std::string> stage_names(unsigned stages) {
-  static const char* names[] = {"force_zonotope", "moment_zonotope", "wrench_zonotope", "zero_moment",
-                                "hover_volume",   "cap_volume",      "tilt",            "thesis",
-                                "static_hover",   "robust1",         "robust2"};
+  static const char* names[] = {
+      "force_zonotope", "moment_zonotope", "wrench_zonotope", "zero_moment", "hover_volume", "cap_volume",
+      "tilt",           "thesis",          "static_hover",    "robust1",     "robust2"};
   std::vector<std::string> out;
   for (unsigned k = 0; k < sizeof(names) / sizeof(names[0]); ++k)
     if (stages & (1u << k)) out.push_back(names[k]);

@@ -5,12 +5,12 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "detail/invalid_argument.hpp"
+#include "detail/nmpc_qp.hpp"
+#include "detail/option_table.hpp"
 #include "generated_model.hpp"
 #include "gtmr/allocation.hpp"
 #include "gtmr/simulation.hpp"
-#include "detail/invalid_argument.hpp"
-#include "detail/option_table.hpp"
-#include "detail/nmpc_qp.hpp"
 
 namespace gtmr {
 
@@ -18,8 +18,8 @@ using namespace nmpc_detail;
 
 namespace {
 
-const char* const kWeightNames[12] = {"x", "y", "z", "phi", "theta", "psi", "vx", "vy", "vz",
-                                      "phi_dot", "theta_dot", "psi_dot"};
+const char* const kWeightNames[12] = {"x",  "y",  "z",  "phi",     "theta",     "psi",
+                                      "vx", "vy", "vz", "phi_dot", "theta_dot", "psi_dot"};
 // HPIPM's modes in the order of their codes (hpipm_common.h: SPEED_ABS .. ROBUST).
 const char* const kQpModes[4] = {"speed_abs", "speed", "balance", "robust"};
 
@@ -32,12 +32,15 @@ const OptionLimits& nmpc_option_limits() {
              "1 (input u) or 2 (u = T u~, u~_A = 0)"),
       integer_in("horizon", 1, 10000, "", "shooting intervals N"),
       number_in("dt", 0.0, true, 10.0, false, "s", "interval length = control period"),
-      integer_in("sqp_iterations", 1, 1000, "", "Gauss-Newton SQP iterations per control step (1 = real-time iteration)"),
-      nonnegative("state_weight", "", "(12,) weights on [p (1/m^2), eta (1/rad^2), v (s^2/m^2), eta_dot (s^2/rad^2)], each"),
+      integer_in("sqp_iterations", 1, 1000, "",
+                 "Gauss-Newton SQP iterations per control step (1 = real-time iteration)"),
+      nonnegative("state_weight", "",
+                  "(12,) weights on [p (1/m^2), eta (1/rad^2), v (s^2/m^2), eta_dot (s^2/rad^2)], each"),
       nonnegative("terminal_weight", "", "(12,) weights of the terminal stage, each"),
       positive("input_weight", "", "weight on u - u_hover, every rotor [1/unit input^2]"),
       nonnegative("zero_moment_tolerance", "", "eps of Model 1 [unit input]"),
-      nonnegative("slack_linear", "", "linear slack penalty (with soft constraints, slack_linear + slack_quadratic > 0)"),
+      nonnegative("slack_linear", "",
+                  "linear slack penalty (with soft constraints, slack_linear + slack_quadratic > 0)"),
       nonnegative("slack_quadratic", "", "quadratic slack penalty"),
       nonnegative("terminal_tolerance", "", "terminal box half-width (m, rad, m/s, rad/s); 0: equality"),
       word_in("qp_mode", {"auto", kQpModes[0], kQpModes[1], kQpModes[2], kQpModes[3]},
@@ -58,21 +61,27 @@ int qp_mode_code(const NmpcOptions& o) {
 
 std::string qp_status_name(int s) {
   switch (s) {
-    case kQpSuccess: return "success";
-    case kQpMaxIter: return "max_iter";
-    case kQpMinStep: return "min_step";
-    case kQpNanSolution: return "nan_sol";
-    case kQpInconsistentEq: return "incons_eq";
-    default: return "unknown";
+    case kQpSuccess:
+      return "success";
+    case kQpMaxIter:
+      return "max_iter";
+    case kQpMinStep:
+      return "min_step";
+    case kQpNanSolution:
+      return "nan_sol";
+    case kQpInconsistentEq:
+      return "incons_eq";
+    default:
+      return "unknown";
   }
 }
 
 Vec12 default_state_weight() {
   Vec12 w;
   w << 20, 20, 40,    // position [1/m^2]
-       20, 20, 20,    // Euler angles [1/rad^2]
-       2, 2, 2,       // velocity [s^2/m^2]
-       0.5, 0.5, 0.5; // Euler-angle rates [s^2/rad^2]
+      20, 20, 20,     // Euler angles [1/rad^2]
+      2, 2, 2,        // velocity [s^2/m^2]
+      0.5, 0.5, 0.5;  // Euler-angle rates [s^2/rad^2]
   return w;
 }
 
@@ -108,20 +117,20 @@ void validate(const NmpcOptions& o) {
 struct NmpcSolver::Impl {
   NmpcOptions opt;
   Platform platform;
-  int n = 0;                  // rotors of the platform
-  std::vector<int> working;   // indices of the working rotors
+  int n = 0;                 // rotors of the platform
+  std::vector<int> working;  // indices of the working rotors
   int nw = 0, nv = 0, N = 0, nr = 0;
   Body body;
   Params q;
-  MatX Um;      // nw x nv: working-rotor inputs from the decision inputs
-  MatX Wm;      // 6 x nv: body wrench from the decision inputs
-  MatX Wc;      // 6 x nw
-  MatX Azm;     // nw x nr: Model 1's zero-moment rows
-  VecX umax;    // nw
+  MatX Um;    // nw x nv: working-rotor inputs from the decision inputs
+  MatX Wm;    // 6 x nv: body wrench from the decision inputs
+  MatX Wc;    // 6 x nw
+  MatX Azm;   // nw x nr: Model 1's zero-moment rows
+  VecX umax;  // nw
   Vec3 p_ref = Vec3::Zero(), eta_ref = Vec3::Zero();
-  VecX u_hover; // nw
-  MatX X;       // 12 x (N+1)
-  MatX V;       // nv x N
+  VecX u_hover;  // nw
+  MatX X;        // 12 x (N+1)
+  MatX V;        // nv x N
   Mat12 A0 = Mat12::Zero();
   State c0 = State::Zero();
   bool prepared = false;
@@ -144,14 +153,14 @@ struct NmpcSolver::Impl {
   double state_cost(const State& x, const Vec12& w);
 };
 
-NmpcSolver::Impl::Impl(const Platform& p, const NmpcOptions& o, const std::vector<int>& failed)
-    : opt(o), platform(p) {
+NmpcSolver::Impl::Impl(const Platform& p, const NmpcOptions& o, const std::vector<int>& failed) : opt(o), platform(p) {
   validate(p);
   validate(o);
   n = static_cast<int>(p.rotors.size());
   std::vector<bool> dead(static_cast<std::size_t>(n), false);
   for (int i : failed) {
-    if (i < 0 || i >= n) detail::invalid("failed rotor", std::to_string(i), "a rotor index in 0.." + std::to_string(n - 1));
+    if (i < 0 || i >= n)
+      detail::invalid("failed rotor", std::to_string(i), "a rotor index in 0.." + std::to_string(n - 1));
     dead[static_cast<std::size_t>(i)] = true;
   }
   for (int i = 0; i < n; ++i)
@@ -174,8 +183,9 @@ NmpcSolver::Impl::Impl(const Platform& p, const NmpcOptions& o, const std::vecto
   } else {
     Um = al.B;
     if (Um.cols() == 0)
-      detail::invalid("model", "2", "model 1: Ker M = {0} for this platform (rank M = " + std::to_string(al.rank_M) +
-                            " = working rotors), so u = B u~_B leaves no input");
+      detail::invalid("model", "2",
+                      "model 1: Ker M = {0} for this platform (rank M = " + std::to_string(al.rank_M) +
+                          " = working rotors), so u = B u~_B leaves no input");
   }
   nv = static_cast<int>(Um.cols());
   Wm = Wc * Um;
@@ -412,8 +422,8 @@ StepReport NmpcSolver::feedback(const State& x0) {
   const bool finite = dU.allFinite() && dX.allFinite() && std::isfinite(out.residual);
   // A QP stopped by the iteration limit or the step length is still usable when its
   // residuals are small; an infeasible QP never has small residuals.
-  const bool converged = out.status == kQpSuccess ||
-                         ((out.status == kQpMaxIter || out.status == kQpMinStep) && out.residual <= I.opt.qp_accept_residual);
+  const bool converged = out.status == kQpSuccess || ((out.status == kQpMaxIter || out.status == kQpMinStep) &&
+                                                      out.residual <= I.opt.qp_accept_residual);
   rep.ok = finite && converged;
   if (rep.ok) {
     I.V += dU;

@@ -32,7 +32,10 @@ std::string expected_text(const OptionLimit& l) {
     const bool lo = std::isfinite(l.min), hi = std::isfinite(l.max);
     const std::string a = detail::number_text(l.min), b = detail::number_text(l.max);
     if (l.integer) {
-      text = lo && hi ? "an integer in " + a + ".." + b : lo ? "an integer >= " + a : hi ? "an integer <= " + b : "an integer";
+      text = lo && hi ? "an integer in " + a + ".." + b
+             : lo     ? "an integer >= " + a
+             : hi     ? "an integer <= " + b
+                      : "an integer";
     } else if (lo && hi) {
       text = std::string("a number in ") + (l.min_open ? "(" : "[") + a + ", " + b + (l.max_open ? ")" : "]");
     } else if (lo) {

@@ -32,7 +32,6 @@ Mat3 rot_z(double a) {
   return R;
 }
 
-
 Mat3 default_inertia() { return Eigen::Vector3d(0.029, 0.029, 0.055).asDiagonal(); }
 
 const OptionLimits& platform_limits() {
@@ -80,7 +79,8 @@ void validate(const Platform& p) {
     const Rotor& r = p.rotors[k];
     auto name = [k](const std::string& field) { return "rotor " + std::to_string(k + 1) + " " + field; };
     for (int j = 0; j < 3; ++j) {
-      if (!accepts(position, r.position[j])) check(position, r.position[j], name("position[" + std::to_string(j) + "]"));
+      if (!accepts(position, r.position[j]))
+        check(position, r.position[j], name("position[" + std::to_string(j) + "]"));
       if (!accepts(axis, r.axis[j])) check(axis, r.axis[j], name("axis[" + std::to_string(j) + "]"));
     }
     if (!(r.axis.norm() > 0.0)) detail::invalid(name("axis"), "[0, 0, 0]", "a non-zero vector");
@@ -105,7 +105,8 @@ void validate(const Platform& p) {
     for (int i = 0; i < 3; ++i)
       for (int j = 0; j < 3; ++j)
         if (!std::isfinite(p.inertia(i, j)))
-          detail::invalid("inertia[" + std::to_string(i) + "][" + std::to_string(j) + "]", detail::number_text(p.inertia(i, j)), "a finite number");
+          detail::invalid("inertia[" + std::to_string(i) + "][" + std::to_string(j) + "]",
+                          detail::number_text(p.inertia(i, j)), "a finite number");
   const double scale = p.inertia.cwiseAbs().maxCoeff();
   if (!((p.inertia - p.inertia.transpose()).cwiseAbs().maxCoeff() <= 1e-12 * scale))
     detail::invalid("inertia", "a non-symmetric matrix", "a symmetric positive definite 3x3 matrix");
@@ -113,7 +114,7 @@ void validate(const Platform& p) {
   if (Eigen::LLT<Mat3>(p.inertia).info() != Eigen::Success) {
     const Eigen::SelfAdjointEigenSolver<Mat3> eig(p.inertia, Eigen::EigenvaluesOnly);
     detail::invalid("inertia", "a matrix with smallest eigenvalue " + detail::number_text(eig.eigenvalues().minCoeff()),
-         "a symmetric positive definite 3x3 matrix");
+                    "a symmetric positive definite 3x3 matrix");
   }
 }
 
@@ -203,7 +204,8 @@ Platform normalized(const Platform& p, const PlatformScales& s) {
 Mat3X unit_axes(const Platform& p) {
   Mat3X Z(3, static_cast<Eigen::Index>(p.rotors.size()));
   // stableNormalized: an axis like [0, 0, 1e200] must not overflow to a zero vector.
-  for (std::size_t i = 0; i < p.rotors.size(); ++i) Z.col(static_cast<Eigen::Index>(i)) = p.rotors[i].axis.stableNormalized();
+  for (std::size_t i = 0; i < p.rotors.size(); ++i)
+    Z.col(static_cast<Eigen::Index>(i)) = p.rotors[i].axis.stableNormalized();
   return Z;
 }
 
@@ -217,7 +219,8 @@ Platform without_rotors(const Platform& p, const std::vector<int>& removed) {
   const int n = static_cast<int>(p.rotors.size());
   std::vector<char> drop(p.rotors.size(), 0);
   for (int i : removed) {
-    if (i < 0 || i >= n) detail::invalid("removed rotor", std::to_string(i), "a rotor index in 0.." + std::to_string(n - 1));
+    if (i < 0 || i >= n)
+      detail::invalid("removed rotor", std::to_string(i), "a rotor index in 0.." + std::to_string(n - 1));
     drop[static_cast<std::size_t>(i)] = 1;
   }
   Platform q = p;

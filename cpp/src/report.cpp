@@ -5,10 +5,10 @@
 #include <limits>
 #include <stdexcept>
 
+#include "detail/option_table.hpp"
 #include "gtmr/allocation.hpp"
 #include "gtmr/hover.hpp"
 #include "gtmr/zero_moment.hpp"
-#include "detail/option_table.hpp"
 
 namespace gtmr {
 
@@ -55,7 +55,8 @@ Report detail::analyze_validated(const Platform& platform, const ReportOptions& 
   Platform reduced;
   if (!o.failed.empty()) {
     reduced = without_rotors(platform, o.failed);
-    if (reduced.rotors.empty()) throw std::invalid_argument("failed: every rotor is off; expected at least one working rotor");
+    if (reduced.rotors.empty())
+      throw std::invalid_argument("failed: every rotor is off; expected at least one working rotor");
     validate(reduced);  // another platform: its scales are those of the remaining rotors
   }
   const Platform& p = o.failed.empty() ? platform : reduced;
@@ -144,7 +145,10 @@ Report detail::analyze_validated(const Platform& platform, const ReportOptions& 
   auto robust_from_table = [&](int k) -> std::optional<bool> {
     bool any = false, all = true;
     for (const FailureCase& c : r.failures)
-      if (static_cast<int>(c.failed.size()) == k) { any = true; all = all && c.hoverable; }
+      if (static_cast<int>(c.failed.size()) == k) {
+        any = true;
+        all = all && c.hoverable;
+      }
     if (!any) return std::nullopt;
     return all;
   };

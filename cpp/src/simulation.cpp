@@ -6,12 +6,12 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "detail/invalid_argument.hpp"
+#include "detail/option_table.hpp"
 #include "gtmr/allocation.hpp"
 #include "gtmr/hover.hpp"
 #include "gtmr/polytope.hpp"
 #include "gtmr/zero_moment.hpp"
-#include "detail/invalid_argument.hpp"
-#include "detail/option_table.hpp"
 
 namespace gtmr {
 
@@ -54,7 +54,8 @@ void validate(const SimulationOptions& o, const Platform& platform) {
   auto limit = [&t](const char* name) -> const OptionLimit& { return find_limit(t, name); };
   const int n = static_cast<int>(platform.rotors.size());
   check(limit("duration"), o.duration);
-  if (o.duration / o.nmpc.dt > 1e7) detail::invalid("duration / dt", detail::number_text(o.duration / o.nmpc.dt), "at most 1e7 control steps");
+  if (o.duration / o.nmpc.dt > 1e7)
+    detail::invalid("duration / dt", detail::number_text(o.duration / o.nmpc.dt), "at most 1e7 control steps");
   check(limit("plant_substeps"), o.plant_substeps);
   check(limit("force_noise"), o.force_noise);
   check(limit("torque_noise"), o.torque_noise);
@@ -66,11 +67,14 @@ void validate(const SimulationOptions& o, const Platform& platform) {
   check(limit("position_tolerance"), o.position_tolerance);
   check(limit("attitude_tolerance"), o.attitude_tolerance);
   check(limit("settle_time"), o.settle_time);
-  for (int i = 0; i < 12; ++i) check(limit("initial_state"), o.initial_state[i], std::string("initial_state[") + kStateNames[i] + "]");
+  for (int i = 0; i < 12; ++i)
+    check(limit("initial_state"), o.initial_state[i], std::string("initial_state[") + kStateNames[i] + "]");
   check(limit("initial_state[theta]"), o.initial_state[4]);
   for (int i = 0; i < 3; ++i) {
-    check(limit("position_reference"), o.position_reference[i], std::string("position_reference[") + kStateNames[i] + "]");
-    check(limit("attitude_reference"), o.attitude_reference[i], std::string("attitude_reference[") + kStateNames[3 + i] + "]");
+    check(limit("position_reference"), o.position_reference[i],
+          std::string("position_reference[") + kStateNames[i] + "]");
+    check(limit("attitude_reference"), o.attitude_reference[i],
+          std::string("attitude_reference[") + kStateNames[3 + i] + "]");
   }
   check(limit("attitude_reference[theta]"), o.attitude_reference[1]);
 }
@@ -182,8 +186,8 @@ SimulationResult simulate(const Platform& platform, const SimulationOptions& o, 
       S.failure_status = rep.status;
       S.failure_time = t;
       std::ostringstream os;
-      os << "HPIPM status " << rep.status << " (" << qp_status_name(rep.status) << ") at t = " << t
-         << " s after " << rep.qp_iterations << " QP iterations, residual " << rep.qp_residual;
+      os << "HPIPM status " << rep.status << " (" << qp_status_name(rep.status) << ") at t = " << t << " s after "
+         << rep.qp_iterations << " QP iterations, residual " << rep.qp_residual;
       S.message = os.str();
       break;
     }
@@ -195,7 +199,8 @@ SimulationResult simulate(const Platform& platform, const SimulationOptions& o, 
       S.failed = true;
       S.failure_status = rep.status;
       S.failure_time = t + dt;
-      S.message = "the vehicle left the Euler chart (|theta| reached 90 deg) or diverged at t = " + detail::number_text(t + dt) + " s";
+      S.message = "the vehicle left the Euler chart (|theta| reached 90 deg) or diverged at t = " +
+                  detail::number_text(t + dt) + " s";
       break;
     }
     x = x_next;
@@ -247,10 +252,11 @@ SimulationResult simulate(const Platform& platform, const SimulationOptions& o, 
     saturated += sat ? 1 : 0;
     S.peak_moment = std::max(S.peak_moment, res.moment_norm[k]);
     if (healthy.A.cols() > 0)
-      S.peak_zero_moment_residual = std::max(S.peak_zero_moment_residual,
-                                             (healthy.A.transpose() * res.inputs.row(k).transpose()).cwiseAbs().maxCoeff());
+      S.peak_zero_moment_residual = std::max(
+          S.peak_zero_moment_residual, (healthy.A.transpose() * res.inputs.row(k).transpose()).cwiseAbs().maxCoeff());
   }
-  S.reached = within && !S.interrupted && S.final_position_error <= o.position_tolerance && S.final_attitude_error <= o.attitude_tolerance;
+  S.reached = within && !S.interrupted && S.final_position_error <= o.position_tolerance &&
+              S.final_attitude_error <= o.attitude_tolerance;
   S.saturation_fraction = times.empty() ? 0.0 : static_cast<double>(saturated) / static_cast<double>(times.size());
   S.solve_time_median = quantile(times, 0.5);
   S.solve_time_p99 = quantile(times, 0.99);

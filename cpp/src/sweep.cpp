@@ -11,9 +11,9 @@
 #include <stdexcept>
 #include <thread>
 
-#include "gtmr/report.hpp"
 #include "detail/invalid_argument.hpp"
 #include "detail/option_table.hpp"
+#include "gtmr/report.hpp"
 
 namespace gtmr {
 
@@ -53,13 +53,27 @@ PointParams point_params(const SweepGrid& g, std::size_t index) {
     const double v = a.values[index % len];
     index /= len;
     switch (axis_kind(a.name)) {
-      case Axis::alpha: p.spec.alpha = v; break;
-      case Axis::beta: p.spec.beta = v; break;
-      case Axis::rotors: p.spec.n = static_cast<int>(v); break;
-      case Axis::arm_length: p.spec.arm_length = v; break;
-      case Axis::kappa: p.spec.kappa = v; break;
-      case Axis::thrust_to_weight: p.spec.thrust_to_weight = v; break;
-      case Axis::failed: p.failed = g.failure_sets[static_cast<std::size_t>(v)]; break;
+      case Axis::alpha:
+        p.spec.alpha = v;
+        break;
+      case Axis::beta:
+        p.spec.beta = v;
+        break;
+      case Axis::rotors:
+        p.spec.n = static_cast<int>(v);
+        break;
+      case Axis::arm_length:
+        p.spec.arm_length = v;
+        break;
+      case Axis::kappa:
+        p.spec.kappa = v;
+        break;
+      case Axis::thrust_to_weight:
+        p.spec.thrust_to_weight = v;
+        break;
+      case Axis::failed:
+        p.failed = g.failure_sets[static_cast<std::size_t>(v)];
+        break;
     }
   }
   return p;
@@ -99,8 +113,8 @@ std::vector<std::string> metric_names(const std::vector<std::string>& requested)
 }  // namespace
 
 const std::vector<std::string>& sweep_axis_names() {
-  static const std::vector<std::string> names = {"alpha", "beta", "rotors", "arm_length", "kappa",
-                                                 "thrust_to_weight", "failed"};
+  static const std::vector<std::string> names = {"alpha", "beta", "rotors", "arm_length", "kappa", "thrust_to_weight",
+                                                 "failed"};
   return names;
 }
 
@@ -111,9 +125,12 @@ const OptionLimits& sweep_axis_limits() {
     OptionLimit failed = integer_in("failed", 0, kNoBound, "", "index into failure_sets (below its length)");
     OptionLimits t;
     for (const std::string& name : sweep_axis_names()) {
-      if (name == "rotors") t.push_back(rotors);
-      else if (name == "failed") t.push_back(failed);
-      else t.push_back(find_limit(gtmr_spec_limits(), name));
+      if (name == "rotors")
+        t.push_back(rotors);
+      else if (name == "failed")
+        t.push_back(failed);
+      else
+        t.push_back(find_limit(gtmr_spec_limits(), name));
     }
     return t;
   }();
@@ -140,12 +157,15 @@ void validate(const SweepGrid& g) {
   bool has_rotor_axis = false;
   for (const SweepAxis& a : g.axes) {
     const Axis kind = axis_kind(a.name);
-    if (!seen.insert(a.name).second) detail::invalid("sweep axis '" + a.name + "' given twice", "each axis at most once");
+    if (!seen.insert(a.name).second)
+      detail::invalid("sweep axis '" + a.name + "' given twice", "each axis at most once");
     if (a.values.empty()) detail::invalid("sweep axis '" + a.name + "' has no values", "at least one value");
     if (g.platform && kind != Axis::thrust_to_weight && kind != Axis::failed)
-      detail::invalid("sweep axis '" + a.name + "' with a fixed platform", "only thrust_to_weight and failed axes (or a GTMR base)");
+      detail::invalid("sweep axis '" + a.name + "' with a fixed platform",
+                      "only thrust_to_weight and failed axes (or a GTMR base)");
     if (kind == Axis::thrust_to_weight && !std::isnan(g.base.mass))
-      detail::invalid("sweep axis 'thrust_to_weight' with a fixed mass " + detail::number_text(g.base.mass), "base.mass = NaN (mass from TWR)");
+      detail::invalid("sweep axis 'thrust_to_weight' with a fixed mass " + detail::number_text(g.base.mass),
+                      "base.mass = NaN (mass from TWR)");
     for (double v : a.values) {
       switch (kind) {
         case Axis::rotors:
@@ -155,7 +175,8 @@ void validate(const SweepGrid& g) {
           break;
         case Axis::failed:
           if (!is_integer(v) || v < 0 || v >= static_cast<double>(g.failure_sets.size()))
-            detail::invalid("failed = " + detail::number_text(v), "an index into failure_sets, 0.." + std::to_string(int(g.failure_sets.size()) - 1));
+            detail::invalid("failed = " + detail::number_text(v),
+                            "an index into failure_sets, 0.." + std::to_string(int(g.failure_sets.size()) - 1));
           break;
         case Axis::thrust_to_weight:
           check(thrust_to_weight, v);
@@ -185,18 +206,21 @@ void validate(const SweepGrid& g) {
   sets.push_back(g.failed);
   for (const auto& s : sets) {
     std::set<int> uniq(s.begin(), s.end());
-    if (uniq.size() != s.size()) detail::invalid("failure set " + set_text(s) + " repeats a rotor", "distinct rotor indices");
+    if (uniq.size() != s.size())
+      detail::invalid("failure set " + set_text(s) + " repeats a rotor", "distinct rotor indices");
     for (int i : s)
       if (i < 0 || i >= min_n)
         detail::invalid("failure set " + set_text(s), "0-based rotor indices in 0.." + std::to_string(min_n - 1) +
-                                               " (the smallest rotor count of the grid is " + std::to_string(min_n) + ")");
+                                                          " (the smallest rotor count of the grid is " +
+                                                          std::to_string(min_n) + ")");
     if (static_cast<int>(s.size()) >= min_n)
       detail::invalid("failure set " + set_text(s) + " turns every rotor off", "at least one working rotor");
   }
   // The grid size must fit in size_t.
   std::size_t size = 1;
   for (const SweepAxis& a : g.axes) {
-    if (size > std::numeric_limits<std::size_t>::max() / a.values.size()) detail::invalid("sweep grid size", "fewer points");
+    if (size > std::numeric_limits<std::size_t>::max() / a.values.size())
+      detail::invalid("sweep grid size", "fewer points");
     size *= a.values.size();
   }
 }
@@ -230,7 +254,7 @@ SweepResult sweep(const SweepGrid& g, const SweepOptions& o, const SweepProgress
   const std::size_t end = std::min(o.end, size);
   if (o.begin > end)
     detail::invalid("sweep range [" + std::to_string(o.begin) + ", " + std::to_string(o.end) + ")",
-         "0 <= begin <= end <= " + std::to_string(size));
+                    "0 <= begin <= end <= " + std::to_string(size));
 
   SweepResult res;
   res.metrics = metric_names(o.metrics);
@@ -238,7 +262,8 @@ SweepResult sweep(const SweepGrid& g, const SweepOptions& o, const SweepProgress
   res.end = end;
   const std::size_t count = end - o.begin;
   const auto n_metrics = static_cast<Eigen::Index>(res.metrics.size());
-  res.values = RowMatrix::Constant(static_cast<Eigen::Index>(count), n_metrics, std::numeric_limits<double>::quiet_NaN());
+  res.values =
+      RowMatrix::Constant(static_cast<Eigen::Index>(count), n_metrics, std::numeric_limits<double>::quiet_NaN());
   res.done.assign(count, 0);
 
   std::vector<const MetricInfo*> infos;  // looked up once, not per point

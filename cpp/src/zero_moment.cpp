@@ -218,7 +218,8 @@ bool solid_slice_image(const Mat3X& F, const Mat3X& M, const VecX& lo, const Vec
 Polytope detail::zero_moment_polytope(const Mat3X& F, const Mat3X& M, const VecX& u_max) {
   const VecX lo = VecX::Zero(u_max.size());
   Polytope z0;
-  if (numerical_rank(M * u_max.asDiagonal(), kRankTolerance, 1.0) > 0 && solid_slice_image(F, M, lo, u_max, z0)) return z0;
+  if (numerical_rank(M * u_max.asDiagonal(), kRankTolerance, 1.0) > 0 && solid_slice_image(F, M, lo, u_max, z0))
+    return z0;
   const Mat3X points = zero_moment_points(F, M, u_max);
   // All zero-moment forces exactly 0 (F Ker M = {0}): the point {0}, not a hull of rounding.
   if (points.cols() > 0 && points.cwiseAbs().maxCoeff() == 0.0) return convex_hull(points.leftCols(1));

@@ -6,9 +6,9 @@
 
 #include <Eigen/LU>
 
-#include "gtmr/allocation.hpp"
 #include "detail/h_representation.hpp"
 #include "detail/subsets.hpp"
+#include "gtmr/allocation.hpp"
 
 namespace gtmr {
 
@@ -56,13 +56,20 @@ std::vector<int> zonogon(const Vec3& nrm, const std::vector<int>& members, std::
                          const Vec3& center, const std::vector<Vec3>& H, VertexTable& table) {
   const Vec3 e1 = H[static_cast<std::size_t>(members.front())].normalized();
   const Vec3 e2 = nrm.cross(e1);
-  struct Item { double angle; int k; signed char flip; };
+  struct Item {
+    double angle;
+    int k;
+    signed char flip;
+  };
   std::vector<Item> items;
   for (int k : members) {
     const Vec3& h = H[static_cast<std::size_t>(k)];
     double a = std::atan2(h.dot(e2), h.dot(e1));
     signed char f = 1;
-    if (a < 0.0) { a += M_PI; f = -1; }
+    if (a < 0.0) {
+      a += M_PI;
+      f = -1;
+    }
     if (a >= M_PI) a -= M_PI;
     items.push_back({a, k, f});
   }
@@ -136,14 +143,16 @@ Zonotope3 zonotope3(const Mat3X& G) {
         nrm.normalize();
         std::vector<int> members;
         for (int k = 0; k < m; ++k)
-          if (std::abs(nrm.dot(H[static_cast<std::size_t>(k)])) <= kRankTolerance * H[static_cast<std::size_t>(k)].norm())
+          if (std::abs(nrm.dot(H[static_cast<std::size_t>(k)])) <=
+              kRankTolerance * H[static_cast<std::size_t>(k)].norm())
             members.push_back(k);
         // Each plane once: from the pair of its two smallest members.
         if (members.size() < 2 || members[0] != i || members[1] != j) continue;
         for (int side : {1, -1}) {
           const Vec3 a = side * nrm;
           std::vector<signed char> eps(static_cast<std::size_t>(m), 0);
-          for (int k = 0; k < m; ++k) eps[static_cast<std::size_t>(k)] = a.dot(H[static_cast<std::size_t>(k)]) > 0.0 ? 1 : -1;
+          for (int k = 0; k < m; ++k)
+            eps[static_cast<std::size_t>(k)] = a.dot(H[static_cast<std::size_t>(k)]) > 0.0 ? 1 : -1;
           if (z.dimension == 3) {
             hrep.add(a, support(a));
             z.facets.push_back(zonogon(a, members, eps, center, H, table));

@@ -6,8 +6,8 @@
 #include "gtmr/allocation.hpp"
 #include "gtmr/dynamics.hpp"
 #include "gtmr/nmpc.hpp"
-#include "gtmr/simulation.hpp"
 #include "gtmr/platform.hpp"
+#include "gtmr/simulation.hpp"
 
 using namespace gtmr;
 
@@ -39,8 +39,7 @@ State reference_derivative(const State& x, const Vec6& w, const Body& b, const V
       std::cos(theta) * std::cos(phi);
   const Vec3 v = x.segment<3>(6), om = x.segment<3>(9);
   State xd;
-  xd << v, W.partialPivLu().solve(om),
-      Vec3(0, 0, -b.g) + (Rz * Ry * Rx * w.head<3>() + d.head<3>()) / b.mass,
+  xd << v, W.partialPivLu().solve(om), Vec3(0, 0, -b.g) + (Rz * Ry * Rx * w.head<3>() + d.head<3>()) / b.mass,
       b.inertia.partialPivLu().solve(-om.cross(b.inertia * om) + w.tail<3>() + d.tail<3>());
   return xd;
 }
@@ -181,8 +180,8 @@ TEST_CASE("invalid NMPC and simulation options throw invalid_argument naming the
   CHECK_THROWS_WITH(validate(o), Catch::StartsWith("qp_mode = 'fastest': expected") &&
                                      Catch::Contains("auto, speed_abs, speed, balance, robust"));
   CHECK_THROWS_AS(NmpcSolver(p, NmpcOptions(), {6}), std::invalid_argument);
-  CHECK_THROWS_WITH(NmpcSolver(p, NmpcOptions(), {6}), Catch::StartsWith("failed rotor = 6: expected") &&
-                                                           Catch::Contains("0..5"));
+  CHECK_THROWS_WITH(NmpcSolver(p, NmpcOptions(), {6}),
+                    Catch::StartsWith("failed rotor = 6: expected") && Catch::Contains("0..5"));
   CHECK_NOTHROW(validate(NmpcOptions()));  // the defaults are valid, so each check above tests one field
   CHECK_NOTHROW(validate(SimulationOptions(), p));
   SimulationOptions s;

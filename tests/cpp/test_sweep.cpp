@@ -48,7 +48,8 @@ TEST_CASE("a sweep equals point-by-point analyze() calls, bit for bit") {
     const Report rep = analyze(p.platform, ro);
     for (std::size_t j = 0; j < r.metrics.size(); ++j) {
       INFO("point " << i << " metric " << r.metrics[j]);
-      CHECK(same(r.values(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)), metric_value(rep, r.metrics[j])));
+      CHECK(
+          same(r.values(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)), metric_value(rep, r.metrics[j])));
     }
   }
 }

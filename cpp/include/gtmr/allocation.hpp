@@ -77,8 +77,8 @@ Ranks ranks(const Mat3X& F, const Mat3X& M, const VecX& working);
 // scales.force (forces), scales.input (inputs, margins), scales.length (lengths).
 struct Normalized {
   PlatformScales scales;
-  Mat3X F, M;        // of the normalized platform
-  VecX u_max;        // normalized bounds, 0 for the rotors in `failed`
+  Mat3X F, M;                // of the normalized platform
+  VecX u_max;                // normalized bounds, 0 for the rotors in `failed`
   double hover_force = 0.0;  // f_h / scales.force
 };
 // Throws std::invalid_argument for an invalid platform or failed-rotor index.

@@ -24,8 +24,8 @@ namespace gtmr {
 
 constexpr int kStateSize = 12;
 // Names of the state components, in order (also the Python STATE_NAMES).
-inline constexpr const char* kStateNames[kStateSize] = {"x", "y", "z", "phi", "theta", "psi",
-                                                        "vx", "vy", "vz", "wx", "wy", "wz"};
+inline constexpr const char* kStateNames[kStateSize] = {"x",  "y",  "z",  "phi", "theta", "psi",
+                                                        "vx", "vy", "vz", "wx",  "wy",    "wz"};
 using State = Eigen::Matrix<double, 12, 1>;
 using Vec6 = Eigen::Matrix<double, 6, 1>;
 
@@ -50,8 +50,7 @@ Vec3 euler_rates(const Vec3& eta, const Vec3& omega);
 State state_derivative(const State& x, const Vec6& wrench, const Body& body, const Vec6& disturbance = Vec6::Zero());
 
 // One explicit RK4 step of length dt [s] with the wrench and disturbance held constant.
-State rk4_step(const State& x, const Vec6& wrench, const Body& body, double dt,
-               const Vec6& disturbance = Vec6::Zero());
+State rk4_step(const State& x, const Vec6& wrench, const Body& body, double dt, const Vec6& disturbance = Vec6::Zero());
 
 // The state at rest at `position` with attitude `eta`.
 State rest_state(const Vec3& position = Vec3::Zero(), const Vec3& eta = Vec3::Zero());
@@ -62,9 +61,9 @@ double attitude_error(const Vec3& eta_a, const Vec3& eta_b);
 // The simulated vehicle: allocation, input bounds and which rotors have failed.
 struct Plant {
   Body body;
-  Mat6X W;                  // wrench per unit input, [F; M]
-  VecX u_max;               // per rotor
-  std::vector<bool> failed; // a failed rotor produces nothing, whatever it is commanded
+  Mat6X W;                   // wrench per unit input, [F; M]
+  VecX u_max;                // per rotor
+  std::vector<bool> failed;  // a failed rotor produces nothing, whatever it is commanded
 };
 
 Plant make_plant(const Platform& platform);

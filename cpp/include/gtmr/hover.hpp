@@ -31,8 +31,8 @@ bool level_hover(const Polytope& z0, double hover_force);
 // when it binds (high thrust-to-weight).
 struct StaticHover {
   bool hoverable = false;
-  int rank_M = 0;              // over the working rotors
-  double margin = 0.0;         // [unit input]
+  int rank_M = 0;                  // over the working rotors
+  double margin = 0.0;             // [unit input]
   Vec3 direction = Vec3::UnitZ();  // body direction of the hover force at the margin
   // An input at the margin: M u = 0, margin <= u_i <= u_max,i - margin, F u = f_h
   // direction (empty when no force reaches f_h). With `certify`, the exact LP (CGAL)

@@ -22,7 +22,7 @@ enum AnalysisStage : unsigned {
   kStageForceZonotope = 1u << 0,
   kStageMomentZonotope = 1u << 1,
   kStageWrenchZonotope = 1u << 2,
-  kStageZeroMoment = 1u << 3,   // the exact Z0 and level hover
+  kStageZeroMoment = 1u << 3,  // the exact Z0 and level hover
   kStageHoverVolume = 1u << 4,
   kStageCapVolume = 1u << 5,
   kStageTilt = 1u << 6,         // tilt limits, roll and pitch
@@ -38,8 +38,8 @@ struct MetricInfo {
   std::string unit;  // SI; "rad" for angles, "1" for counts and flags
   MetricKind kind;
   std::string description;
-  unsigned stages;                   // AnalysisStage bits
-  double (*value)(const Report&);    // the value as a double: flags 0/1, NaN when not evaluated
+  unsigned stages;                 // AnalysisStage bits
+  double (*value)(const Report&);  // the value as a double: flags 0/1, NaN when not evaluated
   bool is_angle() const { return kind == MetricKind::angle; }
 };
 

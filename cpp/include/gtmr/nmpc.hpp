@@ -46,16 +46,16 @@ Vec12 default_state_weight();
 Vec12 default_terminal_weight();
 
 struct NmpcOptions {
-  int model = 1;                 // 1 or 2 (thesis Table 4.1)
-  int horizon = 20;              // N, shooting intervals
-  double dt = 0.02;              // [s], interval length = control period
-  int sqp_iterations = 1;        // Gauss-Newton SQP iterations per control step (1 = real-time iteration)
+  int model = 1;           // 1 or 2 (thesis Table 4.1)
+  int horizon = 20;        // N, shooting intervals
+  double dt = 0.02;        // [s], interval length = control period
+  int sqp_iterations = 1;  // Gauss-Newton SQP iterations per control step (1 = real-time iteration)
   Vec12 state_weight = default_state_weight();
   Vec12 terminal_weight = default_terminal_weight();
-  double input_weight = 0.5;     // on u - u_hover, every rotor [1/unit input^2]
+  double input_weight = 0.5;           // on u - u_hover, every rotor [1/unit input^2]
   double zero_moment_tolerance = 0.1;  // eps of Model 1 [unit input]
-  bool soft_constraints = true;  // false: the soft constraints become hard (no slacks)
-  double slack_linear = 1000.0;  // exact-penalty weight of the slacks
+  bool soft_constraints = true;        // false: the soft constraints become hard (no slacks)
+  double slack_linear = 1000.0;        // exact-penalty weight of the slacks
   double slack_quadratic = 100.0;
   // Hard terminal box |x_N - [p_ref, eta_ref, 0, 0]| <= terminal_tolerance (every component,
   // in m, rad, m/s, rad/s); tolerance 0 makes it an equality.
@@ -65,13 +65,13 @@ struct NmpcOptions {
   // fastest here, unless the terminal constraint is an equality, which only the
   // balance/robust modes solved reliably (speed_abs stalled on feasible cases).
   std::string qp_mode = "auto";
-  int qp_max_iterations = 50;    // HPIPM interior-point iterations
-  double qp_tolerance = 1e-6;    // HPIPM residual and complementarity tolerance
+  int qp_max_iterations = 50;  // HPIPM interior-point iterations
+  double qp_tolerance = 1e-6;  // HPIPM residual and complementarity tolerance
   // A QP that stops at the iteration limit or the minimum step is still used when its
   // largest residual (HPIPM's, in the units of the cost gradient) is below this value;
   // otherwise the step fails. An infeasible QP ends far above it.
   double qp_accept_residual = 1e-3;
-  bool qp_warm_start = true;     // start HPIPM from the previous step's multipliers
+  bool qp_warm_start = true;  // start HPIPM from the previous step's multipliers
 };
 
 // The accepted values of the NmpcOptions fields (option_limits.hpp), the weights per
@@ -85,10 +85,10 @@ void validate(const NmpcOptions& options);
 int qp_mode_code(const NmpcOptions& options);
 
 struct StepReport {
-  int status = kQpSuccess;  // HPIPM status of the last QP
-  int qp_iterations = 0;    // summed over the SQP iterations
-  double qp_residual = 0.0; // largest HPIPM residual of the last QP
-  bool ok = true;           // the step produced a usable, finite input
+  int status = kQpSuccess;   // HPIPM status of the last QP
+  int qp_iterations = 0;     // summed over the SQP iterations
+  double qp_residual = 0.0;  // largest HPIPM residual of the last QP
+  bool ok = true;            // the step produced a usable, finite input
 };
 
 // The OCP solver for one platform, options and set of failed rotors (0-based).
@@ -138,8 +138,8 @@ class NmpcSolver {
 // One step of the generated model for tests: x+ = Phi(x, w, q) and its Jacobians.
 struct ModelStep {
   State x_next;
-  Mat12 A;                               // d x+ / d x
-  Eigen::Matrix<double, 12, 6> B;        // d x+ / d w
+  Mat12 A;                         // d x+ / d x
+  Eigen::Matrix<double, 12, 6> B;  // d x+ / d w
 };
 ModelStep generated_model_step(const State& x, const Vec6& wrench, const Body& body, double dt,
                                const Vec6& disturbance = Vec6::Zero());

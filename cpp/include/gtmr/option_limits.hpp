@@ -13,7 +13,7 @@
 namespace gtmr {
 
 struct OptionLimit {
-  std::string name;                  // the field, as in C++ and Python
+  std::string name;  // the field, as in C++ and Python
   double min = -std::numeric_limits<double>::infinity();
   double max = std::numeric_limits<double>::infinity();
   bool min_open = false;             // min itself excluded
@@ -23,7 +23,7 @@ struct OptionLimit {
   std::vector<std::string> choices;  // when non-empty: a text option, one of these words
   std::string unit;                  // SI unit ("s", "m", "rad", "N", ...), empty when none
   std::string description;
-  std::string expected;              // wording of the accepted values when the generated one is not enough
+  std::string expected;  // wording of the accepted values when the generated one is not enough
 };
 using OptionLimits = std::vector<OptionLimit>;
 

@@ -26,9 +26,9 @@ struct Rotor {
 
 struct Platform {
   std::vector<Rotor> rotors;
-  double mass = 1.0;                 // [kg], > 0
-  Mat3 inertia = Mat3::Identity();   // [kg m^2], symmetric positive definite
-  double g = 9.81;                   // [m/s^2], > 0
+  double mass = 1.0;                // [kg], > 0
+  Mat3 inertia = Mat3::Identity();  // [kg m^2], symmetric positive definite
+  double g = 9.81;                  // [m/s^2], > 0
 };
 
 // The inertia of GTMR platforms and of Python platforms given without one (docs/model.md
@@ -40,9 +40,9 @@ Mat3 default_inertia();
 // ratio: m g = sum_i c_f u_max / thrust_to_weight.
 struct GtmrSpec {
   int n = 6;
-  double alpha = 0.0;         // sideways tilt, alternating sign [rad]
-  double beta = 0.0;          // inward/outward tilt [rad]
-  double arm_length = 1.0;    // [m]
+  double alpha = 0.0;       // sideways tilt, alternating sign [rad]
+  double beta = 0.0;        // inward/outward tilt [rad]
+  double arm_length = 1.0;  // [m]
   double c_f = 1.0;
   double kappa = 0.0;
   double u_max = 1.0;
@@ -107,6 +107,5 @@ Platform without_rotors(const Platform& platform, const std::vector<int>& remove
 
 // The same platform seen in a frame rotated by R (positions and axes mapped by R).
 Platform rotated(const Platform& platform, const Mat3& R);
-
 
 }  // namespace gtmr

@@ -21,10 +21,10 @@ namespace gtmr {
 constexpr double kGeometryTolerance = 1e-10;
 
 struct Polytope {
-  int dimension = -1;                    // affine dimension 0..3, -1 when empty
-  Mat3X vertices;                        // 3 x V corners
-  MatX3 A;                               // m x 3 unit normals
-  VecX b;                                // m offsets: the polytope is { f : A f <= b }
+  int dimension = -1;  // affine dimension 0..3, -1 when empty
+  Mat3X vertices;      // 3 x V corners
+  MatX3 A;             // m x 3 unit normals
+  VecX b;              // m offsets: the polytope is { f : A f <= b }
   // Vertex indices of each facet, counter-clockwise seen from outside. For a
   // polygon (dimension 2) the single polygon, counter-clockwise about A.row(0).
   std::vector<std::vector<int>> facets;

@@ -19,11 +19,11 @@ struct ReportOptions {
   // Rotors (0-based) off for the whole analysis: the report is that of the
   // remaining platform (robust1 then means: robust to one more failure).
   std::vector<int> failed;
-  int failures = 1;          // list every failure set of size 1..failures (0, 1 or 2)
-  bool robust2 = false;      // evaluate robust2 even when failures < 2
-  int tilt_samples = 360;    // points of the tilt curve over psi in [-pi, pi); 0: none
+  int failures = 1;                  // list every failure set of size 1..failures (0, 1 or 2)
+  bool robust2 = false;              // evaluate robust2 even when failures < 2
+  int tilt_samples = 360;            // points of the tilt curve over psi in [-pi, pi); 0: none
   int tilt_grid = kDefaultTiltGrid;  // azimuth grid before the golden-section refinement of tilt_max
-  bool certify = true;       // exact-LP hover inputs (hover_input, level_input)
+  bool certify = true;               // exact-LP hover inputs (hover_input, level_input)
   // Metric names to evaluate; empty: all. Parts no requested metric needs are skipped.
   std::vector<std::string> metrics;
 };
@@ -33,25 +33,25 @@ struct Report {
   int rank_F = 0, rank_M = 0, rank_W = 0;
   bool fully_actuated = false;
   // Force sets
-  double force_volume = 0.0;   // vol F U [N^3]
-  double moment_volume = 0.0;  // vol M U [N^3 m^3]
-  double wrench_volume = 0.0;  // vol W U [N^6 m^3]
-  double z0_volume = 0.0;      // [N^3]
+  double force_volume = 0.0;      // vol F U [N^3]
+  double moment_volume = 0.0;     // vol M U [N^3 m^3]
+  double wrench_volume = 0.0;     // vol W U [N^6 m^3]
+  double z0_volume = 0.0;         // [N^3]
   double z0_volume_thesis = 0.0;  // NaN when the thesis construction does not apply
   int z0_vertices = 0;
   // Hover
-  double hover_force = 0.0;    // m g [N]
+  double hover_force = 0.0;  // m g [N]
   bool level_hover = false;
   bool hoverable = false;
-  double hover_margin = 0.0;   // [unit input]
-  double max_force = 0.0;      // max |f| over Z0 [N]
-  double hover_volume = 0.0;   // [N^3]
-  double cap_volume = 0.0;     // [N^3]
+  double hover_margin = 0.0;  // [unit input]
+  double max_force = 0.0;     // max |f| over Z0 [N]
+  double hover_volume = 0.0;  // [N^3]
+  double cap_volume = 0.0;    // [N^3]
   // Tilt [rad], NaN without level hover
   double tilt_max = 0.0, tilt_omni = 0.0;
   double tilt_max_azimuth = 0.0, tilt_omni_azimuth = 0.0;
   double roll_min = 0.0, roll_max = 0.0, pitch_min = 0.0, pitch_max = 0.0;
-  VecX tilt_psi, tilt_delta;   // the curve delta_max(psi)
+  VecX tilt_psi, tilt_delta;  // the curve delta_max(psi)
   // Failures
   std::optional<bool> robust1, robust2;
   std::vector<FailureCase> failures;

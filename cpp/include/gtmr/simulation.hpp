@@ -26,16 +26,16 @@ struct SimulationOptions {
   double force_noise = 0.0;                // std of each world-frame force component [N]
   double torque_noise = 0.0;               // std of each body-frame torque component [N m]
   std::uint64_t seed = 0;
-  int failed_rotor = -1;                   // 0-based; -1 = none
-  double failure_time = 0.0;               // [s]
-  bool failure_known = false;              // the controller learns of the failure at failure_time
+  int failed_rotor = -1;       // 0-based; -1 = none
+  double failure_time = 0.0;   // [s]
+  bool failure_known = false;  // the controller learns of the failure at failure_time
   // When the controller knows of the failure and the reference attitude is no longer a
   // static hover (f_h R_ref^T e3 outside the failed platform's Z0), hold the most robust
   // hover attitude instead (static_hover's direction, the reference yaw kept).
   bool failure_retarget = true;
-  double position_tolerance = 0.05;        // [m], "reference reached"
+  double position_tolerance = 0.05;                  // [m], "reference reached"
   double attitude_tolerance = 0.034906585039886591;  // [rad] (2 deg)
-  double settle_time = 0.5;                // [s] the errors must stay within tolerance over the end
+  double settle_time = 0.5;                          // [s] the errors must stay within tolerance over the end
 };
 
 // The accepted values of the SimulationOptions fields (option_limits.hpp); vectors are
@@ -55,21 +55,21 @@ Vec3 hover_attitude(const Vec3& direction, double psi);
 struct SimulationSummary {
   int steps = 0;
   bool failed = false;
-  int failure_status = kQpSuccess;  // HPIPM status of the failed step
-  double failure_time = 0.0;        // [s]
-  std::string message;              // empty, or why the run stopped
-  bool interrupted = false;         // the progress callback asked to stop
-  double final_position_error = 0.0;  // |p - p_ref| at the end [m]
-  double final_attitude_error = 0.0;  // attitude_error(eta, attitude_reference) at the end [rad]
-  bool reached = false;             // within tolerance over the last settle_time and not failed
+  int failure_status = kQpSuccess;         // HPIPM status of the failed step
+  double failure_time = 0.0;               // [s]
+  std::string message;                     // empty, or why the run stopped
+  bool interrupted = false;                // the progress callback asked to stop
+  double final_position_error = 0.0;       // |p - p_ref| at the end [m]
+  double final_attitude_error = 0.0;       // attitude_error(eta, attitude_reference) at the end [rad]
+  bool reached = false;                    // within tolerance over the last settle_time and not failed
   Vec3 attitude_reference = Vec3::Zero();  // in force at the end (after a failure retarget) [rad]
-  bool retargeted = false;          // the attitude reference was changed after a known failure
-  double saturation_fraction = 0.0; // share of steps with a working rotor at 0 or u_max
-  double peak_moment = 0.0;         // max |M u| over the applied inputs [N m]
+  bool retargeted = false;                 // the attitude reference was changed after a known failure
+  double saturation_fraction = 0.0;        // share of steps with a working rotor at 0 or u_max
+  double peak_moment = 0.0;                // max |M u| over the applied inputs [N m]
   double peak_zero_moment_residual = 0.0;  // max |A^T u|_inf over the applied inputs
-  double solve_time_median = 0.0;   // [s] prepare + feedback per step
-  double solve_time_p99 = 0.0;      // [s]
-  double solve_time_max = 0.0;      // [s]
+  double solve_time_median = 0.0;          // [s] prepare + feedback per step
+  double solve_time_p99 = 0.0;             // [s]
+  double solve_time_max = 0.0;             // [s]
 };
 
 // Time series, one row per control step k (time k dt): the measured state, the input the
@@ -77,16 +77,16 @@ struct SimulationSummary {
 // |M u|, the solver time and HPIPM status. When a step fails, its row holds the state, the
 // status and the last applied input, and the run stops there; nothing is ever NaN.
 struct SimulationResult {
-  VecX time;                  // [s]
-  MatX states;                // K x 12
-  MatX inputs;                // K x n
-  MatX wrench;                // K x 6, body frame [N, N m]
-  VecX moment_norm;           // K, |M u| [N m]
-  VecX solve_time;            // K, [s]
-  Eigen::VectorXi status;     // K, HPIPM status
+  VecX time;                      // [s]
+  MatX states;                    // K x 12
+  MatX inputs;                    // K x n
+  MatX wrench;                    // K x 6, body frame [N, N m]
+  VecX moment_norm;               // K, |M u| [N m]
+  VecX solve_time;                // K, [s]
+  Eigen::VectorXi status;         // K, HPIPM status
   Eigen::VectorXi qp_iterations;  // K
-  State final_state;          // after the last step
-  VecX hover_input;           // n, for the reference at the start
+  State final_state;              // after the last step
+  VecX hover_input;               // n, for the reference at the start
   SimulationSummary summary;
 };
 

@@ -71,12 +71,12 @@ struct SweepPoint {
 SweepPoint sweep_point(const SweepGrid& grid, std::size_t index);
 
 struct SweepOptions {
-  std::vector<std::string> metrics;  // metric names to evaluate; empty: all of them
-  std::size_t begin = 0;             // evaluate the flat index range [begin, end)
+  std::vector<std::string> metrics;                // metric names to evaluate; empty: all of them
+  std::size_t begin = 0;                           // evaluate the flat index range [begin, end)
   std::size_t end = static_cast<std::size_t>(-1);  // clipped to the grid size
-  int threads = 0;                   // worker threads; 0: std::thread::hardware_concurrency()
-  int tilt_grid = ReportOptions{}.tilt_grid;  // as analyze() by default
-  double progress_interval = 0.1;    // seconds between progress calls, > 0
+  int threads = 0;                                 // worker threads; 0: std::thread::hardware_concurrency()
+  int tilt_grid = ReportOptions{}.tilt_grid;       // as analyze() by default
+  double progress_interval = 0.1;                  // seconds between progress calls, > 0
   // Optional external cancellation (set from any thread); checked between points.
   const std::atomic<bool>* cancel = nullptr;
 };
@@ -92,7 +92,7 @@ struct SweepResult {
   // One row per point of [begin, end), one column per metric, as metric_value()
   // gives them: SI units and radians, flags 0/1, NaN where undefined.
   RowMatrix values;
-  std::vector<std::uint8_t> done;    // per row: 1 when evaluated (all, unless cancelled)
+  std::vector<std::uint8_t> done;  // per row: 1 when evaluated (all, unless cancelled)
   std::size_t evaluated = 0;
   bool cancelled = false;
 };

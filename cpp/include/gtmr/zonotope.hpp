@@ -22,9 +22,9 @@ double zonotope_volume(const MatX& generators);
 // the in-plane edge normals of a zonogon.
 struct Zonotope3 {
   int dimension = 0;
-  Mat3X vertices;  // 3 x V
-  MatX3 A;         // m x 3 unit facet normals
-  VecX b;          // m offsets
+  Mat3X vertices;                        // 3 x V
+  MatX3 A;                               // m x 3 unit facet normals
+  VecX b;                                // m offsets
   std::vector<std::vector<int>> facets;  // vertex indices of each facet, counter-clockwise seen from outside
 };
 

@@ -15,9 +15,9 @@
 
 #include <Eigen/Dense>
 
+#include "detail/subsets.hpp"
 #include "gtmr/allocation.hpp"
 #include "gtmr/types.hpp"
-#include "detail/subsets.hpp"
 
 namespace gtmr::detail {
 
@@ -37,7 +37,7 @@ using FreeVec = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxFree, 1>;
 struct SliceSystem {
   std::vector<int> free;  // input indices with lo < hi
   int rank = 0;
-  bool empty = false;     // the fixed inputs alone violate M u = 0
+  bool empty = false;  // the fixed inputs alone violate M u = 0
   RowBlock N;
   SmallVec c;
 };
@@ -61,8 +61,9 @@ inline SliceSystem slice_system(const MatX& M, const VecX& lo, const VecX& hi) {
     s.empty = rhs.size() > 0 && rhs.cwiseAbs().maxCoeff() > 1e-12 * scale;
     if (nf > kMaxFree) s.empty = true;
     if (nf > kMaxNonbasic)
-      throw std::invalid_argument("zero-moment slice with " + std::to_string(nf) + " free rotors and rank 0: expected at most " +
-                                  std::to_string(kMaxNonbasic) + " free rotors beyond the rank");
+      throw std::invalid_argument("zero-moment slice with " + std::to_string(nf) +
+                                  " free rotors and rank 0: expected at most " + std::to_string(kMaxNonbasic) +
+                                  " free rotors beyond the rank");
     return s;
   }
   const RowSpace rs = row_space(Mf, kRankTolerance, 1.0);  // normalized platforms: reference scale 1

@@ -48,8 +48,8 @@ struct OcpQp::Impl {
 
 OcpQp::OcpQp(const QpDims& d, const QpSettings& s) : dims_(d), settings_(s), impl_(std::make_unique<Impl>()) {
   const auto m = static_cast<std::size_t>(d.N + 1);
-  if (d.N < 1 || d.nx.size() != m || d.nu.size() != m || d.nbx.size() != m || d.nbu.size() != m ||
-      d.ng.size() != m || d.ns.size() != m)
+  if (d.N < 1 || d.nx.size() != m || d.nu.size() != m || d.nbx.size() != m || d.nbu.size() != m || d.ng.size() != m ||
+      d.ns.size() != m)
     throw std::invalid_argument("OcpQp: inconsistent dimensions");
   Impl& I = *impl_;
   I.nx = d.nx;
@@ -66,7 +66,8 @@ OcpQp::OcpQp(const QpDims& d, const QpSettings& s) : dims_(d), settings_(s), imp
   // leave no interior.
   if (!d.nbxe.empty())
     for (int k = 0; k <= d.N; ++k)
-      if (d.nbxe[static_cast<std::size_t>(k)] > 0) d_ocp_qp_dim_set_nbxe(k, d.nbxe[static_cast<std::size_t>(k)], &I.dim);
+      if (d.nbxe[static_cast<std::size_t>(k)] > 0)
+        d_ocp_qp_dim_set_nbxe(k, d.nbxe[static_cast<std::size_t>(k)], &I.dim);
 
   I.qp_mem = std::make_unique<AlignedBlock>(d_ocp_qp_memsize(&I.dim));
   d_ocp_qp_create(&I.dim, &I.qp, I.qp_mem->get());  // zeroes the data, constraint masks 1

@@ -12,7 +12,7 @@
 namespace gtmr::nmpc_detail {
 
 struct QpDims {
-  int N = 0;  // stages 0..N
+  int N = 0;                                  // stages 0..N
   std::vector<int> nx, nu, nbx, nbu, ng, ns;  // N+1 each
   std::vector<int> nbxe;  // state bounds that are equalities (the first nbxe[k] of them); empty = none
 };
