@@ -1,8 +1,8 @@
-"""The benchmarks' baseline: every metric of MODEL.md section 10 computed from its
+"""The benchmarks' baseline: every metric of docs/model.md section 10 computed from its
 definition with numpy, scipy and pycddlib - what a researcher would script today
 without gtmr - at full strength (the same definitions as gtmr, not cheaper ones).
 
-Nothing here calls gtmr_core: the platform matrices are built from MODEL.md
+Nothing here calls gtmr_core: the platform matrices are built from docs/model.md
 section 1, so the benchmarks can check gtmr's numbers against an independent
 computation before they print a speed ratio.
 
@@ -42,7 +42,7 @@ How each metric is computed (f_h the hover force [N], U the input box):
   the best grid peaks; tilt_omni: the angular distance from e3 to the nearest
   spherical cap {|f| = f_h, a.f > b}; roll and pitch: delta_max at psi = +-90, 0, 180 deg;
 * thesis Z0 volume: the echelon kernel basis (own row reduction), shifted and
-  scaled as MODEL.md section 3 says, hull of the subset sums.
+  scaled as docs/model.md section 3 says, hull of the subset sums.
 """
 
 from __future__ import annotations
@@ -127,7 +127,7 @@ def gtmr_airframe(
     u_max: float = 1.0,
     thrust_to_weight: float = 2.0,
 ) -> Airframe:
-    """The GTMR of MODEL.md section 1 (angles [rad], arm [m], kappa [N m per unit input]).
+    """The GTMR of docs/model.md section 1 (angles [rad], arm [m], kappa [N m per unit input]).
 
     Hover force f_h = n c_f u_max / thrust_to_weight [N] (the normalised analysis of section 8).
     """
@@ -642,7 +642,7 @@ def report(
     tilt_psi: np.ndarray | None = None,
     timer: Timer | None = None,
 ) -> dict:
-    """Every metric of MODEL.md section 10 (SI units, radians, flags 0/1, NaN where undefined).
+    """Every metric of docs/model.md section 10 (SI units, radians, flags 0/1, NaN where undefined).
 
     failures: largest failure-set size analysed (robust1 needs 1, robust2 needs 2);
     failure_details: every failure case also gets ranks, Z0 volume, max |f|, tilt extremes.

@@ -5,7 +5,7 @@ steps, in the same process, one thread each, after checking that both solve the 
     python benchmarks/bench_nmpc.py                       # 5 s closed loop (250 steps), a minute or two
     python benchmarks/bench_nmpc.py --duration 10 --repeat 5 --ipopt-repeat 3
 
-Problem: GTMR n = 6, alpha = 33 deg, beta = 2 deg, physical defaults (MODEL.md section 8),
+Problem: GTMR n = 6, alpha = 33 deg, beta = 2 deg, physical defaults (docs/model.md section 8.1),
 Model 1, N = 20, dt = 0.02 s (50 Hz); the flight goes from level hover to the tilted hover
 phi = -15 deg (thesis figure 4.4). Plant: RK4, 4 substeps per control period, inputs clamped
 to [0, u_max] (gtmr_core.simulate's plant; the IPOPT loop steps gtmr_core.rk4_step the same way).
@@ -75,7 +75,7 @@ class Loop:
 
 
 class IpoptNmpc:
-    """The NMPC's OCP (MODEL.md section 7, Model 1) as one parametric IPOPT NLP in x0: multiple
+    """The NMPC's OCP (docs/model.md section 7, Model 1) as one parametric IPOPT NLP in x0: multiple
     shooting with RK4, least-squares cost, hard input bounds, soft |A^T u| <= eps with the same
     slack penalties (slack_linear s + slack_quadratic / 2 s^2) as HPIPM's soft constraints."""
 

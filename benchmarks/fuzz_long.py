@@ -2,7 +2,7 @@
 1..16, random and degenerate geometries, tiny and huge scales, per-rotor bounds,
 failed rotors), every public function of gtmr_core checked on each (no crash, no
 exception but ValueError for invalid input, no NaN where defined, the invariants
-of MODEL.md, relabelling and yaw invariance). The bounded profile of the same
+of docs/model.md, relabelling and yaw invariance). The bounded profile of the same
 checks runs in the test suite (tests/python/test_fuzz_core.py).
 
     python benchmarks/fuzz_long.py --count 100000 --seed 1

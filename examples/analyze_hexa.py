@@ -1,4 +1,4 @@
-"""Static analysis from Python: the reference hexarotor of MODEL.md section 9.
+"""Static analysis from Python: the reference hexarotor of docs/model.md section 9.
 
 python examples/analyze_hexa.py
 """

@@ -45,16 +45,17 @@ __all__ = [
     "summary",
 ]
 
-# The physical platform of docs/model.md section 8.1: c_f = 1, so u is a thrust in newtons
-# and u_max = m g TWR / (n c_f) = 4.905.
+# The physical platform of docs/model.md section 8.1 (its source: the C++ core's
+# physical_gtmr_spec()): c_f = 1, so u is a thrust in newtons and u_max = m g TWR / (n c_f).
+_SPEC = gtmr_core.physical_gtmr_spec()
 PHYSICAL = {
-    "rotors": 6,
-    "arm_length": 0.25,
-    "mass": 1.5,
-    "thrust_to_weight": 2.0,
-    "kappa": 0.016,
-    "c_f": 1.0,
-    "g": 9.81,
+    "rotors": _SPEC["n"],
+    "arm_length": _SPEC["arm_length"],
+    "mass": _SPEC["mass"],
+    "thrust_to_weight": _SPEC["thrust_to_weight"],
+    "kappa": _SPEC["kappa"],
+    "c_f": _SPEC["c_f"],
+    "g": _SPEC["g"],
 }
 
 
@@ -119,13 +120,13 @@ def physical_gtmr(
     alpha: float = 0.0,
     beta: float = 0.0,
     *,
-    arm_length: float = 0.25,
-    c_f: float = 1.0,
-    kappa: float = 0.016,
+    arm_length: float = PHYSICAL["arm_length"],
+    c_f: float = PHYSICAL["c_f"],
+    kappa: float = PHYSICAL["kappa"],
     u_max: float | None = None,
     mass: float | None = None,
     thrust_to_weight: float | None = None,
-    g: float = 9.81,
+    g: float = PHYSICAL["g"],
 ) -> gtmr_core.Platform:
     """The physical GTMR of docs/model.md section 8.1 (alpha, beta [rad], l [m], kappa [N m per
     unit input]). At most two of mass [kg], thrust_to_weight and u_max; the third follows from

@@ -50,7 +50,7 @@ def random_platform(
 
 
 def force_moment(p: gtmr_core.Platform) -> tuple[np.ndarray, np.ndarray]:
-    """F and M from MODEL.md section 2, computed directly in numpy."""
+    """F and M from docs/model.md section 2, computed directly in numpy."""
     z = p.axes / np.linalg.norm(p.axes, axis=1)[:, None]
     F = (p.c_f[:, None] * z).T
     M = (p.c_f[:, None] * np.cross(p.positions, z) + (np.array(p.spins) * p.kappa)[:, None] * z).T

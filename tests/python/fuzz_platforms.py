@@ -1,5 +1,5 @@
 """Platforms from the whole input space, and the checks every public function of
-gtmr_core must pass on them (MODEL.md invariants). Shared by the bounded fuzz
+gtmr_core must pass on them (the invariants of docs/model.md). Shared by the bounded fuzz
 profile in the test suite and the long run in benchmarks/fuzz_long.py."""
 
 from __future__ import annotations
@@ -134,7 +134,7 @@ def _close(a: float, b: float, rel: float = 1e-7, scale: float = 0.0) -> bool:
 
 
 def check_platform(p: gtmr_core.Platform, failed: list[int]) -> None:
-    """Every public function on one platform: no crash, no NaN where defined, MODEL.md invariants."""
+    """Every public function on one platform: no crash, no NaN where defined, the invariants of docs/model.md."""
     n = p.n
     a = gtmr_core.allocation(p)
     assert 0 <= a.rank_F <= 3 and 0 <= a.rank_M <= 3 and max(a.rank_F, a.rank_M) <= a.rank_W <= min(6, n)

@@ -24,7 +24,7 @@ def run(*args):
 def test_analyze_prints_reference_volume():
     r = run("analyze", "--rotors", "6", "--alpha", "35", "--beta", "10")
     assert r.exit_code == 0, r.output
-    assert "7.88563925331172" in r.output  # the force-zonotope volume (MODEL.md section 9)
+    assert "7.88563925331172" in r.output  # the force-zonotope volume (docs/model.md section 9)
     for section in ("Actuation", "Force sets", "Zero-moment force set Z0", "Hover", "Tilt", "Rotor failures"):
         assert section in r.output
     assert "20.1349" in r.output and "13.1431" in r.output

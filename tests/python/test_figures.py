@@ -183,7 +183,7 @@ def test_fixed_geometry_sweep_draws_curves_per_failure(tmp_path):
     assert layout(open_grid(out)) == ("curve", "thrust_to_weight", "failed", [])
 
 
-# Independent computations (numpy and scipy, MODEL.md section 3) for the numbers of figure 3.6.
+# Independent computations (numpy and scipy, docs/model.md section 3) for the numbers of figure 3.6.
 
 
 def zonotope_volume(F: np.ndarray) -> float:
@@ -232,7 +232,9 @@ def test_fig_3_6b_caption_numbers():
     exact_no_drag, approx_no_drag, _ = ratios(0.0)
     assert f"vol Z0 / vol Z = {exact:.4f} exactly" in caption
     assert f"gives {approx:.4f}" in caption and approx < exact
-    assert f"the ratio is {exact_no_drag:.4f}" in caption and f"{exact_no_drag:.4f}" == "0.6916"  # MODEL.md 9
+    assert (
+        f"the ratio is {exact_no_drag:.4f}" in caption and f"{exact_no_drag:.4f}" == "0.6916"
+    )  # docs/model.md section 9
     assert approx_no_drag == pytest.approx(exact_no_drag, abs=1e-12)  # "exact without drag"
     # The thesis's 66 %: its hand-made basis (3.7), as printed, at the thesis's drag.
     e = 0.01698

@@ -14,7 +14,7 @@ U_MAX = 1.5 * 9.81 * 2 / 6  # TWR 2, six rotors, c_f = 1
 
 
 def physical(alpha_deg: float, beta_deg: float = 2.0) -> gtmr_core.Platform:
-    """The physical defaults of MODEL.md section 8."""
+    """The physical defaults of docs/model.md section 8."""
     return gtmr_core.make_gtmr(
         6,
         math.radians(alpha_deg),

@@ -1,7 +1,7 @@
 """One NMPC solve (several Gauss-Newton SQP iterations with HPIPM) against the same
 optimal control problem written independently in CasADi and solved by IPOPT.
 
-The CasADi problem below is built from MODEL.md sections 6-7 directly (its own RK4,
+The CasADi problem below is built from docs/model.md sections 6-7 directly (its own RK4,
 rotation, Euler-rate map, cost and soft constraints with explicit slack variables);
 it shares nothing with the generated model but the platform matrices.
 """
@@ -52,7 +52,7 @@ def euler_rates(eta, omega):
 
 
 def ocp_ipopt(p: gtmr_core.Platform, opts: gtmr_core.NmpcOptions, x0, p_ref, eta_ref, u_hover):
-    """The NMPC problem of MODEL.md section 7 solved by IPOPT; returns (X (N+1,12), U (N,n))."""
+    """The NMPC problem of docs/model.md section 7 solved by IPOPT; returns (X (N+1,12), U (N,n))."""
     al = gtmr_core.allocation(p)
     W = np.vstack([al.F, al.M])
     n = p.n

@@ -1,5 +1,5 @@
 """The CasADi-generated prediction model and the C++ plant against a direct numpy
-implementation of MODEL.md section 6 (one RK4 step; Jacobians against finite differences)."""
+implementation of docs/model.md section 6 (one RK4 step; Jacobians against finite differences)."""
 
 from __future__ import annotations
 
@@ -41,7 +41,7 @@ ZERO6 = np.zeros(6)
 
 
 def xdot(x, w, m, J, g, d=ZERO6):
-    """MODEL.md section 6 with the body wrench w = [F u; M u] and d = [f_ext (world); tau_ext (body)]."""
+    """docs/model.md section 6 with the body wrench w = [F u; M u] and d = [f_ext (world); tau_ext (body)]."""
     eta, v, om = x[3:6], x[6:9], x[9:12]
     R = rz(eta[2]) @ ry(eta[1]) @ rx(eta[0])
     return np.concatenate(

@@ -198,13 +198,13 @@ def test_readme_robust1_reports_the_supremum_it_does_not_attain():
     assert 0 < abs(res["beta_deg"]) <= 1e-3  # stepped at most 0.001 deg into the feasible set
     assert res["margins"]["robust1"]["value"] > 0
     # The refined point off the lattice is feasible and better; both are below the value at
-    # beta = 0 (the star hexarotor's zonotope, vol Z = 8 at alpha = atan(sqrt 2), MODEL.md section 9).
+    # beta = 0 (the star hexarotor's zonotope, vol Z = 8 at alpha = atan(sqrt 2), docs/model.md section 9).
     assert res["value"] < res["refined"]["value"] <= 8.0 + 1e-9
     assert res["refined"]["value"] == pytest.approx(8.0, abs=1e-6)
 
 
 def test_closed_constraint_optimum_is_on_its_boundary():
-    """beta = 0, TWR 1.3: level hover needs 6 cos(alpha) >= 6 / 1.3 (MODEL.md (3.9)-(3.10)), and
+    """beta = 0, TWR 1.3: level hover needs 6 cos(alpha) >= 6 / 1.3 (thesis (3.9)-(3.10), docs/model.md section 4.1), and
     z0_volume grows with alpha up to atan(sqrt 2): the maximiser is alpha = acos(1 / 1.3), and the
     design printed is the largest 0.0001 deg step below it."""
     res = optimize(

@@ -152,13 +152,23 @@ def test_python_defaults_are_the_cpp_ones():
 
 def test_physical_defaults_and_simulation_defaults_come_from_cpp():
     s = gtmr_core.physical_gtmr_spec()
-    assert (s["n"], s["arm_length"], s["mass"], s["kappa"], s["c_f"], s["g"]) == (6, 0.25, 1.5, 0.016, 1.0, 9.81)
+    assert (s["n"], s["arm_length"], s["mass"], s["kappa"], s["c_f"], s["g"]) == (
+        6,
+        0.25,
+        1.5,
+        0.016,
+        1.0,
+        9.81,
+    )
     assert s["u_max"] == pytest.approx(1.5 * 9.81 * 2.0 / 6.0, rel=1e-15)
     p = gtmr_core.make_gtmr(**s)
     assert p.hover_force == pytest.approx(p.max_total_thrust / 2.0)
     d = gtmr_core.SimulationOptions().to_dict()
-    assert d["nmpc"] == {**gtmr_core.NmpcOptions().to_dict(), "state_weight": d["nmpc"]["state_weight"],
-                         "terminal_weight": d["nmpc"]["terminal_weight"]}
+    assert d["nmpc"] == {
+        **gtmr_core.NmpcOptions().to_dict(),
+        "state_weight": d["nmpc"]["state_weight"],
+        "terminal_weight": d["nmpc"]["terminal_weight"],
+    }
     assert (d["duration"], d["plant_substeps"], d["failed_rotor"]) == (5.0, 4, -1)
     assert d["attitude_tolerance"] == pytest.approx(math.radians(2.0))
     limits = gtmr_core.SimulationOptions.limits()

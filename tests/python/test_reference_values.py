@@ -1,4 +1,4 @@
-"""MODEL.md section 9: public reference values."""
+"""docs/model.md section 9: public reference values."""
 
 import math
 

@@ -60,7 +60,7 @@ def rank(A: np.ndarray) -> int:
 
 
 def zonotope_volume_numpy(G: np.ndarray) -> float:
-    """MODEL.md (3.3)-(3.4): the sum over d-subsets of generators (columns) of |det|."""
+    """Thesis (3.3)-(3.4), docs/model.md section 3.1: the sum over d-subsets of generators (columns) of |det|."""
     d = G.shape[0]
     return float(sum(abs(np.linalg.det(G[:, list(c)])) for c in itertools.combinations(range(G.shape[1]), d)))
 
@@ -84,7 +84,7 @@ def tilt_extremes_numpy(hull: ConvexHull, fh: float) -> tuple[float, float]:
 
 
 def independent_metrics(p: gtmr_core.Platform, failed=(), margin: bool = False) -> dict[str, float]:
-    """Metrics of MODEL.md computed in numpy/scipy (brute-force slice vertices, scipy hulls and
+    """Metrics of docs/model.md section 10 computed in numpy/scipy (brute-force slice vertices, scipy hulls and
     LPs, the numpy tilt curve), none by the core; a metric is left out where the reference
     cannot decide it (f_h within rounding of the largest level force, tilt of a flat Z0)."""
     F, M = force_moment(p)
@@ -328,7 +328,7 @@ def test_netcdf_has_degrees_units_and_descriptions(small_nc):
     }.items():
         assert ds.attrs[key] == value
     assert ds.attrs["gtmr_version"] == gtmr_core.__version__ and "docs/model.md" in ds.attrs["conventions"]
-    # MODEL.md section 9 at alpha = 35, beta = 10 (angles in degrees in the file).
+    # docs/model.md section 9 at alpha = 35, beta = 10 (angles in degrees in the file).
     p = ds.sel(alpha=35.0, beta=10.0)
     assert float(p.z0_volume) == pytest.approx(5.516206, abs=1e-6)
     assert float(p.tilt_max) == pytest.approx(20.1349, abs=1e-4)
@@ -431,7 +431,9 @@ def test_swept_parameters_become_dimensions(tmp_path):
     assert r.exit_code == 0, r.stderr
     ds = xr.open_dataset(out)
     assert dict(ds.sizes) == {"rotors": 2, "thrust_to_weight": 2, "failed": 2, "alpha": 1, "beta": 2}
-    assert list(ds.data_vars) == ["tilt_omni"]  # the alias is stored under MODEL.md's name
+    assert list(ds.data_vars) == [
+        "tilt_omni"
+    ]  # the alias is stored under the registry's name (docs/model.md section 10)
     assert list(ds.failed.values) == ["none", "1"]
     for failed, rotors in (("none", None), ("1", [0])):
         v = float(ds.tilt_omni.sel(rotors=6, thrust_to_weight=3.0, failed=failed, alpha=30.0, beta=10.0))

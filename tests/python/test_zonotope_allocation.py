@@ -1,4 +1,4 @@
-"""Allocation (MODEL.md section 2) and zonotope volumes (section 3) against
+"""Allocation (docs/model.md section 2) and zonotope volumes (section 3) against
 independent numpy/scipy computations and invariants."""
 
 import itertools
