@@ -415,13 +415,17 @@ def hover_feasible(F: np.ndarray, sl: Slice, hover_force: float, t: float) -> bo
 
 
 def hover_margin(af: Airframe, tol: float = 1e-13) -> float:
-    """The largest t [unit input] with hover_feasible(t), by bisection on [-max u_max, min u_max / 2]."""
+    """The largest t [unit input] with hover_feasible(t), by bisection between min u_max / 2 and
+    a lower bound found by doubling from -max u_max (no floor: -inf when no widening of the
+    bounds reaches f_h, docs/model.md section 4.2)."""
     if af.n == 0:
         return 0.0
     sl = Slice(af.M, af.u_max)
     lo, hi = -float(af.u_max.max()), 0.5 * float(af.u_max.min())
-    if not hover_feasible(af.F, sl, af.hover_force, lo):
-        return lo
+    while not hover_feasible(af.F, sl, af.hover_force, lo):
+        if lo < -1e12 * float(af.u_max.max()):
+            return -math.inf
+        hi, lo = lo, 2.0 * lo
     if hover_feasible(af.F, sl, af.hover_force, hi):
         return hi
     while hi - lo > tol * max(1.0, float(af.u_max.max())):
