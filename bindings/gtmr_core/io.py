@@ -62,7 +62,11 @@ __all__ = [
     "write_dataset",
 ]
 
-DEFAULT_TWR = 2.0  # docs/model.md section 8.1: with neither mass nor thrust-to-weight in a file
+# docs/model.md section 8.1, from the core: the thrust-to-weight ratio of a file with neither
+# mass nor thrust-to-weight, and the gravity of one without [platform] gravity.
+_SPEC = gtmr_core.physical_gtmr_spec()
+DEFAULT_TWR = _SPEC["thrust_to_weight"]
+DEFAULT_GRAVITY = _SPEC["g"]
 
 PLATFORM_KEYS = {"name", "mass", "thrust_to_weight", "gravity", "inertia"}
 GTMR_KEYS = {"rotors", "alpha", "beta", "arm_length", "c_f", "kappa", "u_max"}
@@ -287,7 +291,7 @@ def _load_own(doc: dict, path: Path, mass: float | None, twr: float | None) -> g
     )
     if mass is None and twr is None:
         mass, twr = file_mass, file_twr
-    g = _number(plat.get("gravity", 9.81), "[platform] gravity", path)
+    g = _number(plat.get("gravity", DEFAULT_GRAVITY), "[platform] gravity", path)
     inertia = _inertia(plat["inertia"], path) if "inertia" in plat else None
     common = {"g": g, "inertia": inertia, **_mass_args(mass, twr)}
     has_gtmr, has_rotors = "gtmr" in doc, "rotors" in doc

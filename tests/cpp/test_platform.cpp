@@ -103,3 +103,11 @@ TEST_CASE("bad input throws std::invalid_argument naming the field") {
   p.inertia = -Mat3::Identity();
   CHECK_THROWS_WITH(validate(p), Catch::Contains("positive definite"));
 }
+
+TEST_CASE("one default inertia: Platform, GtmrSpec and the GTMR generator agree (docs/model.md section 8.1)") {
+  const Mat3 expected = Eigen::Vector3d(0.029, 0.029, 0.055).asDiagonal();
+  REQUIRE(default_inertia() == expected);
+  REQUIRE(Platform{}.inertia == expected);
+  REQUIRE(GtmrSpec{}.inertia == expected);
+  REQUIRE(make_gtmr(GtmrSpec{}).inertia == expected);
+}

@@ -31,9 +31,9 @@ using Vec6 = Eigen::Matrix<double, 6, 1>;
 
 // Mass, inertia and gravity: the part of a Platform the rigid body needs.
 struct Body {
-  double mass = 1.0;                // [kg]
-  Mat3 inertia = Mat3::Identity();  // [kg m^2]
-  double g = 9.81;                  // [m/s^2]
+  double mass = 1.0;                 // [kg]
+  Mat3 inertia = default_inertia();  // [kg m^2]
+  double g = 9.81;                   // [m/s^2]
 };
 
 Body body_of(const Platform& platform);

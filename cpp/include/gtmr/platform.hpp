@@ -24,16 +24,16 @@ struct Rotor {
   double u_max = 1.0;            // input upper bound [unit input], > 0
 };
 
-struct Platform {
-  std::vector<Rotor> rotors;
-  double mass = 1.0;                // [kg], > 0
-  Mat3 inertia = Mat3::Identity();  // [kg m^2], symmetric positive definite
-  double g = 9.81;                  // [m/s^2], > 0
-};
-
 // The inertia of GTMR platforms and of Python platforms given without one (docs/model.md
 // section 8.1): diag(0.029, 0.029, 0.055) kg m^2.
 Mat3 default_inertia();
+
+struct Platform {
+  std::vector<Rotor> rotors;
+  double mass = 1.0;                 // [kg], > 0
+  Mat3 inertia = default_inertia();  // [kg m^2], symmetric positive definite
+  double g = 9.81;                   // [m/s^2], > 0
+};
 
 // Parameters of the generically tilted star-shaped multirotor, thesis (2.17)-(2.20).
 // Angles in radians. When `mass` is NaN it follows from the thrust-to-weight
