@@ -129,8 +129,7 @@ def sweep(**o: Any) -> None:
     metric, and prints where each metric peaks. Angles are in degrees in the
     file, flags 0/1, NaN where undefined; every variable records its units.
     """
-    workers, scheduler, threads, quiet = o["workers"], o["scheduler"], o["threads"], o["quiet"]
-    plots, no_plots, resume = o["plots"], o["no_plots"], o["resume"]
+    workers, scheduler, plots, no_plots = o["workers"], o["scheduler"], o["plots"], o["no_plots"]
     if workers is not None and scheduler is not None:
         raise UserError("--workers and --scheduler are mutually exclusive (--workers starts a local cluster)")
     if no_plots and plots is not None:
@@ -147,6 +146,16 @@ def sweep(**o: Any) -> None:
         if plot_dir.exists() and not plot_dir.is_dir():
             raise UserError(f"--plots {plot_dir}: exists and is not a directory")
     store = plan.store(out_path.with_name(out_path.name + ".partial"))
+    with contextlib.ExitStack() as held:
+        with naming("--out"):
+            held.enter_context(store.locked())  # one sweep per output, from the check to the cleanup
+        _run(plan, store, out_path, fmt, plot_dir, o)
+
+
+def _run(plan: study.SweepPlan, store: Any, out_path: Path, fmt: str, plot_dir: Path | None, o: dict) -> None:
+    """Run the sweep with its store locked, write the file and heat maps, print the summary."""
+    workers, scheduler, threads = o["workers"], o["scheduler"], o["threads"]
+    quiet, resume = o["quiet"], o["resume"]
     if resume:
         with naming("--resume"):
             store.check_resumable()

@@ -580,16 +580,69 @@ def open_dataset(path: str | os.PathLike) -> Any:
 
 
 class ChunkStore:
-    """Finished chunks of one sweep, one ``chunk_NNNNNN.npy`` each (written atomically), and
-    ``plan.json`` with the fingerprint of the sweep they belong to, in one directory."""
+    """Finished chunks of one sweep, one ``chunk_<fingerprint>_NNNNNN.npy`` each (written
+    atomically, named by the sweep they belong to, so that a resume can never read another
+    sweep's values), and ``plan.json`` with that fingerprint, in one directory.
+
+    One writer at a time: :meth:`locked` holds an OS lock on ``<directory>/lock`` for as long
+    as a run uses the store; a second process gets a ValueError naming the first."""
 
     def __init__(self, directory: str | os.PathLike, fingerprint: str, plan: dict):
         self.directory = Path(directory)
         self.fingerprint = fingerprint
         self.plan = plan
+        self._lock_depth = 0
+        self._lock_file: Any = None
 
     def _chunk_path(self, index: int) -> Path:
-        return self.directory / f"chunk_{index:06d}.npy"
+        return self.directory / f"chunk_{self.fingerprint[:16]}_{index:06d}.npy"
+
+    @property
+    def lock_path(self) -> Path:
+        return self.directory / "lock"
+
+    @contextlib.contextmanager
+    def locked(self) -> Iterator[ChunkStore]:
+        """Hold the store's lock (re-entrant in this object); ValueError when another process
+        holds it. The OS releases it when the process ends, however it ends."""
+        import fcntl
+
+        if self._lock_depth == 0:
+            while True:
+                self.directory.mkdir(exist_ok=True)
+                fh = open(self.lock_path, "a+")
+                try:
+                    fcntl.flock(fh.fileno(), fcntl.LOCK_EX | fcntl.LOCK_NB)
+                except BlockingIOError:
+                    fh.seek(0)
+                    holder = fh.read().strip() or "another process"
+                    fh.close()
+                    raise ValueError(
+                        f"{self.directory} is in use by a running sweep ({holder}); wait for it "
+                        "to finish or write elsewhere"
+                    ) from None
+                try:  # still the lock file of the directory (not one its last user removed)?
+                    same = os.stat(self.lock_path).st_ino == os.fstat(fh.fileno()).st_ino
+                except OSError:
+                    same = False
+                if same:
+                    break
+                fh.close()
+            fh.seek(0)
+            fh.truncate()
+            fh.write(f"gtmr pid {os.getpid()}")
+            fh.flush()
+            self._lock_file = fh
+        self._lock_depth += 1
+        try:
+            yield self
+        finally:
+            self._lock_depth -= 1
+            if self._lock_depth == 0:
+                fh, self._lock_file = self._lock_file, None
+                if self.directory.is_dir() and not self.exists():
+                    shutil.rmtree(self.directory, ignore_errors=True)  # nothing was stored
+                fh.close()
 
     def stored_fingerprint(self) -> str | None:
         try:
@@ -598,7 +651,8 @@ class ChunkStore:
             return None
 
     def exists(self) -> bool:
-        return self.directory.is_dir()
+        """Whether the directory holds (part of) a sweep: its plan.json."""
+        return (self.directory / "plan.json").is_file()
 
     def check_resumable(self) -> None:
         """ValueError when the directory holds chunks of a different sweep."""
@@ -609,9 +663,12 @@ class ChunkStore:
             )
 
     def start(self, resume: bool) -> None:
-        """Create the directory (discarding a previous sweep's chunks unless resuming)."""
+        """Create the directory (discarding a previous sweep's chunks unless resuming); call
+        it under :meth:`locked`."""
         if self.exists() and not resume:
-            shutil.rmtree(self.directory)
+            for entry in self.directory.iterdir():  # all but the lock this run holds
+                if entry.name != "lock":
+                    shutil.rmtree(entry) if entry.is_dir() else entry.unlink()
         self.directory.mkdir(exist_ok=True)
         plan_file = self.directory / "plan.json"
         if not plan_file.exists():
@@ -638,4 +695,5 @@ class ChunkStore:
             np.save(fh, np.ascontiguousarray(values, dtype=np.float64), allow_pickle=False)
 
     def remove(self) -> None:
-        shutil.rmtree(self.directory, ignore_errors=True)
+        with self.locked():
+            shutil.rmtree(self.directory, ignore_errors=True)

@@ -24,6 +24,7 @@ machine.
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import hashlib
 import json
@@ -277,11 +278,25 @@ class SweepPlan:
         progress: Progress | None = None,
     ) -> SweepRun:
         """Evaluate every point; see :func:`sweep` for the keywords. Returns the values in engine
-        units (SI, radians, flags 0/1) with timings. The store is left in place afterwards."""
-        backend = _backend(backend, scheduler, workers)
-        t0 = time.perf_counter()
+        units (SI, radians, flags 0/1) with timings. The store is left in place afterwards, and
+        locked while the run uses it (ValueError when another process is writing it)."""
         if isinstance(store, (str, os.PathLike)):
             store = self.store(store)
+        with store.locked() if store is not None else contextlib.nullcontext():
+            return self._run_locked(threads, backend, scheduler, workers, store, resume, progress)
+
+    def _run_locked(
+        self,
+        threads: int,
+        backend: str | None,
+        scheduler: Any,
+        workers: int | None,
+        store: ChunkStore | None,
+        resume: bool,
+        progress: Progress | None,
+    ) -> SweepRun:
+        backend = _backend(backend, scheduler, workers)
+        t0 = time.perf_counter()
         chunks = self.chunks() if (store is not None or backend == "dask") else [(0, self.size)]
         values = np.full((self.size, len(self.metrics)), np.nan)
         hold = _hold_after()

@@ -5,6 +5,7 @@ errors, and interrupting and resuming a sweep."""
 from __future__ import annotations
 
 import itertools
+import json
 import math
 import os
 import random
@@ -678,6 +679,53 @@ def test_interrupted_sweep_resumes_to_the_uninterrupted_file(tmp_path, reference
     assert not partial.exists()
     assert out.read_bytes() == reference.read_bytes()  # the same file, byte for byte
     xr.testing.assert_identical(open_grid(out), open_grid(reference))
+
+
+def test_two_sweeps_into_one_output_do_not_mix(tmp_path, reference):
+    """A second sweep onto the output of a running one is refused while the first holds the
+    store's lock (naming its process), and cannot resume from the first's chunks later."""
+    out = tmp_path / "r.nc"
+    partial = tmp_path / "r.nc.partial"
+    first = _start([*SLOW, "--out", str(out)], tmp_path, hold=3)
+    try:
+        _wait_for_chunks(partial, 3, first)  # holding at the chunk boundary, lock held
+        chunks_before = sorted(p.name for p in partial.glob("chunk_*.npy"))
+        other = [*SLOW, "--metric", "rank_F", "--out", str(out)]
+        for args in (other, [*SLOW, "--out", str(out)], [*SLOW, "--out", str(out), "--resume"]):
+            r = run(*args)
+            assert r.exit_code == 2, r.stderr
+            assert len(r.stderr.strip().splitlines()) == 1 and "Traceback" not in r.stderr
+            assert "--out" in r.stderr and f"running sweep (gtmr pid {first.pid})" in r.stderr
+        assert sorted(p.name for p in partial.glob("chunk_*.npy")) == chunks_before  # untouched
+        first.send_signal(signal.SIGINT)
+        first.communicate(timeout=60)
+    finally:
+        first.kill()
+    assert first.returncode == 130
+    r = run(*SLOW, "--metric", "rank_F", "--out", str(out), "--resume")  # another plan's chunks
+    assert r.exit_code == 2 and "different sweep" in r.stderr
+    r = run(*SLOW, "--out", str(out), "--resume")  # the first sweep's own chunks
+    assert r.exit_code == 0, r.stderr
+    assert out.read_bytes() == reference.read_bytes()
+
+
+def test_stored_chunks_carry_the_sweep_fingerprint(tmp_path):
+    """Chunks are named by their sweep: a store of another plan never reads them, even when
+    plan.json is overwritten to look like its own."""
+    a = study.plan(6, np.radians([0.0, 10.0]), np.radians([0.0]), ["rank_F"])
+    b = study.plan(6, np.radians([0.0, 10.0]), np.radians([0.0]), ["z0_volume"])
+    assert a.fingerprint() != b.fingerprint()
+    mine = a.store(tmp_path / "s")
+    with mine.locked():
+        mine.start(resume=False)
+        mine.save(0, np.ones((2, 1)))
+    assert set(mine.finished(a.chunks())) == {0}
+    theirs = b.store(tmp_path / "s")
+    (tmp_path / "s" / "plan.json").write_text(json.dumps({"fingerprint": b.fingerprint()}))
+    assert theirs.finished(b.chunks()) == {}
+    with mine.locked(), pytest.raises(ValueError, match="in use by a running sweep"):
+        with theirs.locked():  # another holder, as a second process would be
+            pass
 
 
 def test_resume_refuses_chunks_of_another_sweep(tmp_path):
