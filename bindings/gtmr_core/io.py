@@ -50,6 +50,7 @@ __all__ = [
     "ChunkStore",
     "atomic_directory",
     "atomic_file",
+    "check_replaceable_directory",
     "check_dataset_output",
     "check_output",
     "dataset_format",
@@ -111,12 +112,48 @@ def check_output(path: str | os.PathLike, *, directory_ok: bool = False) -> Path
     return p
 
 
+def _write_target(path: str | os.PathLike) -> Path:
+    """Where writing `path` lands: through a symbolic link to the file it names (the link
+    stays a link)."""
+    p = Path(path)
+    return Path(os.path.realpath(p)) if p.is_symlink() else p
+
+
+# The attribute gtmr gives every zarr store it writes: only a directory that is such a store
+# is replaced by a later write, never one gtmr did not write (open_dataset drops it again).
+STORE_MARKER = "written_by_gtmr"
+
+
+def _is_gtmr_store(directory: Path) -> bool:
+    """Whether `directory` is a zarr store (format 3 or 2) whose root carries STORE_MARKER."""
+    for meta, key in (("zarr.json", "attributes"), (".zattrs", None)):
+        try:
+            doc = json.loads((directory / meta).read_text())
+        except (OSError, ValueError):
+            continue
+        attrs = doc.get(key, {}) if key else doc
+        if isinstance(attrs, dict) and STORE_MARKER in attrs:
+            return True
+    return False
+
+
+def check_replaceable_directory(path: str | os.PathLike) -> None:
+    """ValueError unless `path` is missing or a zarr store gtmr wrote."""
+    target = _write_target(path)
+    if target.exists() and not (target.is_dir() and _is_gtmr_store(target)):
+        what = "directory" if target.is_dir() else "file"
+        raise ValueError(
+            f"{path}: an existing {what} that gtmr did not write; remove it or choose another name"
+        )
+
+
 @contextlib.contextmanager
 def atomic_file(path: str | os.PathLike) -> Iterator[Path]:
     """Yield a temporary file beside `path` that replaces `path` on success and is removed on
     any failure. The temporary name keeps the target's suffix, so that writers choosing a
-    format by extension (matplotlib, xarray) see the right one."""
-    target = Path(path)
+    format by extension (matplotlib, xarray) see the right one. A symbolic link is written
+    through."""
+    target = _write_target(path)
     fd, tmp = tempfile.mkstemp(
         prefix=f".{target.name}.", suffix=f".tmp{target.suffix}", dir=_directory_of(target)
     )
@@ -134,21 +171,23 @@ def atomic_file(path: str | os.PathLike) -> Iterator[Path]:
 
 @contextlib.contextmanager
 def atomic_directory(path: str | os.PathLike) -> Iterator[Path]:
-    """Yield a temporary directory beside `path` that takes its place on success (an existing
-    directory is moved aside first and deleted after the swap)."""
-    target = Path(path)
+    """Yield a temporary directory beside `path` that takes its place on success. An existing
+    directory is replaced only if it is a store gtmr wrote (check_replaceable_directory; it is moved
+    aside first and deleted after the swap); a symbolic link is written through."""
+    check_replaceable_directory(path)
+    target = _write_target(path)
     tmp_path = Path(tempfile.mkdtemp(prefix=f".{target.name}.", suffix=".tmp", dir=_directory_of(target)))
     try:
         yield tmp_path
         os.chmod(tmp_path, 0o777 & ~_umask())  # mkdtemp's 0700 -> what mkdir() would give
         old = None
-        if target.exists() or target.is_symlink():
+        if target.exists():
             old = Path(tempfile.mkdtemp(prefix=f".{target.name}.", suffix=".old", dir=tmp_path.parent))
             os.rmdir(old)
             os.replace(target, old)
         os.replace(tmp_path, target)
         if old is not None:
-            shutil.rmtree(old, ignore_errors=True) if old.is_dir() else old.unlink()
+            shutil.rmtree(old, ignore_errors=True)
     except BaseException:
         shutil.rmtree(tmp_path, ignore_errors=True)
         raise
@@ -480,12 +519,14 @@ def dataset_format(path: str | os.PathLike) -> str:
 
 def check_dataset_output(path: str | os.PathLike) -> Path:
     """Validate a dataset output path before any work: known format, existing writable parent,
-    not a directory (except an existing ``.zarr`` store, which is replaced), and the format's
+    not a directory (except an existing ``.zarr`` store gtmr wrote, which is replaced), and the format's
     optional dependency installed (MissingDependencyError naming the group)."""
     fmt = dataset_format(path)
-    if fmt == "zarr" and not available("zarr"):
-        require("zarr", "zarr", "writing .zarr stores")
-    return check_output(path, directory_ok=fmt == "zarr")
+    if fmt == "zarr":
+        if not available("zarr"):
+            require("zarr", "zarr", "writing .zarr stores")
+        check_replaceable_directory(path)
+    return check_output(_write_target(path), directory_ok=fmt == "zarr")
 
 
 def _csv_value(v: Any) -> str:
@@ -558,7 +599,8 @@ def write_dataset(path: str | os.PathLike, ds: Any) -> str:
     else:
         require("zarr", "zarr", "writing .zarr stores")
         with atomic_directory(p) as tmp:
-            ds.to_zarr(tmp, mode="w", consolidated=False)
+            marked = ds.assign_attrs({STORE_MARKER: f"gtmr {gtmr_core.__version__}"})
+            marked.to_zarr(tmp, mode="w", consolidated=False)
     return fmt
 
 
@@ -570,7 +612,9 @@ def open_dataset(path: str | os.PathLike) -> Any:
     if dataset_format(p) == "zarr":
         require("zarr", "zarr", "reading .zarr stores")
         with xr.open_zarr(p, consolidated=False) as ds:
-            return ds.load()
+            ds = ds.load()
+        ds.attrs.pop(STORE_MARKER, None)
+        return ds
     with xr.open_dataset(p) as ds:
         return ds.load()
 
