@@ -181,16 +181,23 @@ void validate(const SweepGrid& g) {
         case Axis::thrust_to_weight:
           check(thrust_to_weight, v);
           break;
-        default: {
-          // The GTMR generator names the field and range (alpha, beta finite; arm, kappa >= 0).
-          PointParams p{g.base, {}};
-          p.spec.n = std::max(1, p.spec.n);
-          if (kind == Axis::alpha) p.spec.alpha = v;
-          if (kind == Axis::beta) p.spec.beta = v;
-          if (kind == Axis::arm_length) p.spec.arm_length = v;
-          if (kind == Axis::kappa) p.spec.kappa = v;
-          make_gtmr(p.spec);
-        }
+        default:  // alpha, beta finite; arm, kappa >= 0 (the GTMR generator's table)
+          check(find_limit(sweep_axis_limits(), a.name), v);
+      }
+    }
+    if (kind == Axis::alpha || kind == Axis::beta || kind == Axis::arm_length || kind == Axis::kappa) {
+      // The generator also refuses lengths and drags outside the scales it can represent
+      // (docs/model.md section 8.2), which are monotone in the value: its two extremes
+      // decide for the whole axis, so that validating costs O(values), not a GTMR each.
+      const auto [lo, hi] = std::minmax_element(a.values.begin(), a.values.end());
+      for (double v : {*lo, *hi}) {
+        GtmrSpec spec = g.base;
+        spec.n = std::max(1, spec.n);
+        if (kind == Axis::alpha) spec.alpha = v;
+        if (kind == Axis::beta) spec.beta = v;
+        if (kind == Axis::arm_length) spec.arm_length = v;
+        if (kind == Axis::kappa) spec.kappa = v;
+        make_gtmr(spec);
       }
     }
     has_failed_axis = has_failed_axis || kind == Axis::failed;

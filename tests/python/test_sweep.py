@@ -9,6 +9,7 @@ import json
 import math
 import os
 import random
+import re
 import signal
 import subprocess
 import sys
@@ -738,3 +739,23 @@ def test_resume_refuses_chunks_of_another_sweep(tmp_path):
     )
     assert r.exit_code == 2 and "different sweep" in r.stderr
     assert not out.exists()
+
+
+@pytest.mark.parametrize(
+    ("axis", "values", "message"),
+    [
+        ("arm_length", [1.0, 1e-200, 2.0], "length scale"),
+        ("kappa", [0.0, 1e40, 0.01], "length scale"),
+        ("alpha", [0.0, math.nan, 0.1], "alpha = nan"),
+        ("beta", [0.0, math.inf], "beta = inf"),
+        ("kappa", [0.0, -1e-3], "kappa = -0.001"),
+    ],
+)
+def test_a_bad_value_anywhere_on_an_axis_is_refused_before_any_point(axis, values, message):
+    """Validating the grid checks every value against the generator's table and builds the
+    axis's extremes (the scales are monotone), instead of one GTMR per value."""
+    axes = {"alpha": [0.0], "beta": [0.0], axis: values}
+    calls = []
+    with pytest.raises(ValueError, match=re.escape(message)):
+        gtmr_core.sweep(gtmr_core.SweepGrid(axes, n=6), ["rank_F"], progress=lambda d, t: calls.append(d))
+    assert calls == []
