@@ -9,6 +9,7 @@ import contextlib
 import logging
 import re
 import socket
+import threading
 from collections.abc import Callable, Iterator, Sequence
 from typing import Any
 
@@ -43,6 +44,34 @@ def check_reachable(address: str, timeout: float = 5.0) -> None:
         raise ValueError(f"{address}: cannot connect ({e.strerror or e})") from None
 
 
+CONNECT_SECONDS = 10.0  # the whole Dask handshake, not only the TCP connection
+
+
+def _connect(distributed: Any, address: str, seconds: float = CONNECT_SECONDS) -> Any:
+    """distributed.Client(address), given up after `seconds`: a server that accepts the TCP
+    connection but never speaks Dask would otherwise hold the client forever (its own timeout
+    covers the connection, not the handshake). ValueError naming the address."""
+    result: dict = {}
+
+    def work() -> None:
+        try:
+            result["client"] = distributed.Client(address, timeout=f"{seconds}s")
+        except BaseException as e:  # noqa: BLE001 - handed to the caller's thread
+            result["error"] = e
+
+    thread = threading.Thread(target=work, name="gtmr-dask-connect", daemon=True)
+    thread.start()
+    thread.join(seconds)
+    if thread.is_alive():
+        raise ValueError(f"{address}: no Dask scheduler answered within {seconds:g} s")
+    error = result.get("error")
+    if isinstance(error, (OSError, TimeoutError)):
+        raise ValueError(f"{address}: cannot connect ({error})") from None
+    if error is not None:
+        raise error
+    return result["client"]
+
+
 @contextlib.contextmanager
 def client(workers: int | None = None, scheduler: str | None = None, threads: int = 1) -> Iterator[Any]:
     """A distributed.Client: to `scheduler` (tcp://HOST:PORT), or to a new LocalCluster of
@@ -55,10 +84,7 @@ def client(workers: int | None = None, scheduler: str | None = None, threads: in
             if not re.fullmatch(r"(tcp|tls|inproc|ucx|ws|wss)://\S+", scheduler):
                 raise ValueError(f"{scheduler!r}: expected an address like tcp://HOST:PORT")
             check_reachable(scheduler)
-            try:
-                c = distributed.Client(scheduler, timeout="10s")
-            except (OSError, TimeoutError) as e:
-                raise ValueError(f"{scheduler}: cannot connect ({e})") from None
+            c = _connect(distributed, scheduler)
         else:
             cluster = distributed.LocalCluster(
                 n_workers=workers,

@@ -7,8 +7,10 @@ from __future__ import annotations
 import logging
 import os
 import signal
+import socket
 import subprocess
 import sys
+import threading
 import time
 
 import numpy as np
@@ -125,6 +127,30 @@ def test_unreachable_scheduler_is_a_one_line_error(tmp_path):
     assert r.exit_code == 2
     assert r.stderr.startswith("gtmr: error: --scheduler tcp://127.0.0.1:9: cannot connect")
     assert r.stderr.count("\n") == 1 and not (tmp_path / "x.nc").exists()
+
+
+def test_a_server_that_never_speaks_dask_is_a_one_line_error(tmp_path):
+    """A TCP server that accepts and stays silent: the Dask handshake would wait forever;
+    the command gives up after gtmr_core._dask.CONNECT_SECONDS with one line."""
+    server = socket.socket()
+    server.bind(("127.0.0.1", 0))
+    server.listen(8)
+    accepted = []
+    threading.Thread(target=lambda: accepted.extend(server.accept() for _ in range(8)), daemon=True).start()
+    address = f"tcp://127.0.0.1:{server.getsockname()[1]}"
+    try:
+        r = subprocess.run(
+            [sys.executable, "-m", "gtmr_cli", "sweep", "--rotors", "6", "--alpha", "0", "--beta", "0"]
+            + ["--metric", "rank_F", "--no-plots", "--out", str(tmp_path / "x.nc"), "--scheduler", address],
+            capture_output=True,
+            text=True,
+            timeout=120,
+        )
+    finally:
+        server.close()
+    assert r.returncode == 2, r.stderr
+    assert r.stderr == f"gtmr: error: --scheduler {address}: no Dask scheduler answered within 10 s\n"
+    assert not list(tmp_path.iterdir())
 
 
 def test_killed_dask_sweep_resumes_to_the_uninterrupted_file(cluster, tmp_path):
