@@ -77,6 +77,11 @@ PX4_TOP_KEYS = {"info", "rotor_default", "rotors"}
 PX4_ROTOR_KEYS = {"name", "position", "axis", "direction", "Ct", "Cm"}
 FRD_TO_GTMR = np.diag([1.0, -1.0, -1.0])
 
+# The ranges of a [gtmr] table, those of the command-line options: angles in degrees, and
+# the rotor count (gtmr_cli's --rotors reads these).
+GTMR_ANGLE_RANGE_DEG = (-180.0, 180.0)
+GTMR_MAX_ROTORS = 64
+
 FORMATS = {".nc": "NetCDF", ".csv": "CSV", ".zarr": "zarr"}
 
 
@@ -206,6 +211,8 @@ def _parse_toml(p: Path) -> dict:
         raise ValueError(f"{p}: not a text file") from None
     except tomllib.TOMLDecodeError as e:
         raise ValueError(f"{p}: invalid TOML: {e}") from None
+    except RecursionError:  # tomllib recurses once per nesting level of arrays and inline tables
+        raise ValueError(f"{p}: invalid TOML: values nested too deeply") from None
     except OSError as e:  # a socket, a device, ...: whatever the system says, in one line
         raise ValueError(f"{p}: cannot be read ({e.strerror or e})") from None
 
@@ -343,16 +350,20 @@ def _gtmr_table(doc: dict, path: Path) -> dict:
     if "rotors" not in gt:
         raise ValueError(f"{path}: [gtmr]: missing 'rotors' (the rotor count)")
     n = gt["rotors"]
-    if isinstance(n, bool) or not isinstance(n, int) or n < 1:
-        raise ValueError(f"{path}: [gtmr] rotors = {n!r}: expected an integer >= 1")
+    if isinstance(n, bool) or not isinstance(n, int) or not 1 <= n <= GTMR_MAX_ROTORS:
+        raise ValueError(f"{path}: [gtmr] rotors = {n!r}: expected an integer in 1..{GTMR_MAX_ROTORS}")
     kw: dict = {
         "n": n,
         **{
             k: _number(gt[k], f"[gtmr] {k}", path) for k in ("arm_length", "c_f", "kappa", "u_max") if k in gt
         },
     }
-    kw["alpha"] = math.radians(_number(gt.get("alpha", 0.0), "[gtmr] alpha", path))
-    kw["beta"] = math.radians(_number(gt.get("beta", 0.0), "[gtmr] beta", path))
+    lo, hi = GTMR_ANGLE_RANGE_DEG
+    for key in ("alpha", "beta"):
+        deg = _number(gt.get(key, 0.0), f"[gtmr] {key}", path)
+        if not lo <= deg <= hi:
+            raise ValueError(f"{path}: [gtmr] {key} = {deg:g}: expected a number in [{lo:g}, {hi:g}] deg")
+        kw[key] = math.radians(deg)
     return kw
 
 

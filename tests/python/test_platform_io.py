@@ -81,6 +81,18 @@ BAD = {
         "speed",
     ),
     "not_toml": ("this is = = not toml", "invalid TOML"),
+    # The ranges of the command-line options (--alpha/--beta in [-180, 180], --rotors 1..64).
+    "alpha_beyond_option": (
+        "[gtmr]\nrotors = 6\nalpha = 400\n",
+        "[gtmr] alpha = 400: expected a number in [-180, 180] deg",
+    ),
+    "beta_beyond_option": ("[gtmr]\nrotors = 6\nbeta = -181\n", "[gtmr] beta = -181: expected"),
+    "huge_rotor_count": ("[gtmr]\nrotors = 100000\n", "[gtmr] rotors = 100000: expected an integer in 1..64"),
+    "int64_rotor_count": ("[gtmr]\nrotors = 9223372036854775807\n", "expected an integer in 1..64"),
+    "nested_too_deeply": (
+        "[gtmr]\nrotors = 6\nalpha = " + "[" * 100000 + "]" * 100000 + "\n",
+        "nested too deeply",
+    ),
 }
 
 
@@ -93,6 +105,7 @@ def test_bad_files_raise_one_clear_error(tmp_path, case):
         load_platform(f)
     msg = str(e.value)
     assert needle in msg and "\n" not in msg
+    assert msg.startswith(f"{f}: ")
 
 
 def test_missing_file(tmp_path):
