@@ -10,7 +10,7 @@ import gtmr_core
 from gtmr_core import io, study
 
 from gtmr_cli.errors import UserError, naming
-from gtmr_cli.options import NONNEGATIVE, POSITIVE, CheckedFloat, core_range, parse_values
+from gtmr_cli.options import NONNEGATIVE, POSITIVE, ROTORS, CheckedFloat, core_range, parse_values
 from gtmr_cli.report_format import dumps
 
 
@@ -53,7 +53,7 @@ Examples:
   gtmr optimize --rotors 6 --arm 0.25 --kappa 0.016 --objective z0_volume --require robust1 --json
 """
 )
-@click.option("--rotors", "-n", type=click.IntRange(1, 64), default=None, help="GTMR rotor count.")
+@click.option("--rotors", "-n", type=ROTORS, default=None, help="GTMR rotor count.")
 @click.option(
     "--platform",
     "platform_file",

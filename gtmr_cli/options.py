@@ -1,5 +1,5 @@
-"""Click parameter types that reject NaN and out-of-range values with a message naming the
-option, value ranges (START:STOP:STEP), the platform options shared by the commands, and the
+"""Click parameter types (the plain-number types of gtmr_cli.numbers, core ranges), value
+ranges (START:STOP:STEP, X,Y,... in plain ASCII decimals), the platform options shared by the commands, and the
 checks of output paths (done before any work)."""
 
 from __future__ import annotations
@@ -15,48 +15,7 @@ import numpy as np
 from gtmr_core import io
 
 from gtmr_cli.errors import UserError, naming
-
-_NUMBER = r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?"
-
-
-class CheckedFloat(click.ParamType):
-    """A finite float in [lo, hi] (bounds optional, open or closed)."""
-
-    name = "float"
-
-    def __init__(
-        self,
-        lo: float | None = None,
-        hi: float | None = None,
-        lo_open: bool = False,
-        hi_open: bool = False,
-        what: str = "a finite number",
-    ):
-        self.lo, self.hi, self.lo_open, self.hi_open, self.what = lo, hi, lo_open, hi_open, what
-
-    def describe(self) -> str:
-        parts = []
-        if self.lo is not None:
-            parts.append(f"{'>' if self.lo_open else '>='} {self.lo:g}")
-        if self.hi is not None:
-            parts.append(f"{'<' if self.hi_open else '<='} {self.hi:g}")
-        return "a finite number" + (" " + " and ".join(parts) if parts else "")
-
-    def convert(self, value: Any, param: click.Parameter | None, ctx: click.Context | None) -> float:
-        if isinstance(value, float) and math.isfinite(value):
-            x = value
-        else:
-            try:
-                x = float(value)
-            except (TypeError, ValueError):
-                self.fail(f"{value!r} is not a number; expected {self.describe()}", param, ctx)
-        if not math.isfinite(x):
-            self.fail(f"{value!r} is not finite; expected {self.describe()}", param, ctx)
-        if self.lo is not None and (x < self.lo or (self.lo_open and x == self.lo)):
-            self.fail(f"{x:g} is out of range; expected {self.describe()}", param, ctx)
-        if self.hi is not None and (x > self.hi or (self.hi_open and x == self.hi)):
-            self.fail(f"{x:g} is out of range; expected {self.describe()}", param, ctx)
-        return x
+from gtmr_cli.numbers import GRID_DECIMALS, MAX_VALUES, NUMBER, CheckedFloat, StrictIntRange
 
 
 def core_range(limit: gtmr_core.OptionLimit) -> click.ParamType:
@@ -65,7 +24,7 @@ def core_range(limit: gtmr_core.OptionLimit) -> click.ParamType:
     lo = None if math.isinf(limit.min) else limit.min
     hi = None if math.isinf(limit.max) else limit.max
     if limit.integer:
-        return click.IntRange(
+        return StrictIntRange(
             None if lo is None else int(lo),
             None if hi is None else int(hi),
             min_open=limit.min_open,
@@ -86,7 +45,8 @@ def with_options(rows: Sequence[tuple[tuple[str, ...], dict]]) -> Callable:
     return apply
 
 
-ANGLE = CheckedFloat(-180.0, 180.0)
+ANGLE = CheckedFloat(*io.GTMR_ANGLE_RANGE_DEG)  # the ranges of a platform file's [gtmr] table
+ROTORS = StrictIntRange(1, io.GTMR_MAX_ROTORS)
 POSITIVE = CheckedFloat(0.0, None, lo_open=True)
 NONNEGATIVE = CheckedFloat(0.0, None)
 FINITE = CheckedFloat()
@@ -102,7 +62,11 @@ def platform_options(func: Callable) -> Callable:
             help="Platform file: gtmr TOML or PX4 multirotor geometry TOML.",
         ),
         click.option(
-            "--rotors", "-n", type=click.IntRange(1, 64), default=None, help="GTMR rotor count n (1..64)."
+            "--rotors",
+            "-n",
+            type=ROTORS,
+            default=None,
+            help=f"GTMR rotor count n (1..{io.GTMR_MAX_ROTORS}).",
         ),
         click.option(
             "--alpha",
@@ -200,19 +164,29 @@ def parse_values(
     s = text.strip()
     form = "X, START:STOP:STEP or X,Y,..."
     ends: list = []  # a range's START and STOP, checked first so that errors name what was typed
-    if re.fullmatch(rf"\s*{_NUMBER}\s*(:\s*{_NUMBER}\s*){{2}}", s):
+    if not s:
+        raise UserError(f"{option} '': empty value; expected {form}")
+    if re.fullmatch(rf"\s*{NUMBER}\s*(:\s*{NUMBER}\s*){{2}}", s, re.ASCII):
         start, stop, step = (float(x) for x in s.split(":"))
         if not step > 0:
             raise UserError(f"{option} {text}: step {step:g} must be > 0")
         if stop < start:
             raise UserError(f"{option} {text}: STOP {stop:g} < START {start:g}; expected START <= STOP")
-        count = math.floor((stop - start) / step + 1e-9) + 1
-        if count > 1_000_000:
-            raise UserError(f"{option} {text}: {count} values; expected at most 1000000 per axis")
+        spans = (stop - start) / step  # inf for a tiny step: no float-to-int conversion of it
+        if not spans < MAX_VALUES:
+            raise UserError(
+                f"{option} {text}: more than {MAX_VALUES} values; expected at most {MAX_VALUES} per axis"
+            )
+        count = math.floor(spans + 1e-9) + 1
         # Rounded so that 0.1-degree steps give clean coordinates (and identical ones every run).
-        values = np.round(start + step * np.arange(count), 10)
+        values = np.round(start + step * np.arange(count), GRID_DECIMALS)
+        if len(np.unique(values)) != count:
+            raise UserError(
+                f"{option} {text}: step {step:g} gives repeated coordinates (grid values are rounded to "
+                f"{GRID_DECIMALS} decimals); expected a step that gives distinct values"
+            )
         ends = [start, stop]
-    elif re.fullmatch(rf"\s*{_NUMBER}\s*(,\s*{_NUMBER}\s*)*", s):
+    elif re.fullmatch(rf"\s*{NUMBER}\s*(,\s*{NUMBER}\s*)*", s, re.ASCII):
         values = np.array([float(x) for x in s.split(",")])
         if len(set(values.tolist())) != len(values):
             raise UserError(f"{option} {text}: repeated value; expected distinct values")

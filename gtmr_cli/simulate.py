@@ -22,7 +22,9 @@ from gtmr_cli.options import (
     FINITE,
     NONNEGATIVE,
     POSITIVE,
+    ROTORS,
     CheckedFloat,
+    StrictIntRange,
     core_range,
     with_options,
 )
@@ -135,7 +137,7 @@ OPTIONS = [
         type=click.Path(dir_okay=False),
         help="Platform file (gtmr or PX4 TOML).",
     ),
-    plain("--rotors", "-n", type=click.IntRange(1, 64), help=f"GTMR rotor count n [default: {P['rotors']}]."),
+    plain("--rotors", "-n", type=ROTORS, help=f"GTMR rotor count n [default: {P['rotors']}]."),
     case("--alpha", ANGLE, "Sideways tilt alpha [deg]."),
     case("--beta", ANGLE, "Inward/outward tilt beta [deg]."),
     case("--arm", NONNEGATIVE, "Arm length l [m]."),
@@ -174,8 +176,8 @@ OPTIONS = [
     case(
         "--noise-torque", core_range(SIM["torque_noise"]), "Std of the random torque on each body axis [N m]."
     ),
-    case("--seed", click.IntRange(0, 2**63 - 1), "Noise seed."),
-    plain("--fail-rotor", type=click.IntRange(1, 64), help="Rotor (1..n) that fails in flight."),
+    case("--seed", StrictIntRange(0, 2**63 - 1), "Noise seed."),
+    plain("--fail-rotor", type=StrictIntRange(1, 64), help="Rotor (1..n) that fails in flight."),
     case("--fail-at", core_range(SIM["failure_time"]), "Failure time [s]."),
     case("--fail-known/--fail-unknown", None, "Whether the controller is told of the failure."),
     case("--pos-tol", core_range(SIM["position_tolerance"]), "'Reached' position tolerance [m]."),

@@ -19,7 +19,7 @@ import gtmr_core
 from gtmr_core import io, study
 
 from gtmr_cli.errors import UserError, naming
-from gtmr_cli.options import POSITIVE, core_range, with_options
+from gtmr_cli.options import POSITIVE, StrictIntRange, core_range, with_options
 from gtmr_cli.outputs import dataset_output
 from gtmr_cli.progress import ProgressBar
 from gtmr_cli.report_format import grid_text, peak_summary
@@ -111,11 +111,11 @@ Examples:
         ),
         (
             ("--workers",),
-            {"type": click.IntRange(1, 1024), "help": "Local Dask cluster of N processes (group dask)."},
+            {"type": StrictIntRange(1, 1024), "help": "Local Dask cluster of N processes (group dask)."},
         ),
         (("--scheduler",), {"metavar": "ADDRESS", "help": "Run on the Dask cluster at tcp://HOST:PORT."}),
         (("--threads",), {"type": core_range(LIMITS["threads"]), "default": 0, "help": THREADS_HELP}),
-        (("--chunk", "chunk_rows"), {"type": click.IntRange(0, 10**9), "default": 0, "help": CHUNK_HELP}),
+        (("--chunk", "chunk_rows"), {"type": StrictIntRange(0, 10**9), "default": 0, "help": CHUNK_HELP}),
         (("--resume",), {"is_flag": True, "help": "Keep the finished chunks of an interrupted run."}),
         (("--quiet", "-q"), {"is_flag": True, "help": "No progress bar and no summary."}),
     ]

@@ -77,7 +77,7 @@ def build_plan(
     else:
         if rotors is None:
             raise UserError("missing --rotors N (or --platform FILE)")
-        n = range_values(rotors, "--rotors", lo=1, hi=64, integer=True)
+        n = range_values(rotors, "--rotors", lo=1, hi=io.GTMR_MAX_ROTORS, integer=True)
         n_min = min(n) if isinstance(n, list) else n
         name = f"n{n}" if not isinstance(n, list) else f"n{min(n)}-{max(n)}"
     for key, value in (("c_f", cf), ("u_max", umax), ("mass", mass)):

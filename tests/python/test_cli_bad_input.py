@@ -33,6 +33,12 @@ INPUT_FILES = {
         "[[rotors]]\nname = 'a'\nposition = [1, 0, 0]\ndirection = 'SIDEWAYS'\n"
     ),
     "bad_batch.toml": "[defaults]\nalpha = 20\n[[cases]]\nphi = 'left'\n",
+    "separator_batch.toml": "[[cases]]\nrotors = '1_2'\n",  # int() reads 1_2 as 12
+    "wide_digit_batch.toml": "[[cases]]\nalpha = '\uff13\uff10'\n",  # full-width 30
+    "steep.toml": "[gtmr]\nrotors = 6\nalpha = 400\n",  # --alpha stops at 180
+    "many_rotors.toml": "[gtmr]\nrotors = 100000\n",
+    "int64_rotors.toml": "[gtmr]\nrotors = 9223372036854775807\n",
+    "deep.toml": "[gtmr]\nrotors = 6\nalpha = " + "[" * 100000 + "]" * 100000 + "\n",
 }
 BINARY = bytes(range(128, 256)) * 4  # not UTF-8: an unreadable "text" file
 SENTINEL = b"an earlier result that must survive\n"
@@ -97,6 +103,18 @@ PLATFORM_CASES = [
     ("px4_unknown_direction", ["--platform", "px4_bad_direction.toml"], "--platform"),
     ("platform_and_rotors", ["--platform", "good.toml", "--rotors", "6"], "--platform"),
     ("unknown_option", ["--colour", "red"], "--colour"),
+    ("angle_digit_separator", ["--alpha", "3_5"], "--alpha"),
+    ("angle_full_width_digits", ["--beta", "\uff11\uff10"], "--beta"),
+    ("angle_arabic_digits", ["--alpha", "\u0663\u0665"], "--alpha"),
+    ("count_digit_separator", ["--rotors", "1_2"], "--rotors"),
+    ("count_arabic_digits", ["--rotors", "\u0666"], "--rotors"),
+    ("size_digit_separator", ["--arm", "1_0"], "--arm"),
+    ("empty_angle", ["--alpha", ""], "--alpha"),
+    ("empty_count", ["--rotors", ""], "--rotors"),
+    ("file_angle_out_of_range", ["--platform", "steep.toml"], "--platform"),
+    ("file_huge_rotor_count", ["--platform", "many_rotors.toml"], "--platform"),
+    ("file_int64_rotor_count", ["--platform", "int64_rotors.toml"], "--platform"),
+    ("file_nested_too_deeply", ["--platform", "deep.toml"], "--platform"),
 ]
 COMMAND_CASES = {
     "analyze": [
@@ -124,6 +142,12 @@ COMMAND_CASES = {
         ("negative_threads", ["--threads", "-1"], "--threads"),
         ("twr_and_mass", ["--twr", "2", "--mass", "1"], "--twr"),
         ("plots_is_a_file", ["--plots", "good.toml"], "--plots"),
+        ("range_digit_separator", ["--beta", "0:1_0:5"], "--beta"),
+        ("list_full_width_digits", ["--beta", "0,\uff11"], "--beta"),
+        ("range_merged_by_rounding", ["--alpha", "0:1e-11:1e-12"], "--alpha"),
+        ("range_subnormal_step", ["--alpha", "0:1:5e-324"], "--alpha"),
+        ("empty_twr", ["--twr", ""], "--twr"),
+        ("chunk_digit_separator", ["--chunk", "1_0"], "--chunk"),
     ],
     "optimize": [
         ("unknown_objective", ["--objective", "agility"], "--objective"),
@@ -133,6 +157,9 @@ COMMAND_CASES = {
         ("range_out_of_range", ["--alpha", "0:200"], "--alpha"),
         ("zero_step", ["--step", "0"], "--step"),
         ("twr_and_mass", ["--twr", "2", "--mass", "1"], "--twr"),
+        ("range_subnormal_step", ["--alpha", "0:1:5e-324"], "--alpha"),
+        ("empty_range", ["--beta", ""], "--beta"),
+        ("step_digit_separator", ["--step", "1_0"], "--step"),
     ],
     "simulate": [
         ("unknown_model", ["--model", "3"], "--model"),
@@ -152,6 +179,9 @@ COMMAND_CASES = {
         ("missing_batch_file", ["--batch", "nowhere.toml"], "--batch"),
         ("malformed_batch_file", ["--batch", "broken.toml"], "--batch"),
         ("bad_batch_value", ["--batch", "bad_batch.toml"], "phi"),
+        ("batch_count_digit_separator", ["--batch", "separator_batch.toml"], "rotors"),
+        ("batch_angle_full_width_digits", ["--batch", "wide_digit_batch.toml"], "alpha"),
+        ("seed_digit_separator", ["--seed", "1_2"], "--seed"),
     ],
     "figures": [
         ("step_not_a_number", ["--step", "fine"], "--step"),
