@@ -52,7 +52,7 @@ Platform platform_from_arrays(const ArrayLike& positions, const ArrayLike& axes,
       check(find_limit(t, "c_f"), r.c_f);
       check(find_limit(t, "u_max"), r.u_max);
     }
-    p.mass = max_total_thrust(p) / (thrust_to_weight * g);
+    p.mass = mass_for_thrust_to_weight(p, thrust_to_weight);
   } else {
     p.mass = mass.cast<double>();
   }

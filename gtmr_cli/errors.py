@@ -36,3 +36,27 @@ def naming(option: str) -> Iterator[None]:
         yield
     except ValueError as e:
         raise UserError(f"{option} {e}") from None
+
+
+# The command-line options of the library's field names (GtmrSpec, Platform).
+FIELD_OPTIONS = {
+    "thrust_to_weight": "--twr",
+    "mass": "--mass",
+    "u_max": "--umax",
+    "c_f": "--cf",
+    "kappa": "--kappa",
+    "arm_length": "--arm",
+}
+
+
+@contextlib.contextmanager
+def fields_named() -> Iterator[None]:
+    """Turn the library's ValueError about a field (``thrust_to_weight = 5e-324: expected ...``)
+    into a UserError naming its option (``--twr 5e-324: expected ...``); others pass."""
+    try:
+        yield
+    except ValueError as e:
+        field, sep, rest = str(e).partition(" = ")
+        if sep and field in FIELD_OPTIONS:
+            raise UserError(f"{FIELD_OPTIONS[field]} {rest}") from None
+        raise

@@ -9,7 +9,7 @@ import click
 import gtmr_core
 from gtmr_core import io, study
 
-from gtmr_cli.errors import UserError, naming
+from gtmr_cli.errors import UserError, fields_named, naming
 from gtmr_cli.options import NONNEGATIVE, POSITIVE, ROTORS, CheckedFloat, core_range, parse_values
 from gtmr_cli.report_format import dumps
 
@@ -171,17 +171,18 @@ def optimize(
         fixed["thrust_to_weight"], fixed["mass"] = float(twr), None
     if mass is not None:
         fixed["mass"], fixed["thrust_to_weight"] = float(mass), None
-    res = study.optimize(
-        objective,
-        require=requires,
-        min_tilt=None if min_tilt is None else math.radians(min_tilt),
-        alpha=_range(alpha, "--alpha"),
-        beta=_range(beta, "--beta"),
-        minimize=minimize,
-        step=math.radians(step),
-        threads=threads,
-        **fixed,
-    )
+    with fields_named():
+        res = study.optimize(
+            objective,
+            require=requires,
+            min_tilt=None if min_tilt is None else math.radians(min_tilt),
+            alpha=_range(alpha, "--alpha"),
+            beta=_range(beta, "--beta"),
+            minimize=minimize,
+            step=math.radians(step),
+            threads=threads,
+            **fixed,
+        )
     if as_json:
         click.echo(dumps(res.to_dict()))
         return

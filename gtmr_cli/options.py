@@ -14,7 +14,7 @@ import gtmr_core
 import numpy as np
 from gtmr_core import io
 
-from gtmr_cli.errors import UserError, naming
+from gtmr_cli.errors import UserError, fields_named, naming
 from gtmr_cli.numbers import GRID_DECIMALS, MAX_VALUES, NUMBER, CheckedFloat, StrictIntRange
 
 
@@ -132,7 +132,7 @@ def platform_from_options(
     if rotors is None:
         raise UserError("missing --rotors N (or --platform FILE)")
     given = {"mass": mass} if mass is not None else {"thrust_to_weight": twr} if twr is not None else {}
-    try:
+    with fields_named():
         return gtmr_core.make_gtmr(
             rotors,
             math.radians(alpha),
@@ -143,8 +143,6 @@ def platform_from_options(
             u_max=umax,
             **given,
         )
-    except ValueError as e:
-        raise UserError(str(e)) from None
 
 
 def parse_values(

@@ -10,7 +10,7 @@ from typing import Any
 import numpy as np
 from gtmr_core import io, study
 
-from gtmr_cli.errors import UserError, naming
+from gtmr_cli.errors import UserError, fields_named, naming
 from gtmr_cli.options import parse_failed, parse_values, range_values
 
 
@@ -60,15 +60,16 @@ def build_plan(
                     )
             with naming("--platform"):
                 platform = io.load_platform(platform_file)
-            return study.plan(
-                platform=platform,
-                mass=mass,
-                metrics=names or None,
-                chunk=chunk_rows,
-                name=name,
-                thrust_to_weight=range_values(twr, "--twr", lo=0.0, lo_open=True),
-                failed=parse_failed(failed, platform.n),
-            )
+            with fields_named():
+                return study.plan(
+                    platform=platform,
+                    mass=mass,
+                    metrics=names or None,
+                    chunk=chunk_rows,
+                    name=name,
+                    thrust_to_weight=range_values(twr, "--twr", lo=0.0, lo_open=True),
+                    failed=parse_failed(failed, platform.n),
+                )
         n: Any = table.pop("n")
         table.pop("alpha")
         table.pop("beta")
@@ -98,6 +99,13 @@ def build_plan(
         None if text is None else np.radians(parse_values(text, opt, lo=-180, hi=180, unit=" deg"))
         for opt, text in (("--alpha", alpha), ("--beta", beta))
     ]
-    return study.plan(
-        n, *angles, names or None, failed=parse_failed(failed, n_min), chunk=chunk_rows, name=name, **fixed
-    )
+    with fields_named():
+        return study.plan(
+            n,
+            *angles,
+            names or None,
+            failed=parse_failed(failed, n_min),
+            chunk=chunk_rows,
+            name=name,
+            **fixed,
+        )

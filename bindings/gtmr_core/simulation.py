@@ -133,16 +133,28 @@ def physical_gtmr(
     m g TWR = n c_f u_max, with m = 1.5 kg and TWR = 2 for those not given."""
     if mass is not None and thrust_to_weight is not None and u_max is not None:
         raise ValueError("--mass, --twr and --umax over-determine the platform; give at most two of them")
+    derived = ""  # the quantity computed from the others, named in an error about it
     if u_max is None:
         mass = PHYSICAL["mass"] if mass is None else mass
         thrust_to_weight = PHYSICAL["thrust_to_weight"] if thrust_to_weight is None else thrust_to_weight
         u_max = mass * g * thrust_to_weight / (n * c_f)
+        derived = (
+            f"u_max = m g TWR / (n c_f) = {u_max:g} from m = {mass:g} kg (--mass) "
+            f"and TWR = {thrust_to_weight:g} (--twr)"
+        )
     elif mass is None:
         ratio = PHYSICAL["thrust_to_weight"] if thrust_to_weight is None else thrust_to_weight
         mass = n * c_f * u_max / (g * ratio)
-    return gtmr_core.make_gtmr(
-        n, alpha, beta, arm_length=arm_length, c_f=c_f, kappa=kappa, u_max=u_max, mass=mass, g=g
-    )
+        derived = f"mass = n c_f u_max / (g TWR) = {mass:g} kg from u_max = {u_max:g} (--umax) and TWR = {ratio:g} (--twr)"
+    try:
+        return gtmr_core.make_gtmr(
+            n, alpha, beta, arm_length=arm_length, c_f=c_f, kappa=kappa, u_max=u_max, mass=mass, g=g
+        )
+    except ValueError as e:
+        about = str(e).split(" = ")[0]
+        if derived and about in ("u_max", "mass", "force scale max c_f u_max"):
+            raise ValueError(f"{derived}: {e}") from None
+        raise
 
 
 def build_platform(case: Mapping[str, Any]) -> gtmr_core.Platform:

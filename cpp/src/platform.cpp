@@ -160,7 +160,7 @@ Platform make_gtmr(const GtmrSpec& s) {
   p.inertia = s.inertia;
   if (std::isnan(s.mass)) {
     check(limit("thrust_to_weight"), s.thrust_to_weight);
-    p.mass = max_total_thrust(p) / (s.thrust_to_weight * s.g);
+    p.mass = mass_for_thrust_to_weight(p, s.thrust_to_weight);
   } else {
     p.mass = s.mass;
   }
@@ -213,6 +213,18 @@ double max_total_thrust(const Platform& p) {
   double sum = 0.0;
   for (const Rotor& r : p.rotors) sum += r.c_f * r.u_max;
   return sum;
+}
+
+double mass_for_thrust_to_weight(const Platform& p, double thrust_to_weight) {
+  static const OptionLimit& twr = find_limit(gtmr_spec_limits(), "thrust_to_weight");
+  check(twr, thrust_to_weight);
+  const double mass = max_total_thrust(p) / (thrust_to_weight * p.g);
+  // A tiny ratio overflows the mass (5e-324 gives inf): say what is wrong with the ratio.
+  if (!(std::isfinite(mass) && mass > 0.0))
+    detail::invalid("thrust_to_weight", detail::number_text(thrust_to_weight),
+                    "a ratio for which the mass sum c_f u_max / (thrust_to_weight g) is finite and > 0 (it is " +
+                        detail::number_text(mass) + " kg)");
+  return mass;
 }
 
 Platform without_rotors(const Platform& p, const std::vector<int>& removed) {

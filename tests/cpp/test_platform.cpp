@@ -90,6 +90,9 @@ TEST_CASE("bad input throws std::invalid_argument naming the field") {
   s.alpha = 0.1;
   s.u_max = 0.0;
   CHECK_THROWS_WITH(make_gtmr(s), Catch::Contains("u_max"));
+  s.u_max = 1.0;
+  s.thrust_to_weight = 5e-324;  // the mass would overflow: the message is about the ratio
+  CHECK_THROWS_WITH(make_gtmr(s), Catch::StartsWith("thrust_to_weight = 5e-324: expected"));
   Platform p = hexa(20, 5);
   p.rotors[2].axis = Vec3::Zero();
   CHECK_THROWS_WITH(validate(p), Catch::Contains("rotor 3 axis"));

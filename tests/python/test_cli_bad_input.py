@@ -115,6 +115,7 @@ PLATFORM_CASES = [
     ("file_huge_rotor_count", ["--platform", "many_rotors.toml"], "--platform"),
     ("file_int64_rotor_count", ["--platform", "int64_rotors.toml"], "--platform"),
     ("file_nested_too_deeply", ["--platform", "deep.toml"], "--platform"),
+    ("twr_overflows_mass", ["--twr", "5e-324"], "--twr"),
 ]
 COMMAND_CASES = {
     "analyze": [
@@ -182,6 +183,7 @@ COMMAND_CASES = {
         ("batch_count_digit_separator", ["--batch", "separator_batch.toml"], "rotors"),
         ("batch_angle_full_width_digits", ["--batch", "wide_digit_batch.toml"], "alpha"),
         ("seed_digit_separator", ["--seed", "1_2"], "--seed"),
+        ("mass_beyond_force_scale", ["--mass", "1e300"], "--mass"),
     ],
     "figures": [
         ("step_not_a_number", ["--step", "fine"], "--step"),

@@ -221,6 +221,15 @@ def test_a_store_of_another_sweep_is_not_resumed(tmp_path):
         study.sweep(6, deg("0:30:10"), [0.0], ["z0_volume"], store=tmp_path / "s", resume=True)
 
 
+def test_a_thrust_to_weight_ratio_that_overflows_the_mass_is_named():
+    for make in (
+        lambda: gtmr_core.make_gtmr(6, 0.0, 0.0, thrust_to_weight=5e-324),
+        lambda: gtmr_core.Platform([[1, 0, 0]], [[0, 0, 1]], [1], thrust_to_weight=5e-324),
+    ):
+        with pytest.raises(ValueError, match=r"^thrust_to_weight = 5e-324: expected .*finite"):
+            make()
+
+
 @pytest.mark.parametrize(
     "bad, match",
     [

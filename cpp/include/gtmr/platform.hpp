@@ -101,6 +101,10 @@ Mat3X unit_axes(const Platform& platform);
 // Sum of the largest thrusts, sum_i c_f,i u_max,i [N].
 double max_total_thrust(const Platform& platform);
 
+// The mass m with m g = sum_i c_f,i u_max,i / thrust_to_weight (platform.g set); invalid_argument
+// naming thrust_to_weight when it is out of range or so small that the mass overflows.
+double mass_for_thrust_to_weight(const Platform& platform, double thrust_to_weight);
+
 // The platform with the rotors in `removed` (0-based) taken off; mass, inertia and g kept,
 // so the hover force is unchanged. Equivalent to forcing u_i = 0 for those rotors.
 Platform without_rotors(const Platform& platform, const std::vector<int>& removed);
