@@ -10,8 +10,10 @@ import gtmr_core
 from gtmr_core import io, study
 
 from gtmr_cli.errors import UserError, fields_named, naming
-from gtmr_cli.options import NONNEGATIVE, POSITIVE, ROTORS, CheckedFloat, core_range, parse_values
+from gtmr_cli.numbers import StrictIntRange
+from gtmr_cli.options import NONNEGATIVE, POSITIVE, CheckedFloat, core_range, parse_values
 from gtmr_cli.report_format import dumps
+from gtmr_cli.sweep_plan import SWEEP_MAX_ROTORS
 
 
 def _range(text: str | None, option: str) -> tuple | None:
@@ -53,7 +55,13 @@ Examples:
   gtmr optimize --rotors 6 --arm 0.25 --kappa 0.016 --objective z0_volume --require robust1 --json
 """
 )
-@click.option("--rotors", "-n", type=ROTORS, default=None, help="GTMR rotor count.")
+@click.option(
+    "--rotors",
+    "-n",
+    type=StrictIntRange(1, SWEEP_MAX_ROTORS),
+    default=None,
+    help=f"GTMR rotor count (1..{SWEEP_MAX_ROTORS}).",
+)
 @click.option(
     "--platform",
     "platform_file",
@@ -160,6 +168,11 @@ def optimize(
             )
         for key in ("alpha", "beta"):
             fixed.pop(key)
+        if fixed["n"] > SWEEP_MAX_ROTORS:
+            raise UserError(
+                f"--platform {platform_file}: [gtmr] rotors = {fixed['n']}: expected at most "
+                f"{SWEEP_MAX_ROTORS} rotors (the zero-moment enumeration's limit)"
+            )
     elif rotors is None:
         raise UserError("missing --rotors N (or --platform FILE)")
     else:

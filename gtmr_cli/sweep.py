@@ -23,7 +23,7 @@ from gtmr_cli.options import POSITIVE, StrictIntRange, core_range, with_options
 from gtmr_cli.outputs import dataset_output
 from gtmr_cli.progress import ProgressBar
 from gtmr_cli.report_format import grid_text, peak_summary
-from gtmr_cli.sweep_plan import build_plan
+from gtmr_cli.sweep_plan import SWEEP_MAX_ROTORS, build_plan
 
 MAX_HEATMAPS = 2000
 LIMITS = gtmr_core.sweep_option_limits()
@@ -37,6 +37,7 @@ FAILED_HELP = (
     "repeat for a failure-set axis."
 )
 ALPHA_HELP = "Sideways tilt [deg]: START:STOP:STEP, X,Y,... or X.  [default: -90:90:1]"
+ROTORS_HELP = f"GTMR rotor count (1..{SWEEP_MAX_ROTORS}); a list 4,6,8 or range 4:8:2 is an axis."
 FORMAT_HELP = "Heat map file format.  [default: png]"
 THREADS_HELP = "C++ threads per process (0: all cores; 1 per Dask task unless given)."
 CHUNK_HELP = "Rows of the grid (all beta values of one alpha) per chunk; 0: about 2048 points."
@@ -86,7 +87,7 @@ Examples:
     [
         (
             ("--rotors", "-n"),
-            {"metavar": "N", "help": "GTMR rotor count; a list 4,6,8 or range 4:8:2 is an axis."},
+            {"metavar": "N", "help": ROTORS_HELP},
         ),
         (("--platform", "platform_file"), {"type": click.Path(dir_okay=False), "help": PLATFORM_HELP}),
         (("--alpha",), {"metavar": "RANGE", "help": ALPHA_HELP}),

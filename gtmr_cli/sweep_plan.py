@@ -7,11 +7,15 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
+import gtmr_core
 import numpy as np
 from gtmr_core import io, study
 
 from gtmr_cli.errors import UserError, fields_named, naming
 from gtmr_cli.options import parse_failed, parse_values, range_values
+
+# The most rotors a sweep takes (the zero-moment enumeration's limit, from the core).
+SWEEP_MAX_ROTORS = int(gtmr_core.SweepGrid.limits()["rotors"].max)
 
 
 def build_plan(
@@ -71,6 +75,11 @@ def build_plan(
                     failed=parse_failed(failed, platform.n),
                 )
         n: Any = table.pop("n")
+        if n > SWEEP_MAX_ROTORS:
+            raise UserError(
+                f"--platform {platform_file}: [gtmr] rotors = {n}: expected at most {SWEEP_MAX_ROTORS} rotors "
+                "in a sweep (the zero-moment enumeration's limit)"
+            )
         table.pop("alpha")
         table.pop("beta")
         fixed = table
@@ -78,7 +87,7 @@ def build_plan(
     else:
         if rotors is None:
             raise UserError("missing --rotors N (or --platform FILE)")
-        n = range_values(rotors, "--rotors", lo=1, hi=io.GTMR_MAX_ROTORS, integer=True)
+        n = range_values(rotors, "--rotors", lo=1, hi=SWEEP_MAX_ROTORS, integer=True)
         n_min = min(n) if isinstance(n, list) else n
         name = f"n{n}" if not isinstance(n, list) else f"n{min(n)}-{max(n)}"
     for key, value in (("c_f", cf), ("u_max", umax), ("mass", mass)):

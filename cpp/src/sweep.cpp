@@ -11,6 +11,7 @@
 #include <stdexcept>
 #include <thread>
 
+#include "detail/box_slice.hpp"
 #include "detail/invalid_argument.hpp"
 #include "detail/option_table.hpp"
 #include "gtmr/report.hpp"
@@ -121,7 +122,10 @@ const std::vector<std::string>& sweep_axis_names() {
 const OptionLimits& sweep_axis_limits() {
   using namespace detail;
   static const OptionLimits table = [] {
-    OptionLimit rotors = integer_in("rotors", 1, 1024, "", "rotor count n");
+    // The zero-moment enumeration takes at most kMaxNonbasic free rotors beyond the rank of
+    // M, which is 0 at some grid points (arm_length = kappa = 0): at most that many rotors.
+    OptionLimit rotors =
+        integer_in("rotors", 1, detail::kMaxNonbasic, "", "rotor count n (the zero-moment enumeration's limit)");
     OptionLimit failed = integer_in("failed", 0, kNoBound, "", "index into failure_sets (below its length)");
     OptionLimits t;
     for (const std::string& name : sweep_axis_names()) {
@@ -196,6 +200,7 @@ void validate(const SweepGrid& g) {
     has_failed_axis = has_failed_axis || kind == Axis::failed;
   }
   if (!g.platform) {  // the fixed fields themselves
+    if (!has_rotor_axis) check(rotors, g.base.n, "n");
     GtmrSpec base = g.base;
     if (has_rotor_axis) base.n = min_n;
     make_gtmr(base);
@@ -302,6 +307,8 @@ SweepResult sweep(const SweepGrid& g, const SweepOptions& o, const SweepProgress
           const Report r = detail::analyze_validated(platform_of(g, pp.spec), local, stages);
           for (Eigen::Index j = 0; j < n_metrics; ++j)
             res.values(static_cast<Eigen::Index>(row), j) = infos[static_cast<std::size_t>(j)]->value(r);
+        } catch (const std::invalid_argument& e) {  // bad input stays bad input (ValueError)
+          throw std::invalid_argument("sweep point " + std::to_string(index) + ": " + e.what());
         } catch (const std::exception& e) {
           throw std::runtime_error("sweep point " + std::to_string(index) + ": " + e.what());
         }

@@ -37,6 +37,7 @@ INPUT_FILES = {
     "wide_digit_batch.toml": "[[cases]]\nalpha = '\uff13\uff10'\n",  # full-width 30
     "steep.toml": "[gtmr]\nrotors = 6\nalpha = 400\n",  # --alpha stops at 180
     "many_rotors.toml": "[gtmr]\nrotors = 100000\n",
+    "rotors30.toml": "[gtmr]\nrotors = 30\n",  # more than a sweep's enumeration takes
     "int64_rotors.toml": "[gtmr]\nrotors = 9223372036854775807\n",
     "deep.toml": "[gtmr]\nrotors = 6\nalpha = " + "[" * 100000 + "]" * 100000 + "\n",
 }
@@ -149,6 +150,9 @@ COMMAND_CASES = {
         ("range_subnormal_step", ["--alpha", "0:1:5e-324"], "--alpha"),
         ("empty_twr", ["--twr", ""], "--twr"),
         ("chunk_digit_separator", ["--chunk", "1_0"], "--chunk"),
+        ("rotors_beyond_enumeration", ["--rotors", "30"], "--rotors"),
+        ("rotor_axis_beyond_enumeration", ["--rotors", "6,30"], "--rotors"),
+        ("platform_beyond_enumeration", ["--platform", "rotors30.toml"], "--platform"),
     ],
     "optimize": [
         ("unknown_objective", ["--objective", "agility"], "--objective"),
@@ -161,6 +165,8 @@ COMMAND_CASES = {
         ("range_subnormal_step", ["--alpha", "0:1:5e-324"], "--alpha"),
         ("empty_range", ["--beta", ""], "--beta"),
         ("step_digit_separator", ["--step", "1_0"], "--step"),
+        ("rotors_beyond_enumeration", ["--rotors", "30"], "--rotors"),
+        ("platform_beyond_enumeration", ["--platform", "rotors30.toml"], "--platform"),
     ],
     "simulate": [
         ("unknown_model", ["--model", "3"], "--model"),

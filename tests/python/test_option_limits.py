@@ -10,6 +10,7 @@ import re
 import gtmr_core
 import numpy as np
 import pytest
+from gtmr_core import study
 
 
 def outside(limit: gtmr_core.OptionLimit) -> list[float]:
@@ -123,10 +124,23 @@ def test_platform_and_gtmr_limits_are_what_validation_enforces():
             ):
                 gtmr_core.Platform([[1, 0, 0]], [[0, 0, 1]], [1], mass=1.0, **{name: bad})
     assert gtmr_core.gtmr_spec_limits()["n"].min == 1
-    with pytest.raises(ValueError, match=r"^rotors = 2000: expected an integer in 1\.\.1024$"):
+    with pytest.raises(ValueError, match=r"^rotors = 2000: expected an integer in 1\.\.24$"):
         gtmr_core.SweepGrid({"rotors": [2000]})
     with pytest.raises(ValueError, match=r"^tilt_grid = 4: expected an integer >= 8$"):
         gtmr_core.analyze(gtmr_core.make_gtmr(6, 0.3, 0.0), tilt_grid=4)
+
+
+def test_sweeps_refuse_more_rotors_than_the_enumeration_takes_before_any_work():
+    """The zero-moment enumeration takes at most 24 free rotors beyond the rank of M, which is 0
+    for arm_length = kappa = 0: the sweep's rotor limit says so when the grid is made."""
+    assert gtmr_core.SweepGrid.limits()["rotors"].max == 24
+    gtmr_core.SweepGrid({"alpha": [0.0]}, n=24, arm_length=0.0, kappa=0.0)  # the limit itself works
+    with pytest.raises(ValueError, match=r"^n = 25: expected an integer in 1\.\.24$"):
+        gtmr_core.SweepGrid({"alpha": [0.0]}, n=25)
+    with pytest.raises(ValueError, match=r"^rotors = 30: expected an integer in 1\.\.24$"):
+        gtmr_core.SweepGrid({"rotors": [6, 30]})
+    with pytest.raises(ValueError, match=r"^n = 30: expected an integer in 1\.\.24$"):
+        study.plan(30, [0.0], [0.0])
 
 
 def test_python_defaults_are_the_cpp_ones():
