@@ -115,6 +115,10 @@ def _g(x: float, digits: int = 6) -> str:
     return f"{float(x) + 0.0:.{digits}g}"
 
 
+TERMINAL_FACTOR = 10.0  # terminal weight = TERMINAL_FACTOR x the state weights given
+MAX_STATE_WEIGHT = float(np.finfo(float).max) / TERMINAL_FACTOR
+
+
 def physical_gtmr(
     n: int = 6,
     alpha: float = 0.0,
@@ -205,10 +209,16 @@ def build_options(case: Mapping[str, Any], platform: gtmr_core.Platform) -> gtmr
         ("q_rate", slice(9, 12)),
     ):
         if c[key] is not None:
+            if not c[key] <= MAX_STATE_WEIGHT:  # the terminal weight, 10 times it, must be finite
+                flag = "--" + key.replace("_", "-")
+                raise ValueError(
+                    f"{flag} {c[key]:g}: expected a weight <= {MAX_STATE_WEIGHT:g} "
+                    f"(the terminal weight is {TERMINAL_FACTOR:g} times it and must be finite)"
+                )
             w[sl] = c[key]
     if any(c[k] is not None for k in ("q_pos", "q_att", "q_vel", "q_rate")):
         nm.state_weight = w
-        nm.terminal_weight = 10.0 * w
+        nm.terminal_weight = TERMINAL_FACTOR * w
     o = gtmr_core.SimulationOptions()
     o.nmpc = nm
     o.position_reference = np.array(c["pos"], dtype=float)

@@ -190,6 +190,7 @@ COMMAND_CASES = {
         ("batch_angle_full_width_digits", ["--batch", "wide_digit_batch.toml"], "alpha"),
         ("seed_digit_separator", ["--seed", "1_2"], "--seed"),
         ("mass_beyond_force_scale", ["--mass", "1e300"], "--mass"),
+        ("weight_whose_terminal_weight_overflows", ["--q-pos", "1e308"], "--q-pos"),
     ],
     "figures": [
         ("step_not_a_number", ["--step", "fine"], "--step"),
@@ -359,6 +360,7 @@ def _snapshot_except(directory: Path, special: Path) -> dict:
         ("figures", ["--out", "figs", "--only", "fig9_99"], "--only"),
         ("optimize", ["--rotors", "6", "--objective", "agility"], "--objective"),
         ("simulate", ["--rotors", "0"], "--rotors"),
+        ("simulate", ["--q-pos", "1e308"], "--q-pos"),  # no RuntimeWarning (overflow) first
     ],
 )
 def test_console_script_prints_one_line_and_no_traceback(tmp_path, command, extra, option):
