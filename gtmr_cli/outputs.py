@@ -4,7 +4,6 @@ knows (gtmr_core.io, gtmr_core.plot)."""
 
 from __future__ import annotations
 
-import os
 from pathlib import Path
 
 from gtmr_core import io
@@ -19,7 +18,7 @@ def output_directory(path: str, option: str) -> Path:
         d = io.check_output(path, directory_ok=True)
     if d.exists() and not d.is_dir():
         raise UserError(f"{option} {d}: exists and is not a directory")
-    if d.is_dir() and not os.access(d, os.W_OK):
+    if d.is_dir() and not io.writable(d):
         raise UserError(f"{option} {d}: directory is not writable")
     return d
 

@@ -59,6 +59,7 @@ __all__ = [
     "platform_dict",
     "read_toml",
     "save_platform",
+    "writable",
     "write_dataset",
 ]
 
@@ -102,6 +103,16 @@ def _directory_of(target: Path) -> Path:
     return directory
 
 
+def writable(directory: str | os.PathLike) -> bool:
+    """Whether a file can be created in `directory`: tried (an anonymous temporary file, gone
+    when closed), since permission bits and os.access() do not tell for privileged users."""
+    try:
+        with tempfile.TemporaryFile(dir=directory):
+            return True
+    except OSError:
+        return False
+
+
 def check_output(path: str | os.PathLike, *, directory_ok: bool = False) -> Path:
     """Validate an output path before any work is done: its directory exists and is writable,
     and the path is not a directory (unless `directory_ok`). ValueError naming the path."""
@@ -109,7 +120,7 @@ def check_output(path: str | os.PathLike, *, directory_ok: bool = False) -> Path
     parent = p.parent if str(p.parent) else Path(".")
     if not parent.is_dir():
         raise ValueError(f"{p}: directory {parent} does not exist")
-    if not os.access(parent, os.W_OK):
+    if not writable(parent):
         raise ValueError(f"{p}: directory {parent} is not writable")
     if p.is_dir() and not directory_ok:
         raise ValueError(f"{p}: is a directory; expected a file name")

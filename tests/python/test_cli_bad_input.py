@@ -18,6 +18,7 @@ from pathlib import Path
 
 import pytest
 from click.testing import CliRunner
+from gtmr_core import io
 
 from gtmr_cli.main import cli
 
@@ -324,6 +325,39 @@ def test_unreadable_platform_file(tmp_path, monkeypatch, command):
     assert re.search(r"not readable|permission denied", r.stderr, re.IGNORECASE), r.stderr
     assert r.stdout == "" and "Traceback" not in r.stderr
     assert _snapshot_except(tmp_path, locked) == before
+
+
+@pytest.mark.parametrize(
+    ("extra", "option"),
+    [
+        (["--batch", "good_batch.toml", "--series-dir", "ro"], "--series-dir ro"),
+        (["--batch", "good_batch.toml", "--series-dir", "ro/new"], "--series-dir ro/new"),
+        (["--batch", "good_batch.toml", "--plot-dir", "ro"], "--plot-dir ro"),
+        (["--batch", "good_batch.toml", "--out", "ro/rows.csv"], "--out ro/rows.csv"),
+        (["--duration", "0.04", "--out", "ro/run.csv"], "--out ro/run.csv"),
+        (["--duration", "0.04", "--plot", "ro/run.png"], "--plot ro/run.png"),
+    ],
+)
+def test_read_only_output_directory_is_named_by_its_option(tmp_path, monkeypatch, extra, option):
+    """A directory without write permission, checked before any work (CI runs as root: the
+    check must try, not read permission bits)."""
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "good_batch.toml").write_text("[[cases]]\nalpha = 20\nduration = 0.04\n")
+    ro = tmp_path / "ro"
+    ro.mkdir()
+    ro.chmod(0o555)
+    before = _snapshot(tmp_path)
+    with contextlib.ExitStack() as stack:
+        if io.writable(ro):
+            if not sys.platform.startswith("linux"):
+                pytest.skip("a privileged user writes anywhere; capabilities are Linux only")
+            stack.enter_context(_file_modes_enforced())
+        assert not io.writable(ro)  # the premise
+        r = CliRunner().invoke(cli, ["simulate", "-q", *extra])
+    assert r.exit_code == 2, (r.exit_code, r.stdout, r.stderr)
+    assert r.stderr.startswith(f"gtmr: error: {option}: ") and r.stderr.count("\n") == 1, r.stderr
+    assert "not writable" in r.stderr and r.stdout == "" and "Traceback" not in r.stderr
+    assert _snapshot(tmp_path) == before
 
 
 @pytest.mark.skipif(not hasattr(socket, "AF_UNIX"), reason="needs Unix-domain sockets")
