@@ -31,6 +31,17 @@ def _worker_version() -> str:
     return core.__version__
 
 
+ADDRESS = r"(?:tcp|tls)://(\[[0-9A-Fa-f:.]+\]|[A-Za-z0-9_.-]+):([0-9]{1,5})"
+
+
+def check_address(address: str) -> None:
+    """ValueError unless `address` is tcp://HOST:PORT (or tls://), the port in 1..65535 (other
+    Dask transports such as inproc:// reach no scheduler of another process)."""
+    m = re.fullmatch(ADDRESS, address, re.ASCII)
+    if m is None or not 1 <= int(m.group(2)) <= 65535:
+        raise ValueError(f"{address!r}: expected an address tcp://HOST:PORT (PORT in 1..65535)")
+
+
 def check_reachable(address: str, timeout: float = 5.0) -> None:
     """ValueError at once when nothing listens at a tcp:// address (the Dask client would
     otherwise retry until its timeout)."""
@@ -52,8 +63,7 @@ def client(workers: int | None = None, scheduler: str | None = None, threads: in
     cluster = None
     try:
         if scheduler is not None:
-            if not re.fullmatch(r"(tcp|tls|inproc|ucx|ws|wss)://\S+", scheduler):
-                raise ValueError(f"{scheduler!r}: expected an address like tcp://HOST:PORT")
+            check_address(scheduler)
             check_reachable(scheduler)
             try:
                 c = distributed.Client(scheduler, timeout="10s")

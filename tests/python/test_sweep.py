@@ -531,7 +531,7 @@ def test_default_output_names_and_heat_maps(tmp_path, monkeypatch):
         (["--out", "missing/x.nc"], "does not exist"),
         (["--twr", "2", "--mass", "1"], "--twr and --mass are mutually exclusive"),
         (["--workers", "2", "--scheduler", "tcp://127.0.0.1:1"], "mutually exclusive"),
-        (["--scheduler", "localhost"], "expected an address like tcp://HOST:PORT"),
+        (["--scheduler", "localhost"], "expected an address tcp://HOST:PORT"),
         (["--failed", "9"], "rotor 9 out of range; expected rotors 1..6"),
         (["--failed", "1,2,3,4,5,6"], "every rotor off"),
         (["--arm", "-1"], "--arm -1: -1 is out of range"),
