@@ -72,7 +72,8 @@ def run_batch(
     series_dir: str | None,
     quiet: bool,
     as_json: bool,
-) -> None:
+) -> bool:
+    """Run a batch file and print its table; True when the solver failed in any case."""
     if out is not None:
         dataset_output(out)
     for d, opt in ((plot_dir, "--plot-dir"), (series_dir, "--series-dir")):
@@ -89,9 +90,10 @@ def run_batch(
         bar.close()
     if out is not None:
         io.write_dataset(out, simulation.batch_table(rows, {"batch": str(path)}))
+    failed = any(r["failed"] for r in rows)
     if as_json:
         click.echo(dumps(rows))
-        return
+        return failed
     click.echo(
         f"{'case':<14} {'model':>5} {'reached':>7} {'pos err [m]':>11} {'att err [deg]':>13} "
         f"{'final phi':>9} {'sat %':>6} {'static':>9} {'median [ms]':>11}"
@@ -104,8 +106,9 @@ def run_batch(
             f"{fmt(r['final_attitude_error'], 3):>13} {fmt(r['final_phi'], 3):>9} "
             f"{fmt(100 * r['saturation_fraction'], 3):>6} {static:>9} {fmt(r['solve_time_median_ms'], 3):>11}"
         )
-    if any(r["failed"] for r in rows):
+    if failed:
         click.echo("* the solver failed during the run (see failure_status)")
+    return failed
 
 
 EPILOG = """\b
@@ -215,7 +218,7 @@ def simulate(
     optional noise and a rotor failure. Prints a summary; --out writes the time series,
     --plot the figure. Physical defaults: 6 rotors, l = 0.25 m, m = 1.5 kg, kappa/c_f =
     0.016 m, TWR 2, c_f = 1 (u in newtons), J = diag(0.029, 0.029, 0.055) kg m^2.
-    Exit code 1 when the solver failed during the run."""
+    Exit code 1 when the solver failed during the run (in any case of a batch)."""
     params = {p.name: p for p in ctx.command.params if p.name not in OUTPUTS}
     if batch is not None:
         if plot is not None:
@@ -224,7 +227,8 @@ def simulate(
         explicit = {
             k: v for k, v in case.items() if ctx.get_parameter_source(k) != click.core.ParameterSource.DEFAULT
         }
-        run_batch(batch, explicit, params, out, plot_dir, series_dir, quiet, as_json)
+        if run_batch(batch, explicit, params, out, plot_dir, series_dir, quiet, as_json):
+            ctx.exit(1)
         return
     for opt, val in (("--plot-dir", plot_dir), ("--series-dir", series_dir)):
         if val is not None:

@@ -165,6 +165,25 @@ model = 2
     assert float(rows[1]["final_position_error"]) < 0.01
 
 
+def test_a_batch_exits_1_when_the_solver_failed_in_any_case(capsys, tmp_path):
+    """As a single run does: here the solver fails numerically (HPIPM nan_sol) at the first
+    step of the case whose rotors cannot lift its mass; the other case still runs."""
+    batch = tmp_path / "cases.toml"
+    batch.write_text(
+        "[defaults]\nduration = 0.1\n[[cases]]\nname = 'fine'\n"
+        "[[cases]]\nname = 'heavy'\nmass = 1e300\numax = 1.0\n"
+    )
+    out_csv = tmp_path / "table.csv"
+    code, out, _ = gtmr(capsys, "--batch", batch, "--out", out_csv, "--quiet")
+    assert code == 1
+    assert "fine" in out and "heavy" in out and "* the solver failed" in out
+    assert out_csv.exists()
+    code, out, _ = gtmr(capsys, "--batch", batch, "--json", "--quiet")
+    assert code == 1 and [r["failed"] for r in json.loads(out)] == [False, True]
+    code, _, _ = gtmr(capsys, "--mass", 1e300, "--umax", 1.0, "--duration", 0.1, "--quiet")
+    assert code == 1  # the single run of the failing case
+
+
 def test_batch_file_errors_are_one_line(capsys, tmp_path):
     batch = tmp_path / "bad.toml"
     batch.write_text("[[cases]]\nname = 'a'\nphi = 'steep'\n")
@@ -189,7 +208,6 @@ def test_thesis_batch_file_reproduces_chapter_4(capsys, tmp_path):
         out_csv,
         "--quiet",
     )
-    assert code == 0
     import csv
 
     rows = {
@@ -197,6 +215,8 @@ def test_thesis_batch_file_reproduces_chapter_4(capsys, tmp_path):
         for r in csv.DictReader(x for x in out_csv.read_text().splitlines() if not x.startswith("#"))
     }
     assert len(rows) == 15
+    failed = sorted(name for name, r in rows.items() if r["failed"] == "1")
+    assert code == (1 if failed else 0)  # exit code 1 when the solver failed in any case
     assert rows["fig4.4"]["reached"] == "1" and rows["fig4.4"]["static_feasible"] == "1"  # flags 0/1 in files
     assert rows["fig4.3"]["static_feasible"] == "0" and rows["fig4.5"]["static_feasible"] == "0"
     assert float(rows["fig4.5"]["saturation_fraction"]) > 0.5
