@@ -60,7 +60,7 @@ def _convert(param: click.Parameter, value: Any, where: str) -> Any:
             raise click.BadParameter(f"{value!r}: expected an integer")
         return param.type.convert(value, param, None)
     except click.BadParameter as e:
-        raise UserError(f"{where}: {flag.lstrip('-')} = {e.format_message()}") from None
+        raise ValueError(f"{where}: {flag.lstrip('-')} = {e.message}") from None
 
 
 def run_batch(

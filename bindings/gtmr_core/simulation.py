@@ -538,7 +538,7 @@ def load_batch(
             raise ValueError(f"{where}: expected a table")  # noqa: TRY004 - bad file content
         out = {}
         for k, v in table.items():
-            if k == "name" and where != "[defaults]":
+            if k == "name" and where != f"{path}: [defaults]":
                 out[k] = str(v)
                 continue
             key = k.replace("-", "_")
@@ -553,7 +553,7 @@ def load_batch(
                 out[key] = check(key, v, where)
         return out
 
-    defaults = parse(doc.get("defaults", {}), "[defaults]")
+    defaults = parse(doc.get("defaults", {}), f"{path}: [defaults]")
     cases = doc.get("cases")
     if not isinstance(cases, list) or not cases:
         raise ValueError(f"{path}: missing [[cases]]: expected at least one case")

@@ -34,6 +34,8 @@ INPUT_FILES = {
         "[[rotors]]\nname = 'a'\nposition = [1, 0, 0]\ndirection = 'SIDEWAYS'\n"
     ),
     "bad_batch.toml": "[defaults]\nalpha = 20\n[[cases]]\nphi = 'left'\n",
+    "big_batch.toml": "[defaults]\nrotors = 100000\n[[cases]]\nname = 'a'\n",
+    "deep_batch.toml": "[[cases]]\nalpha = " + "[" * 100000 + "]" * 100000 + "\n",
     "separator_batch.toml": "[[cases]]\nrotors = '1_2'\n",  # int() reads 1_2 as 12
     "wide_digit_batch.toml": "[[cases]]\nalpha = '\uff13\uff10'\n",  # full-width 30
     "steep.toml": "[gtmr]\nrotors = 6\nalpha = 400\n",  # --alpha stops at 180
@@ -191,6 +193,12 @@ COMMAND_CASES = {
         ("malformed_batch_file", ["--batch", "broken.toml"], "--batch"),
         ("bad_batch_value", ["--batch", "bad_batch.toml"], "phi"),
         ("batch_count_digit_separator", ["--batch", "separator_batch.toml"], "rotors"),
+        (
+            "batch_default_beyond_range",
+            ["--batch", "big_batch.toml"],
+            "--batch big_batch.toml: [defaults]: rotors",
+        ),
+        ("batch_nested_too_deeply", ["--batch", "deep_batch.toml"], "--batch"),
         ("batch_angle_full_width_digits", ["--batch", "wide_digit_batch.toml"], "alpha"),
         ("seed_digit_separator", ["--seed", "1_2"], "--seed"),
         ("mass_beyond_force_scale", ["--mass", "1e300"], "--mass"),
