@@ -9,9 +9,11 @@ import click
 import gtmr_core
 from gtmr_core import io, study
 
-from gtmr_cli.errors import UserError, naming
+from gtmr_cli.errors import UserError, fields_named, naming
+from gtmr_cli.numbers import StrictIntRange
 from gtmr_cli.options import NONNEGATIVE, POSITIVE, CheckedFloat, core_range, parse_values
 from gtmr_cli.report_format import dumps
+from gtmr_cli.sweep_plan import SWEEP_MAX_ROTORS
 
 
 def _range(text: str | None, option: str) -> tuple | None:
@@ -53,7 +55,13 @@ Examples:
   gtmr optimize --rotors 6 --arm 0.25 --kappa 0.016 --objective z0_volume --require robust1 --json
 """
 )
-@click.option("--rotors", "-n", type=click.IntRange(1, 64), default=None, help="GTMR rotor count.")
+@click.option(
+    "--rotors",
+    "-n",
+    type=StrictIntRange(1, SWEEP_MAX_ROTORS),
+    default=None,
+    help=f"GTMR rotor count (1..{SWEEP_MAX_ROTORS}).",
+)
 @click.option(
     "--platform",
     "platform_file",
@@ -160,6 +168,11 @@ def optimize(
             )
         for key in ("alpha", "beta"):
             fixed.pop(key)
+        if fixed["n"] > SWEEP_MAX_ROTORS:
+            raise UserError(
+                f"--platform {platform_file}: [gtmr] rotors = {fixed['n']}: expected at most "
+                f"{SWEEP_MAX_ROTORS} rotors (the zero-moment enumeration's limit)"
+            )
     elif rotors is None:
         raise UserError("missing --rotors N (or --platform FILE)")
     else:
@@ -171,17 +184,18 @@ def optimize(
         fixed["thrust_to_weight"], fixed["mass"] = float(twr), None
     if mass is not None:
         fixed["mass"], fixed["thrust_to_weight"] = float(mass), None
-    res = study.optimize(
-        objective,
-        require=requires,
-        min_tilt=None if min_tilt is None else math.radians(min_tilt),
-        alpha=_range(alpha, "--alpha"),
-        beta=_range(beta, "--beta"),
-        minimize=minimize,
-        step=math.radians(step),
-        threads=threads,
-        **fixed,
-    )
+    with fields_named():
+        res = study.optimize(
+            objective,
+            require=requires,
+            min_tilt=None if min_tilt is None else math.radians(min_tilt),
+            alpha=_range(alpha, "--alpha"),
+            beta=_range(beta, "--beta"),
+            minimize=minimize,
+            step=math.radians(step),
+            threads=threads,
+            **fixed,
+        )
     if as_json:
         click.echo(dumps(res.to_dict()))
         return

@@ -22,7 +22,9 @@ from gtmr_cli.options import (
     FINITE,
     NONNEGATIVE,
     POSITIVE,
+    ROTORS,
     CheckedFloat,
+    StrictIntRange,
     core_range,
     with_options,
 )
@@ -58,7 +60,7 @@ def _convert(param: click.Parameter, value: Any, where: str) -> Any:
             raise click.BadParameter(f"{value!r}: expected an integer")
         return param.type.convert(value, param, None)
     except click.BadParameter as e:
-        raise UserError(f"{where}: {flag.lstrip('-')} = {e.format_message()}") from None
+        raise ValueError(f"{where}: {flag.lstrip('-')} = {e.message}") from None
 
 
 def run_batch(
@@ -70,7 +72,8 @@ def run_batch(
     series_dir: str | None,
     quiet: bool,
     as_json: bool,
-) -> None:
+) -> bool:
+    """Run a batch file and print its table; True when the solver failed in any case."""
     if out is not None:
         dataset_output(out)
     for d, opt in ((plot_dir, "--plot-dir"), (series_dir, "--series-dir")):
@@ -87,9 +90,10 @@ def run_batch(
         bar.close()
     if out is not None:
         io.write_dataset(out, simulation.batch_table(rows, {"batch": str(path)}))
+    failed = any(r["failed"] for r in rows)
     if as_json:
         click.echo(dumps(rows))
-        return
+        return failed
     click.echo(
         f"{'case':<14} {'model':>5} {'reached':>7} {'pos err [m]':>11} {'att err [deg]':>13} "
         f"{'final phi':>9} {'sat %':>6} {'static':>9} {'median [ms]':>11}"
@@ -102,8 +106,9 @@ def run_batch(
             f"{fmt(r['final_attitude_error'], 3):>13} {fmt(r['final_phi'], 3):>9} "
             f"{fmt(100 * r['saturation_fraction'], 3):>6} {static:>9} {fmt(r['solve_time_median_ms'], 3):>11}"
         )
-    if any(r["failed"] for r in rows):
+    if failed:
         click.echo("* the solver failed during the run (see failure_status)")
+    return failed
 
 
 EPILOG = """\b
@@ -135,7 +140,7 @@ OPTIONS = [
         type=click.Path(dir_okay=False),
         help="Platform file (gtmr or PX4 TOML).",
     ),
-    plain("--rotors", "-n", type=click.IntRange(1, 64), help=f"GTMR rotor count n [default: {P['rotors']}]."),
+    plain("--rotors", "-n", type=ROTORS, help=f"GTMR rotor count n [default: {P['rotors']}]."),
     case("--alpha", ANGLE, "Sideways tilt alpha [deg]."),
     case("--beta", ANGLE, "Inward/outward tilt beta [deg]."),
     case("--arm", NONNEGATIVE, "Arm length l [m]."),
@@ -174,8 +179,8 @@ OPTIONS = [
     case(
         "--noise-torque", core_range(SIM["torque_noise"]), "Std of the random torque on each body axis [N m]."
     ),
-    case("--seed", click.IntRange(0, 2**63 - 1), "Noise seed."),
-    plain("--fail-rotor", type=click.IntRange(1, 64), help="Rotor (1..n) that fails in flight."),
+    case("--seed", StrictIntRange(0, 2**63 - 1), "Noise seed."),
+    plain("--fail-rotor", type=StrictIntRange(1, 64), help="Rotor (1..n) that fails in flight."),
     case("--fail-at", core_range(SIM["failure_time"]), "Failure time [s]."),
     case("--fail-known/--fail-unknown", None, "Whether the controller is told of the failure."),
     case("--pos-tol", core_range(SIM["position_tolerance"]), "'Reached' position tolerance [m]."),
@@ -213,7 +218,7 @@ def simulate(
     optional noise and a rotor failure. Prints a summary; --out writes the time series,
     --plot the figure. Physical defaults: 6 rotors, l = 0.25 m, m = 1.5 kg, kappa/c_f =
     0.016 m, TWR 2, c_f = 1 (u in newtons), J = diag(0.029, 0.029, 0.055) kg m^2.
-    Exit code 1 when the solver failed during the run."""
+    Exit code 1 when the solver failed during the run (in any case of a batch)."""
     params = {p.name: p for p in ctx.command.params if p.name not in OUTPUTS}
     if batch is not None:
         if plot is not None:
@@ -222,7 +227,8 @@ def simulate(
         explicit = {
             k: v for k, v in case.items() if ctx.get_parameter_source(k) != click.core.ParameterSource.DEFAULT
         }
-        run_batch(batch, explicit, params, out, plot_dir, series_dir, quiet, as_json)
+        if run_batch(batch, explicit, params, out, plot_dir, series_dir, quiet, as_json):
+            ctx.exit(1)
         return
     for opt, val in (("--plot-dir", plot_dir), ("--series-dir", series_dir)):
         if val is not None:

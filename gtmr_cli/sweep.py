@@ -19,11 +19,11 @@ import gtmr_core
 from gtmr_core import io, study
 
 from gtmr_cli.errors import UserError, naming
-from gtmr_cli.options import POSITIVE, core_range, with_options
+from gtmr_cli.options import POSITIVE, StrictIntRange, core_range, with_options
 from gtmr_cli.outputs import dataset_output
 from gtmr_cli.progress import ProgressBar
 from gtmr_cli.report_format import grid_text, peak_summary
-from gtmr_cli.sweep_plan import build_plan
+from gtmr_cli.sweep_plan import SWEEP_MAX_ROTORS, build_plan
 
 MAX_HEATMAPS = 2000
 LIMITS = gtmr_core.sweep_option_limits()
@@ -37,6 +37,7 @@ FAILED_HELP = (
     "repeat for a failure-set axis."
 )
 ALPHA_HELP = "Sideways tilt [deg]: START:STOP:STEP, X,Y,... or X.  [default: -90:90:1]"
+ROTORS_HELP = f"GTMR rotor count (1..{SWEEP_MAX_ROTORS}); a list 4,6,8 or range 4:8:2 is an axis."
 FORMAT_HELP = "Heat map file format.  [default: png]"
 THREADS_HELP = "C++ threads per process (0: all cores; 1 per Dask task unless given)."
 CHUNK_HELP = "Rows of the grid (all beta values of one alpha) per chunk; 0: about 2048 points."
@@ -86,7 +87,7 @@ Examples:
     [
         (
             ("--rotors", "-n"),
-            {"metavar": "N", "help": "GTMR rotor count; a list 4,6,8 or range 4:8:2 is an axis."},
+            {"metavar": "N", "help": ROTORS_HELP},
         ),
         (("--platform", "platform_file"), {"type": click.Path(dir_okay=False), "help": PLATFORM_HELP}),
         (("--alpha",), {"metavar": "RANGE", "help": ALPHA_HELP}),
@@ -111,11 +112,11 @@ Examples:
         ),
         (
             ("--workers",),
-            {"type": click.IntRange(1, 1024), "help": "Local Dask cluster of N processes (group dask)."},
+            {"type": StrictIntRange(1, 1024), "help": "Local Dask cluster of N processes (group dask)."},
         ),
         (("--scheduler",), {"metavar": "ADDRESS", "help": "Run on the Dask cluster at tcp://HOST:PORT."}),
         (("--threads",), {"type": core_range(LIMITS["threads"]), "default": 0, "help": THREADS_HELP}),
-        (("--chunk", "chunk_rows"), {"type": click.IntRange(0, 10**9), "default": 0, "help": CHUNK_HELP}),
+        (("--chunk", "chunk_rows"), {"type": StrictIntRange(0, 10**9), "default": 0, "help": CHUNK_HELP}),
         (("--resume",), {"is_flag": True, "help": "Keep the finished chunks of an interrupted run."}),
         (("--quiet", "-q"), {"is_flag": True, "help": "No progress bar and no summary."}),
     ]

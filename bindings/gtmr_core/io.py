@@ -60,6 +60,7 @@ __all__ = [
     "platform_dict",
     "read_toml",
     "save_platform",
+    "writable",
     "write_dataset",
 ]
 
@@ -77,6 +78,11 @@ OWN_TOP_KEYS = {"platform", "gtmr", "rotor_defaults", "rotors"}
 PX4_TOP_KEYS = {"info", "rotor_default", "rotors"}
 PX4_ROTOR_KEYS = {"name", "position", "axis", "direction", "Ct", "Cm"}
 FRD_TO_GTMR = np.diag([1.0, -1.0, -1.0])
+
+# The ranges of a [gtmr] table, those of the command-line options: angles in degrees, and
+# the rotor count (gtmr_cli's --rotors reads these).
+GTMR_ANGLE_RANGE_DEG = (-180.0, 180.0)
+GTMR_MAX_ROTORS = 64
 
 FORMATS = {".nc": "NetCDF", ".csv": "CSV", ".zarr": "zarr"}
 
@@ -98,6 +104,16 @@ def _directory_of(target: Path) -> Path:
     return directory
 
 
+def writable(directory: str | os.PathLike) -> bool:
+    """Whether a file can be created in `directory`: tried (an anonymous temporary file, gone
+    when closed), since permission bits and os.access() do not tell for privileged users."""
+    try:
+        with tempfile.TemporaryFile(dir=directory):
+            return True
+    except OSError:
+        return False
+
+
 def check_output(path: str | os.PathLike, *, directory_ok: bool = False) -> Path:
     """Validate an output path before any work is done: its directory exists and is writable,
     and the path is not a directory (unless `directory_ok`). ValueError naming the path."""
@@ -105,7 +121,7 @@ def check_output(path: str | os.PathLike, *, directory_ok: bool = False) -> Path
     parent = p.parent if str(p.parent) else Path(".")
     if not parent.is_dir():
         raise ValueError(f"{p}: directory {parent} does not exist")
-    if not os.access(parent, os.W_OK):
+    if not writable(parent):
         raise ValueError(f"{p}: directory {parent} is not writable")
     if p.is_dir() and not directory_ok:
         raise ValueError(f"{p}: is a directory; expected a file name")
@@ -245,6 +261,8 @@ def _parse_toml(p: Path) -> dict:
         raise ValueError(f"{p}: not a text file") from None
     except tomllib.TOMLDecodeError as e:
         raise ValueError(f"{p}: invalid TOML: {e}") from None
+    except RecursionError:  # tomllib recurses once per nesting level of arrays and inline tables
+        raise ValueError(f"{p}: invalid TOML: values nested too deeply") from None
     except OSError as e:  # a socket, a device, ...: whatever the system says, in one line
         raise ValueError(f"{p}: cannot be read ({e.strerror or e})") from None
 
@@ -382,16 +400,20 @@ def _gtmr_table(doc: dict, path: Path) -> dict:
     if "rotors" not in gt:
         raise ValueError(f"{path}: [gtmr]: missing 'rotors' (the rotor count)")
     n = gt["rotors"]
-    if isinstance(n, bool) or not isinstance(n, int) or n < 1:
-        raise ValueError(f"{path}: [gtmr] rotors = {n!r}: expected an integer >= 1")
+    if isinstance(n, bool) or not isinstance(n, int) or not 1 <= n <= GTMR_MAX_ROTORS:
+        raise ValueError(f"{path}: [gtmr] rotors = {n!r}: expected an integer in 1..{GTMR_MAX_ROTORS}")
     kw: dict = {
         "n": n,
         **{
             k: _number(gt[k], f"[gtmr] {k}", path) for k in ("arm_length", "c_f", "kappa", "u_max") if k in gt
         },
     }
-    kw["alpha"] = math.radians(_number(gt.get("alpha", 0.0), "[gtmr] alpha", path))
-    kw["beta"] = math.radians(_number(gt.get("beta", 0.0), "[gtmr] beta", path))
+    lo, hi = GTMR_ANGLE_RANGE_DEG
+    for key in ("alpha", "beta"):
+        deg = _number(gt.get(key, 0.0), f"[gtmr] {key}", path)
+        if not lo <= deg <= hi:
+            raise ValueError(f"{path}: [gtmr] {key} = {deg:g}: expected a number in [{lo:g}, {hi:g}] deg")
+        kw[key] = math.radians(deg)
     return kw
 
 

@@ -115,6 +115,10 @@ def _g(x: float, digits: int = 6) -> str:
     return f"{float(x) + 0.0:.{digits}g}"
 
 
+TERMINAL_FACTOR = 10.0  # terminal weight = TERMINAL_FACTOR x the state weights given
+MAX_STATE_WEIGHT = float(np.finfo(float).max) / TERMINAL_FACTOR
+
+
 def physical_gtmr(
     n: int = 6,
     alpha: float = 0.0,
@@ -133,16 +137,28 @@ def physical_gtmr(
     m g TWR = n c_f u_max, with m = 1.5 kg and TWR = 2 for those not given."""
     if mass is not None and thrust_to_weight is not None and u_max is not None:
         raise ValueError("--mass, --twr and --umax over-determine the platform; give at most two of them")
+    derived = ""  # the quantity computed from the others, named in an error about it
     if u_max is None:
         mass = PHYSICAL["mass"] if mass is None else mass
         thrust_to_weight = PHYSICAL["thrust_to_weight"] if thrust_to_weight is None else thrust_to_weight
         u_max = mass * g * thrust_to_weight / (n * c_f)
+        derived = (
+            f"u_max = m g TWR / (n c_f) = {u_max:g} from m = {mass:g} kg (--mass) "
+            f"and TWR = {thrust_to_weight:g} (--twr)"
+        )
     elif mass is None:
         ratio = PHYSICAL["thrust_to_weight"] if thrust_to_weight is None else thrust_to_weight
         mass = n * c_f * u_max / (g * ratio)
-    return gtmr_core.make_gtmr(
-        n, alpha, beta, arm_length=arm_length, c_f=c_f, kappa=kappa, u_max=u_max, mass=mass, g=g
-    )
+        derived = f"mass = n c_f u_max / (g TWR) = {mass:g} kg from u_max = {u_max:g} (--umax) and TWR = {ratio:g} (--twr)"
+    try:
+        return gtmr_core.make_gtmr(
+            n, alpha, beta, arm_length=arm_length, c_f=c_f, kappa=kappa, u_max=u_max, mass=mass, g=g
+        )
+    except ValueError as e:
+        about = str(e).split(" = ")[0]
+        if derived and about in ("u_max", "mass", "force scale max c_f u_max"):
+            raise ValueError(f"{derived}: {e}") from None
+        raise
 
 
 def build_platform(case: Mapping[str, Any]) -> gtmr_core.Platform:
@@ -193,10 +209,16 @@ def build_options(case: Mapping[str, Any], platform: gtmr_core.Platform) -> gtmr
         ("q_rate", slice(9, 12)),
     ):
         if c[key] is not None:
+            if not c[key] <= MAX_STATE_WEIGHT:  # the terminal weight, 10 times it, must be finite
+                flag = "--" + key.replace("_", "-")
+                raise ValueError(
+                    f"{flag} {c[key]:g}: expected a weight <= {MAX_STATE_WEIGHT:g} "
+                    f"(the terminal weight is {TERMINAL_FACTOR:g} times it and must be finite)"
+                )
             w[sl] = c[key]
     if any(c[k] is not None for k in ("q_pos", "q_att", "q_vel", "q_rate")):
         nm.state_weight = w
-        nm.terminal_weight = 10.0 * w
+        nm.terminal_weight = TERMINAL_FACTOR * w
     o = gtmr_core.SimulationOptions()
     o.nmpc = nm
     o.position_reference = np.array(c["pos"], dtype=float)
@@ -516,7 +538,7 @@ def load_batch(
             raise ValueError(f"{where}: expected a table")  # noqa: TRY004 - bad file content
         out = {}
         for k, v in table.items():
-            if k == "name" and where != "[defaults]":
+            if k == "name" and where != f"{path}: [defaults]":
                 out[k] = str(v)
                 continue
             key = k.replace("-", "_")
@@ -531,7 +553,7 @@ def load_batch(
                 out[key] = check(key, v, where)
         return out
 
-    defaults = parse(doc.get("defaults", {}), "[defaults]")
+    defaults = parse(doc.get("defaults", {}), f"{path}: [defaults]")
     cases = doc.get("cases")
     if not isinstance(cases, list) or not cases:
         raise ValueError(f"{path}: missing [[cases]]: expected at least one case")

@@ -18,6 +18,7 @@ from pathlib import Path
 
 import pytest
 from click.testing import CliRunner
+from gtmr_core import io
 
 from gtmr_cli.main import cli
 
@@ -33,6 +34,15 @@ INPUT_FILES = {
         "[[rotors]]\nname = 'a'\nposition = [1, 0, 0]\ndirection = 'SIDEWAYS'\n"
     ),
     "bad_batch.toml": "[defaults]\nalpha = 20\n[[cases]]\nphi = 'left'\n",
+    "big_batch.toml": "[defaults]\nrotors = 100000\n[[cases]]\nname = 'a'\n",
+    "deep_batch.toml": "[[cases]]\nalpha = " + "[" * 100000 + "]" * 100000 + "\n",
+    "separator_batch.toml": "[[cases]]\nrotors = '1_2'\n",  # int() reads 1_2 as 12
+    "wide_digit_batch.toml": "[[cases]]\nalpha = '\uff13\uff10'\n",  # full-width 30
+    "steep.toml": "[gtmr]\nrotors = 6\nalpha = 400\n",  # --alpha stops at 180
+    "many_rotors.toml": "[gtmr]\nrotors = 100000\n",
+    "rotors30.toml": "[gtmr]\nrotors = 30\n",  # more than a sweep's enumeration takes
+    "int64_rotors.toml": "[gtmr]\nrotors = 9223372036854775807\n",
+    "deep.toml": "[gtmr]\nrotors = 6\nalpha = " + "[" * 100000 + "]" * 100000 + "\n",
 }
 BINARY = bytes(range(128, 256)) * 4  # not UTF-8: an unreadable "text" file
 SENTINEL = b"an earlier result that must survive\n"
@@ -97,6 +107,19 @@ PLATFORM_CASES = [
     ("px4_unknown_direction", ["--platform", "px4_bad_direction.toml"], "--platform"),
     ("platform_and_rotors", ["--platform", "good.toml", "--rotors", "6"], "--platform"),
     ("unknown_option", ["--colour", "red"], "--colour"),
+    ("angle_digit_separator", ["--alpha", "3_5"], "--alpha"),
+    ("angle_full_width_digits", ["--beta", "\uff11\uff10"], "--beta"),
+    ("angle_arabic_digits", ["--alpha", "\u0663\u0665"], "--alpha"),
+    ("count_digit_separator", ["--rotors", "1_2"], "--rotors"),
+    ("count_arabic_digits", ["--rotors", "\u0666"], "--rotors"),
+    ("size_digit_separator", ["--arm", "1_0"], "--arm"),
+    ("empty_angle", ["--alpha", ""], "--alpha"),
+    ("empty_count", ["--rotors", ""], "--rotors"),
+    ("file_angle_out_of_range", ["--platform", "steep.toml"], "--platform"),
+    ("file_huge_rotor_count", ["--platform", "many_rotors.toml"], "--platform"),
+    ("file_int64_rotor_count", ["--platform", "int64_rotors.toml"], "--platform"),
+    ("file_nested_too_deeply", ["--platform", "deep.toml"], "--platform"),
+    ("twr_overflows_mass", ["--twr", "5e-324"], "--twr"),
 ]
 COMMAND_CASES = {
     "analyze": [
@@ -124,6 +147,18 @@ COMMAND_CASES = {
         ("negative_threads", ["--threads", "-1"], "--threads"),
         ("twr_and_mass", ["--twr", "2", "--mass", "1"], "--twr"),
         ("plots_is_a_file", ["--plots", "good.toml"], "--plots"),
+        ("range_digit_separator", ["--beta", "0:1_0:5"], "--beta"),
+        ("list_full_width_digits", ["--beta", "0,\uff11"], "--beta"),
+        ("range_merged_by_rounding", ["--alpha", "0:1e-11:1e-12"], "--alpha"),
+        ("range_subnormal_step", ["--alpha", "0:1:5e-324"], "--alpha"),
+        ("empty_twr", ["--twr", ""], "--twr"),
+        ("chunk_digit_separator", ["--chunk", "1_0"], "--chunk"),
+        ("scheduler_other_transport", ["--scheduler", "inproc://x"], "--scheduler"),
+        ("scheduler_without_port", ["--scheduler", "tcp://localhost"], "--scheduler"),
+        ("scheduler_port_out_of_range", ["--scheduler", "tcp://127.0.0.1:99999"], "--scheduler"),
+        ("rotors_beyond_enumeration", ["--rotors", "30"], "--rotors"),
+        ("rotor_axis_beyond_enumeration", ["--rotors", "6,30"], "--rotors"),
+        ("platform_beyond_enumeration", ["--platform", "rotors30.toml"], "--platform"),
     ],
     "optimize": [
         ("unknown_objective", ["--objective", "agility"], "--objective"),
@@ -133,6 +168,11 @@ COMMAND_CASES = {
         ("range_out_of_range", ["--alpha", "0:200"], "--alpha"),
         ("zero_step", ["--step", "0"], "--step"),
         ("twr_and_mass", ["--twr", "2", "--mass", "1"], "--twr"),
+        ("range_subnormal_step", ["--alpha", "0:1:5e-324"], "--alpha"),
+        ("empty_range", ["--beta", ""], "--beta"),
+        ("step_digit_separator", ["--step", "1_0"], "--step"),
+        ("rotors_beyond_enumeration", ["--rotors", "30"], "--rotors"),
+        ("platform_beyond_enumeration", ["--platform", "rotors30.toml"], "--platform"),
     ],
     "simulate": [
         ("unknown_model", ["--model", "3"], "--model"),
@@ -152,6 +192,17 @@ COMMAND_CASES = {
         ("missing_batch_file", ["--batch", "nowhere.toml"], "--batch"),
         ("malformed_batch_file", ["--batch", "broken.toml"], "--batch"),
         ("bad_batch_value", ["--batch", "bad_batch.toml"], "phi"),
+        ("batch_count_digit_separator", ["--batch", "separator_batch.toml"], "rotors"),
+        (
+            "batch_default_beyond_range",
+            ["--batch", "big_batch.toml"],
+            "--batch big_batch.toml: [defaults]: rotors",
+        ),
+        ("batch_nested_too_deeply", ["--batch", "deep_batch.toml"], "--batch"),
+        ("batch_angle_full_width_digits", ["--batch", "wide_digit_batch.toml"], "alpha"),
+        ("seed_digit_separator", ["--seed", "1_2"], "--seed"),
+        ("mass_beyond_force_scale", ["--mass", "1e300"], "--mass"),
+        ("weight_whose_terminal_weight_overflows", ["--q-pos", "1e308"], "--q-pos"),
     ],
     "figures": [
         ("step_not_a_number", ["--step", "fine"], "--step"),
@@ -287,6 +338,39 @@ def test_unreadable_platform_file(tmp_path, monkeypatch, command):
     assert _snapshot_except(tmp_path, locked) == before
 
 
+@pytest.mark.parametrize(
+    ("extra", "option"),
+    [
+        (["--batch", "good_batch.toml", "--series-dir", "ro"], "--series-dir ro"),
+        (["--batch", "good_batch.toml", "--series-dir", "ro/new"], "--series-dir ro/new"),
+        (["--batch", "good_batch.toml", "--plot-dir", "ro"], "--plot-dir ro"),
+        (["--batch", "good_batch.toml", "--out", "ro/rows.csv"], "--out ro/rows.csv"),
+        (["--duration", "0.04", "--out", "ro/run.csv"], "--out ro/run.csv"),
+        (["--duration", "0.04", "--plot", "ro/run.png"], "--plot ro/run.png"),
+    ],
+)
+def test_read_only_output_directory_is_named_by_its_option(tmp_path, monkeypatch, extra, option):
+    """A directory without write permission, checked before any work (CI runs as root: the
+    check must try, not read permission bits)."""
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "good_batch.toml").write_text("[[cases]]\nalpha = 20\nduration = 0.04\n")
+    ro = tmp_path / "ro"
+    ro.mkdir()
+    ro.chmod(0o555)
+    before = _snapshot(tmp_path)
+    with contextlib.ExitStack() as stack:
+        if io.writable(ro):
+            if not sys.platform.startswith("linux"):
+                pytest.skip("a privileged user writes anywhere; capabilities are Linux only")
+            stack.enter_context(_file_modes_enforced())
+        assert not io.writable(ro)  # the premise
+        r = CliRunner().invoke(cli, ["simulate", "-q", *extra])
+    assert r.exit_code == 2, (r.exit_code, r.stdout, r.stderr)
+    assert r.stderr.startswith(f"gtmr: error: {option}: ") and r.stderr.count("\n") == 1, r.stderr
+    assert "not writable" in r.stderr and r.stdout == "" and "Traceback" not in r.stderr
+    assert _snapshot(tmp_path) == before
+
+
 @pytest.mark.skipif(not hasattr(socket, "AF_UNIX"), reason="needs Unix-domain sockets")
 def test_platform_file_that_is_a_socket(tmp_path, monkeypatch):
     """open() fails on a Unix-domain socket for every user, root included (ENXIO)."""
@@ -321,6 +405,7 @@ def _snapshot_except(directory: Path, special: Path) -> dict:
         ("figures", ["--out", "figs", "--only", "fig9_99"], "--only"),
         ("optimize", ["--rotors", "6", "--objective", "agility"], "--objective"),
         ("simulate", ["--rotors", "0"], "--rotors"),
+        ("simulate", ["--q-pos", "1e308"], "--q-pos"),  # no RuntimeWarning (overflow) first
     ],
 )
 def test_console_script_prints_one_line_and_no_traceback(tmp_path, command, extra, option):
