@@ -247,7 +247,10 @@ def _inertia(value: Any, path: Path) -> np.ndarray:
 
 
 def _parse_toml(p: Path) -> dict:
-    """The parsed file; every failure (missing, unreadable, not text, not TOML) is one ValueError."""
+    """The parsed file; every failure (missing, unreadable, not text, not TOML) is one ValueError.
+    Only regular files are opened: a FIFO would block the read until some writer appears."""
+    if p.exists() and not p.is_file() and not p.is_dir():
+        raise ValueError(f"{p}: not a regular file (a FIFO, socket or device); expected a TOML file")
     try:
         with p.open("rb") as fh:
             return tomllib.load(fh)

@@ -1,6 +1,9 @@
 """Platform files: gtmr's TOML schema and PX4 geometry files."""
 
 import math
+import os
+import subprocess
+import sys
 from pathlib import Path
 
 import gtmr_core
@@ -126,3 +129,21 @@ def test_python_arrays_validation():
         gtmr_core.zero_moment_polytope(gtmr_core.make_gtmr(4, 0.1, 0.1), [7])
     with pytest.raises(ValueError, match="metric"):
         gtmr_core.analyze(gtmr_core.make_gtmr(4, 0.1, 0.1), metrics=["volume"])
+
+
+@pytest.mark.parametrize("command", [["analyze"], ["sweep", "--alpha", "0", "--beta", "0", "--no-plots"]])
+def test_a_fifo_as_platform_is_refused_at_once(tmp_path, command):
+    """Opening a FIFO for reading blocks until a writer appears: it must not be opened."""
+    fifo = tmp_path / "platform.toml"
+    os.mkfifo(fifo)
+    with pytest.raises(ValueError, match="not a regular file"):
+        load_platform(fifo)
+    r = subprocess.run(
+        [sys.executable, "-m", "gtmr_cli", *command, "--platform", str(fifo)],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        cwd=tmp_path,
+    )
+    assert r.returncode == 2 and r.stderr.count("\n") == 1, r.stderr
+    assert "--platform" in r.stderr and "not a regular file" in r.stderr
