@@ -11,7 +11,7 @@ from gtmr_core import io, study
 
 from gtmr_cli.errors import UserError, fields_named, naming
 from gtmr_cli.numbers import StrictIntRange
-from gtmr_cli.options import NONNEGATIVE, POSITIVE, CheckedFloat, core_range, parse_values
+from gtmr_cli.options import NONNEGATIVE, POSITIVE, CheckedFloat, check_exclusive, core_range, parse_values
 from gtmr_cli.report_format import dumps
 from gtmr_cli.sweep_plan import SWEEP_MAX_ROTORS
 
@@ -153,12 +153,9 @@ def optimize(
     for r in requires:
         with naming("--require"):
             study.requirement(r)
-    if twr is not None and mass is not None:
-        raise UserError("--twr and --mass are mutually exclusive; give one of them")
+    check_exclusive(platform_file, rotors, twr, mass)
     fixed: dict = {}
     if platform_file is not None:
-        if rotors is not None:
-            raise UserError("--platform and --rotors are mutually exclusive; give one of them")
         with naming("--platform"):
             fixed = io.gtmr_parameters(platform_file)
         if fixed is None:

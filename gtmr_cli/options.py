@@ -109,6 +109,14 @@ def platform_options(func: Callable) -> Callable:
     return func
 
 
+def check_exclusive(platform_file: str | None, rotors: Any, twr: Any, mass: Any) -> None:
+    """The conflicts of the shared platform options: --twr or --mass, --platform or --rotors."""
+    if twr is not None and mass is not None:
+        raise UserError("--twr and --mass are mutually exclusive; give one of them")
+    if platform_file is not None and rotors is not None:
+        raise UserError("--platform and --rotors are mutually exclusive; give one of them")
+
+
 def platform_from_options(
     platform_file: str | None,
     rotors: int | None,
@@ -122,11 +130,8 @@ def platform_from_options(
     mass: float | None,
 ) -> gtmr_core.Platform:
     """The platform the shared options describe (angles in degrees): a file or a GTMR."""
-    if twr is not None and mass is not None:
-        raise UserError("--twr and --mass are mutually exclusive; give one of them")
+    check_exclusive(platform_file, rotors, twr, mass)
     if platform_file is not None:
-        if rotors is not None:
-            raise UserError("--platform and --rotors are mutually exclusive; give one of them")
         with naming("--platform"):
             return io.load_platform(platform_file, mass=mass, thrust_to_weight=twr)
     if rotors is None:

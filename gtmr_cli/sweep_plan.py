@@ -12,7 +12,7 @@ import numpy as np
 from gtmr_core import io, study
 
 from gtmr_cli.errors import UserError, fields_named, naming
-from gtmr_cli.options import parse_failed, parse_values, range_values
+from gtmr_cli.options import check_exclusive, parse_failed, parse_values, range_values
 
 # The most rotors a sweep takes (the zero-moment enumeration's limit, from the core).
 SWEEP_MAX_ROTORS = int(gtmr_core.SweepGrid.limits()["rotors"].max)
@@ -39,12 +39,9 @@ def build_plan(
     for m in metrics:
         with naming("--metric"):
             names.append(study.resolve_metric(m))
-    if twr is not None and mass is not None:
-        raise UserError("--twr and --mass are mutually exclusive; give one of them")
+    check_exclusive(platform_file, rotors, twr, mass)
     fixed: dict = {}
     if platform_file is not None:
-        if rotors is not None:
-            raise UserError("--platform and --rotors are mutually exclusive; give one of them")
         with naming("--platform"):
             table = io.gtmr_parameters(platform_file)  # validates the whole file
         name = Path(platform_file).stem

@@ -49,6 +49,25 @@ def random_platform(
     )
 
 
+def rebuilt(p: gtmr_core.Platform, order=None, **body) -> gtmr_core.Platform:
+    """The platform rebuilt from its arrays, rotors in `order` (default as they are); `body`
+    replaces mass or thrust_to_weight, inertia, g (default: p's mass, inertia and g)."""
+    i = np.arange(p.n) if order is None else np.asarray(order)
+    if "thrust_to_weight" not in body:
+        body.setdefault("mass", p.mass)
+    body.setdefault("inertia", p.inertia)
+    body.setdefault("g", p.g)
+    return gtmr_core.Platform(
+        p.positions[i],
+        p.axes[i],
+        np.array(p.spins)[i],
+        c_f=p.c_f[i],
+        kappa=p.kappa[i],
+        u_max=p.u_max[i],
+        **body,
+    )
+
+
 def force_moment(p: gtmr_core.Platform) -> tuple[np.ndarray, np.ndarray]:
     """F and M from docs/model.md section 2, computed directly in numpy."""
     z = p.axes / np.linalg.norm(p.axes, axis=1)[:, None]

@@ -9,7 +9,7 @@ import math
 import gtmr_core
 import numpy as np
 import pytest
-from conftest import force_moment
+from conftest import force_moment, rebuilt
 from hover_reference import hover_margin_reference
 from hypothesis import strategies as st
 from scipy.optimize import linprog
@@ -295,17 +295,7 @@ def check_relabel_and_rotation(p: gtmr_core.Platform, seed: int) -> None:
     """Metrics do not depend on the rotor numbering; volumes not on the frame; tilt limits not on a yaw of the frame."""
     rng = np.random.default_rng(seed)
     perm = rng.permutation(p.n)
-    q = gtmr_core.Platform(
-        p.positions[perm],
-        p.axes[perm],
-        np.array(p.spins)[perm],
-        c_f=p.c_f[perm],
-        kappa=p.kappa[perm],
-        u_max=p.u_max[perm],
-        mass=p.mass,
-        inertia=p.inertia,
-        g=p.g,
-    )
+    q = rebuilt(p, perm)
     # Every metric but the thesis's approximation, whose echelon kernel basis (thesis (3.6))
     # is defined by the rotor order.
     names = [m for m in gtmr_core.METRICS if m != "z0_volume_thesis"]

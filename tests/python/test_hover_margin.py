@@ -6,7 +6,7 @@ from __future__ import annotations
 import gtmr_core
 import numpy as np
 import pytest
-from conftest import force_moment, random_platform
+from conftest import force_moment, random_platform, rebuilt
 from hover_reference import hover_margin_reference, hover_margin_sides
 
 PLATFORMS = 2000
@@ -38,15 +38,7 @@ def cases(count: int, seed: int):
             p = irregular_platform(rng)
         else:
             s = random_platform(rng, int(rng.integers(6, 9)))
-            p = gtmr_core.Platform(
-                s.positions,
-                s.axes,
-                s.spins,
-                c_f=s.c_f,
-                kappa=s.kappa,
-                u_max=s.u_max,
-                thrust_to_weight=float(rng.uniform(1.2, 10.0)),
-            )
+            p = rebuilt(s, thrust_to_weight=float(rng.uniform(1.2, 10.0)))
         failed = sorted(rng.choice(p.n, int(rng.choice([0, 0, 1, 2])), replace=False).tolist())
         yield p, failed
 
@@ -95,16 +87,7 @@ def test_margin_does_not_depend_on_rotor_labels() -> None:
     rng = np.random.default_rng(7)
     for p, failed in cases(300, 2000):
         perm = rng.permutation(p.n)
-        q = gtmr_core.Platform(
-            p.positions[perm],
-            p.axes[perm],
-            np.array(p.spins)[perm],
-            c_f=p.c_f[perm],
-            kappa=p.kappa[perm],
-            u_max=p.u_max[perm],
-            mass=p.mass,
-            g=p.g,
-        )
+        q = rebuilt(p, perm)
         relabelled = sorted(int(np.flatnonzero(perm == i)[0]) for i in failed)
         a, b = gtmr_core.static_hover(p, failed), gtmr_core.static_hover(q, relabelled)
         assert (

@@ -9,7 +9,7 @@ import math
 import gtmr_core
 import numpy as np
 import pytest
-from conftest import gtmr, random_platform
+from conftest import gtmr, random_platform, rebuilt
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -89,15 +89,7 @@ def test_every_metric_scales_exactly(seed: int, f: float, length: float, u: floa
         )
     else:
         s = random_platform(rng, int(rng.integers(4, 8)))
-        p = gtmr_core.Platform(
-            s.positions,
-            s.axes,
-            s.spins,
-            c_f=s.c_f,
-            kappa=s.kappa,
-            u_max=s.u_max,
-            thrust_to_weight=float(rng.uniform(1.2, 6.0)),
-        )
+        p = rebuilt(s, thrust_to_weight=float(rng.uniform(1.2, 6.0)))
     r0 = gtmr_core.analyze(p, failures=1)
     r1 = gtmr_core.analyze(rescaled(p, f, length, u), failures=1)
     assert_scaled(r0, r1, f, length, u, p)
