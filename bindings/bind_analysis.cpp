@@ -9,6 +9,7 @@
 #include "gtmr/failure.hpp"
 #include "gtmr/hover.hpp"
 #include "gtmr/report.hpp"
+#include "long_call.hpp"
 
 namespace py = pybind11;
 using namespace gtmr;
@@ -79,7 +80,7 @@ void bind_analysis(py::module_& m) {
       "static_hover",
       [](const Platform& p, const OptionalRotorIndices& failed, bool certify) {
         const auto f = to_indices(failed, static_cast<int>(p.rotors.size()), "failed");
-        py::gil_scoped_release release;
+        const LongCall call;
         return static_hover(p, f, certify);
       },
       py::arg("platform"), py::arg("failed") = py::none(), py::arg("certify") = false,
@@ -134,13 +135,18 @@ void bind_analysis(py::module_& m) {
       "analyze_failure",
       [](const Platform& p, const RotorIndices& failed, int grid) {
         const auto f = to_indices(failed, static_cast<int>(p.rotors.size()), "failed");
-        py::gil_scoped_release release;
+        const LongCall call;
         return analyze_failure(p, f, grid);
       },
       py::arg("platform"), py::arg("failed"), py::arg("tilt_grid") = ReportOptions{}.tilt_grid,
       "Ranks, hoverability and margin, Z0 and tilt limits with the rotors in `failed` (0-based) off.");
-  m.def("robust_to_failures", &robust_to_failures, py::arg("platform"), py::arg("k"),
-        "Statically hoverable after every failure set of size k.");
+  m.def(
+      "robust_to_failures",
+      [](const Platform& p, int k) {
+        const LongCall call;
+        return robust_to_failures(p, k);
+      },
+      py::arg("platform"), py::arg("k"), "Statically hoverable after every failure set of size k.");
 
   py::class_<MetricInfo>(m, "MetricInfo",
                          "A metric of the registry (metrics.hpp, docs/model.md section 10): name, SI unit, kind, "
@@ -226,7 +232,7 @@ void bind_analysis(py::module_& m) {
         o.tilt_grid = tilt_grid;
         o.certify = certify;
         o.metrics = to_names(metrics);
-        py::gil_scoped_release release;
+        const LongCall call;
         return analyze(p, o);
       },
       py::arg("platform"), py::arg("failures") = ReportOptions{}.failures, py::arg("robust2") = ReportOptions{}.robust2,

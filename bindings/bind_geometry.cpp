@@ -6,6 +6,7 @@
 #include "convert.hpp"
 #include "gtmr/polytope.hpp"
 #include "gtmr/zero_moment.hpp"
+#include "long_call.hpp"
 
 namespace py = pybind11;
 using namespace gtmr;
@@ -71,8 +72,9 @@ dimension: affine dimension 0..3, -1 when empty)doc")
   m.def(
       "zero_moment_points",
       [](const Platform& p, const OptionalRotorIndices& failed) {
-        return MatX3(
-            zero_moment_points(p, to_indices(failed, static_cast<int>(p.rotors.size()), "failed")).transpose());
+        const auto f = to_indices(failed, static_cast<int>(p.rotors.size()), "failed");
+        const LongCall call;
+        return MatX3(zero_moment_points(p, f).transpose());
       },
       py::arg("platform"), py::arg("failed") = py::none(),
       "(V, 3) forces F u at the vertices of the zero-moment input slice (with repeats).");
@@ -80,15 +82,26 @@ dimension: affine dimension 0..3, -1 when empty)doc")
       "zero_moment_polytope",
       [](const Platform& p, const OptionalRotorIndices& failed) {
         const auto f = to_indices(failed, static_cast<int>(p.rotors.size()), "failed");
-        py::gil_scoped_release release;
+        const LongCall call;
         return zero_moment_polytope(p, f);
       },
       py::arg("platform"), py::arg("failed") = py::none(),
       "Z0 = {F u : 0 <= u <= u_max, M u = 0}, exact; `failed` rotors (0-based) have u_i = 0.");
-  m.def("zero_moment_polytope_thesis", &zero_moment_polytope_thesis, py::arg("platform"),
-        "The thesis's inner approximation of Z0 (3.6)-(3.8); empty when 1_n is not in Ker M.");
-  m.def("zero_moment_volume_thesis", &zero_moment_volume_thesis, py::arg("platform"),
-        "Volume of the thesis's approximation [N^3] without building its facets; NaN when 1_n is not in Ker M.");
+  m.def(
+      "zero_moment_polytope_thesis",
+      [](const Platform& p) {
+        const LongCall call;
+        return zero_moment_polytope_thesis(p);
+      },
+      py::arg("platform"), "The thesis's inner approximation of Z0 (3.6)-(3.8); empty when 1_n is not in Ker M.");
+  m.def(
+      "zero_moment_volume_thesis",
+      [](const Platform& p) {
+        const LongCall call;
+        return zero_moment_volume_thesis(p);
+      },
+      py::arg("platform"),
+      "Volume of the thesis's approximation [N^3] without building its facets; NaN when 1_n is not in Ker M.");
 }
 
 }  // namespace gtmr_bindings

@@ -10,6 +10,7 @@
 #include "gtmr/dynamics.hpp"
 #include "gtmr/nmpc.hpp"
 #include "gtmr/simulation.hpp"
+#include "long_call.hpp"
 
 namespace py = pybind11;
 using namespace gtmr;
@@ -407,12 +408,12 @@ and the last applied input; the run stops there. No value is ever NaN.)doc")
         // Every few steps: take the GIL, let Ctrl-C through, report progress.
         const SimulationProgress cb = [&progress](int done, int total) {
           py::gil_scoped_acquire acquire;
-          if (PyErr_CheckSignals() != 0) throw py::error_already_set();
+          check_python_signals();
           if (progress.is_none()) return true;
           const py::object r = progress(done, total);
           return r.is_none() || py::bool_(r);
         };
-        py::gil_scoped_release release;
+        const LongCall call;  // the plant and the failure retargeting poll too
         return simulate(p, o, cb);
       },
       py::arg("platform"), py::arg_v("options", SimulationOptions(), "SimulationOptions()"),

@@ -11,6 +11,7 @@
 #include "bindings.hpp"
 #include "convert.hpp"
 #include "gtmr/sweep.hpp"
+#include "long_call.hpp"
 
 namespace py = pybind11;
 using namespace gtmr;
@@ -208,7 +209,7 @@ failed        : rotors (0-based) off at every point when there is no 'failed' ax
         // makes the engine stop its workers and rethrow.
         const SweepProgress poll = [&progress](std::size_t done, std::size_t total) {
           py::gil_scoped_acquire gil;
-          if (PyErr_CheckSignals() != 0) throw py::error_already_set();
+          check_python_signals();
           if (!progress.is_none()) progress(done, total);
           return true;
         };

@@ -12,6 +12,7 @@ add_library(gtmr STATIC
   src/report.cpp
   src/sweep.cpp
   src/option_limits.cpp
+  src/interrupt.cpp
 )
 target_include_directories(gtmr PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)

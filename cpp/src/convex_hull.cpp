@@ -19,6 +19,7 @@
 #include <CGAL/property_map.h>
 
 #include "detail/h_representation.hpp"
+#include "gtmr/interrupt.hpp"
 
 namespace gtmr {
 
@@ -255,6 +256,7 @@ HullSurface hull_surface(const std::vector<Vec3>& P) {
   Triangulation t;
   Triangulation::Cell_handle hint;
   for (std::size_t i = 0; i < P.size(); ++i) {
+    poll_interrupt(256);  // an insertion: about a microsecond
     const auto vh = t.insert(K::Point_3(P[i].x(), P[i].y(), P[i].z()), hint);
     if (vh->info().id < 0) vh->info().id = static_cast<int>(i);
     hint = vh->cell();

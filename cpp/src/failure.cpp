@@ -6,6 +6,7 @@
 #include "detail/subsets.hpp"
 #include "gtmr/allocation.hpp"
 #include "gtmr/hover.hpp"
+#include "gtmr/interrupt.hpp"
 #include "gtmr/zero_moment.hpp"
 
 namespace gtmr {
@@ -14,7 +15,10 @@ std::vector<std::vector<int>> failure_sets(int n, int k) {
   if (k < 0 || k > n)
     throw std::invalid_argument("failure set size " + std::to_string(k) + ": expected 0.." + std::to_string(n));
   std::vector<std::vector<int>> out;
-  detail::for_each_subset(n, k, [&](const std::vector<int>& s) { out.push_back(s); });
+  detail::for_each_subset(n, k, [&](const std::vector<int>& s) {
+    poll_interrupt(s.size() + 1);
+    out.push_back(s);
+  });
   return out;
 }
 
@@ -47,6 +51,7 @@ FailureCase analyze_failure(const Platform& p, const std::vector<int>& failed, i
 
 bool detail::robust_to_failures(const Normalized& q, int k) {
   for (const auto& s : failure_sets(static_cast<int>(q.u_max.size()), k)) {
+    poll_interrupt(q.u_max.size());
     VecX bounds = q.u_max;
     for (int i : s) bounds[i] = 0.0;
     if (!static_hover(q.F, q.M, bounds, q.hover_force).hoverable) return false;

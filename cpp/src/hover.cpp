@@ -11,6 +11,7 @@
 #include "detail/box_slice.hpp"
 #include "detail/invalid_argument.hpp"
 #include "gtmr/allocation.hpp"
+#include "gtmr/interrupt.hpp"
 #include "gtmr/zero_moment.hpp"
 
 namespace gtmr {
@@ -241,6 +242,7 @@ StaticHover detail::static_hover_parametric(const Mat3X& F_raw, const Mat3X& M, 
     Vec3 f0 = FB * b.x0, f1 = G * c1;  // F u(t) = f0 + t f1
     const unsigned long count = 1ul << m;
     for (unsigned long pattern = 0; pattern < count; ++pattern) {
+      if (detail::gray_poll_due(pattern)) poll_interrupt(detail::gray_poll_work(pattern, count));
       if (pattern > 0) {
         const detail::GrayStep g = detail::gray_step(pattern);  // input j moves to the other bound
         const int j = g.bit;
@@ -511,7 +513,10 @@ double tilt_limit(const Polytope& z0, double fh, double psi) { return tilt_at(ti
 VecX tilt_curve(const Polytope& z0, double fh, const VecX& psi) {
   const TiltFacets t = tilt_facets(z0, fh);
   VecX out(psi.size());
-  for (Eigen::Index i = 0; i < psi.size(); ++i) out[i] = tilt_at(t, psi[i]);
+  for (Eigen::Index i = 0; i < psi.size(); ++i) {
+    poll_interrupt(t.beta.size() + 1);
+    out[i] = tilt_at(t, psi[i]);
+  }
   return out;
 }
 
@@ -534,6 +539,7 @@ TiltLimits tilt_limits(const Polytope& z0, double fh, int grid) {
   // Maximum: kinks (the sphere meets an edge), then a grid refined by golden section.
   double best = -1.0, best_psi = 0.0;
   auto try_psi = [&](double psi) {
+    poll_interrupt(t.beta.size() + 1);
     const double d = tilt_at(t, psi);
     if (d > best) {
       best = d;

@@ -8,6 +8,7 @@
 #include "detail/option_table.hpp"
 #include "gtmr/allocation.hpp"
 #include "gtmr/hover.hpp"
+#include "gtmr/interrupt.hpp"
 #include "gtmr/zero_moment.hpp"
 
 namespace gtmr {
@@ -140,7 +141,10 @@ Report detail::analyze_validated(const Platform& platform, const ReportOptions& 
   // Failure table (full report) and robustness flags.
   if (full) {
     for (int k = 1; k <= std::min(o.failures, n); ++k)
-      for (const auto& s : failure_sets(n, k)) r.failures.push_back(detail::analyze_failure(q, s, o.tilt_grid));
+      for (const auto& s : failure_sets(n, k)) {
+        poll_interrupt(static_cast<std::size_t>(n));
+        r.failures.push_back(detail::analyze_failure(q, s, o.tilt_grid));
+      }
   }
   auto robust_from_table = [&](int k) -> std::optional<bool> {
     bool any = false, all = true;

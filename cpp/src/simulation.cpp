@@ -10,6 +10,7 @@
 #include "detail/option_table.hpp"
 #include "gtmr/allocation.hpp"
 #include "gtmr/hover.hpp"
+#include "gtmr/interrupt.hpp"
 #include "gtmr/polytope.hpp"
 #include "gtmr/zero_moment.hpp"
 
@@ -158,6 +159,7 @@ SimulationResult simulate(const Platform& platform, const SimulationOptions& o, 
   };
 
   for (Eigen::Index k = 0; k < K; ++k) {
+    poll_interrupt(kInterruptBudget / 8);  // a step (NMPC solve and plant): about 0.1 ms
     const double t = static_cast<double>(k) * dt;
     if (o.failed_rotor >= 0 && !failure_applied && t >= o.failure_time - 1e-12) {
       failure_applied = true;

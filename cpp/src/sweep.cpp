@@ -14,6 +14,7 @@
 #include "detail/box_slice.hpp"
 #include "detail/invalid_argument.hpp"
 #include "detail/option_table.hpp"
+#include "gtmr/interrupt.hpp"
 #include "gtmr/report.hpp"
 
 namespace gtmr {
@@ -303,6 +304,10 @@ SweepResult sweep(const SweepGrid& g, const SweepOptions& o, const SweepProgress
   auto stopped = [&] { return stop.load(std::memory_order_relaxed) || (o.cancel && o.cancel->load()); };
   auto worker = [&] {
     ReportOptions local = ro;
+    // A stop reaches the point in progress: poll_interrupt() throws Interrupted, and the
+    // point is left out (whoever stopped knows why).
+    const InterruptScope stop_scope(&stop);
+    const InterruptScope cancel_scope(o.cancel);
     try {
       while (!stopped()) {
         const std::size_t row = next.fetch_add(1);
@@ -314,6 +319,8 @@ SweepResult sweep(const SweepGrid& g, const SweepOptions& o, const SweepProgress
           const Report r = detail::analyze_validated(platform_of(g, pp.spec), local, stages);
           for (Eigen::Index j = 0; j < n_metrics; ++j)
             res.values(static_cast<Eigen::Index>(row), j) = infos[static_cast<std::size_t>(j)]->value(r);
+        } catch (const Interrupted&) {
+          break;
         } catch (const std::invalid_argument& e) {  // bad input stays bad input (ValueError)
           throw std::invalid_argument("sweep point " + std::to_string(index) + ": " + e.what());
         } catch (const std::exception& e) {

@@ -8,6 +8,7 @@
 #include "detail/box_slice.hpp"
 #include "detail/h_representation.hpp"
 #include "gtmr/allocation.hpp"
+#include "gtmr/interrupt.hpp"
 #include "gtmr/zonotope.hpp"
 
 namespace gtmr {
@@ -43,6 +44,7 @@ void for_each_slice_vertex(const MatX& M, const VecX& lo, const VecX& hi,
     // sits at is kept as a bit: lo + (hi - lo) - (hi - lo) need not round back to lo.
     const unsigned long count = 1ul << m;
     for (unsigned long p = 0; p < count; ++p) {
+      if (detail::gray_poll_due(p)) poll_interrupt(detail::gray_poll_work(p, count));
       if (p > 0) {
         const detail::GrayStep g = detail::gray_step(p);
         const int k = g.bit;
@@ -252,6 +254,7 @@ bool thesis_points(const detail::Normalized& q, Mat3X& pts) {
   if (k > 20) return false;  // 2^k subset sums: beyond any platform the construction was meant for
   pts.resize(3, 1l << k);
   for (long s = 0; s < (1l << k); ++s) {
+    poll_interrupt(static_cast<std::size_t>(k));
     VecX w = VecX::Zero(n);
     for (int j = 0; j < k; ++j)
       if (s & (1l << j)) w += cols[static_cast<std::size_t>(j)];

@@ -7,6 +7,7 @@ add_executable(gtmr_tests
   test_polytope.cpp
   test_hover.cpp
   test_sweep.cpp
+  test_interrupt.cpp
 )
 target_link_libraries(gtmr_tests PRIVATE gtmr Catch2::Catch2)
 target_compile_options(gtmr_tests PRIVATE -Wall -Wextra)

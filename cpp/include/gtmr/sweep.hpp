@@ -77,7 +77,8 @@ struct SweepOptions {
   int threads = 0;                                 // worker threads; 0: std::thread::hardware_concurrency()
   int tilt_grid = ReportOptions{}.tilt_grid;       // as analyze() by default
   double progress_interval = 0.1;                  // seconds between progress calls, > 0
-  // Optional external cancellation (set from any thread); checked between points.
+  // Optional external cancellation (set from any thread); reaches a worker within a point
+  // too (interrupt.hpp), which is then left out (done = 0).
   const std::atomic<bool>* cancel = nullptr;
 };
 
@@ -105,7 +106,9 @@ using SweepProgress = std::function<bool(std::size_t done, std::size_t total)>;
 // Evaluates the metrics at every point of [begin, end) on `threads` worker
 // threads (dynamic scheduling, one point at a time, since the cost of a point
 // varies across the design space). The calling thread only reports progress.
-// No worker outlives the call; an exception at a point is rethrown naming it.
+// No worker outlives the call; an exception at a point is rethrown naming it. A stop (an
+// error, a progress callback's false or exception, `cancel`) interrupts the points in
+// progress (interrupt.hpp): the workers stop within about a millisecond of work.
 SweepResult sweep(const SweepGrid& grid, const SweepOptions& options = {}, const SweepProgress& progress = {});
 
 }  // namespace gtmr

@@ -17,6 +17,7 @@
 
 #include "detail/subsets.hpp"
 #include "gtmr/allocation.hpp"
+#include "gtmr/interrupt.hpp"
 #include "gtmr/types.hpp"
 
 namespace gtmr::detail {
@@ -103,6 +104,7 @@ void for_each_basis(const SliceSystem& s, Visit&& visit) {
   RowBlock NN(r, m);
   Eigen::PartialPivLU<SmallSquare> lu(r);
   for_each_subset(nf, r, [&](const std::vector<int>& basic) {
+    poll_interrupt(static_cast<std::size_t>(nf));  // the work of setting up a basis
     std::array<char, kMaxFree> is_basic{};
     for (int j = 0; j < r; ++j) {
       b.basic[static_cast<std::size_t>(j)] = basic[static_cast<std::size_t>(j)];

@@ -3,6 +3,7 @@
 // hover margin's basic solutions).
 #pragma once
 
+#include <cstddef>
 #include <numeric>
 #include <vector>
 
@@ -36,6 +37,15 @@ struct GrayStep {
 inline GrayStep gray_step(unsigned long p) {
   const int bit = __builtin_ctzl(p);
   return {bit, (((p ^ (p >> 1)) >> bit) & 1ul) != 0};
+}
+
+// The Gray-code loops report their work to poll_interrupt() (gtmr/interrupt.hpp) once per
+// this many patterns: at pattern p with (p & (kGrayPollSteps - 1)) == 0, the patterns up to
+// the next report, gray_poll_work(p, count) of them.
+constexpr unsigned long kGrayPollSteps = 4096;
+inline bool gray_poll_due(unsigned long p) { return (p & (kGrayPollSteps - 1)) == 0; }
+inline std::size_t gray_poll_work(unsigned long p, unsigned long count) {
+  return static_cast<std::size_t>(count - p < kGrayPollSteps ? count - p : kGrayPollSteps);
 }
 
 }  // namespace gtmr::detail

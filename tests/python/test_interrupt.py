@@ -1,0 +1,158 @@
+"""Interruption of long C++ computations (docs/model.md section 8.3): Ctrl-C and a Python
+signal handler's exception surface from inside the compiled call, and the command line
+exits 130 (SIGINT) or 143 (SIGTERM) while C++ computes. No timers: the signals are sent
+once the computation is known to run (the GIL released, or the first poll announced)."""
+
+from __future__ import annotations
+
+import _thread
+import os
+import signal
+import subprocess
+import sys
+import threading
+from pathlib import Path
+
+import gtmr_core
+import pytest
+from gtmr_core import _core
+
+import gtmr_cli.errors
+
+LIMIT = 18  # seconds of work
+LARGE = ["--rotors", str(LIMIT), "--alpha", "30", "--beta", "10", "--kappa", "0.016", "--failures", "0"]
+
+
+def _large() -> gtmr_core.Platform:
+    import math
+
+    return gtmr_core.make_gtmr(LIMIT, math.radians(30), math.radians(10), kappa=0.016)
+
+
+def _events_of_interrupted_call(function, *args, **kwargs) -> list[str]:
+    """Call `function` while another thread interrupts the main thread as soon as it gets the
+    GIL: with a switch interval of 1000 s that is only when the binding releases it, so the
+    interrupt arrives inside the call. Returns the profile events of `function`."""
+    started = threading.Event()
+
+    def watcher() -> None:
+        started.wait()
+        _thread.interrupt_main()
+
+    events: list[str] = []
+
+    def profile(frame, event, arg) -> None:
+        if event in ("c_call", "c_return", "c_exception") and arg is function:
+            events.append(event)
+
+    thread = threading.Thread(target=watcher)
+    thread.start()
+    interval = sys.getswitchinterval()
+    sys.setswitchinterval(1e3)
+    try:
+        sys.setprofile(profile)
+        started.set()
+        with pytest.raises(KeyboardInterrupt):
+            function(*args, **kwargs)
+    finally:
+        sys.setprofile(None)
+        sys.setswitchinterval(interval)
+        thread.join()
+    return events
+
+
+@pytest.mark.parametrize(
+    "call",
+    [
+        pytest.param(lambda p: (_core.analyze, (p,), {"failures": 0}), id="analyze"),
+        pytest.param(lambda p: (_core.zero_moment_polytope, (p,), {}), id="zero_moment_polytope"),
+        pytest.param(lambda p: (_core.static_hover, (p,), {}), id="static_hover"),
+    ],
+)
+def test_keyboard_interrupt_is_raised_inside_the_compiled_call(call):
+    function, args, kwargs = call(_large())
+    assert _events_of_interrupted_call(function, *args, **kwargs) == ["c_call", "c_exception"]
+
+
+def test_a_signal_handlers_exception_surfaces_as_itself():
+    """A Python-level handler's exception (as the CLI's SIGTERM handler raises) is the one the
+    caller sees, not a RuntimeError."""
+
+    class Stop(Exception):
+        pass
+
+    def handler(signum, frame):
+        raise Stop()
+
+    previous = signal.signal(signal.SIGUSR1, handler)
+    started = threading.Event()
+
+    def watcher() -> None:
+        started.wait()
+        os.kill(os.getpid(), signal.SIGUSR1)
+
+    thread = threading.Thread(target=watcher)
+    thread.start()
+    interval = sys.getswitchinterval()
+    sys.setswitchinterval(1e3)
+    try:
+        started.set()
+        with pytest.raises(Stop):
+            _core.analyze(_large(), failures=0)
+    finally:
+        sys.setswitchinterval(interval)
+        thread.join()
+        signal.signal(signal.SIGUSR1, previous)
+
+
+def test_every_long_call_still_completes_without_a_signal():
+    p = gtmr_core.make_gtmr(6, 0.6, 0.2)
+    assert _core.analyze(p).z0_volume == pytest.approx(_core.zero_moment_polytope(p).volume, rel=1e-12)
+
+
+def _run_until_first_poll(tmp_path: Path, args: list[str]) -> subprocess.Popen:
+    """Start `gtmr <args>` and return once its C++ computation has polled for signals."""
+    ready = tmp_path / "polled"
+    env = {**os.environ, "GTMR_TEST_POLL_FILE": str(ready)}
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "gtmr_cli", *args],
+        env=env,
+        cwd=tmp_path,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    while not ready.exists():
+        try:
+            proc.wait(timeout=0.01)  # a wait on the process, not a measurement
+        except subprocess.TimeoutExpired:
+            continue
+        pytest.fail(f"gtmr exited ({proc.returncode}) before computing: {proc.stderr.read()}")
+    return proc
+
+
+def test_sigint_stops_analyze_mid_computation(tmp_path):
+    proc = _run_until_first_poll(tmp_path, ["analyze", *LARGE])
+    try:
+        proc.send_signal(signal.SIGINT)
+        out, err = proc.communicate(timeout=60)
+    finally:
+        proc.kill()
+    assert proc.returncode == 130, err
+    assert err.strip() == "gtmr: interrupted" and out == ""
+
+
+# The CLI's SIGTERM handler (gtmr_cli.errors.Terminated, exit 143) comes with the branch that
+# adds it; until it is merged SIGTERM keeps its default action (the process dies, -15).
+@pytest.mark.xfail(
+    not hasattr(gtmr_cli.errors, "Terminated"), reason="needs the CLI's SIGTERM handler", strict=True
+)
+def test_sigterm_stops_analyze_mid_computation(tmp_path):
+    proc = _run_until_first_poll(tmp_path, ["analyze", *LARGE])
+    try:
+        proc.send_signal(signal.SIGTERM)
+        out, err = proc.communicate(timeout=60)
+    finally:
+        proc.kill()
+    assert proc.returncode == 143, err
+    assert err.strip() == "gtmr: terminated" and out == ""
