@@ -213,6 +213,11 @@ make_gtmr keywords: n = 6, l = 0.25 m, m = 1.5 kg, c_f = 1, kappa = 0.016, TWR =
   m.def("max_total_thrust", &max_total_thrust, py::arg("platform"), "sum_i c_f,i u_max,i [N].");
 
   m.attr("RANK_TOLERANCE") = kRankTolerance;
+  m.attr("MAX_ROTORS") = kMaxAnalysisRotors;  // the rotor limit of every analysis (docs/model.md 8.3)
+  m.def("analysis_rotor_limit", &analysis_rotor_limit, py::return_value_policy::reference,
+        "The OptionLimit 'rotors' of every analysis: an integer in 1..MAX_ROTORS (docs/model.md 8.3).");
+  m.def("check_analysis_rotors", &check_analysis_rotors, py::arg("n"), py::arg("what") = "platform",
+        "Raise ValueError '<what> with n rotors: expected ...' when n is outside analysis_rotor_limit().");
   m.def("force_matrix", &force_matrix, py::arg("platform"), "F (3, n): column i = c_f,i z_i (2.23).");
   m.def("moment_matrix", &moment_matrix, py::arg("platform"),
         "M (3, n): column i = c_f,i p_i x z_i + s_i kappa_i z_i.");

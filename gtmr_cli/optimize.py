@@ -164,12 +164,7 @@ def optimize(
                 "[gtmr] table; this file gives a fixed rotor geometry"
             )
         for key in ("alpha", "beta"):
-            fixed.pop(key)
-        if fixed["n"] > SWEEP_MAX_ROTORS:
-            raise UserError(
-                f"--platform {platform_file}: [gtmr] rotors = {fixed['n']}: expected at most "
-                f"{SWEEP_MAX_ROTORS} rotors (the zero-moment enumeration's limit)"
-            )
+            fixed.pop(key)  # [gtmr] rotors is within the limit: the file's range is the core's
     elif rotors is None:
         raise UserError("missing --rotors N (or --platform FILE)")
     else:

@@ -46,7 +46,7 @@ def with_options(rows: Sequence[tuple[tuple[str, ...], dict]]) -> Callable:
 
 
 ANGLE = CheckedFloat(*io.GTMR_ANGLE_RANGE_DEG)  # the ranges of a platform file's [gtmr] table
-ROTORS = StrictIntRange(1, io.GTMR_MAX_ROTORS)
+ROTORS = StrictIntRange(1, gtmr_core.MAX_ROTORS)  # every analysis's limit (docs/model.md 8.3)
 POSITIVE = CheckedFloat(0.0, None, lo_open=True)
 NONNEGATIVE = CheckedFloat(0.0, None)
 FINITE = CheckedFloat()
@@ -66,7 +66,7 @@ def platform_options(func: Callable) -> Callable:
             "-n",
             type=ROTORS,
             default=None,
-            help=f"GTMR rotor count n (1..{io.GTMR_MAX_ROTORS}).",
+            help=f"GTMR rotor count n (1..{gtmr_core.MAX_ROTORS}).",
         ),
         click.option(
             "--alpha",
@@ -133,7 +133,9 @@ def platform_from_options(
     check_exclusive(platform_file, rotors, twr, mass)
     if platform_file is not None:
         with naming("--platform"):
-            return io.load_platform(platform_file, mass=mass, thrust_to_weight=twr)
+            platform = io.load_platform(platform_file, mass=mass, thrust_to_weight=twr)
+            gtmr_core.check_analysis_rotors(platform.n, platform_file)  # before any work
+        return platform
     if rotors is None:
         raise UserError("missing --rotors N (or --platform FILE)")
     given = {"mass": mass} if mass is not None else {"thrust_to_weight": twr} if twr is not None else {}

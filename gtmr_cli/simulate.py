@@ -180,7 +180,11 @@ OPTIONS = [
         "--noise-torque", core_range(SIM["torque_noise"]), "Std of the random torque on each body axis [N m]."
     ),
     case("--seed", StrictIntRange(0, 2**63 - 1), "Noise seed."),
-    plain("--fail-rotor", type=StrictIntRange(1, 64), help="Rotor (1..n) that fails in flight."),
+    plain(
+        "--fail-rotor",
+        type=StrictIntRange(1, gtmr_core.MAX_ROTORS),
+        help="Rotor (1..n) that fails in flight.",
+    ),
     case("--fail-at", core_range(SIM["failure_time"]), "Failure time [s]."),
     case("--fail-known/--fail-unknown", None, "Whether the controller is told of the failure."),
     case("--pos-tol", core_range(SIM["position_tolerance"]), "'Reached' position tolerance [m]."),

@@ -14,8 +14,8 @@ from gtmr_core import io, study
 from gtmr_cli.errors import UserError, fields_named, naming
 from gtmr_cli.options import check_exclusive, parse_failed, parse_values, range_values
 
-# The most rotors a sweep takes (the zero-moment enumeration's limit, from the core).
-SWEEP_MAX_ROTORS = int(gtmr_core.SweepGrid.limits()["rotors"].max)
+# The most rotors a sweep takes: every analysis's limit (docs/model.md 8.3).
+SWEEP_MAX_ROTORS = gtmr_core.MAX_ROTORS
 
 
 def build_plan(
@@ -61,6 +61,7 @@ def build_plan(
                     )
             with naming("--platform"):
                 platform = io.load_platform(platform_file)
+                gtmr_core.check_analysis_rotors(platform.n, platform_file)  # before the first write
             with fields_named():
                 return study.plan(
                     platform=platform,
@@ -71,12 +72,7 @@ def build_plan(
                     thrust_to_weight=range_values(twr, "--twr", lo=0.0, lo_open=True),
                     failed=parse_failed(failed, platform.n),
                 )
-        n: Any = table.pop("n")
-        if n > SWEEP_MAX_ROTORS:
-            raise UserError(
-                f"--platform {platform_file}: [gtmr] rotors = {n}: expected at most {SWEEP_MAX_ROTORS} rotors "
-                "in a sweep (the zero-moment enumeration's limit)"
-            )
+        n: Any = table.pop("n")  # within the limit: the file's [gtmr] rotors range is the core's
         table.pop("alpha")
         table.pop("beta")
         fixed = table

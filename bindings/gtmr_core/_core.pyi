@@ -10,7 +10,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['Allocation', 'FailureCase', 'GEOMETRY_TOLERANCE', 'METRICS', 'MetricInfo', 'NmpcOptions', 'NmpcSolver', 'OptionLimit', 'Platform', 'Polytope', 'RANK_TOLERANCE', 'Report', 'STATE_NAMES', 'SWEEP_AXES', 'SimulationOptions', 'SimulationResult', 'SimulationSummary', 'StaticHover', 'StepReport', 'SweepGrid', 'TiltLimits', 'Zonotope3', 'allocation', 'analyze', 'analyze_failure', 'attitude_error', 'ball_intersection_volume', 'cap_volume', 'clip', 'clipped_volume', 'convex_hull', 'convex_hull_volume', 'echelon_kernel_basis', 'euler_rate_matrix', 'euler_rates', 'euler_rotation', 'failure_sets', 'force_matrix', 'generated_model_step', 'generated_state_derivative', 'gtmr_spec_limits', 'hover_attitude', 'hover_force', 'hover_lp', 'hover_volume', 'kernel_basis', 'level_hover', 'make_gtmr', 'max_total_thrust', 'metric_info', 'metric_infos', 'moment_matrix', 'numerical_rank', 'physical_gtmr_spec', 'qp_status_name', 'radial_function', 'report_option_limits', 'rk4_step', 'robust_to_failures', 'rot_x', 'rot_y', 'rot_z', 'rotated', 'row_space_basis', 'simulate', 'state_derivative', 'static_hover', 'sweep', 'sweep_option_limits', 'tilt_curve', 'tilt_limit', 'tilt_limits', 'validate', 'without_rotors', 'wrench_matrix', 'zero_moment_points', 'zero_moment_polytope', 'zero_moment_polytope_thesis', 'zero_moment_volume_thesis', 'zonotope3', 'zonotope_volume']
+__all__: list[str] = ['Allocation', 'FailureCase', 'GEOMETRY_TOLERANCE', 'MAX_ROTORS', 'METRICS', 'MetricInfo', 'NmpcOptions', 'NmpcSolver', 'OptionLimit', 'Platform', 'Polytope', 'RANK_TOLERANCE', 'Report', 'STATE_NAMES', 'SWEEP_AXES', 'SimulationOptions', 'SimulationResult', 'SimulationSummary', 'StaticHover', 'StepReport', 'SweepGrid', 'TiltLimits', 'Zonotope3', 'allocation', 'analysis_rotor_limit', 'analyze', 'analyze_failure', 'attitude_error', 'ball_intersection_volume', 'cap_volume', 'check_analysis_rotors', 'clip', 'clipped_volume', 'convex_hull', 'convex_hull_volume', 'echelon_kernel_basis', 'euler_rate_matrix', 'euler_rates', 'euler_rotation', 'failure_sets', 'force_matrix', 'generated_model_step', 'generated_state_derivative', 'gtmr_spec_limits', 'hover_attitude', 'hover_force', 'hover_lp', 'hover_volume', 'kernel_basis', 'level_hover', 'make_gtmr', 'max_total_thrust', 'metric_info', 'metric_infos', 'moment_matrix', 'numerical_rank', 'physical_gtmr_spec', 'qp_status_name', 'radial_function', 'report_option_limits', 'rk4_step', 'robust_to_failures', 'rot_x', 'rot_y', 'rot_z', 'rotated', 'row_space_basis', 'simulate', 'state_derivative', 'static_hover', 'sweep', 'sweep_option_limits', 'tilt_curve', 'tilt_limit', 'tilt_limits', 'validate', 'without_rotors', 'wrench_matrix', 'zero_moment_points', 'zero_moment_polytope', 'zero_moment_polytope_thesis', 'zero_moment_volume_thesis', 'zonotope3', 'zonotope_volume']
 class OptionLimit:
     """
     The accepted values of one option, from the C++ table its validator reads (option_limits.hpp).
@@ -1097,6 +1097,10 @@ def allocation(platform: Platform) -> Allocation:
     """
     Allocation matrices, ranks and decoupling of a platform.
     """
+def analysis_rotor_limit() -> OptionLimit:
+    """
+    The OptionLimit 'rotors' of every analysis: an integer in 1..MAX_ROTORS (docs/model.md 8.3).
+    """
 def analyze(platform: Platform, failures: typing.SupportsInt | typing.SupportsIndex = 1, robust2: bool = False, tilt_samples: typing.SupportsInt | typing.SupportsIndex = 360, tilt_grid: typing.SupportsInt | typing.SupportsIndex = 36, certify: bool = True, metrics: str | collections.abc.Iterable[str] | None = None, failed: collections.abc.Iterable[int] | None = None) -> Report:
     """
     The full static analysis of a platform (docs/model.md sections 2-5).
@@ -1124,6 +1128,10 @@ def ball_intersection_volume(polytope: Polytope, radius: typing.SupportsFloat | 
 def cap_volume(z0: Polytope, hover_force: typing.SupportsFloat | typing.SupportsIndex) -> float:
     """
     vol(Z0 outside Ball(f_h)) [N^3].
+    """
+def check_analysis_rotors(n: typing.SupportsInt | typing.SupportsIndex, what: str = 'platform') -> None:
+    """
+    Raise ValueError '<what> with n rotors: expected ...' when n is outside analysis_rotor_limit().
     """
 def clip(polytope: Polytope, a: numpy.typing.ArrayLike, b: typing.SupportsFloat | typing.SupportsIndex) -> Polytope:
     """
@@ -1359,6 +1367,7 @@ def zonotope_volume(generators: numpy.typing.ArrayLike) -> float:
     Exact volume of {G x : 0 <= x <= 1} for G of shape (d, n): sum over d-subsets of |det|.
     """
 GEOMETRY_TOLERANCE: float = 1e-10
+MAX_ROTORS: int = 18
 METRICS: tuple = ('rank_F', 'rank_M', 'rank_W', 'fully_actuated', 'force_volume', 'moment_volume', 'wrench_volume', 'z0_volume', 'z0_volume_thesis', 'z0_vertices', 'level_hover', 'hoverable', 'hover_margin', 'max_force', 'hover_volume', 'cap_volume', 'tilt_max', 'tilt_omni', 'roll_min', 'roll_max', 'pitch_min', 'pitch_max', 'robust1', 'robust2')
 RANK_TOLERANCE: float = 1e-10
 STATE_NAMES: tuple = ('x', 'y', 'z', 'phi', 'theta', 'psi', 'vx', 'vy', 'vz', 'wx', 'wy', 'wz')

@@ -80,9 +80,9 @@ PX4_ROTOR_KEYS = {"name", "position", "axis", "direction", "Ct", "Cm"}
 FRD_TO_GTMR = np.diag([1.0, -1.0, -1.0])
 
 # The ranges of a [gtmr] table, those of the command-line options: angles in degrees, and
-# the rotor count (gtmr_cli's --rotors reads these).
+# the rotor count (the core's analysis limit, docs/model.md 8.3).
 GTMR_ANGLE_RANGE_DEG = (-180.0, 180.0)
-GTMR_MAX_ROTORS = 64
+GTMR_MAX_ROTORS = gtmr_core.MAX_ROTORS
 
 FORMATS = {".nc": "NetCDF", ".csv": "CSV", ".zarr": "zarr"}
 

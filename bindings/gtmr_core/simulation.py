@@ -170,7 +170,9 @@ def build_platform(case: Mapping[str, Any]) -> gtmr_core.Platform:
         if c["umax"] is not None:
             raise ValueError("--umax applies to --rotors platforms; a platform file sets u_max per rotor")
         try:
-            return io.load_platform(c["platform_file"], mass=c["mass"], thrust_to_weight=c["twr"])
+            p = io.load_platform(c["platform_file"], mass=c["mass"], thrust_to_weight=c["twr"])
+            gtmr_core.check_analysis_rotors(p.n, c["platform_file"])  # before the run (docs/model.md 8.3)
+            return p
         except ValueError as e:
             raise ValueError(f"--platform {e}") from None
     n = c["rotors"] if c["rotors"] is not None else PHYSICAL["rotors"]

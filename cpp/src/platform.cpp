@@ -50,10 +50,30 @@ const OptionLimits& platform_limits() {
   return table;
 }
 
+const OptionLimit& analysis_rotor_limit() {
+  static const OptionLimit limit = [] {
+    OptionLimit l = detail::integer_in("rotors", 1, kMaxAnalysisRotors, "",
+                                       "rotor count n an analysis accepts (docs/model.md section 8.3)");
+    l.expected = "an integer in 1.." + std::to_string(kMaxAnalysisRotors) +
+                 " (the exact zero-moment enumeration visits C(n, 3) 2^(n-3) candidate vertices)";
+    return l;
+  }();
+  return limit;
+}
+
+void check_analysis_rotors(int n, const std::string& what) {
+  const OptionLimit& l = analysis_rotor_limit();
+  if (!accepts(l, n)) detail::invalid(what + " with " + std::to_string(n) + " rotors", expected_text(l));
+}
+
 const OptionLimits& gtmr_spec_limits() {
   using namespace detail;
   static const OptionLimits table = {
-      integer_in("n", 1, kNoBound, "", "rotor count"),
+      [] {
+        OptionLimit n = analysis_rotor_limit();
+        n.name = "n";
+        return n;
+      }(),
       finite("alpha", "rad", "sideways tilt, alternating sign"),
       finite("beta", "rad", "inward/outward tilt"),
       nonnegative("arm_length", "m", "arm length l"),

@@ -48,6 +48,7 @@ unsigned detail::report_stages(const ReportOptions& o) {
 
 Report analyze(const Platform& platform, const ReportOptions& o) {
   validate(platform);
+  check_analysis_rotors(static_cast<int>(platform.rotors.size()));
   validate(o);
   return detail::analyze_validated(platform, o, detail::report_stages(o));
 }

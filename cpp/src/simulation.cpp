@@ -54,6 +54,8 @@ void validate(const SimulationOptions& o, const Platform& platform) {
   const OptionLimits& t = simulation_option_limits();
   auto limit = [&t](const char* name) -> const OptionLimit& { return find_limit(t, name); };
   const int n = static_cast<int>(platform.rotors.size());
+  // The static prediction beside every run and the retargeting after a failure compute Z0.
+  check_analysis_rotors(n);
   check(limit("duration"), o.duration);
   if (o.duration / o.nmpc.dt > 1e7)
     detail::invalid("duration / dt", detail::number_text(o.duration / o.nmpc.dt), "at most 1e7 control steps");

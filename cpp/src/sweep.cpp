@@ -11,7 +11,6 @@
 #include <stdexcept>
 #include <thread>
 
-#include "detail/box_slice.hpp"
 #include "detail/invalid_argument.hpp"
 #include "detail/option_table.hpp"
 #include "gtmr/interrupt.hpp"
@@ -123,10 +122,7 @@ const std::vector<std::string>& sweep_axis_names() {
 const OptionLimits& sweep_axis_limits() {
   using namespace detail;
   static const OptionLimits table = [] {
-    // The zero-moment enumeration takes at most kMaxNonbasic free rotors beyond the rank of
-    // M, which is 0 at some grid points (arm_length = kappa = 0): at most that many rotors.
-    OptionLimit rotors =
-        integer_in("rotors", 1, detail::kMaxNonbasic, "", "rotor count n (the zero-moment enumeration's limit)");
+    const OptionLimit& rotors = analysis_rotor_limit();
     OptionLimit failed = integer_in("failed", 0, kNoBound, "", "index into failure_sets (below its length)");
     OptionLimits t;
     for (const std::string& name : sweep_axis_names()) {
@@ -155,7 +151,10 @@ const OptionLimits& sweep_option_limits() {
 void validate(const SweepGrid& g) {
   static const OptionLimit& rotors = find_limit(sweep_axis_limits(), "rotors");
   static const OptionLimit& thrust_to_weight = find_limit(sweep_axis_limits(), "thrust_to_weight");
-  if (g.platform) validate(*g.platform);
+  if (g.platform) {
+    validate(*g.platform);
+    check_analysis_rotors(static_cast<int>(g.platform->rotors.size()), "sweep platform");
+  }
   std::set<std::string> seen;
   bool has_failed_axis = false;
   int min_n = g.platform ? static_cast<int>(g.platform->rotors.size()) : g.base.n;

@@ -27,6 +27,19 @@ Platform sixteen() {
   return make_gtmr(s);
 }
 
+// n rotors on a circle, every axis up: a valid Platform of any size.
+Platform ring(int n) {
+  Platform p;
+  for (int i = 0; i < n; ++i) {
+    Rotor r;
+    const double a = 2.0 * M_PI * i / n;
+    r.position = Vec3(std::cos(a), std::sin(a), 0.0);
+    r.spin = i % 2 == 0 ? 1 : -1;
+    p.rotors.push_back(r);
+  }
+  return p;
+}
+
 // The largest single report of work: a Gray-code block (detail/subsets.hpp).
 constexpr std::size_t kLargestReport = 4096;
 
@@ -101,4 +114,30 @@ TEST_CASE("scopes nest: an outer stop flag reaches code under an inner scope") {
   const InterruptScope inner(nullptr, [&] { ++inner_calls; });
   REQUIRE_THROWS_AS(zero_moment_polytope(sixteen()), Interrupted);
   CHECK(inner_calls == 1);  // the inner scope is checked first
+}
+
+TEST_CASE("one rotor limit for every analysis, stated in one line") {
+  REQUIRE(kMaxAnalysisRotors == 18);
+  const std::string expected =
+      "expected an integer in 1..18 (the exact zero-moment enumeration visits C(n, 3) "
+      "2^(n-3) candidate vertices)";
+  const Platform big = ring(kMaxAnalysisRotors + 1);
+  validate(big);  // a platform may have more rotors: allocation and export work for it
+  CHECK_THROWS_WITH(analyze(big), "platform with 19 rotors: " + expected);
+  CHECK_THROWS_WITH(zero_moment_polytope(big), "zero-moment enumeration with 19 rotors: " + expected);
+  CHECK_THROWS_WITH(static_hover(big), "zero-moment enumeration with 19 rotors: " + expected);
+  GtmrSpec s;
+  s.n = kMaxAnalysisRotors + 1;
+  CHECK_THROWS_WITH(make_gtmr(s), "n = 19: " + expected);
+  SweepGrid g;
+  g.platform = big;
+  CHECK_THROWS_WITH(validate(g), "sweep platform with 19 rotors: " + expected);
+  SweepGrid axis;
+  axis.axes = {{"rotors", {6, 19}}};
+  CHECK_THROWS_WITH(validate(axis), "rotors = 19: " + expected);
+  // The limit itself is accepted, and a failure brings a larger platform within it.
+  ReportOptions volume_only;
+  volume_only.metrics = {"z0_volume"};
+  CHECK_NOTHROW(analyze(ring(kMaxAnalysisRotors), volume_only));
+  CHECK_NOTHROW(zero_moment_polytope(big, {0}));
 }

@@ -9,6 +9,9 @@ from __future__ import annotations
 import itertools
 import math
 import os
+import subprocess
+import sys
+from pathlib import Path
 
 import gtmr_core
 import numpy as np
@@ -119,3 +122,15 @@ def z0_points_bruteforce(p: gtmr_core.Platform, failed=()) -> np.ndarray:
 @pytest.fixture
 def rng() -> np.random.Generator:
     return np.random.default_rng(20261213)
+
+
+def start_gtmr(args: list, cwd: Path, **env: str) -> subprocess.Popen:
+    """`gtmr ARGS` in a subprocess (this interpreter, text pipes), with extra environment variables."""
+    return subprocess.Popen(
+        [sys.executable, "-m", "gtmr_cli", *args],
+        cwd=cwd,
+        env={**os.environ, **env},
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )

@@ -136,6 +136,7 @@ def _close(a: float, b: float, rel: float = 1e-7, scale: float = 0.0) -> bool:
 def check_platform(p: gtmr_core.Platform, failed: list[int]) -> None:
     """Every public function on one platform: no crash, no NaN where defined, the invariants of docs/model.md."""
     n = p.n
+    gtmr_core.check_analysis_rotors(n)  # every analysis below takes it (docs/model.md 8.3)
     a = gtmr_core.allocation(p)
     assert 0 <= a.rank_F <= 3 and 0 <= a.rank_M <= 3 and max(a.rank_F, a.rank_M) <= a.rank_W <= min(6, n)
     assert np.abs(a.T.T @ a.T - np.eye(n)).max() < 1e-9

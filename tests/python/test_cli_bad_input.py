@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import contextlib
 import ctypes
+import math
 import re
 import socket
 import subprocess
@@ -16,6 +17,7 @@ import sys
 from collections.abc import Iterator
 from pathlib import Path
 
+import gtmr_core
 import pytest
 from click.testing import CliRunner
 from gtmr_core import io
@@ -44,6 +46,35 @@ INPUT_FILES = {
     "int64_rotors.toml": "[gtmr]\nrotors = 9223372036854775807\n",
     "deep.toml": "[gtmr]\nrotors = 6\nalpha = " + "[" * 100000 + "]" * 100000 + "\n",
 }
+ABOVE = gtmr_core.MAX_ROTORS + 1  # one rotor more than every analysis takes (docs/model.md 8.3)
+
+
+def _ring(n: int, px4: bool) -> str:
+    """A fixed rotor geometry of n rotors on a circle, in the gtmr or the PX4 file format."""
+    rotors = []
+    for i in range(n):
+        a = 2 * math.pi * i / n
+        if px4:
+            spin = "CW" if i % 2 == 0 else "CCW"
+            rotors.append(
+                f"[[rotors]]\nname = 'r{i}'\nposition = [{math.cos(a)}, {math.sin(a)}, 0]\ndirection = '{spin}'\n"
+            )
+        else:
+            spin = "cw" if i % 2 == 0 else "ccw"
+            rotors.append(
+                f"[[rotors]]\nposition = [{math.cos(a)}, {math.sin(a)}, 0]\naxis = [0, 0, 1]\nspin = '{spin}'\n"
+            )
+    head = "[info]\nkey = 'ring'\n[rotor_default]\naxis = [0, 0, -1]\nCt = 1.0\nCm = 0.05\n" if px4 else ""
+    return head + "".join(rotors)
+
+
+INPUT_FILES.update(
+    {
+        "rotors_above_limit.toml": f"[gtmr]\nrotors = {ABOVE}\n",
+        "ring_above_limit.toml": _ring(ABOVE, px4=False),
+        "px4_ring_above_limit.toml": _ring(ABOVE, px4=True),
+    }
+)
 BINARY = bytes(range(128, 256)) * 4  # not UTF-8: an unreadable "text" file
 SENTINEL = b"an earlier result that must survive\n"
 
@@ -120,6 +151,13 @@ PLATFORM_CASES = [
     ("file_int64_rotor_count", ["--platform", "int64_rotors.toml"], "--platform"),
     ("file_nested_too_deeply", ["--platform", "deep.toml"], "--platform"),
     ("twr_overflows_mass", ["--twr", "5e-324"], "--twr"),
+    ("count_above_rotor_limit", ["--rotors", str(ABOVE)], "--rotors"),
+    ("file_count_above_rotor_limit", ["--platform", "rotors_above_limit.toml"], "--platform"),
+]
+# Fixed rotor geometries above the limit (gtmr and PX4 files); sweep: test_sweep_of_a_fixed_platform_...
+FIXED_ABOVE_LIMIT = [
+    ("fixed_file_above_rotor_limit", ["--platform", "ring_above_limit.toml"], "--platform"),
+    ("px4_file_above_rotor_limit", ["--platform", "px4_ring_above_limit.toml"], "--platform"),
 ]
 COMMAND_CASES = {
     "analyze": [
@@ -184,6 +222,7 @@ COMMAND_CASES = {
         ("negative_noise", ["--noise", "-1"], "--noise"),
         ("eps_nan", ["--eps", "nan"], "--eps"),
         ("failed_rotor_beyond_n", ["--fail-rotor", "9"], "--fail-rotor"),
+        ("failed_rotor_above_rotor_limit", ["--fail-rotor", str(ABOVE)], "--fail-rotor"),
         ("unknown_table_type", ["--out", "run.txt"], "--out"),
         ("unknown_image_type", ["--plot", "run.gif"], "--plot"),
         ("missing_directory", ["--out", "nowhere/run.csv"], "--out"),
@@ -218,6 +257,9 @@ COMMAND_CASES = {
 
 MATRIX = [(cmd, *case) for cmd in PLATFORM_COMMANDS for case in PLATFORM_CASES]
 MATRIX += [(cmd, *case) for cmd, cases in COMMAND_CASES.items() for case in cases]
+MATRIX += [
+    (cmd, *case) for cmd in ("analyze", "polytope", "optimize", "simulate") for case in FIXED_ABOVE_LIMIT
+]
 
 
 def _prepare(directory: Path) -> None:
@@ -264,6 +306,22 @@ def test_bad_input_exits_2_with_one_line_naming_the_option(
     assert "Traceback" not in r.stderr + r.stdout
     assert r.stdout == ""
     assert _snapshot(tmp_path) == before, "a bad input created or changed a file"
+
+
+@pytest.mark.parametrize("name", ["ring_above_limit.toml", "px4_ring_above_limit.toml"])
+def test_sweep_of_a_fixed_platform_above_the_rotor_limit_is_refused_before_the_first_write(
+    tmp_path, monkeypatch, name
+):
+    monkeypatch.chdir(tmp_path)
+    _prepare(tmp_path)
+    before = _snapshot(tmp_path)
+    r = CliRunner().invoke(cli, ["sweep", "--platform", name, "--out", "grid.nc", "-q"])
+    assert r.exit_code == 2, (r.exit_code, r.stdout, r.stderr)
+    assert r.stderr == (
+        f"gtmr: error: --platform {name} with {ABOVE} rotors: "
+        f"expected {gtmr_core.analysis_rotor_limit().expected}\n"
+    )
+    assert _snapshot(tmp_path) == before, "no grid.nc, no grid.nc.partial"
 
 
 def test_every_command_is_in_the_matrix():

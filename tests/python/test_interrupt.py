@@ -15,11 +15,12 @@ from pathlib import Path
 
 import gtmr_core
 import pytest
+from conftest import start_gtmr
 from gtmr_core import _core
 
 import gtmr_cli.errors
 
-LIMIT = 18  # seconds of work
+LIMIT = gtmr_core.MAX_ROTORS
 LARGE = ["--rotors", str(LIMIT), "--alpha", "30", "--beta", "10", "--kappa", "0.016", "--failures", "0"]
 
 
@@ -113,15 +114,7 @@ def test_every_long_call_still_completes_without_a_signal():
 def _run_until_first_poll(tmp_path: Path, args: list[str]) -> subprocess.Popen:
     """Start `gtmr <args>` and return once its C++ computation has polled for signals."""
     ready = tmp_path / "polled"
-    env = {**os.environ, "GTMR_TEST_POLL_FILE": str(ready)}
-    proc = subprocess.Popen(
-        [sys.executable, "-m", "gtmr_cli", *args],
-        env=env,
-        cwd=tmp_path,
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-    )
+    proc = start_gtmr(args, tmp_path, GTMR_TEST_POLL_FILE=str(ready))
     while not ready.exists():
         try:
             proc.wait(timeout=0.01)  # a wait on the process, not a measurement
@@ -131,28 +124,29 @@ def _run_until_first_poll(tmp_path: Path, args: list[str]) -> subprocess.Popen:
     return proc
 
 
-def test_sigint_stops_analyze_mid_computation(tmp_path):
-    proc = _run_until_first_poll(tmp_path, ["analyze", *LARGE])
-    try:
-        proc.send_signal(signal.SIGINT)
-        out, err = proc.communicate(timeout=60)
-    finally:
-        proc.kill()
-    assert proc.returncode == 130, err
-    assert err.strip() == "gtmr: interrupted" and out == ""
-
-
 # The CLI's SIGTERM handler (gtmr_cli.errors.Terminated, exit 143) comes with the branch that
 # adds it; until it is merged SIGTERM keeps its default action (the process dies, -15).
-@pytest.mark.xfail(
-    not hasattr(gtmr_cli.errors, "Terminated"), reason="needs the CLI's SIGTERM handler", strict=True
-)
-def test_sigterm_stops_analyze_mid_computation(tmp_path):
+SIGNALS = [
+    pytest.param(signal.SIGINT, 130, "gtmr: interrupted", id="SIGINT"),
+    pytest.param(
+        signal.SIGTERM,
+        143,
+        "gtmr: terminated",
+        id="SIGTERM",
+        marks=pytest.mark.xfail(
+            not hasattr(gtmr_cli.errors, "Terminated"), reason="needs the CLI's SIGTERM handler", strict=True
+        ),
+    ),
+]
+
+
+@pytest.mark.parametrize(("sig", "code", "message"), SIGNALS)
+def test_a_signal_stops_analyze_mid_computation(tmp_path, sig, code, message):
     proc = _run_until_first_poll(tmp_path, ["analyze", *LARGE])
     try:
-        proc.send_signal(signal.SIGTERM)
+        proc.send_signal(sig)
         out, err = proc.communicate(timeout=60)
     finally:
         proc.kill()
-    assert proc.returncode == 143, err
-    assert err.strip() == "gtmr: terminated" and out == ""
+    assert proc.returncode == code, err
+    assert err.strip() == message and out == ""

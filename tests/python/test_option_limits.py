@@ -12,6 +12,9 @@ import numpy as np
 import pytest
 from gtmr_core import study
 
+# The accepted rotor counts of every analysis, in words (platform.hpp, docs/model.md 8.3).
+ROTORS_EXPECTED = re.escape(gtmr_core.analysis_rotor_limit().expected)
+
 
 def outside(limit: gtmr_core.OptionLimit) -> list[float]:
     """Values just outside each finite bound (and NaN)."""
@@ -124,23 +127,46 @@ def test_platform_and_gtmr_limits_are_what_validation_enforces():
             ):
                 gtmr_core.Platform([[1, 0, 0]], [[0, 0, 1]], [1], mass=1.0, **{name: bad})
     assert gtmr_core.gtmr_spec_limits()["n"].min == 1
-    with pytest.raises(ValueError, match=r"^rotors = 2000: expected an integer in 1\.\.24$"):
+    with pytest.raises(ValueError, match=rf"^rotors = 2000: expected {ROTORS_EXPECTED}$"):
         gtmr_core.SweepGrid({"rotors": [2000]})
     with pytest.raises(ValueError, match=r"^tilt_grid = 4: expected an integer >= 8$"):
         gtmr_core.analyze(gtmr_core.make_gtmr(6, 0.3, 0.0), tilt_grid=4)
 
 
-def test_sweeps_refuse_more_rotors_than_the_enumeration_takes_before_any_work():
-    """The zero-moment enumeration takes at most 24 free rotors beyond the rank of M, which is 0
-    for arm_length = kappa = 0: the sweep's rotor limit says so when the grid is made."""
-    assert gtmr_core.SweepGrid.limits()["rotors"].max == 24
-    gtmr_core.SweepGrid({"alpha": [0.0]}, n=24, arm_length=0.0, kappa=0.0)  # the limit itself works
-    with pytest.raises(ValueError, match=r"^n = 25: expected an integer in 1\.\.24$"):
-        gtmr_core.SweepGrid({"alpha": [0.0]}, n=25)
-    with pytest.raises(ValueError, match=r"^rotors = 30: expected an integer in 1\.\.24$"):
+def test_one_rotor_limit_for_every_analysis_refused_before_any_work():
+    """Every analysis takes at most MAX_ROTORS rotors (docs/model.md 8.3: the exact zero-moment
+    enumeration visits C(n, 3) 2^(n-3) candidates): one limit, read by the GTMR generator, the
+    sweep grid and every analysis entry point, which refuse more before any work. A Platform
+    itself may have more rotors."""
+    limit = gtmr_core.MAX_ROTORS
+    assert limit == 18
+    assert gtmr_core.analysis_rotor_limit().max == limit
+    assert gtmr_core.SweepGrid.limits()["rotors"].max == limit
+    assert gtmr_core.gtmr_spec_limits()["n"].max == limit
+    gtmr_core.SweepGrid({"alpha": [0.0]}, n=limit, arm_length=0.0, kappa=0.0)  # the limit itself works
+    with pytest.raises(ValueError, match=rf"^n = 19: expected {ROTORS_EXPECTED}$"):
+        gtmr_core.SweepGrid({"alpha": [0.0]}, n=19)
+    with pytest.raises(ValueError, match=rf"^rotors = 30: expected {ROTORS_EXPECTED}$"):
         gtmr_core.SweepGrid({"rotors": [6, 30]})
-    with pytest.raises(ValueError, match=r"^n = 30: expected an integer in 1\.\.24$"):
+    with pytest.raises(ValueError, match=rf"^n = 30: expected {ROTORS_EXPECTED}$"):
         study.plan(30, [0.0], [0.0])
+    with pytest.raises(ValueError, match=rf"^n = 19: expected {ROTORS_EXPECTED}$"):
+        gtmr_core.make_gtmr(19, 0.0, 0.0)
+    # A larger fixed platform: valid, but refused by every analysis and by a sweep grid.
+    angles = np.linspace(0.0, 2 * np.pi, 20, endpoint=False)
+    big = gtmr_core.Platform(
+        np.c_[np.cos(angles), np.sin(angles), np.zeros(20)], [[0, 0, 1]] * 20, [1, -1] * 10, mass=1.0
+    )
+    gtmr_core.validate(big)
+    for call, what in (
+        (lambda: gtmr_core.analyze(big), "platform"),
+        (lambda: gtmr_core.zero_moment_polytope(big), "zero-moment enumeration"),
+        (lambda: gtmr_core.static_hover(big), "zero-moment enumeration"),
+        (lambda: gtmr_core.SweepGrid({"thrust_to_weight": [2.0]}, platform=big), "sweep platform"),
+        (lambda: gtmr_core.check_analysis_rotors(20), "platform"),
+    ):
+        with pytest.raises(ValueError, match=rf"^{what} with 20 rotors: expected {ROTORS_EXPECTED}$"):
+            call()
 
 
 def test_python_defaults_are_the_cpp_ones():

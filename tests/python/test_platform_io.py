@@ -84,14 +84,20 @@ BAD = {
         "speed",
     ),
     "not_toml": ("this is = = not toml", "invalid TOML"),
-    # The ranges of the command-line options (--alpha/--beta in [-180, 180], --rotors 1..64).
+    # The ranges of the command-line options (--alpha/--beta in [-180, 180], --rotors 1..MAX_ROTORS).
     "alpha_beyond_option": (
         "[gtmr]\nrotors = 6\nalpha = 400\n",
         "[gtmr] alpha = 400: expected a number in [-180, 180] deg",
     ),
     "beta_beyond_option": ("[gtmr]\nrotors = 6\nbeta = -181\n", "[gtmr] beta = -181: expected"),
-    "huge_rotor_count": ("[gtmr]\nrotors = 100000\n", "[gtmr] rotors = 100000: expected an integer in 1..64"),
-    "int64_rotor_count": ("[gtmr]\nrotors = 9223372036854775807\n", "expected an integer in 1..64"),
+    "huge_rotor_count": (
+        "[gtmr]\nrotors = 100000\n",
+        f"[gtmr] rotors = 100000: expected an integer in 1..{gtmr_core.MAX_ROTORS}",
+    ),
+    "int64_rotor_count": (
+        "[gtmr]\nrotors = 9223372036854775807\n",
+        f"expected an integer in 1..{gtmr_core.MAX_ROTORS}",
+    ),
     "nested_too_deeply": (
         "[gtmr]\nrotors = 6\nalpha = " + "[" * 100000 + "]" * 100000 + "\n",
         "nested too deeply",

@@ -7,12 +7,10 @@ from __future__ import annotations
 import itertools
 import json
 import math
-import os
 import random
 import re
 import signal
 import subprocess
-import sys
 import time
 from pathlib import Path
 
@@ -21,7 +19,7 @@ import numpy as np
 import pytest
 import xarray as xr
 from click.testing import CliRunner
-from conftest import force_moment, z0_points_bruteforce
+from conftest import force_moment, start_gtmr, z0_points_bruteforce
 from gtmr_core import study
 from gtmr_core.io import open_dataset as open_grid
 from gtmr_core.study import HOLD_ENV
@@ -613,15 +611,7 @@ SLOW = [
 def _start(args: list, cwd: Path, hold: int) -> subprocess.Popen:
     """`gtmr ARGS` in a process that waits at the boundary after `hold` chunks until it is
     signalled (gtmr_core.study.HOLD_ENV): it cannot finish first, however fast the machine."""
-    env = {**os.environ, "PYTHONUNBUFFERED": "1", HOLD_ENV: str(hold)}
-    return subprocess.Popen(
-        [sys.executable, "-m", "gtmr_cli", *args],
-        cwd=cwd,
-        env=env,
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-    )
+    return start_gtmr(args, cwd, PYTHONUNBUFFERED="1", **{HOLD_ENV: str(hold)})
 
 
 def _wait_for_chunks(partial: Path, count: int, proc: subprocess.Popen, timeout: float = 60.0) -> None:

@@ -62,6 +62,19 @@ GtmrSpec physical_gtmr_spec();
 // Throws std::invalid_argument on invalid parameters.
 Platform make_gtmr(const GtmrSpec& spec);
 
+// The most rotors an analysis accepts (docs/model.md section 8.3). The exact zero-moment
+// enumeration behind Z0, the hover margin and every failure case visits C(n, r) 2^(n - r)
+// candidate vertices (r = rank M <= 3), which grows about 2.2x per rotor; at this limit a
+// default `gtmr analyze` takes seconds to tens of seconds. Every analysis (analyze, Z0,
+// hover, failures, sweeps, simulations) refuses more rotors up front; a Platform itself
+// (validate(), allocation, export) may have any number.
+constexpr int kMaxAnalysisRotors = 18;
+// That limit as the option limit "rotors" (an integer in 1..kMaxAnalysisRotors, the reason
+// in its wording), the one source of gtmr_spec_limits()'s n and the sweep's rotors axis.
+const OptionLimit& analysis_rotor_limit();
+// Throws std::invalid_argument "<what> with n rotors: expected ..." above the limit.
+void check_analysis_rotors(int n, const std::string& what = "platform");
+
 // The accepted values of the Rotor fields (position and axis per component; the axis
 // also non-zero) and of mass and g (option_limits.hpp).
 const OptionLimits& platform_limits();

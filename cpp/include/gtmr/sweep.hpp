@@ -35,7 +35,8 @@ struct SweepAxis {
 // The axis names above, in the order listed.
 const std::vector<std::string>& sweep_axis_names();
 // The accepted values of every axis, in the same order (option_limits.hpp): rotors
-// 1..1024, failed an index into failure_sets, the others as gtmr_spec_limits().
+// analysis_rotor_limit() (platform.hpp), failed an index into failure_sets, the others as
+// gtmr_spec_limits().
 const OptionLimits& sweep_axis_limits();
 
 struct SweepGrid {

@@ -18,14 +18,14 @@
 #include "detail/subsets.hpp"
 #include "gtmr/allocation.hpp"
 #include "gtmr/interrupt.hpp"
+#include "gtmr/platform.hpp"
 #include "gtmr/types.hpp"
 
 namespace gtmr::detail {
 
-// Enumeration cost grows as C(free, rank) 2^(free - rank); beyond this many
-// nonbasic inputs it is refused.
-constexpr int kMaxNonbasic = 24;
-constexpr int kMaxFree = kMaxNonbasic + 3;
+// Enumeration cost grows as C(free, rank) 2^(free - rank); more free inputs than an
+// analysis accepts (platform.hpp, kMaxAnalysisRotors) are refused.
+constexpr int kMaxFree = kMaxAnalysisRotors;
 
 using RowBlock = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 3, kMaxFree>;  // r x m
 using SmallSquare = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 3, 3>;
@@ -56,23 +56,15 @@ inline SliceSystem slice_system(const MatX& M, const VecX& lo, const VecX& hi) {
   for (int i : s.free) fixed[i] = 0.0;
   const VecX rhs = -(M * fixed);
   const double scale = std::max(1.0, M.cwiseAbs().maxCoeff() * hi.cwiseAbs().maxCoeff());
+  if (nf > kMaxFree) check_analysis_rotors(nf, "zero-moment enumeration");
   if (nf == 0 || M.rows() == 0) {
     s.N.resize(0, nf);
     s.c.resize(0);
     s.empty = rhs.size() > 0 && rhs.cwiseAbs().maxCoeff() > 1e-12 * scale;
-    if (nf > kMaxFree) s.empty = true;
-    if (nf > kMaxNonbasic)
-      throw std::invalid_argument("zero-moment slice with " + std::to_string(nf) +
-                                  " free rotors and rank 0: expected at most " + std::to_string(kMaxNonbasic) +
-                                  " free rotors beyond the rank");
     return s;
   }
   const RowSpace rs = row_space(Mf, kRankTolerance, 1.0);  // normalized platforms: reference scale 1
   s.rank = rs.rank;
-  if (nf - s.rank > kMaxNonbasic)
-    throw std::invalid_argument("zero-moment slice with " + std::to_string(nf) + " free rotors and rank " +
-                                std::to_string(s.rank) + ": expected at most " + std::to_string(kMaxNonbasic) +
-                                " free rotors beyond the rank");
   // Constraints outside the row space must hold by themselves.
   const VecX resid = rs.U.rightCols(M.rows() - s.rank).transpose() * rhs;
   s.empty = resid.size() > 0 && resid.cwiseAbs().maxCoeff() > 1e-12 * scale;
