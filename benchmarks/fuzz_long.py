@@ -6,8 +6,12 @@ of docs/model.md, relabelling and yaw invariance). The bounded profile of the sa
 checks runs in the test suite (tests/python/test_fuzz_core.py).
 
     python benchmarks/fuzz_long.py --count 100000 --seed 1
+    python benchmarks/fuzz_long.py --cli 100000 --seed 1   # the command line instead
 
-Prints the number of platforms checked, failures (with the arguments to
+With ``--cli N`` it runs N random command lines (tests/python/fuzz_cli.py: random strings and
+values past each option's range, the work itself blocked) and checks that each ends in
+exit 0, a one-line error (2) or an interruption at the start of the work (130), with no
+traceback and no file left. Prints the number of platforms checked, failures (with the arguments to
 reproduce them) and the wall time.
 """
 
@@ -25,12 +29,44 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests" / "python")
 from fuzz_platforms import KINDS, SCALES, build, check_platform, check_relabel_and_rotation
 
 
+def fuzz_cli(count: int, seed: int) -> int:
+    """N random command lines in a temporary directory; the number of failures."""
+    import random
+    import tempfile
+
+    from fuzz_cli import check_invocation, prepare, random_arguments
+
+    rng = random.Random(seed)
+    failures = 0
+    t0 = time.perf_counter()
+    with tempfile.TemporaryDirectory() as d:
+        prepare(Path(d))
+        for i in range(count):
+            try:
+                check_invocation(random_arguments(rng), Path(d))
+            except AssertionError as e:
+                failures += 1
+                print(f"FAIL {e}")
+            if (i + 1) % 10_000 == 0:
+                print(
+                    f"{i + 1} command lines, {failures} failures, {time.perf_counter() - t0:.0f} s",
+                    flush=True,
+                )
+    print(
+        f"checked {count} command lines (seed {seed}) in {time.perf_counter() - t0:.0f} s: {failures} failures"
+    )
+    return failures
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--count", type=int, default=100_000)
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--max-rotors", type=int, default=16)
+    ap.add_argument("--cli", type=int, default=None, metavar="N", help="fuzz N command lines instead")
     args = ap.parse_args()
+    if args.cli is not None:
+        return 1 if fuzz_cli(args.cli, args.seed) else 0
     rng = np.random.default_rng(args.seed)
     t0 = time.perf_counter()
     failures = 0

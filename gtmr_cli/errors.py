@@ -1,14 +1,48 @@
-"""How user mistakes reach the terminal: one line on stderr, exit code 2."""
+"""How user mistakes reach the terminal (one line on stderr, exit code 2) and how signals end a
+command (SIGINT exit code 130, SIGTERM 143; docs/model.md section 11)."""
 
 from __future__ import annotations
 
 import contextlib
+import signal
 import sys
+import threading
 from collections.abc import Iterator
 
 import click
 
 EXIT_USAGE = 2
+EXIT_SIGINT = 128 + signal.SIGINT
+EXIT_SIGTERM = 128 + signal.SIGTERM
+
+
+class Terminated(KeyboardInterrupt):
+    """SIGTERM, raised like Ctrl-C so that every cleanup and every "interrupted" path runs."""
+
+
+def _raise_terminated(signum: int, frame: object) -> None:
+    raise Terminated()
+
+
+@contextlib.contextmanager
+def terminate_raises() -> Iterator[None]:
+    """SIGTERM raises Terminated inside the block (the previous handler is restored after it);
+    only the main thread can install handlers, elsewhere the block runs unchanged."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = signal.signal(signal.SIGTERM, _raise_terminated)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous if previous is not None else signal.SIG_DFL)
+
+
+def interrupted_exit(e: KeyboardInterrupt) -> None:
+    """Print that the command was interrupted or terminated and exit 130 or 143."""
+    terminated = isinstance(e, Terminated)
+    click.echo("gtmr: terminated" if terminated else "gtmr: interrupted", err=True)
+    sys.exit(EXIT_SIGTERM if terminated else EXIT_SIGINT)
 
 
 class UserError(click.ClickException):

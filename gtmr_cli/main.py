@@ -10,7 +10,7 @@ import click
 from gtmr_core import MissingDependencyError
 
 from gtmr_cli import __version__
-from gtmr_cli.errors import EXIT_USAGE, one_line
+from gtmr_cli.errors import EXIT_USAGE, interrupted_exit, one_line, terminate_raises
 
 # name -> "module:function"; imported only when used, so `gtmr analyze` does not load matplotlib.
 COMMANDS = {
@@ -56,8 +56,17 @@ class GtmrGroup(click.Group):
         standalone_mode: bool = True,
         **extra: Any,
     ) -> Any:
+        # SIGTERM raises like Ctrl-C: temporary files go, workers stop, exit code 143.
+        with terminate_raises():
+            rv = self._run(args, prog_name, complete_var, **extra)
+        if not standalone_mode:
+            return rv
+        sys.exit(rv if isinstance(rv, int) else 0)
+
+    def _run(self, args: Any, prog_name: str | None, complete_var: str | None, **extra: Any) -> Any:
+        """click's main with every user error, interruption and termination ending in one line."""
         try:
-            rv = super().main(
+            return super().main(
                 args=args,
                 prog_name=prog_name or "gtmr",
                 complete_var=complete_var,
@@ -66,9 +75,10 @@ class GtmrGroup(click.Group):
             )
         except click.exceptions.Exit as e:
             sys.exit(e.exit_code)
-        except click.exceptions.Abort:
-            click.echo("gtmr: interrupted", err=True)
-            sys.exit(130)
+        except click.exceptions.Abort as e:  # click's form of KeyboardInterrupt (and EOF)
+            interrupted_exit(
+                e.__cause__ if isinstance(e.__cause__, KeyboardInterrupt) else KeyboardInterrupt()
+            )
         except click.ClickException as e:
             click.echo(f"gtmr: error: {one_line(e.format_message())}", err=True)
             sys.exit(e.exit_code if e.exit_code else EXIT_USAGE)
@@ -79,12 +89,8 @@ class GtmrGroup(click.Group):
             where = f"{e.filename}: " if getattr(e, "filename", None) else ""
             click.echo(f"gtmr: error: {where}{one_line(e.strerror or str(e))}", err=True)
             sys.exit(EXIT_USAGE)
-        except KeyboardInterrupt:
-            click.echo("gtmr: interrupted", err=True)
-            sys.exit(130)
-        if not standalone_mode:
-            return rv
-        sys.exit(rv if isinstance(rv, int) else 0)
+        except KeyboardInterrupt as e:
+            interrupted_exit(e)
 
 
 @click.group(cls=GtmrGroup, epilog=EPILOG, context_settings={"help_option_names": ["-h", "--help"]})

@@ -4,8 +4,12 @@ curve as a polar plot (gtmr_core.plot)."""
 
 from __future__ import annotations
 
-import click
+import os
 
+import click
+from gtmr_core import io
+
+from gtmr_cli.errors import UserError
 from gtmr_cli.options import platform_from_options, platform_options
 from gtmr_cli.outputs import figure_output
 
@@ -35,14 +39,18 @@ def polytope(platform_file, rotors, alpha, beta, arm, cf, kappa, umax, twr, mass
     hover plane and the hover sphere cap; optionally the tilt curve."""
     out_path = figure_output(out, "--out")
     tilt_path = figure_output(tilt_out, "--tilt-out") if tilt_out else None
+    if tilt_path is not None and os.path.realpath(tilt_path) == os.path.realpath(out_path):
+        raise UserError(f"--tilt-out {tilt_out}: the same file as --out; give another name")
     platform = platform_from_options(platform_file, rotors, alpha, beta, arm, cf, kappa, umax, twr, mass)
     from gtmr_core import plot
 
     title = f"{platform.n} rotors" + (
         f", alpha = {alpha:g} deg, beta = {beta:g} deg" if platform_file is None else ""
     )
-    plot.save(plot.polytope_panels(platform, title=title), out_path)
+    with io.staged_outputs() as staged:  # both figures or neither
+        plot.save(plot.polytope_panels(platform, title=title), out_path, staged)
+        if tilt_path:
+            plot.save(plot.tilt_curve(platform, title=title), tilt_path, staged)
     click.echo(f"wrote {out_path}")
     if tilt_path:
-        plot.save(plot.tilt_curve(platform, title=title), tilt_path)
         click.echo(f"wrote {tilt_path}")

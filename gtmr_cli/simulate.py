@@ -84,12 +84,16 @@ def run_batch(
             path, overrides=overrides, convert=lambda key, v, where: _convert(params[key], v, where)
         )
     bar = ProgressBar(len(cases), "simulating", quiet, show_eta=False)
-    try:
-        rows = simulation.run_batch(cases, plot_dir=plot_dir, series_dir=series_dir, progress=bar)
-    finally:
-        bar.close()
-    if out is not None:
-        io.write_dataset(out, simulation.batch_table(rows, {"batch": str(path)}))
+    # The table, figures and series are written together once every case has flown.
+    with io.staged_outputs() as staged:
+        try:
+            rows = simulation.run_batch(
+                cases, plot_dir=plot_dir, series_dir=series_dir, progress=bar, outputs=staged
+            )
+        finally:
+            bar.close()
+        if out is not None:
+            io.write_dataset(out, simulation.batch_table(rows, {"batch": str(path)}), staged)
     failed = any(r["failed"] for r in rows)
     if as_json:
         click.echo(dumps(rows))
@@ -260,14 +264,14 @@ def simulate(
         "message": d["message"],
         "reached": d["reached"],
     }
-    if out is not None:
-        io.write_dataset(out, simulation.series(result, attrs))
-    if plot is not None:
-        from gtmr_core import plot as figures
+    with io.staged_outputs() as staged:  # the series and the figure together
+        if out is not None:
+            io.write_dataset(out, simulation.series(result, attrs), staged)
+        if plot is not None:
+            from gtmr_core import plot as figures
 
-        figures.save(
-            figures.trajectory(result, platform=p, options=o, title=f"{label}; Model {o.nmpc.model}"), plot
-        )
+            title = f"{label}; Model {o.nmpc.model}"
+            figures.save(figures.trajectory(result, platform=p, options=o, title=title), plot, staged)
     click.echo(dumps(d) if as_json else summary_text(d, p, o, label))
     if d["failed"]:
         ctx.exit(1)

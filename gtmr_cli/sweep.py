@@ -18,9 +18,9 @@ import click
 import gtmr_core
 from gtmr_core import io, study
 
-from gtmr_cli.errors import UserError, naming
+from gtmr_cli.errors import EXIT_SIGINT, EXIT_SIGTERM, Terminated, UserError, naming
 from gtmr_cli.options import POSITIVE, StrictIntRange, core_range, with_options
-from gtmr_cli.outputs import dataset_output
+from gtmr_cli.outputs import dataset_output, output_directory
 from gtmr_cli.progress import ProgressBar
 from gtmr_cli.report_format import grid_text, peak_summary
 from gtmr_cli.sweep_plan import SWEEP_MAX_ROTORS, build_plan
@@ -112,7 +112,10 @@ Examples:
         ),
         (
             ("--workers",),
-            {"type": StrictIntRange(1, 1024), "help": "Local Dask cluster of N processes (group dask)."},
+            {
+                "type": StrictIntRange(1, study.MAX_LOCAL_WORKERS),
+                "help": f"Local Dask cluster of N processes, 1..{study.MAX_LOCAL_WORKERS} (group dask).",
+            },
         ),
         (("--scheduler",), {"metavar": "ADDRESS", "help": "Run on the Dask cluster at tcp://HOST:PORT."}),
         (("--threads",), {"type": core_range(LIMITS["threads"]), "default": 0, "help": THREADS_HELP}),
@@ -140,12 +143,10 @@ def sweep(**o: Any) -> None:
     fmt = io.dataset_format(out_path)
     plot_dir = None
     if not no_plots:
-        plot_dir = Path(plots) if plots is not None else out_path.with_name(out_path.stem + "_plots")
-        parent = plot_dir.parent if str(plot_dir.parent) else Path(".")
-        if not parent.is_dir():
-            raise UserError(f"--plots {plot_dir}: directory {parent} does not exist")
-        if plot_dir.exists() and not plot_dir.is_dir():
-            raise UserError(f"--plots {plot_dir}: exists and is not a directory")
+        default_dir = str(out_path.with_name(out_path.stem + "_plots"))
+        plot_dir = output_directory(plots if plots is not None else default_dir, "--plots")
+        if plot_dir.resolve() == out_path.resolve():
+            raise UserError(f"--plots {plot_dir}: the same path as --out; give another directory")
     store = plan.store(out_path.with_name(out_path.name + ".partial"))
     with contextlib.ExitStack() as held:
         with naming("--out"):
@@ -182,26 +183,26 @@ def _run(plan: study.SweepPlan, store: Any, out_path: Path, fmt: str, plot_dir: 
         bar = stack.enter_context(contextlib.closing(ProgressBar(plan.size, label, quiet)))
         try:
             run = plan.run(threads=threads, scheduler=client, store=store, resume=resume, progress=bar)
-        except KeyboardInterrupt:
+        except KeyboardInterrupt as e:
             bar.close()
-            kept = len(store.finished(plan.chunks())) if store.exists() else 0
-            click.echo(
-                f"gtmr: interrupted; {kept} of {len(plan.chunks())} chunks kept in {store.directory} "
-                "(rerun the same command with --resume to finish)",
-                err=True,
-            )
-            sys.exit(130)
+            _interrupted(e, plan, store)
     if client is not None:
         run.backend += f" ({scheduler or 'local cluster'})"
     warm.join()
     ds = plan.dataset(run.values)
     t_write = time.perf_counter()
-    io.write_dataset(out_path, ds)
-    store.remove()
-    t_write = time.perf_counter() - t_write
     figures: list = []
-    if plot_dir is not None:
-        figures = _heatmaps(ds, plot_dir, o["plot_format"], quiet)
+    # The file and the heat maps replace earlier ones together; until then the store stays,
+    # so an interrupted drawing costs a --resume that computes nothing.
+    try:
+        with io.staged_outputs() as staged:
+            io.write_dataset(out_path, ds, staged)
+            t_write = time.perf_counter() - t_write
+            if plot_dir is not None:
+                figures = _heatmaps(ds, plot_dir, o["plot_format"], quiet, staged)
+    except KeyboardInterrupt as e:
+        _interrupted(e, plan, store)
+    store.remove()
     if quiet:
         return
     rate = run.computed_points / run.seconds if run.seconds > 0 else math.inf
@@ -221,12 +222,29 @@ def _run(plan: study.SweepPlan, store: Any, out_path: Path, fmt: str, plot_dir: 
         click.echo(f"wrote {len(figures)} {kind}{'s' if len(figures) != 1 else ''} to {plot_dir}/")
 
 
-def _heatmaps(ds: Any, plot_dir: Path, plot_format: str, quiet: bool) -> list:
-    """The heat maps of a sweep (at most MAX_HEATMAPS) with a progress bar."""
+def _interrupted(e: KeyboardInterrupt, plan: study.SweepPlan, store: Any) -> None:
+    """Say what an interrupted sweep kept and exit 130 (SIGINT) or 143 (SIGTERM)."""
+    word = "terminated" if isinstance(e, Terminated) else "interrupted"
+    kept = len(store.finished(plan.chunks())) if store.exists() else 0
+    if kept:
+        click.echo(
+            f"gtmr: {word}; {kept} of {len(plan.chunks())} chunks kept in {store.directory} "
+            "(rerun the same command with --resume to finish)",
+            err=True,
+        )
+    else:
+        click.echo(f"gtmr: {word} before any chunk was finished", err=True)
+    sys.exit(EXIT_SIGTERM if isinstance(e, Terminated) else EXIT_SIGINT)
+
+
+def _heatmaps(ds: Any, plot_dir: Path, plot_format: str, quiet: bool, staged: io.StagedOutputs) -> list:
+    """The heat maps of a sweep (at most MAX_HEATMAPS) with a progress bar, staged."""
     from gtmr_core import plot
 
     count = len(plot.heatmap_jobs(ds))
     if count > MAX_HEATMAPS:
         click.echo(f"gtmr: note: {count} heat maps requested; drawing the first {MAX_HEATMAPS}", err=True)
     with contextlib.closing(ProgressBar(min(count, MAX_HEATMAPS), "heat maps", quiet or count <= 4)) as bar:
-        return plot.write_heatmaps(ds, plot_dir, fmt=plot_format, max_files=MAX_HEATMAPS, progress=bar)
+        return plot.write_heatmaps(
+            ds, plot_dir, fmt=plot_format, max_files=MAX_HEATMAPS, progress=bar, outputs=staged
+        )

@@ -96,13 +96,16 @@ def client(workers: int | None = None, scheduler: str | None = None, threads: in
             check_reachable(scheduler)
             c = _connect(distributed, scheduler)
         else:
-            cluster = distributed.LocalCluster(
-                n_workers=workers,
-                threads_per_worker=threads,
-                processes=True,
-                dashboard_address=None,
-                silence_logs=logging.ERROR,
-            )
+            try:
+                cluster = distributed.LocalCluster(
+                    n_workers=workers,
+                    threads_per_worker=threads,
+                    processes=True,
+                    dashboard_address=None,
+                    silence_logs=logging.ERROR,
+                )
+            except RuntimeError as e:  # "Nanny failed to start": no memory, no processes left
+                raise OSError(f"the local Dask cluster did not start ({e})") from None
             c = distributed.Client(cluster)
     except BaseException:
         if cluster is not None:

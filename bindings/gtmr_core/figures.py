@@ -23,8 +23,8 @@ from typing import Any
 import numpy as np
 
 import gtmr_core
-from gtmr_core import study
-from gtmr_core.io import atomic_file
+from gtmr_core import _hold, study
+from gtmr_core.io import staged_outputs
 
 __all__ = [
     "FIGURES",
@@ -492,7 +492,7 @@ def write_figures(
     progress: Callable[[str, int, int], Any] | None = None,
 ) -> list:
     """Every figure of FIGURES (or those named in `only`) into `out_dir` (created if missing) as
-    `fmt` (png, svg, pdf), plus index.html; returns [(FigureSpec, path)]. Heat maps at `step`
+    `fmt` (png, svg, pdf), plus index.html, all replacing earlier files together at the end; returns [(FigureSpec, path)]. Heat maps at `step`
     [deg]. progress(label, done, total): "sweep <name>" while sweeping, then "figures"."""
     from gtmr_core import plot
 
@@ -505,12 +505,15 @@ def write_figures(
     datasets = run_sweeps(
         step, {f.sweep for f in entries if f.kind == "heatmap"}, threads=threads, progress=progress
     )
-    d.mkdir(parents=True, exist_ok=True)
     written = []
-    for k, fig in enumerate(entries, start=1):
-        written.append((fig, plot.save(draw(fig, datasets), d / f"{fig.name}.{fmt}")))
-        if progress is not None:
-            progress("figures", k, len(entries))
-    with atomic_file(d / "index.html") as tmp:
-        tmp.write_text(index_html(written, step), encoding="utf-8")
+    # The figures and index.html replace earlier ones together once all are drawn: an error
+    # or a signal leaves the directory as it was (docs/model.md section 11).
+    with staged_outputs() as staged:
+        staged.mkdir(d)
+        for k, fig in enumerate(entries, start=1):
+            written.append((fig, plot.save(draw(fig, datasets), d / f"{fig.name}.{fmt}", staged)))
+            if progress is not None:
+                progress("figures", k, len(entries))
+            _hold.point("figure")
+        staged.file(d / "index.html").write_text(index_html(written, step), encoding="utf-8")
     return written

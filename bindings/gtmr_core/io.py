@@ -28,6 +28,7 @@ import csv
 import json
 import math
 import os
+import secrets
 import shutil
 import sys
 import tempfile
@@ -38,6 +39,7 @@ from typing import Any
 import numpy as np
 
 import gtmr_core
+from gtmr_core import _signals
 from gtmr_core._deps import available, require
 
 if sys.version_info >= (3, 11):
@@ -48,6 +50,7 @@ else:  # pragma: no cover
 __all__ = [
     "FORMATS",
     "ChunkStore",
+    "StagedOutputs",
     "atomic_directory",
     "atomic_file",
     "check_replaceable_directory",
@@ -60,6 +63,7 @@ __all__ = [
     "platform_dict",
     "read_toml",
     "save_platform",
+    "staged_outputs",
     "writable",
     "write_dataset",
 ]
@@ -89,12 +93,6 @@ FORMATS = {".nc": "NetCDF", ".csv": "CSV", ".zarr": "zarr"}
 
 # ---------------------------------------------------------------------------------------------
 # Atomic output
-
-
-def _umask() -> int:
-    mask = os.umask(0)
-    os.umask(mask)
-    return mask
 
 
 def _directory_of(target: Path) -> Path:
@@ -163,50 +161,115 @@ def check_replaceable_directory(path: str | os.PathLike) -> None:
         )
 
 
+class StagedOutputs:
+    """The files and directories one run writes, replaced together (docs/model.md section 11,
+    "Writing and interruption"). Each is written under a temporary name beside its target
+    (file(), directory()); commit() renames them all over their targets with SIGINT and
+    SIGTERM held, so that a run replaces every target or none; abort() removes the temporary
+    names and the directories the run created. A symbolic link is written through."""
+
+    def __init__(self) -> None:
+        self._staged: list = []  # (temporary, target, is_directory)
+        self._created: list = []  # directories made by mkdir(), outermost first
+        self._claimed: dict = {}  # real path -> "file", "directory" or "mkdir"
+
+    def _claim(self, path: str | os.PathLike, kind: str) -> None:
+        """ValueError when a run would write one path twice (two outputs given the same name)."""
+        key = os.path.realpath(path)
+        if key in self._claimed and not (kind == "mkdir" and self._claimed[key] == "mkdir"):
+            raise ValueError(f"{path}: written twice by this run; give its outputs different names")
+        self._claimed[key] = kind
+
+    def mkdir(self, path: str | os.PathLike) -> Path:
+        """Create directory `path` and missing parents now; an abort removes those left empty."""
+        self._claim(path, "mkdir")
+        missing = [p for p in [Path(path), *Path(path).parents] if not p.exists()][::-1]
+        for d in missing:
+            self._created.append(d)
+            d.mkdir()
+        return Path(path)
+
+    def _temporary(self, target: Path, suffix: str) -> Path:
+        name = f".{target.name}.{secrets.token_hex(4)}{suffix}"
+        return _directory_of(target) / name
+
+    def file(self, path: str | os.PathLike) -> Path:
+        """An empty temporary file that replaces `path` at commit; its name keeps the target's
+        suffix, so that writers choosing a format by extension (matplotlib, xarray) see it."""
+        self._claim(path, "file")
+        target = _write_target(path)
+        tmp = self._temporary(target, f".tmp{target.suffix}")
+        self._staged.append((tmp, target, False))  # registered first: an abort finds it
+        os.close(os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666))  # umask applies
+        return tmp
+
+    def directory(self, path: str | os.PathLike) -> Path:
+        """An empty temporary directory that takes the place of `path` at commit; an existing
+        directory is replaced only if it is a store gtmr wrote (check_replaceable_directory)."""
+        check_replaceable_directory(path)
+        self._claim(path, "directory")
+        target = _write_target(path)
+        tmp = self._temporary(target, ".tmp")
+        self._staged.append((tmp, target, True))
+        tmp.mkdir(0o777)  # umask applies
+        return tmp
+
+    def commit(self) -> None:
+        """Rename every staged output over its target (old directories deleted afterwards)."""
+        old_directories = []
+        with _signals.held():
+            for tmp, target, is_dir in self._staged:
+                if is_dir and target.exists():
+                    old = self._temporary(target, ".old")
+                    os.replace(target, old)
+                    old_directories.append(old)
+                os.replace(tmp, target)
+            self._staged.clear()
+            self._created.clear()
+        for old in old_directories:
+            shutil.rmtree(old, ignore_errors=True)
+
+    def abort(self) -> None:
+        """Remove every temporary output and the directories mkdir() created (if empty)."""
+        for tmp, _, is_dir in reversed(self._staged):
+            if is_dir:
+                shutil.rmtree(tmp, ignore_errors=True)
+            else:
+                with contextlib.suppress(FileNotFoundError):
+                    tmp.unlink()
+        self._staged.clear()
+        for d in reversed(self._created):
+            with contextlib.suppress(OSError):
+                d.rmdir()
+        self._created.clear()
+
+
+@contextlib.contextmanager
+def staged_outputs() -> Iterator[StagedOutputs]:
+    """A StagedOutputs committed when the block ends normally and aborted on any exception,
+    KeyboardInterrupt included."""
+    out = StagedOutputs()
+    try:
+        yield out
+        out.commit()
+    except BaseException:
+        out.abort()  # after a failed commit too: no temporary stays
+        raise
+
+
 @contextlib.contextmanager
 def atomic_file(path: str | os.PathLike) -> Iterator[Path]:
-    """Yield a temporary file beside `path` that replaces `path` on success and is removed on
-    any failure. The temporary name keeps the target's suffix, so that writers choosing a
-    format by extension (matplotlib, xarray) see the right one. A symbolic link is written
-    through."""
-    target = _write_target(path)
-    fd, tmp = tempfile.mkstemp(
-        prefix=f".{target.name}.", suffix=f".tmp{target.suffix}", dir=_directory_of(target)
-    )
-    os.close(fd)
-    tmp_path = Path(tmp)
-    try:
-        yield tmp_path
-        os.chmod(tmp_path, 0o666 & ~_umask())  # mkstemp's 0600 -> what open() would give
-        os.replace(tmp_path, target)
-    except BaseException:
-        with contextlib.suppress(FileNotFoundError):
-            tmp_path.unlink()
-        raise
+    """A temporary file that replaces `path` if the block succeeds (StagedOutputs.file)."""
+    with staged_outputs() as out:
+        yield out.file(path)
 
 
 @contextlib.contextmanager
 def atomic_directory(path: str | os.PathLike) -> Iterator[Path]:
-    """Yield a temporary directory beside `path` that takes its place on success. An existing
-    directory is replaced only if it is a store gtmr wrote (check_replaceable_directory; it is moved
-    aside first and deleted after the swap); a symbolic link is written through."""
-    check_replaceable_directory(path)
-    target = _write_target(path)
-    tmp_path = Path(tempfile.mkdtemp(prefix=f".{target.name}.", suffix=".tmp", dir=_directory_of(target)))
-    try:
-        yield tmp_path
-        os.chmod(tmp_path, 0o777 & ~_umask())  # mkdtemp's 0700 -> what mkdir() would give
-        old = None
-        if target.exists():
-            old = Path(tempfile.mkdtemp(prefix=f".{target.name}.", suffix=".old", dir=tmp_path.parent))
-            os.rmdir(old)
-            os.replace(target, old)
-        os.replace(tmp_path, target)
-        if old is not None:
-            shutil.rmtree(old, ignore_errors=True)
-    except BaseException:
-        shutil.rmtree(tmp_path, ignore_errors=True)
-        raise
+    """A temporary directory that takes the place of `path` if the block succeeds
+    (StagedOutputs.directory)."""
+    with staged_outputs() as out:
+        yield out.directory(path)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -609,23 +672,23 @@ def netcdf_attrs(attrs: Mapping[str, Any]) -> dict:
     return out
 
 
-def write_dataset(path: str | os.PathLike, ds: Any) -> str:
+def write_dataset(path: str | os.PathLike, ds: Any, outputs: StagedOutputs | None = None) -> str:
     """Write an xarray Dataset atomically in the format of the path's extension (.nc, .csv,
     .zarr); returns the format. Sweep grids, simulation series and batch tables all go
-    through here, so every CSV has the same header and units line."""
+    through here, so every CSV has the same header and units line. With `outputs` the file is
+    staged there (replaced at its commit) instead of at once."""
     p = Path(path)
     fmt = dataset_format(p)
-    if fmt == "NetCDF":
-        with atomic_file(p) as tmp:
-            ds.to_netcdf(tmp, engine="netcdf4")
-    elif fmt == "CSV":
-        with atomic_file(p) as tmp:
-            _write_csv(ds, tmp)
-    else:
+    if fmt == "zarr":
         require("zarr", "zarr", "writing .zarr stores")
-        with atomic_directory(p) as tmp:
+    with contextlib.nullcontext(outputs) if outputs is not None else staged_outputs() as out:
+        if fmt == "NetCDF":
+            ds.to_netcdf(out.file(p), engine="netcdf4")
+        elif fmt == "CSV":
+            _write_csv(ds, out.file(p))
+        else:
             marked = ds.assign_attrs({STORE_MARKER: f"gtmr {gtmr_core.__version__}"})
-            marked.to_zarr(tmp, mode="w", consolidated=False)
+            marked.to_zarr(out.directory(p), mode="w", consolidated=False)
     return fmt
 
 

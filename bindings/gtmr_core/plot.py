@@ -17,8 +17,12 @@ u_max) (docs/model.md section 4.1) is drawn instead.
 
 from __future__ import annotations
 
+import contextlib
 import itertools
 import math
+import os
+import signal
+import sys
 import textwrap
 from collections.abc import Callable, Sequence
 from pathlib import Path
@@ -28,7 +32,8 @@ import numpy as np
 from matplotlib.figure import Figure
 
 import gtmr_core
-from gtmr_core.io import atomic_file, check_output
+from gtmr_core import _hold, _signals
+from gtmr_core.io import StagedOutputs, check_output, staged_outputs
 
 __all__ = [
     "FIGURE_SUFFIXES",
@@ -61,15 +66,21 @@ def check_figure_output(path: str | Path) -> Path:
     return check_output(p)
 
 
-def save(fig: Figure, path: str | Path) -> Path:
-    """Write a figure atomically in the format of the path's extension (PNG with fast
-    compression: the default zlib level dominates the time of a heat map)."""
+def _write_figure(fig: Figure, file: Path, suffix: str) -> None:
+    """Encode `fig` into `file` in the format of `suffix` (PNG with fast compression: the
+    default zlib level dominates the time of a heat map)."""
+    kwargs: dict = {"bbox_inches": "tight"} if getattr(fig, _TIGHT, False) else {}
+    if suffix.lower() == ".png":
+        kwargs["pil_kwargs"] = {"compress_level": 1}
+    fig.savefig(file, format=suffix.lower().lstrip(".") or None, **kwargs)
+
+
+def save(fig: Figure, path: str | Path, outputs: StagedOutputs | None = None) -> Path:
+    """Write a figure atomically in the format of the path's extension; with `outputs` it is
+    staged there (replaced at its commit) instead of at once."""
     out = Path(path)
-    with atomic_file(out) as tmp:
-        kwargs: dict = {"bbox_inches": "tight"} if getattr(fig, _TIGHT, False) else {}
-        if out.suffix.lower() == ".png":
-            kwargs["pil_kwargs"] = {"compress_level": 1}
-        fig.savefig(tmp, format=out.suffix.lower().lstrip(".") or None, **kwargs)
+    with contextlib.nullcontext(outputs) if outputs is not None else staged_outputs() as staged:
+        _write_figure(fig, staged.file(out), out.suffix)
     return out
 
 
@@ -490,41 +501,53 @@ def heatmap_jobs(ds: Any, metrics: Sequence[str] | None = None) -> list:
 
 
 class _Renderer:
-    """Draws jobs (metric, selection) into files, keeping one canvas per selection."""
+    """Draws jobs ((metric, selection), file) into their files, keeping one canvas per selection."""
 
-    def __init__(self, ds: Any, directory: Path, fmt: str):
-        self.ds, self.directory, self.fmt = ds, directory, fmt
+    def __init__(self, ds: Any, fmt: str):
+        self.ds, self.suffix = ds, f".{fmt}"
         self.two_d = layout(ds)[0] == "heatmap"
         self.canvas: HeatmapCanvas | None = None
 
-    def __call__(self, job: tuple) -> Path:
-        name, sel = job
-        target = self.directory / f"{_file_stem(name, sel)}.{self.fmt}"
+    def __call__(self, task: tuple) -> None:
+        (name, sel), file = task
         if self.two_d:
             if self.canvas is None or self.canvas.sel != sel:
                 self.canvas = HeatmapCanvas(self.ds, sel)
-            return save(self.canvas.draw(name), target)
-        return save(_curve(self.ds, name, sel, title=None, boundary=True), target)
+            fig = self.canvas.draw(name)
+        else:
+            fig = _curve(self.ds, name, sel, title=None, boundary=True)
+        _write_figure(fig, file, self.suffix)
 
 
 _WORKER: _Renderer | None = None  # per forked process
 
 
-def _init_worker(renderer: _Renderer) -> None:
+def _init_worker(renderer: _Renderer, parent: int) -> None:
+    """A forked worker: Ctrl-C (sent to the whole process group) is the parent's to handle,
+    SIGTERM (Pool.terminate) ends it at once - the parent owns the temporary files - and it
+    dies with the parent, even a killed one (Linux)."""
     global _WORKER
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    if sys.platform.startswith("linux"):
+        import ctypes
+
+        pr_set_pdeathsig = 1
+        ctypes.CDLL(None, use_errno=True).prctl(pr_set_pdeathsig, int(signal.SIGKILL), 0, 0, 0)
+    if os.getppid() != parent:  # the parent died before prctl took effect
+        os._exit(1)
     _WORKER = renderer
 
 
-def _render_in_worker(job: tuple) -> str:
+def _render_in_worker(task: tuple) -> None:
     assert _WORKER is not None
-    return str(_WORKER(job))
+    _WORKER(task)
 
 
 def _fork_pool(jobs: int) -> tuple | None:
     """A process pool sharing this process's memory (fork), or None where that is unsafe or
     pointless: one core, few jobs, no fork, or other threads alive (fork copies only one)."""
     import multiprocessing
-    import os
     import threading
 
     cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
@@ -533,6 +556,33 @@ def _fork_pool(jobs: int) -> tuple | None:
     if "fork" not in multiprocessing.get_all_start_methods():
         return None
     return multiprocessing.get_context("fork"), min(cores, 4)
+
+
+def _render_all(renderer: _Renderer, tasks: list, parallel: bool, done: Callable[[], None]) -> None:
+    """Render every task, on forked workers when there are many; an exception or a signal
+    stops the workers before it propagates."""
+    setup = _fork_pool(len(tasks)) if parallel else None
+    if setup is None:
+        for task in tasks:
+            renderer(task)
+            done()
+        return
+    ctx, workers = setup
+    pool = None
+    try:
+        with _signals.held():  # a signal during the fork would be lost in an at-fork hook
+            pool = ctx.Pool(workers, initializer=_init_worker, initargs=(renderer, os.getpid()))
+        # Contiguous blocks keep each worker on one selection (one canvas).
+        for _ in pool.imap(_render_in_worker, tasks, chunksize=max(1, len(tasks) // (4 * workers))):
+            done()
+        pool.close()
+    except BaseException:
+        if pool is not None:
+            pool.terminate()
+        raise
+    finally:
+        if pool is not None:
+            pool.join()
 
 
 def write_heatmaps(
@@ -544,38 +594,31 @@ def write_heatmaps(
     max_files: int = 2000,
     parallel: bool = True,
     progress: Callable[[int, int], Any] | None = None,
+    outputs: StagedOutputs | None = None,
 ) -> list:
     """One figure per metric (and per combination of the other dimensions) in `directory`
-    (created if missing), each written atomically, on several processes when there are many;
-    at most `max_files` (the first ones of heatmap_jobs). progress(done, total) after each.
+    (created if missing), on several processes when there are many; at most `max_files` (the
+    first ones of heatmap_jobs). progress(done, total) after each. The files replace earlier
+    ones together when all are drawn (staged in `outputs` if given, to be committed with the
+    caller's other outputs); an error or a signal leaves none and no temporary file.
     Returns the paths."""
     if fmt not in ("png", "svg", "pdf"):
         raise ValueError(f"format {fmt!r}: expected png, svg or pdf")
     d = Path(directory)
-    d.mkdir(parents=True, exist_ok=True)
     jobs = heatmap_jobs(ds, metrics)[:max_files]
-    renderer = _Renderer(ds, d, fmt)
-    pool = _fork_pool(len(jobs)) if parallel else None
-    paths: list = []
+    paths = [d / f"{_file_stem(name, sel)}.{fmt}" for name, sel in jobs]
+    finished = [0]
 
-    def done(p: str | Path) -> None:
-        paths.append(Path(p))
+    def done() -> None:
+        finished[0] += 1
         if progress is not None:
-            progress(len(paths), len(jobs))
+            progress(finished[0], len(jobs))
+        _hold.point("heatmap")
 
-    if pool is not None:
-        import concurrent.futures
-
-        ctx, workers = pool
-        # Contiguous blocks keep each worker on one selection (one canvas).
-        with concurrent.futures.ProcessPoolExecutor(
-            workers, mp_context=ctx, initializer=_init_worker, initargs=(renderer,)
-        ) as ex:
-            for p in ex.map(_render_in_worker, jobs, chunksize=max(1, len(jobs) // (4 * workers))):
-                done(p)
-    else:
-        for job in jobs:
-            done(renderer(job))
+    with contextlib.nullcontext(outputs) if outputs is not None else staged_outputs() as staged:
+        staged.mkdir(d)
+        tasks = [(job, staged.file(path)) for job, path in zip(jobs, paths)]
+        _render_all(_Renderer(ds, fmt), tasks, parallel, done)
     return paths
 
 

@@ -15,6 +15,7 @@ ratio). Runs go through ``gtmr_core.simulate`` (docs/model.md sections 6-7).
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import math
 from collections.abc import Callable, Mapping, Sequence
@@ -24,7 +25,7 @@ from typing import Any
 import numpy as np
 
 import gtmr_core
-from gtmr_core import io, units
+from gtmr_core import _hold, io, units
 
 __all__ = [
     "CASE_DEFAULTS",
@@ -608,8 +609,24 @@ def run_case(case: Mapping[str, Any], progress: Callable[[int, int], Any] | None
     return CaseRun(c, p, o, gtmr_core.simulate(p, o, progress))
 
 
-def _safe(name: str) -> str:
-    return "".join(ch if ch.isalnum() or ch in "-_." else "_" for ch in name)
+def file_stem(name: str) -> str:
+    """The stem of a case's files in run_batch's directories: letters, digits, '-', '_' and '.'
+    kept, anything else (a path separator, a space) '_', and no leading '.' (a hidden file)."""
+    stem = "".join(ch if ch.isalnum() or ch in "-_." else "_" for ch in name)
+    return "_" + stem[1:] if stem.startswith(".") else stem or "_"
+
+
+def check_file_stems(cases: Sequence[Mapping[str, Any]]) -> None:
+    """ValueError when two cases would write the same files (names 'a/b' and 'a_b')."""
+    seen: dict = {}
+    for c in cases:
+        name = str(c.get("name"))
+        stem = file_stem(name)
+        if stem in seen:
+            raise ValueError(
+                f"cases '{seen[stem]}' and '{name}' would both write the files {stem}.*; rename one"
+            )
+        seen[stem] = name
 
 
 def run_batch(
@@ -618,33 +635,39 @@ def run_batch(
     plot_dir: str | Path | None = None,
     series_dir: str | Path | None = None,
     progress: Callable[[int, int], Any] | None = None,
+    outputs: io.StagedOutputs | None = None,
 ) -> list:
-    """Fly every case (all checked first, check_cases); one figure per case in `plot_dir`
-    (plot.trajectory, PNG) and one time-series CSV in `series_dir` (both created if missing).
-    progress(cases done, total) after each. Returns the batch rows (batch_row)."""
+    """Fly every case (all checked first: check_cases, check_file_stems); one figure per case in
+    `plot_dir` (plot.trajectory, PNG) and one time-series CSV in `series_dir` (both created if
+    missing), written together when every case has flown (staged in `outputs` if given, to be
+    committed with the caller's other outputs). progress(cases done, total) after each.
+    Returns the batch rows (batch_row)."""
     check_cases(cases)
-    for d in (plot_dir, series_dir):
-        if d is not None:
-            Path(d).mkdir(exist_ok=True)
+    if plot_dir is not None or series_dir is not None:
+        check_file_stems(cases)
     rows = []
-    for k, c in enumerate(cases, start=1):
-        try:
-            run = run_case(c)
-        except ValueError as e:
-            raise ValueError(f"case '{c.get('name')}': {e}") from None
-        rows.append(batch_row(run.case, run.platform, run.options, run.result))
-        name = str(run.case.get("name"))
-        if plot_dir is not None:
-            from gtmr_core import plot
+    with contextlib.nullcontext(outputs) if outputs is not None else io.staged_outputs() as staged:
+        for d in (plot_dir, series_dir):
+            if d is not None:
+                staged.mkdir(d)
+        for k, c in enumerate(cases, start=1):
+            try:
+                run = run_case(c)
+            except ValueError as e:
+                raise ValueError(f"case '{c.get('name')}': {e}") from None
+            rows.append(batch_row(run.case, run.platform, run.options, run.result))
+            name = str(run.case.get("name"))
+            if plot_dir is not None:
+                from gtmr_core import plot
 
-            plot.save(
-                plot.trajectory(
+                figure = plot.trajectory(
                     run.result, platform=run.platform, options=run.options, title=f"{name}: {run.label()}"
-                ),
-                Path(plot_dir) / f"{_safe(name)}.png",
-            )
-        if series_dir is not None:
-            io.write_dataset(Path(series_dir) / f"{_safe(name)}.csv", series(run.result, {"case": name}))
-        if progress is not None:
-            progress(k, len(cases))
+                )
+                plot.save(figure, Path(plot_dir) / f"{file_stem(name)}.png", staged)
+            if series_dir is not None:
+                path = Path(series_dir) / f"{file_stem(name)}.csv"
+                io.write_dataset(path, series(run.result, {"case": name}), staged)
+            if progress is not None:
+                progress(k, len(cases))
+            _hold.point("case")
     return rows

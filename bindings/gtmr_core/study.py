@@ -16,10 +16,8 @@ it with the metrics and the chunking. Chunks of whole alpha rows run on local C+
 identical numbers. With ``store=DIR`` every finished chunk is kept in DIR, and
 ``resume=True`` computes only the missing ones after an interruption.
 
-For tests that interrupt a sweep: when the environment variable ``GTMR_SWEEP_HOLD_AFTER``
-is N > 0, a run that has stored N chunks waits at that chunk boundary until it is
-interrupted (SIGINT) or killed, so that a signal always arrives mid-sweep, however fast the
-machine.
+Each stored chunk passes the test hook point ``chunk`` (gtmr_core._hold: ``GTMR_HOLD=chunk:N``
+holds a run after N chunks until it is signalled).
 """
 
 from __future__ import annotations
@@ -37,7 +35,7 @@ from typing import Any
 import numpy as np
 
 import gtmr_core
-from gtmr_core import _optimize, units
+from gtmr_core import _hold, _optimize, units
 from gtmr_core._optimize import REQUIREMENTS, Margin, OptimizeResult, requirement
 from gtmr_core.io import ChunkStore
 
@@ -79,7 +77,11 @@ CONVENTIONS = (
 )
 TARGET_CHUNK_POINTS = 2048  # default chunk: whole rows, about this many points
 MAX_VALUES = 500_000_000  # the results are held in memory, 8 bytes each
-HOLD_ENV = "GTMR_SWEEP_HOLD_AFTER"
+# A local Dask cluster has at most one worker process per core: more would only compete for
+# them (and each takes about 100 MB).
+MAX_LOCAL_WORKERS = (
+    len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
+)
 
 Progress = Callable[[int, int], Any]
 
@@ -299,7 +301,6 @@ class SweepPlan:
         t0 = time.perf_counter()
         chunks = self.chunks() if (store is not None or backend == "dask") else [(0, self.size)]
         values = np.full((self.size, len(self.metrics)), np.nan)
-        hold = _hold_after()
         saved = [0]
 
         def report(done: int) -> None:
@@ -316,8 +317,7 @@ class SweepPlan:
             saved[0] += 1
             finished_points[0] += e - b
             report(finished_points[0])
-            if hold is not None and saved[0] == hold:
-                _wait_for_signal()
+            _hold.point("chunk")
 
         if store is not None and resume:
             store.check_resumable()
@@ -393,8 +393,11 @@ def _backend(backend: str | None, scheduler: Any, workers: int | None) -> str:
         raise ValueError("scheduler and workers need backend='dask'")
     if scheduler is not None and workers is not None:
         raise ValueError("scheduler and workers are mutually exclusive (workers starts a local cluster)")
-    if workers is not None and not (isinstance(workers, int) and workers >= 1):
-        raise ValueError(f"workers = {workers!r}: expected an integer >= 1")
+    if workers is not None and not (isinstance(workers, int) and 1 <= workers <= MAX_LOCAL_WORKERS):
+        raise ValueError(
+            f"workers = {workers!r}: expected an integer in 1..{MAX_LOCAL_WORKERS} (the cores of this machine; "
+            "a larger cluster is reached by its scheduler address)"
+        )
     return backend
 
 
@@ -429,23 +432,6 @@ def dask_client(workers: int | None = None, scheduler: str | None = None, thread
     from gtmr_core import _dask
 
     return _dask.client(workers, scheduler, threads)
-
-
-def _hold_after() -> int | None:
-    text = os.environ.get(HOLD_ENV, "").strip()
-    if not text:
-        return None
-    try:
-        n = int(text)
-    except ValueError:
-        raise ValueError(f"{HOLD_ENV}={text!r}: expected a number of chunks >= 1") from None
-    return n if n > 0 else None
-
-
-def _wait_for_signal() -> None:
-    """Wait at a chunk boundary until interrupted (SIGINT raises KeyboardInterrupt here) or killed."""
-    while True:
-        time.sleep(0.05)
 
 
 def _is_axis(value: Any) -> bool:

@@ -341,12 +341,22 @@ def test_unreadable_platform_file(tmp_path, monkeypatch, command):
 @pytest.mark.parametrize(
     ("extra", "option"),
     [
-        (["--batch", "good_batch.toml", "--series-dir", "ro"], "--series-dir ro"),
-        (["--batch", "good_batch.toml", "--series-dir", "ro/new"], "--series-dir ro/new"),
-        (["--batch", "good_batch.toml", "--plot-dir", "ro"], "--plot-dir ro"),
-        (["--batch", "good_batch.toml", "--out", "ro/rows.csv"], "--out ro/rows.csv"),
-        (["--duration", "0.04", "--out", "ro/run.csv"], "--out ro/run.csv"),
-        (["--duration", "0.04", "--plot", "ro/run.png"], "--plot ro/run.png"),
+        (["simulate", "--batch", "good_batch.toml", "--series-dir", "ro"], "--series-dir ro"),
+        (["simulate", "--batch", "good_batch.toml", "--series-dir", "ro/new"], "--series-dir ro/new"),
+        (["simulate", "--batch", "good_batch.toml", "--plot-dir", "ro"], "--plot-dir ro"),
+        (["simulate", "--batch", "good_batch.toml", "--out", "ro/rows.csv"], "--out ro/rows.csv"),
+        (["simulate", "--duration", "0.04", "--out", "ro/run.csv"], "--out ro/run.csv"),
+        (["simulate", "--duration", "0.04", "--plot", "ro/run.png"], "--plot ro/run.png"),
+        (
+            ["sweep", "--rotors", "2", "--alpha", "0", "--beta", "0", "--out", "s.nc", "--plots", "ro"],
+            "--plots ro",
+        ),
+        (
+            ["sweep", "--rotors", "2", "--alpha", "0", "--beta", "0", "--out", "s.nc", "--plots", "ro/p"],
+            "--plots ro/p",
+        ),
+        (["figures", "--out", "ro", "--only", "fig3_4a_hexa_zonotope"], "--out ro"),
+        (["polytope", "--rotors", "6", "--out", "a.png", "--tilt-out", "ro/t.png"], "--tilt-out ro/t.png"),
     ],
 )
 def test_read_only_output_directory_is_named_by_its_option(tmp_path, monkeypatch, extra, option):
@@ -364,7 +374,7 @@ def test_read_only_output_directory_is_named_by_its_option(tmp_path, monkeypatch
                 pytest.skip("a privileged user writes anywhere; capabilities are Linux only")
             stack.enter_context(_file_modes_enforced())
         assert not io.writable(ro)  # the premise
-        r = CliRunner().invoke(cli, ["simulate", "-q", *extra])
+        r = CliRunner().invoke(cli, [*extra, "-q"] if extra[0] != "polytope" else extra)
     assert r.exit_code == 2, (r.exit_code, r.stdout, r.stderr)
     assert r.stderr.startswith(f"gtmr: error: {option}: ") and r.stderr.count("\n") == 1, r.stderr
     assert "not writable" in r.stderr and r.stdout == "" and "Traceback" not in r.stderr

@@ -18,8 +18,8 @@ import pytest
 import xarray as xr
 from click.testing import CliRunner
 from gtmr_core import study
+from gtmr_core._hold import ENV as HOLD_ENV
 from gtmr_core.io import open_dataset as open_grid
-from gtmr_core.study import HOLD_ENV
 
 from gtmr_cli.main import cli
 from gtmr_cli.sweep import build_plan
@@ -158,7 +158,7 @@ def test_killed_dask_sweep_resumes_to_the_uninterrupted_file(cluster, tmp_path):
     out = tmp_path / "big.nc"
     partial = tmp_path / "big.nc.partial"
     # The command holds after 6 stored chunks until it is killed: it cannot finish first.
-    env = {**os.environ, "PYTHONUNBUFFERED": "1", HOLD_ENV: "6"}
+    env = {**os.environ, "PYTHONUNBUFFERED": "1", HOLD_ENV: "chunk:6"}
     proc = subprocess.Popen(
         [
             sys.executable,

@@ -1,8 +1,11 @@
 """Outputs overwrite only what gtmr wrote: an existing directory that is not a store gtmr
 wrote is refused (before any work, its contents untouched), a symbolic link is written
-through (the link stays, nothing is left beside it)."""
+through (the link stays, nothing is left beside it). The outputs of one run replace their
+targets together or not at all, and no run writes one path twice."""
 
 from __future__ import annotations
+
+import os
 
 import numpy as np
 import pytest
@@ -61,3 +64,52 @@ def test_a_symbolic_link_is_written_through(tmp_path, suffix):
         assert list(io.open_dataset(real).data_vars) == ["rank_F"]
     else:
         assert "rank_F" in real.read_text()
+
+
+def test_staged_outputs_replace_all_targets_or_none(tmp_path):
+    old = tmp_path / "a.csv"
+    old.write_text("old")
+    with pytest.raises(KeyboardInterrupt):
+        with io.staged_outputs() as out:
+            out.file(old).write_text("new")
+            d = out.mkdir(tmp_path / "new" / "deeper")
+            out.file(d / "b.png").write_bytes(b"png")
+            raise KeyboardInterrupt
+    assert old.read_text() == "old"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["a.csv"], "temporaries or created dirs left"
+    with io.staged_outputs() as out:
+        out.file(old).write_text("new")
+        d = out.mkdir(tmp_path / "new" / "deeper")
+        out.file(d / "b.png").write_bytes(b"png")
+        assert old.read_text() == "old" and not (d / "b.png").exists()  # nothing before the commit
+    assert old.read_text() == "new" and (tmp_path / "new" / "deeper" / "b.png").read_bytes() == b"png"
+    assert not [p for p in tmp_path.rglob(".*")]
+
+
+def test_staged_file_gets_the_mode_open_would_give(tmp_path):
+    with io.staged_outputs() as out:
+        out.file(tmp_path / "x.txt").write_text("x")
+    mask = os.umask(0)
+    os.umask(mask)
+    assert (tmp_path / "x.txt").stat().st_mode & 0o777 == 0o666 & ~mask
+
+
+def test_one_path_written_twice_in_a_run_is_refused_and_nothing_is_left(tmp_path):
+    with pytest.raises(ValueError, match="written twice"):
+        with io.staged_outputs() as out:
+            out.file(tmp_path / "a.png").write_text("first")
+            out.file(tmp_path / "." / "a.png")
+    with pytest.raises(ValueError, match="written twice"):
+        with io.staged_outputs() as out:
+            out.file(tmp_path / "d")
+            out.mkdir(tmp_path / "d")
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_same_path_for_two_outputs_of_a_command_is_refused_before_work(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    r = run("polytope", "--rotors", "6", "--out", "a.png", "--tilt-out", "./a.png")
+    assert r.exit_code == 2 and r.stderr.count("\n") == 1 and "the same file as --out" in r.stderr
+    r = run(*SWEEP[:-2], "--out", "s.nc", "--plots", "s.nc")
+    assert r.exit_code == 2 and r.stderr.count("\n") == 1 and "the same path as --out" in r.stderr
+    assert list(tmp_path.iterdir()) == []

@@ -23,8 +23,8 @@ import xarray as xr
 from click.testing import CliRunner
 from conftest import force_moment, z0_points_bruteforce
 from gtmr_core import study
+from gtmr_core._hold import ENV as HOLD_ENV
 from gtmr_core.io import open_dataset as open_grid
-from gtmr_core.study import HOLD_ENV
 from scipy import ndimage
 from scipy.spatial import ConvexHull
 from test_hover_tilt import clipped_volume_scipy, margin_bruteforce, max_level_force, tilt_curve_numpy
@@ -612,8 +612,8 @@ SLOW = [
 
 def _start(args: list, cwd: Path, hold: int) -> subprocess.Popen:
     """`gtmr ARGS` in a process that waits at the boundary after `hold` chunks until it is
-    signalled (gtmr_core.study.HOLD_ENV): it cannot finish first, however fast the machine."""
-    env = {**os.environ, "PYTHONUNBUFFERED": "1", HOLD_ENV: str(hold)}
+    signalled (gtmr_core._hold): it cannot finish first, however fast the machine."""
+    env = {**os.environ, "PYTHONUNBUFFERED": "1", HOLD_ENV: f"chunk:{hold}"}
     return subprocess.Popen(
         [sys.executable, "-m", "gtmr_cli", *args],
         cwd=cwd,
