@@ -113,3 +113,45 @@ def test_same_path_for_two_outputs_of_a_command_is_refused_before_work(tmp_path,
     r = run(*SWEEP[:-2], "--out", "s.nc", "--plots", "s.nc")
     assert r.exit_code == 2 and r.stderr.count("\n") == 1 and "the same path as --out" in r.stderr
     assert list(tmp_path.iterdir()) == []
+
+
+def test_a_full_disk_while_drawing_leaves_no_file_and_no_directory(tmp_path, monkeypatch):
+    """ENOSPC on the third heat map: the sweep exits 2 with one line; neither the NetCDF file
+    nor the plots directory it created remain (the store does, for --resume)."""
+    import errno
+
+    from gtmr_core import plot
+
+    monkeypatch.chdir(tmp_path)
+    real, calls = plot._write_figure, [0]
+
+    def full_disk(fig, file, suffix):
+        calls[0] += 1
+        if calls[0] == 3:
+            raise OSError(errno.ENOSPC, "No space left on device", str(file))
+        real(fig, file, suffix)
+
+    monkeypatch.setattr(plot, "_write_figure", full_disk)
+    args = [
+        "sweep",
+        "--rotors",
+        "6",
+        "--alpha",
+        "0,10",
+        "--beta",
+        "0,10",
+        "--out",
+        "s.nc",
+        "--plots",
+        "P",
+        "--metric",
+        "force_volume",
+        "--metric",
+        "z0_volume",
+        "--metric",
+        "hover_volume",
+    ]
+    r = run(*args, "-q")
+    assert r.exit_code == 2 and r.stderr.count("\n") == 1 and "No space left" in r.stderr, r.stderr
+    assert calls[0] == 3  # the premise: drawn in this process (few heat maps: no workers)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["s.nc.partial"]
