@@ -21,8 +21,8 @@ import xarray as xr
 from click.testing import CliRunner
 from conftest import force_moment, start_gtmr, z0_points_bruteforce
 from gtmr_core import study
+from gtmr_core._hold import ENV as HOLD_ENV
 from gtmr_core.io import open_dataset as open_grid
-from gtmr_core.study import HOLD_ENV
 from scipy import ndimage
 from scipy.spatial import ConvexHull
 from test_hover_tilt import clipped_volume_scipy, margin_bruteforce, max_level_force, tilt_curve_numpy
@@ -610,8 +610,8 @@ SLOW = [
 
 def _start(args: list, cwd: Path, hold: int) -> subprocess.Popen:
     """`gtmr ARGS` in a process that waits at the boundary after `hold` chunks until it is
-    signalled (gtmr_core.study.HOLD_ENV): it cannot finish first, however fast the machine."""
-    return start_gtmr(args, cwd, PYTHONUNBUFFERED="1", **{HOLD_ENV: str(hold)})
+    signalled (gtmr_core._hold): it cannot finish first, however fast the machine."""
+    return start_gtmr(args, cwd, PYTHONUNBUFFERED="1", **{HOLD_ENV: f"chunk:{hold}"})
 
 
 def _wait_for_chunks(partial: Path, count: int, proc: subprocess.Popen, timeout: float = 60.0) -> None:
