@@ -6,11 +6,14 @@ once the computation is known to run (the GIL released, or the first poll announ
 from __future__ import annotations
 
 import _thread
+import contextlib
+import math
 import os
 import signal
 import subprocess
 import sys
 import threading
+from collections.abc import Callable, Iterator
 from pathlib import Path
 
 import gtmr_core
@@ -18,48 +21,50 @@ import pytest
 from conftest import start_gtmr
 from gtmr_core import _core
 
-import gtmr_cli.errors
-
 LIMIT = gtmr_core.MAX_ROTORS
 LARGE = ["--rotors", str(LIMIT), "--alpha", "30", "--beta", "10", "--kappa", "0.016", "--failures", "0"]
 
 
 def _large() -> gtmr_core.Platform:
-    import math
-
     return gtmr_core.make_gtmr(LIMIT, math.radians(30), math.radians(10), kappa=0.016)
 
 
-def _events_of_interrupted_call(function, *args, **kwargs) -> list[str]:
-    """Call `function` while another thread interrupts the main thread as soon as it gets the
-    GIL: with a switch interval of 1000 s that is only when the binding releases it, so the
-    interrupt arrives inside the call. Returns the profile events of `function`."""
+@contextlib.contextmanager
+def _inside_the_next_call(action: Callable[[], None]) -> Iterator[None]:
+    """Run `action` on another thread as soon as that thread gets the GIL: with a switch
+    interval of 1000 s, only when a binding releases it, so inside the call of the block."""
     started = threading.Event()
 
     def watcher() -> None:
         started.wait()
-        _thread.interrupt_main()
-
-    events: list[str] = []
-
-    def profile(frame, event, arg) -> None:
-        if event in ("c_call", "c_return", "c_exception") and arg is function:
-            events.append(event)
+        action()
 
     thread = threading.Thread(target=watcher)
     thread.start()
     interval = sys.getswitchinterval()
     sys.setswitchinterval(1e3)
     try:
-        sys.setprofile(profile)
         started.set()
-        with pytest.raises(KeyboardInterrupt):
-            function(*args, **kwargs)
+        yield
     finally:
-        sys.setprofile(None)
         sys.setswitchinterval(interval)
         thread.join()
-    return events
+
+
+@contextlib.contextmanager
+def _profile_events(function: Callable) -> Iterator[list[str]]:
+    """The profile events (c_call, c_return, c_exception) of the compiled `function` in the block."""
+    events: list[str] = []
+
+    def profile(frame, event, arg) -> None:
+        if event in ("c_call", "c_return", "c_exception") and arg is function:
+            events.append(event)
+
+    sys.setprofile(profile)
+    try:
+        yield events
+    finally:
+        sys.setprofile(None)
 
 
 @pytest.mark.parametrize(
@@ -72,12 +77,15 @@ def _events_of_interrupted_call(function, *args, **kwargs) -> list[str]:
 )
 def test_keyboard_interrupt_is_raised_inside_the_compiled_call(call):
     function, args, kwargs = call(_large())
-    assert _events_of_interrupted_call(function, *args, **kwargs) == ["c_call", "c_exception"]
+    with _inside_the_next_call(_thread.interrupt_main), _profile_events(function) as events:
+        with pytest.raises(KeyboardInterrupt):
+            function(*args, **kwargs)
+    assert events == ["c_call", "c_exception"]  # raised by the call, not after its return
 
 
 def test_a_signal_handlers_exception_surfaces_as_itself():
     """A Python-level handler's exception (as the CLI's SIGTERM handler raises) is the one the
-    caller sees, not a RuntimeError."""
+    caller sees, raised inside the call, not a RuntimeError."""
 
     class Stop(Exception):
         pass
@@ -86,27 +94,17 @@ def test_a_signal_handlers_exception_surfaces_as_itself():
         raise Stop()
 
     previous = signal.signal(signal.SIGUSR1, handler)
-    started = threading.Event()
-
-    def watcher() -> None:
-        started.wait()
-        os.kill(os.getpid(), signal.SIGUSR1)
-
-    thread = threading.Thread(target=watcher)
-    thread.start()
-    interval = sys.getswitchinterval()
-    sys.setswitchinterval(1e3)
     try:
-        started.set()
-        with pytest.raises(Stop):
-            _core.analyze(_large(), failures=0)
+        signal_inside = _inside_the_next_call(lambda: os.kill(os.getpid(), signal.SIGUSR1))
+        with signal_inside, _profile_events(_core.analyze) as events:
+            with pytest.raises(Stop):
+                _core.analyze(_large(), failures=0)
     finally:
-        sys.setswitchinterval(interval)
-        thread.join()
         signal.signal(signal.SIGUSR1, previous)
+    assert events == ["c_call", "c_exception"]
 
 
-def test_every_long_call_still_completes_without_a_signal():
+def test_a_call_without_a_signal_completes():
     p = gtmr_core.make_gtmr(6, 0.6, 0.2)
     assert _core.analyze(p).z0_volume == pytest.approx(_core.zero_moment_polytope(p).volume, rel=1e-12)
 
@@ -124,19 +122,10 @@ def _run_until_first_poll(tmp_path: Path, args: list[str]) -> subprocess.Popen:
     return proc
 
 
-# The CLI's SIGTERM handler (gtmr_cli.errors.Terminated, exit 143) comes with the branch that
-# adds it; until it is merged SIGTERM keeps its default action (the process dies, -15).
+# The command line's exit codes: SIGINT 130, SIGTERM 143 (gtmr_cli.errors).
 SIGNALS = [
     pytest.param(signal.SIGINT, 130, "gtmr: interrupted", id="SIGINT"),
-    pytest.param(
-        signal.SIGTERM,
-        143,
-        "gtmr: terminated",
-        id="SIGTERM",
-        marks=pytest.mark.xfail(
-            not hasattr(gtmr_cli.errors, "Terminated"), reason="needs the CLI's SIGTERM handler", strict=True
-        ),
-    ),
+    pytest.param(signal.SIGTERM, 143, "gtmr: terminated", id="SIGTERM"),
 ]
 
 
