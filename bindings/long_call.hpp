@@ -31,12 +31,20 @@ inline void check_python_signals() {
   if (PyErr_CheckSignals() != 0) throw pybind11::error_already_set();
 }
 
-// For the lifetime of the object: the GIL released, check_python_signals() as the host poll.
+// Python's main thread (set when the module is imported, module.cpp): the only thread that
+// runs signal handlers, so the only one worth polling from.
+inline unsigned long python_main_thread = 0;
+
+// For the lifetime of the object: the GIL released and, on Python's main thread,
+// check_python_signals() as the host poll (elsewhere there is nothing to run, and taking the
+// GIL every millisecond would only hold up the other threads).
 class LongCall {
  public:
-  LongCall() : scope_(nullptr, &check_python_signals) {}
+  LongCall() : LongCall(PyThread_get_thread_ident() == python_main_thread) {}
 
  private:
+  explicit LongCall(bool poll) : scope_(nullptr, poll ? gtmr::InterruptPoll(&check_python_signals) : nullptr) {}
+
   pybind11::gil_scoped_release release_;  // first in, last out: the scope ends with the GIL released
   gtmr::InterruptScope scope_;
 };

@@ -2,6 +2,7 @@
 // package gtmr_core. Names mirror the C++ API; SI units and radians;
 // std::invalid_argument becomes ValueError.
 #include "bindings.hpp"
+#include "long_call.hpp"
 
 #ifndef GTMR_VERSION
 #error "GTMR_VERSION must be defined by the build (the version in pyproject.toml)"
@@ -22,4 +23,6 @@ PYBIND11_MODULE(_core, m) {
 #endif
   gtmr_bindings::bind_sweep(m);
   m.attr("__version__") = GTMR_VERSION;
+  gtmr_bindings::python_main_thread =
+      pybind11::module_::import("threading").attr("main_thread")().attr("ident").cast<unsigned long>();
 }

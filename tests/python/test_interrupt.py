@@ -104,9 +104,15 @@ def test_a_signal_handlers_exception_surfaces_as_itself():
     assert events == ["c_call", "c_exception"]
 
 
-def test_a_call_without_a_signal_completes():
+def test_a_call_without_a_signal_completes_on_any_thread():
+    """Off Python's main thread (which alone runs signal handlers) nothing is polled."""
     p = gtmr_core.make_gtmr(6, 0.6, 0.2)
-    assert _core.analyze(p).z0_volume == pytest.approx(_core.zero_moment_polytope(p).volume, rel=1e-12)
+    volumes: list[float] = []
+    thread = threading.Thread(target=lambda: volumes.append(_core.analyze(p).z0_volume))
+    thread.start()
+    thread.join()
+    assert volumes == [_core.analyze(p).z0_volume]
+    assert volumes[0] == pytest.approx(_core.zero_moment_polytope(p).volume, rel=1e-12)
 
 
 def _run_until_first_poll(tmp_path: Path, args: list[str]) -> subprocess.Popen:
