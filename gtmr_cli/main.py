@@ -20,6 +20,7 @@ COMMANDS = {
     "sweep": "gtmr_cli.sweep:sweep",
     "figures": "gtmr_cli.figures:figures",
     "optimize": "gtmr_cli.optimize:optimize",
+    "symbolic": "gtmr_cli.symbolic:symbolic",
 }
 
 EPILOG = """\b
@@ -32,6 +33,7 @@ Examples:
   gtmr sweep --rotors 8 --metric force_volume --alpha 0:90:0.5 --out octo.nc --workers 2
   gtmr figures --out thesis_figures/
   gtmr optimize --rotors 6 --objective hover_volume --require hoverable --min-tilt 10
+  gtmr symbolic --rotors 6 --what volume --format latex
 """
 
 

@@ -44,10 +44,12 @@ def _raise_work_reached(*args: object, **kwargs: object) -> None:
 @contextlib.contextmanager
 def work_blocked() -> Iterator[None]:
     """Replace the WORK functions of gtmr_core, and the start of a Dask cluster, by ones that
-    raise WorkReached."""
+    raise WorkReached (the symbolic derivation too)."""
     from gtmr_core import _dask
 
-    targets = [(gtmr_core, name) for name in WORK] + [(_dask, "client")]
+    import gtmr_cli.symbolic
+
+    targets = [(gtmr_core, name) for name in WORK] + [(_dask, "client"), (gtmr_cli.symbolic, "_items")]
     saved = [(module, name, getattr(module, name)) for module, name in targets]
     try:
         for module, name in targets:
@@ -124,6 +126,7 @@ BASE = {
     "sweep": ["--rotors", "6", "--alpha", "0:30:10", "--beta", "0", "-q"],
     "figures": ["--only", "fig3_4a_hexa_zonotope", "-q"],
     "optimize": ["--rotors", "6", "--objective", "z0_volume"],
+    "symbolic": ["--rotors", "4", "--what", "F"],
 }
 RANGES = ["-10:10:5", "0", "30", "0:0.5:0.25", "1:3:1", "-200:0:10", "0,0", "2", "0.1", "1e-3:1e-3:1"]
 # Plausible values of the options whose click type is a plain string, by option name.
@@ -137,6 +140,7 @@ WORDS = {
     "scheduler": ["tcp://127.0.0.1:1", "tcp://localhost:99999", "tls://[::1]:8786", "inproc://x"],
     "platform_file": ["x.toml", "px4.toml", "bad.toml", "missing.toml", "d", "b.toml"],
     "batch": ["b.toml", "x.toml", "bad.toml", "missing.toml", "d"],
+    "what": ["F", "M", "kernel", "volume", "all", "nope"],
 }
 
 

@@ -504,7 +504,8 @@ def test_toml_block_is_a_platform_file(block: Block, tmp_path: Path) -> None:
 
 def test_readme_has_the_blocks_this_test_runs() -> None:
     """Every block language is handled, and the README still has its commands and examples."""
-    assert {b.lang for b in BLOCKS} <= {"sh", "python", "toml"}, {b.lang for b in BLOCKS}
+    # text: a command's printed output, checked by the test of that command (test_symbolic.py)
+    assert {b.lang for b in BLOCKS} <= {"sh", "python", "toml", "text"}, {b.lang for b in BLOCKS}
     commands = [c for b in BLOCKS if b.lang == "sh" for c in shell_commands(b)]
     for c in commands:  # every command is run, a service or skipped for a stated reason
         classify(c, Block("sh", c.line, ""))
