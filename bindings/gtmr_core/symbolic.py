@@ -59,7 +59,8 @@ def _values(n: int, given: Mapping[str, Any]) -> dict:
     for name, v in given.items():
         if v is None:
             continue
-        x = sp.nsimplify(v) if isinstance(v, float) else sp.sympify(v)
+        # A float as the rational it prints as (nsimplify would otherwise guess roots: 1.4142 -> sqrt(2)).
+        x = sp.nsimplify(v, rational=True) if isinstance(v, float) else sp.sympify(v)
         if not (x.is_number and x.is_real and x.is_finite):
             raise ValueError(f"{name} = {v!r}: expected a finite real number")
         if name in ("c_f", "u_max") and not x.is_positive or name in ("l", "kappa") and x.is_negative:
