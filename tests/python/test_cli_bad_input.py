@@ -86,6 +86,7 @@ OUTPUTS = {
     "figures": ["figs/index.html"],
     "optimize": [],
     "simulate": ["run.csv", "run.png"],
+    "symbolic": ["expr.txt"],
 }
 # A valid invocation of each command (fast, tiny), to which a case appends or in which
 # it replaces the platform. Without "--rotors": PLATFORM is added unless the case gives a file.
@@ -109,6 +110,7 @@ BASE = {
     "figures": ["figures", "--out", "figs", "--only", "fig3_4a_hexa_zonotope", "-q"],
     "optimize": ["optimize", "--objective", "force_volume", "--step", "30"],
     "simulate": ["simulate", "--duration", "0.04", "--out", "run.csv", "--plot", "run.png", "-q"],
+    "symbolic": ["symbolic", "--rotors", "4", "--what", "F", "--out", "expr.txt"],
 }
 BATCH_BASE = ["simulate", "--out", "run.csv", "-q"]  # a batch writes one row per case, no single plot
 PLATFORM = ["--rotors", "6"]
@@ -252,6 +254,16 @@ COMMAND_CASES = {
         ("negative_threads", ["--threads", "-1"], "--threads"),
         ("out_is_a_file", ["--out", "good.toml"], "--out"),
         ("unknown_option", ["--colour", "red"], "--colour"),
+    ],
+    "symbolic": [
+        ("zero_count", ["--rotors", "0"], "--rotors"),
+        ("count_above_limit", ["--rotors", "13"], "--rotors"),
+        ("unknown_what", ["--what", "everything"], "--what"),
+        ("unknown_format", ["--format", "tex"], "--format"),
+        ("angle_nan", ["--alpha", "nan"], "--alpha"),
+        ("negative_arm", ["--arm", "-1"], "--arm"),
+        ("missing_directory", ["--out", "nowhere/expr.txt"], "--out"),
+        ("thesis_without_closed_form", ["--rotors", "8", "--kappa", "0", "--what", "z0_thesis"], "--what"),
     ],
 }
 
