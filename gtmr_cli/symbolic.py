@@ -117,8 +117,7 @@ def symbolic(rotors, what, fmt, alpha, beta, arm, cf, kappa, umax, first_quadran
     (alpha beta l c_f kappa u_max; angles in radians in the expressions)."""
     from gtmr_core import _deps, io
 
-    _deps.require("sympy", "symbolic", "gtmr symbolic")
-    import sympy as sp
+    sp = _deps.require("sympy", "symbolic", "gtmr symbolic")
 
     if out is not None:
         with naming("--out"):

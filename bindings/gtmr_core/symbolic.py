@@ -46,7 +46,12 @@ SYMBOLS = {"alpha": alpha, "beta": beta, "l": l, "c_f": c_f, "kappa": kappa, "u_
 
 # sin, cos of alpha and beta as polynomial variables (docstring); 1 = s^2 + c^2 is not used.
 _s_a, _c_a, _s_b, _c_b = sp.symbols("s_a c_a s_b c_b", real=True)
-_TRIG = {_s_a: sp.sin(alpha), _c_a: sp.cos(alpha), _s_b: sp.sin(beta), _c_b: sp.cos(beta)}
+
+
+def _trig_map(v: dict) -> dict:
+    """The polynomial variables -> sin, cos of the angles (symbols or given numbers)."""
+    a, b = v["alpha"], v["beta"]
+    return {_s_a: sp.sin(a), _c_a: sp.cos(a), _s_b: sp.sin(b), _c_b: sp.cos(b)}
 
 
 def _values(n: int, given: Mapping[str, Any]) -> dict:
@@ -72,8 +77,15 @@ def _values(n: int, given: Mapping[str, Any]) -> dict:
 
 
 def _trig_of(angle: Any, s: Any, c: Any) -> tuple:
-    """(sin, cos) of an angle: its polynomial variables while it is the symbol, else exact."""
-    return (s, c) if isinstance(angle, sp.Symbol) else (sp.sin(angle), sp.cos(angle))
+    """(sin, cos) of an angle in the matrices: exact where SymPy evaluates them to radicals
+    (0, pi/6, pi/4, ...: terms that vanish there vanish), else the polynomial variables, put
+    back as sin(angle), cos(angle) at the end (a generic angle needs no relation between them,
+    and an algebraic field of sin(7 pi/36) would be slow)."""
+    if not isinstance(angle, sp.Symbol):
+        sin, cos = sp.sin(angle), sp.cos(angle)
+        if not (sin.has(sp.sin, sp.cos) or cos.has(sp.sin, sp.cos)):
+            return sin, cos
+    return s, c
 
 
 def _polynomial_matrices(n: int, v: dict) -> tuple:
@@ -94,8 +106,7 @@ def _polynomial_matrices(n: int, v: dict) -> tuple:
 
 def _domain(*matrices: Any) -> Any:
     """The field the entries live in: rational functions over the rationals extended by the
-    algebraic numbers of the rotor angles (other numeric constants become symbols for the
-    computation and are put back after it)."""
+    algebraic numbers of the rotor angles and of special given angles."""
     numbers = set()
     for m in matrices:
         for e in m:
@@ -110,9 +121,9 @@ def _to_domain(m: Any, domain: Any) -> Any:
     return DomainMatrix.from_Matrix(m).convert_to(domain)
 
 
-def _back(e: Any) -> Any:
+def _back(e: Any, v: dict) -> Any:
     """A polynomial-variable expression back in alpha, beta, factored."""
-    return sp.factor(sp.sympify(e)).subs(_TRIG)
+    return sp.factor(sp.sympify(e)).subs(_trig_map(v))
 
 
 def matrices(n: int, **values: Any) -> dict:
@@ -121,7 +132,7 @@ def matrices(n: int, **values: Any) -> dict:
     s_i kappa z_i)."""
     v = _values(n, values)
     F, M = _polynomial_matrices(n, v)
-    F, M = F.applyfunc(_back), M.applyfunc(_back)
+    F, M = F.applyfunc(lambda e: _back(e, v)), M.applyfunc(lambda e: _back(e, v))
     return {"F": F, "M": M, "W": F.col_join(M)}
 
 
@@ -138,7 +149,7 @@ def rank_conditions(n: int, **values: Any) -> dict:
             out[name] = sp.Integer(0)
             continue
         d = _to_domain(X, domain)
-        out[name] = _back(domain.to_sympy(d.matmul(d.transpose()).det()))
+        out[name] = _back(domain.to_sympy(d.matmul(d.transpose()).det()), v)
     return out
 
 
@@ -153,13 +164,14 @@ def kernel_basis(n: int, **values: Any) -> Any:
 @functools.lru_cache(maxsize=32)
 def _kernel_basis(n: int, items: tuple) -> Any:
     """kernel_basis of validated values (cached: decoupling and the thesis volume reuse it)."""
-    _, M = _polynomial_matrices(n, dict(items))
+    v = dict(items)
+    _, M = _polynomial_matrices(n, v)
     domain = _domain(M)
     kernel = _to_domain(M, domain).nullspace()  # rows span Ker M
     if kernel.shape[0] == 0:
         return sp.zeros(n, 0)
     echelon = kernel.rref()[0].transpose().to_Matrix()
-    return echelon.applyfunc(_back)
+    return echelon.applyfunc(lambda e: _back(e, v))
 
 
 def decoupling(n: int, **values: Any) -> dict:
@@ -173,7 +185,7 @@ def decoupling(n: int, **values: Any) -> dict:
     pivots = _to_domain(M.T, domain).rref()[1]  # the pivot columns of M^T: independent rows of M
     A = sp.Matrix.hstack(*[M[r, :].T for r in pivots]) if pivots else sp.zeros(n, 0)
     B = kernel_basis(n, **values)
-    A = A.applyfunc(_back)
+    A = A.applyfunc(lambda e: _back(e, v))
     return {"A": A, "B": B, "T": sp.Matrix.hstack(A, B)}
 
 
@@ -186,7 +198,8 @@ def _distinct_determinants(n: int, v: dict) -> dict:
         d = sp.factor(sp.Matrix.hstack(F[:, i], F[:, j], F[:, k]).det())
         if d == 0:
             continue
-        key = sp.factor(-d) if sp.factor(-d) in counts else d
+        negated = sp.factor(-d)
+        key = negated if negated in counts else d
         counts[key] = counts.get(key, 0) + 1
     return counts
 
@@ -205,7 +218,7 @@ def force_volume(n: int, *, first_quadrant: bool = False, **values: Any) -> Any:
         total = total.subs({p: s for s, p in pos.items()})
     else:
         total = sum(c * sp.Abs(d) for d, c in terms.items())
-    return (v["u_max"] ** 3 * sp.sympify(total)).subs(_TRIG)
+    return (v["u_max"] ** 3 * sp.sympify(total)).subs(_trig_map(v))
 
 
 def perin_force_volume() -> Any:
@@ -227,7 +240,7 @@ def z0_volume_thesis(n: int, **values: Any) -> Any:
         return sp.Integer(0)
     ones = sp.ones(n, 1)
     _, M = _polynomial_matrices(n, v)
-    if not (M.subs(_TRIG) * ones).applyfunc(sp.simplify).is_zero_matrix:
+    if not (M.subs(_trig_map(v)) * ones).applyfunc(sp.simplify).is_zero_matrix:
         raise ValueError(f"n = {n}: 1_n is not in Ker M, so the thesis approximation is undefined (NaN)")
     columns = []
     for j in range(E.cols):

@@ -301,7 +301,7 @@ def environment() -> dict:
     return env
 
 
-def fresh_clone(directory: Path) -> Path:
+def fresh_checkout(directory: Path) -> Path:
     """A working directory laid out like the repository root (examples/ copied)."""
     shutil.copytree(ROOT / "examples", directory / "examples")
     return directory
@@ -476,19 +476,19 @@ def test_shell_block_runs(block: Block, tmp_path: Path) -> None:
     if "run" not in kinds:
         reasons = sorted({classify(c, block)[1] for c in shell_commands(block)})
         pytest.skip(f"{block.name}: install steps only - " + "; ".join(reasons))
-    log = run_shell_block(block, fresh_clone(tmp_path))
+    log = run_shell_block(block, fresh_checkout(tmp_path))
     assert sum(outcome == "ran" for _, outcome in log) == kinds.count("run")
 
 
 @pytest.mark.parametrize("block", blocks("python"))
 def test_python_block_runs_and_prints_what_it_documents(block: Block, tmp_path: Path) -> None:
-    run_python_block(block, fresh_clone(tmp_path))
+    run_python_block(block, fresh_checkout(tmp_path))
 
 
 @pytest.mark.parametrize("block", blocks("toml"))
 def test_toml_block_is_a_platform_file(block: Block, tmp_path: Path) -> None:
     tomllib.loads(block.text)
-    directory = fresh_clone(tmp_path)
+    directory = fresh_checkout(tmp_path)
     (directory / "platform.toml").write_text(block.text)
     r = subprocess.run(
         ["gtmr", "analyze", "--platform", "platform.toml"],

@@ -207,3 +207,20 @@ def test_readme_shows_what_the_command_prints():
     shown = shown.split("```text\n", 1)[1].split("```", 1)[0]
     r = _cli("--rotors", "6", "--what", "volume", "--format", "latex")
     assert r.exit_code == 0 and r.stdout == shown
+
+
+@pytest.mark.parametrize(
+    "given",
+    [
+        {"alpha": 0.5, "beta": 0.2, "l": 0.3, "kappa": 0.01},  # generic numbers: sin(1/2), ...
+        {"alpha": 0.0, "beta": 0.2, "l": 0.3, "kappa": 0.01},  # a special angle: exact zeros
+        {"alpha": float(np.pi / 6), "beta": 0.0, "l": 1.0, "kappa": 0.0},
+    ],
+)
+def test_given_numbers_agree_with_the_core(given):
+    x = {**given, "c_f": 1.0, "u_max": 1.0}
+    kernel = symbolic.kernel_basis(6, **given, c_f=1)
+    core = gtmr_core.echelon_kernel_basis(gtmr_core.moment_matrix(_platform(6, x)))
+    _close(np.array(kernel.evalf(), dtype=float), core, 1e-10)
+    volume = symbolic.force_volume(6, **given, c_f=1, u_max=1)
+    _close(float(volume), gtmr_core.zonotope_volume(gtmr_core.force_matrix(_platform(6, x))), 1e-11)
