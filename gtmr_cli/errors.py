@@ -38,10 +38,10 @@ def terminate_raises() -> Iterator[None]:
         signal.signal(signal.SIGTERM, previous if previous is not None else signal.SIG_DFL)
 
 
-def interrupted_exit(e: KeyboardInterrupt) -> None:
-    """Print that the command was interrupted or terminated and exit 130 or 143."""
+def interrupted_exit(e: KeyboardInterrupt, detail: str = "") -> None:
+    """Print ``gtmr: interrupted<detail>`` (``terminated`` for SIGTERM) and exit 130 or 143."""
     terminated = isinstance(e, Terminated)
-    click.echo("gtmr: terminated" if terminated else "gtmr: interrupted", err=True)
+    click.echo(f"gtmr: {'terminated' if terminated else 'interrupted'}{detail}", err=True)
     sys.exit(EXIT_SIGTERM if terminated else EXIT_SIGINT)
 
 

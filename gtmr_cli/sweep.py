@@ -8,7 +8,6 @@ from __future__ import annotations
 import contextlib
 import importlib
 import math
-import sys
 import threading
 import time
 from pathlib import Path
@@ -18,7 +17,7 @@ import click
 import gtmr_core
 from gtmr_core import io, study
 
-from gtmr_cli.errors import EXIT_SIGINT, EXIT_SIGTERM, Terminated, UserError, naming
+from gtmr_cli.errors import UserError, interrupted_exit, naming
 from gtmr_cli.options import POSITIVE, StrictIntRange, core_range, with_options
 from gtmr_cli.outputs import dataset_output, output_directory
 from gtmr_cli.progress import ProgressBar
@@ -224,17 +223,14 @@ def _run(plan: study.SweepPlan, store: Any, out_path: Path, fmt: str, plot_dir: 
 
 def _interrupted(e: KeyboardInterrupt, plan: study.SweepPlan, store: Any) -> None:
     """Say what an interrupted sweep kept and exit 130 (SIGINT) or 143 (SIGTERM)."""
-    word = "terminated" if isinstance(e, Terminated) else "interrupted"
     kept = len(store.finished(plan.chunks())) if store.exists() else 0
     if kept:
-        click.echo(
-            f"gtmr: {word}; {kept} of {len(plan.chunks())} chunks kept in {store.directory} "
+        interrupted_exit(
+            e,
+            f"; {kept} of {len(plan.chunks())} chunks kept in {store.directory} "
             "(rerun the same command with --resume to finish)",
-            err=True,
         )
-    else:
-        click.echo(f"gtmr: {word} before any chunk was finished", err=True)
-    sys.exit(EXIT_SIGTERM if isinstance(e, Terminated) else EXIT_SIGINT)
+    interrupted_exit(e, " before any chunk was finished")
 
 
 def _heatmaps(ds: Any, plot_dir: Path, plot_format: str, quiet: bool, staged: io.StagedOutputs) -> list:

@@ -63,6 +63,7 @@ __all__ = [
     "platform_dict",
     "read_toml",
     "save_platform",
+    "staged_into",
     "staged_outputs",
     "writable",
     "write_dataset",
@@ -255,6 +256,12 @@ def staged_outputs() -> Iterator[StagedOutputs]:
     except BaseException:
         out.abort()  # after a failed commit too: no temporary stays
         raise
+
+
+def staged_into(outputs: StagedOutputs | None) -> contextlib.AbstractContextManager:
+    """The writers' `outputs` argument as a context: the caller's StagedOutputs (committed
+    with its other outputs), or with None a new one committed when the block ends."""
+    return contextlib.nullcontext(outputs) if outputs is not None else staged_outputs()
 
 
 @contextlib.contextmanager
@@ -681,7 +688,7 @@ def write_dataset(path: str | os.PathLike, ds: Any, outputs: StagedOutputs | Non
     fmt = dataset_format(p)
     if fmt == "zarr":
         require("zarr", "zarr", "writing .zarr stores")
-    with contextlib.nullcontext(outputs) if outputs is not None else staged_outputs() as out:
+    with staged_into(outputs) as out:
         if fmt == "NetCDF":
             ds.to_netcdf(out.file(p), engine="netcdf4")
         elif fmt == "CSV":

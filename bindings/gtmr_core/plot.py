@@ -17,7 +17,6 @@ u_max) (docs/model.md section 4.1) is drawn instead.
 
 from __future__ import annotations
 
-import contextlib
 import itertools
 import math
 import os
@@ -33,7 +32,7 @@ from matplotlib.figure import Figure
 
 import gtmr_core
 from gtmr_core import _hold, _signals
-from gtmr_core.io import StagedOutputs, check_output, staged_outputs
+from gtmr_core.io import StagedOutputs, check_output, staged_into
 
 __all__ = [
     "FIGURE_SUFFIXES",
@@ -79,7 +78,7 @@ def save(fig: Figure, path: str | Path, outputs: StagedOutputs | None = None) ->
     """Write a figure atomically in the format of the path's extension; with `outputs` it is
     staged there (replaced at its commit) instead of at once."""
     out = Path(path)
-    with contextlib.nullcontext(outputs) if outputs is not None else staged_outputs() as staged:
+    with staged_into(outputs) as staged:
         _write_figure(fig, staged.file(out), out.suffix)
     return out
 
@@ -615,7 +614,7 @@ def write_heatmaps(
             progress(finished[0], len(jobs))
         _hold.point("heatmap")
 
-    with contextlib.nullcontext(outputs) if outputs is not None else staged_outputs() as staged:
+    with staged_into(outputs) as staged:
         staged.mkdir(d)
         tasks = [(job, staged.file(path)) for job, path in zip(jobs, paths)]
         _render_all(_Renderer(ds, fmt), tasks, parallel, done)

@@ -15,7 +15,6 @@ ratio). Runs go through ``gtmr_core.simulate`` (docs/model.md sections 6-7).
 
 from __future__ import annotations
 
-import contextlib
 import dataclasses
 import math
 from collections.abc import Callable, Mapping, Sequence
@@ -648,7 +647,7 @@ def run_batch(
     if plot_dir is not None or series_dir is not None:
         check_file_stems(cases)
     rows = []
-    with contextlib.nullcontext(outputs) if outputs is not None else io.staged_outputs() as staged:
+    with io.staged_into(outputs) as staged:
         for d in (plot_dir, series_dir):
             if d is not None:
                 staged.mkdir(d)
