@@ -75,11 +75,13 @@ def test_matrices_and_volume_equal_the_core(derived):
         _close(_evaluate(d["matrices"]["M"], x), gtmr_core.moment_matrix(p))
         _close(_evaluate(d["matrices"]["W"], x), gtmr_core.wrench_matrix(p))
         generators = gtmr_core.force_matrix(p) * x["u_max"]
-        _close(_evaluate(d["volume"], x), gtmr_core.zonotope_volume(generators), 1e-11)
+        _close(_evaluate(d["volume"], x), gtmr_core.zonotope_volume(generators), 1e-12)
 
 
 def test_rank_conditions_are_the_gram_determinants(derived):
     n, d = derived
+    # The reference, numpy's determinant of X X^T, loses digits with the conditioning of X (the
+    # closed forms themselves meet the core at 1e-12 everywhere else in this file).
     for x in _points(n + 10):
         p = _platform(n, x)
         for name, X in (("F", gtmr_core.force_matrix(p)), ("M", gtmr_core.moment_matrix(p))):
@@ -96,7 +98,7 @@ def test_kernel_basis_is_the_cores_echelon_basis_and_in_the_kernel(derived):
     assert (M * E).applyfunc(lambda e: sp.simplify(sp.expand_trig(e))).is_zero_matrix
     for x in _points(n + 20):
         core = gtmr_core.echelon_kernel_basis(gtmr_core.moment_matrix(_platform(n, x)))
-        _close(_evaluate(E, x), core, 1e-10)
+        _close(_evaluate(E, x), core, 1e-12)
 
 
 def test_decoupling_spans_the_cores_subspaces(derived):
@@ -106,8 +108,8 @@ def test_decoupling_spans_the_cores_subspaces(derived):
     for x in _points(n + 30):
         core = gtmr_core.allocation(_platform(n, x))
         a, b = _evaluate(A, x), _evaluate(B, x)
-        _close(a @ np.linalg.pinv(a), np.asarray(core.A) @ np.asarray(core.A).T, 1e-10)
-        _close(b @ np.linalg.pinv(b), np.asarray(core.B) @ np.asarray(core.B).T, 1e-10)
+        _close(a @ np.linalg.pinv(a), np.asarray(core.A) @ np.asarray(core.A).T, 1e-12)
+        _close(b @ np.linalg.pinv(b), np.asarray(core.B) @ np.asarray(core.B).T, 1e-12)
 
 
 def test_perin_beta_zero_volume_is_recovered():
@@ -124,7 +126,7 @@ def test_thesis_approximation_equals_the_core_without_drag(n):
     v = symbolic.z0_volume_thesis(n, kappa=0)
     for x in _points(n + 40):
         x["kappa"] = 0.0
-        _close(_evaluate(v, x), gtmr_core.zero_moment_volume_thesis(_platform(n, x)), 1e-10)
+        _close(_evaluate(v, x), gtmr_core.zero_moment_volume_thesis(_platform(n, x)), 1e-12)
 
 
 def test_thesis_approximation_refuses_what_has_no_closed_form():
@@ -221,6 +223,6 @@ def test_given_numbers_agree_with_the_core(given):
     x = {**given, "c_f": 1.0, "u_max": 1.0}
     kernel = symbolic.kernel_basis(6, **given, c_f=1)
     core = gtmr_core.echelon_kernel_basis(gtmr_core.moment_matrix(_platform(6, x)))
-    _close(np.array(kernel.evalf(), dtype=float), core, 1e-10)
+    _close(np.array(kernel.evalf(), dtype=float), core, 1e-12)
     volume = symbolic.force_volume(6, **given, c_f=1, u_max=1)
-    _close(float(volume), gtmr_core.zonotope_volume(gtmr_core.force_matrix(_platform(6, x))), 1e-11)
+    _close(float(volume), gtmr_core.zonotope_volume(gtmr_core.force_matrix(_platform(6, x))), 1e-12)
