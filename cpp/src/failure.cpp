@@ -54,7 +54,7 @@ bool detail::robust_to_failures(const Normalized& q, int k) {
     poll_interrupt(q.u_max.size());
     VecX bounds = q.u_max;
     for (int i : s) bounds[i] = 0.0;
-    if (!static_hover(q.F, q.M, bounds, q.hover_force).hoverable) return false;
+    if (!hoverable(q.F, q.M, bounds, q.hover_force)) return false;
   }
   return true;
 }

@@ -182,7 +182,14 @@ StaticHover detail::static_hover_bisection(const Mat3X& F_raw, const Mat3X& M, c
   return out;
 }
 
-StaticHover detail::static_hover_parametric(const Mat3X& F_raw, const Mat3X& M, const VecX& umax, double fh) {
+namespace {
+
+// static_hover_parametric; with `decide`, only `hoverable` is wanted: the enumeration ends
+// once some basic solution reaches f_h beyond the threshold (t_far above it) and some
+// other stays inside the ball beyond twice the threshold (t_near above it, with room for
+// the QP's rounding), and `margin` is then NaN. Otherwise the result is the full one, so
+// the flag is the same either way.
+StaticHover parametric_hover(const Mat3X& F_raw, const Mat3X& M, const VecX& umax, double fh, bool decide) {
   const int n = static_cast<int>(umax.size());
   double umax_max = 0.0, t_hi = kInf;
   int n_working = 0;
@@ -194,6 +201,170 @@ StaticHover detail::static_hover_parametric(const Mat3X& F_raw, const Mat3X& M, 
     }
   }
   StaticHover out;
+  // docs/model.md section 4.2: margin = min(t_far, t_near) where S(t) shrinks with t,
+  // t_far = sup{t : max |F u| over S(t) >= f_h} and t_near = sup{t : min |F u| over S(t) <= f_h}.
+  const double t_lo = -kInf;              // the bounds may widen without limit (docs/model.md 4.2)
+  const double slack = 1e-12 * umax_max;  // rounding of the basic solutions
+  constexpr double kFlat = 1e-12;         // |d u_B / d t| - 1 below this: the bound does not move with t
+  constexpr double kRootGuard = 1e-12;    // relative: a quadratic this far below 0 has no root near
+
+  // t_far, exactly: every vertex of S(t) is a basic solution, affine in t on the range
+  // where it is feasible, so t_far is the largest t at which one of them has |F u| >= f_h:
+  // one quadratic per basic solution and bound pattern.
+  const detail::SliceSystem sys = detail::slice_system(M, VecX::Zero(n), umax);
+  out.rank_M = sys.rank;
+  const double threshold = kGeometryTolerance * umax_max;
+  bool settled = false;  // decide: hoverable is certain
+  double t_far = -kInf, t_vertex_near = -kInf;
+  VecX u_far = VecX::Zero(n), u_vertex_near = VecX::Zero(n);
+  using Forces = Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, detail::kMaxFree>;
+  Forces G;
+  // One pass over the basic solutions with forces F u; with `stop`, it ends once hoverable
+  // is certain (t_far and t_vertex_near beyond twice the threshold: rounding of F cannot
+  // move them across it).
+  auto scan = [&](const Mat3X& Fs, bool stop) {
+    t_far = -kInf;
+    t_vertex_near = -kInf;
+    detail::for_each_basis(sys, [&](const detail::SliceBasis& b) -> bool {
+      const int r = b.r, m = b.m;
+      // Plain arrays in the loop over bound patterns (it runs 2^m times per basis): input
+      // indices, bounds, the columns of K and of the reduced forces G.
+      int basic[3], nonbasic[detail::kMaxFree];
+      double ub[3], un[detail::kMaxFree], K[detail::kMaxFree][3];
+      Vec3 Gc[detail::kMaxFree];
+      for (int j = 0; j < r; ++j) {
+        basic[j] = sys.free[static_cast<std::size_t>(b.basic[static_cast<std::size_t>(j)])];
+        ub[j] = umax[basic[j]];
+      }
+      Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, 3> FB(3, r);
+      for (int j = 0; j < r; ++j) FB.col(j) = Fs.col(basic[j]);
+      G.resize(3, m);
+      for (int j = 0; j < m; ++j) {
+        nonbasic[j] = sys.free[static_cast<std::size_t>(b.nonbasic[static_cast<std::size_t>(j)])];
+        un[j] = umax[nonbasic[j]];
+        G.col(j) = Fs.col(nonbasic[j]);
+      }
+      G.noalias() -= FB * b.K;
+      for (int j = 0; j < m; ++j) {
+        Gc[j] = G.col(j);
+        for (int i = 0; i < r; ++i) K[j][i] = b.K(i, j);
+      }
+      // Nonbasic inputs: u_N(t) = c0 + t c1 (at the lower bound: t; upper: u_max - t).
+      double c0[detail::kMaxFree], c1[detail::kMaxFree], a0[3], a1[3];
+      for (int j = 0; j < m; ++j) c0[j] = 0.0, c1[j] = 1.0;
+      const detail::SmallVec a1_start = -(b.K * detail::FreeVec::Ones(m));
+      for (int i = 0; i < r; ++i) a0[i] = b.x0[i], a1[i] = a1_start[i];  // u_B(t) = a0 + t a1
+      Vec3 f0 = FB * b.x0, f1 = G * detail::FreeVec::Ones(m);            // F u(t) = f0 + t f1
+      const unsigned long count = 1ul << m;
+      for (unsigned long pattern = 0; pattern < count; ++pattern) {
+        if (detail::gray_poll_due(pattern)) poll_interrupt(detail::gray_poll_work(pattern, count));
+        if (pattern > 0) {
+          const detail::GrayStep g = detail::gray_step(pattern);  // input j moves to the other bound
+          const int j = g.bit;
+          const bool to_upper = g.to_upper;
+          const double dc0 = to_upper ? un[j] : -un[j], dc1 = to_upper ? -2.0 : 2.0;
+          c0[j] += dc0;
+          c1[j] += dc1;
+          for (int i = 0; i < r; ++i) {
+            a0[i] -= K[j][i] * dc0;
+            a1[i] -= K[j][i] * dc1;
+          }
+          f0.noalias() += Gc[j] * dc0;
+          f1.noalias() += Gc[j] * dc1;
+        }
+        // Where is the basic solution inside the shrunk bounds? Degenerate slices put
+        // several bounds through the same t (often t = 0); rounding in a0, a1 must not
+        // empty such a range, so the bounds get a slack at the rounding level.
+        double lo_t = t_lo, hi_t = t_hi;
+        for (int j = 0; j < r; ++j) {
+          // t <= a0 + t a1  and  a0 + t a1 <= u_max - t, as selects (no branch to mispredict:
+          // the loop runs 2^m times per basis)
+          const double k1 = 1.0 - a1[j], r1 = a0[j] + slack;
+          const double k2 = 1.0 + a1[j], r2 = ub[j] - a0[j] + slack;
+          const double q1 = r1 / k1, q2 = r2 / k2;
+          const double flat1 = r1 < 0.0 ? -kInf : kInf, flat2 = r2 < 0.0 ? -kInf : kInf;  // k ~ 0
+          hi_t = std::min(hi_t, k1 > kFlat ? q1 : k1 < -kFlat ? kInf : flat1);
+          lo_t = std::max(lo_t, k1 < -kFlat ? q1 : -kInf);
+          hi_t = std::min(hi_t, k2 > kFlat ? q2 : k2 < -kFlat ? kInf : flat2);
+          lo_t = std::max(lo_t, k2 < -kFlat ? q2 : -kInf);
+        }
+        // A range ending before t_far - slack can raise neither t_far nor a t_vertex_near
+        // that the end uses (only one >= t_far - slack is): the results are those of
+        // visiting it.
+        if (lo_t > hi_t || hi_t < t_far - slack) continue;
+        const double A = f1.squaredNorm(), B = 2.0 * f0.dot(f1), C = f0.squaredNorm() - fh * fh;
+        const double q_hi = (A * hi_t + B) * hi_t + C;  // |F u(hi_t)|^2 - f_h^2
+        // Near side, from the same basic solutions: the largest t in range with |F u(t)| <= f_h.
+        // Once it reaches t_far, min |F u| <= f_h holds at t_far (it rises with t) and no QP is needed.
+        if (hi_t > t_vertex_near) {
+          double t_in = -kInf;
+          if (q_hi <= 0.0) {
+            t_in = hi_t;
+          } else if (A > 0.0) {  // inside between the roots: the larger one, if in range
+            const double disc = B * B - 4.0 * A * C;
+            if (disc >= 0.0) {
+              const double root = B < 0.0 ? (-B + std::sqrt(disc)) / (2.0 * A) : 2.0 * C / (-B - std::sqrt(disc));
+              if (root >= lo_t && root <= hi_t) t_in = root;
+            }
+          } else if (B > 0.0 && -C / B >= lo_t && -C / B <= hi_t) {
+            t_in = -C / B;
+          }
+          if (t_in > t_vertex_near) {
+            t_vertex_near = t_in;
+            for (int j = 0; j < m; ++j) u_vertex_near[nonbasic[j]] = c0[j] + t_in * c1[j];
+            for (int j = 0; j < r; ++j) u_vertex_near[basic[j]] = a0[j] + t_in * a1[j];
+            settled = stop && t_far > 2.0 * threshold && t_vertex_near > 2.0 * threshold;
+            if (settled) return false;
+          }
+        }
+        if (hi_t <= t_far) continue;
+        // Far side: the largest t in [lo_t, hi_t] with |f0 + t f1| >= f_h.
+        double t_star;
+        if (q_hi >= 0.0) {
+          t_star = hi_t;
+        } else if (A > 0.0) {  // below f_h at hi_t: the smaller root, if in range
+          // Convex and below f_h^2 at both t0 = max(t_far, lo_t) and hi_t (by more than the
+          // rounding of the root): below it in between, so no t_star beyond t_far.
+          const double t0 = std::max(t_far, lo_t);
+          if (t0 > -kInf) {
+            const double at = A * t0 * t0, bt = B * t0;
+            if (at + bt + C < -kRootGuard * (at + std::abs(bt) + std::abs(C))) continue;
+          }
+          const double disc = std::max(B * B - 4.0 * A * C, 0.0);
+          t_star = B > 0.0 ? (-B - std::sqrt(disc)) / (2.0 * A) : 2.0 * C / (-B + std::sqrt(disc));
+        } else if (B < 0.0) {
+          t_star = -C / B;
+        } else {
+          continue;
+        }
+        if (t_star < lo_t || t_star <= t_far) continue;
+        t_far = t_star;
+        for (int j = 0; j < m; ++j) u_far[nonbasic[j]] = c0[j] + t_star * c1[j];
+        for (int j = 0; j < r; ++j) u_far[basic[j]] = a0[j] + t_star * a1[j];
+        if (stop) {
+          // lambda u_far lies in S(lambda t_far) for lambda in [0, 1] (M u = 0 is linear, the
+          // bounds shrink with t), and |F lambda u_far| <= f_h for lambda = f_h / |F u_far|:
+          // t_near >= lambda t_far (docs/model.md 5).
+          const double lambda = std::min(1.0, fh / (f0 + t_star * f1).norm());
+          settled = t_far > 2.0 * threshold && std::max(t_vertex_near, lambda * t_far) > 2.0 * threshold;
+          if (settled) return false;
+        }
+      }
+      return true;
+    });
+  };
+  // Deciding: first with F as given, which settles most platforms without the subspaces.
+  bool scanned = false;
+  if (decide) {
+    if (n_working == 0 || sys.rank != 3) return out;  // not hoverable whatever the margin
+    scan(F_raw, true);
+    if (settled) {
+      out.hoverable = true;  // rank 3, t_far and t_near above the threshold
+      out.margin = kNaN;
+      return out;
+    }
+    scanned = true;
+  }
   // Forces in the span of Z0, moments in the rank-decided rows (docs/model.md 8.2).
   const detail::ZeroMomentSubspaces sub = detail::zero_moment_subspaces(F_raw, M, umax);
   const Mat3X F = detail::in_span(sub, F_raw);
@@ -202,119 +373,8 @@ StaticHover detail::static_hover_parametric(const Mat3X& F_raw, const Mat3X& M, 
     out.rank_M = static_cast<int>(sub.N.rows());
     return out;
   }
-  // docs/model.md section 4.2: margin = min(t_far, t_near) where S(t) shrinks with t,
-  // t_far = sup{t : max |F u| over S(t) >= f_h} and t_near = sup{t : min |F u| over S(t) <= f_h}.
-  const double t_lo = -kInf;              // the bounds may widen without limit (docs/model.md 4.2)
-  const double slack = 1e-12 * umax_max;  // rounding of the basic solutions
-  constexpr double kFlat = 1e-12;         // |d u_B / d t| - 1 below this: the bound does not move with t
-
-  // t_far, exactly: every vertex of S(t) is a basic solution, affine in t on the range
-  // where it is feasible, so t_far is the largest t at which one of them has |F u| >= f_h:
-  // one quadratic per basic solution and bound pattern.
-  const detail::SliceSystem sys = detail::slice_system(M, VecX::Zero(n), umax);
-  out.rank_M = sys.rank;
-  double t_far = -kInf, t_vertex_near = -kInf;
-  VecX u_far = VecX::Zero(n), u_vertex_near = VecX::Zero(n);
-  using Forces = Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, detail::kMaxFree>;
-  Forces G;
-  detail::FreeVec c0, c1;
-  detail::SmallVec a0, a1;
-  detail::for_each_basis(sys, [&](const detail::SliceBasis& b) {
-    const int r = b.r, m = b.m;
-    auto basic = [&](int j) { return sys.free[static_cast<std::size_t>(b.basic[static_cast<std::size_t>(j)])]; };
-    auto nonbasic = [&](int j) { return sys.free[static_cast<std::size_t>(b.nonbasic[static_cast<std::size_t>(j)])]; };
-    Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, 3> FB(3, r);
-    for (int j = 0; j < r; ++j) FB.col(j) = F.col(basic(j));
-    G.resize(3, m);
-    for (int j = 0; j < m; ++j) G.col(j) = F.col(nonbasic(j));
-    G.noalias() -= FB * b.K;
-    // Nonbasic inputs: u_N(t) = c0 + t c1 (at the lower bound: t; upper: u_max - t).
-    c0.setZero(m);
-    c1.setOnes(m);
-    a0 = b.x0;  // u_B(t) = a0 + t a1
-    a1 = -(b.K * c1);
-    Vec3 f0 = FB * b.x0, f1 = G * c1;  // F u(t) = f0 + t f1
-    const unsigned long count = 1ul << m;
-    for (unsigned long pattern = 0; pattern < count; ++pattern) {
-      if (detail::gray_poll_due(pattern)) poll_interrupt(detail::gray_poll_work(pattern, count));
-      if (pattern > 0) {
-        const detail::GrayStep g = detail::gray_step(pattern);  // input j moves to the other bound
-        const int j = g.bit;
-        const bool to_upper = g.to_upper;
-        const double um = umax[nonbasic(j)];
-        const double dc0 = to_upper ? um : -um, dc1 = to_upper ? -2.0 : 2.0;
-        c0[j] += dc0;
-        c1[j] += dc1;
-        a0.noalias() -= b.K.col(j) * dc0;
-        a1.noalias() -= b.K.col(j) * dc1;
-        f0.noalias() += G.col(j) * dc0;
-        f1.noalias() += G.col(j) * dc1;
-      }
-      // Where is the basic solution inside the shrunk bounds? Degenerate slices put
-      // several bounds through the same t (often t = 0); rounding in a0, a1 must not
-      // empty such a range, so the bounds get a slack at the rounding level.
-      double lo_t = t_lo, hi_t = t_hi;
-      for (int j = 0; j < r && lo_t <= hi_t; ++j) {
-        const double ub = umax[basic(j)];
-        // t <= a0 + t a1  and  a0 + t a1 <= u_max - t
-        const double k1 = 1.0 - a1[j], r1 = a0[j] + slack;
-        const double k2 = 1.0 + a1[j], r2 = ub - a0[j] + slack;
-        if (k1 > kFlat)
-          hi_t = std::min(hi_t, r1 / k1);
-        else if (k1 < -kFlat)
-          lo_t = std::max(lo_t, r1 / k1);
-        else if (r1 < 0.0)
-          hi_t = -kInf;
-        if (k2 > kFlat)
-          hi_t = std::min(hi_t, r2 / k2);
-        else if (k2 < -kFlat)
-          lo_t = std::max(lo_t, r2 / k2);
-        else if (r2 < 0.0)
-          hi_t = -kInf;
-      }
-      if (lo_t > hi_t) continue;
-      const double A = f1.squaredNorm(), B = 2.0 * f0.dot(f1), C = f0.squaredNorm() - fh * fh;
-      const double q_hi = (A * hi_t + B) * hi_t + C;  // |F u(hi_t)|^2 - f_h^2
-      // Near side, from the same basic solutions: the largest t in range with |F u(t)| <= f_h.
-      // Once it reaches t_far, min |F u| <= f_h holds at t_far (it rises with t) and no QP is needed.
-      if (hi_t > t_vertex_near) {
-        double t_in = -kInf;
-        if (q_hi <= 0.0) {
-          t_in = hi_t;
-        } else if (A > 0.0) {  // inside between the roots: the larger one, if in range
-          const double disc = B * B - 4.0 * A * C;
-          if (disc >= 0.0) {
-            const double root = B < 0.0 ? (-B + std::sqrt(disc)) / (2.0 * A) : 2.0 * C / (-B - std::sqrt(disc));
-            if (root >= lo_t && root <= hi_t) t_in = root;
-          }
-        } else if (B > 0.0 && -C / B >= lo_t && -C / B <= hi_t) {
-          t_in = -C / B;
-        }
-        if (t_in > t_vertex_near) {
-          t_vertex_near = t_in;
-          for (int j = 0; j < m; ++j) u_vertex_near[nonbasic(j)] = c0[j] + t_in * c1[j];
-          for (int j = 0; j < r; ++j) u_vertex_near[basic(j)] = a0[j] + t_in * a1[j];
-        }
-      }
-      if (hi_t <= t_far) continue;
-      // Far side: the largest t in [lo_t, hi_t] with |f0 + t f1| >= f_h.
-      double t_star;
-      if (q_hi >= 0.0) {
-        t_star = hi_t;
-      } else if (A > 0.0) {  // below f_h at hi_t: the smaller root, if in range
-        const double disc = std::max(B * B - 4.0 * A * C, 0.0);
-        t_star = B > 0.0 ? (-B - std::sqrt(disc)) / (2.0 * A) : 2.0 * C / (-B + std::sqrt(disc));
-      } else if (B < 0.0) {
-        t_star = -C / B;
-      } else {
-        continue;
-      }
-      if (t_star < lo_t || t_star <= t_far) continue;
-      t_far = t_star;
-      for (int j = 0; j < m; ++j) u_far[nonbasic(j)] = c0[j] + t_star * c1[j];
-      for (int j = 0; j < r; ++j) u_far[basic(j)] = a0[j] + t_star * a1[j];
-    }
-  });
+  // A full pass with F itself (Z0 solid) was the one above.
+  if (!scanned || sub.Q.cols() < 3) scan(F, false);
   if (!std::isfinite(t_far)) {  // no widening of the bounds reaches f_h: F Ker M = {0}
     out.margin = -kInf;
     return out;
@@ -381,8 +441,18 @@ StaticHover detail::static_hover_parametric(const Mat3X& F_raw, const Mat3X& M, 
   const Vec3 f = F * out.input;
   if (f.norm() > 0.0) out.direction = f.normalized();
   out.margin = margin;
-  out.hoverable = out.rank_M == 3 && margin > kGeometryTolerance * umax_max;
+  out.hoverable = out.rank_M == 3 && margin > threshold;
   return out;
+}
+
+}  // namespace
+
+StaticHover detail::static_hover_parametric(const Mat3X& F, const Mat3X& M, const VecX& umax, double fh) {
+  return parametric_hover(F, M, umax, fh, false);
+}
+
+bool detail::hoverable(const Mat3X& F, const Mat3X& M, const VecX& umax, double fh) {
+  return parametric_hover(F, M, umax, fh, true).hoverable;
 }
 
 bool hover_lp(const Platform& p, const std::vector<int>& failed, const Vec3& force, double& t, VecX& u) {

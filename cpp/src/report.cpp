@@ -25,10 +25,18 @@ double inner_radius(const Polytope& p, const Vec3& x) {
   return std::max(0.0, (p.b - p.A * x).minCoeff());
 }
 
-// The moments M u of the inputs that hover level, { M u : F u = f_h e3, u in U }: M applied
-// to the vertices of that slice of the input box (the equality homogenised by one input
-// fixed at 1), then their hull. Normalized platform.
+// The moments M u of the inputs that hover level, { M u : F u = f_h e3, u in U }, a slice of
+// the wrench zonotope (wrench_slice); where that is not generic, M applied to the vertices
+// of the slice of the input box (the equality homogenised by one input fixed at 1), then
+// their hull. Normalized platform.
 Polytope level_hover_moments(const detail::Normalized& q) {
+  Polytope moments;
+  if (detail::wrench_slice(q.M, q.F, q.u_max, Vec3(0.0, 0.0, q.hover_force), moments)) return moments;
+  return detail::level_hover_moments_enumerated(q);
+}
+}  // namespace
+
+Polytope detail::level_hover_moments_enumerated(const detail::Normalized& q) {
   const Eigen::Index n = q.u_max.size();
   MatX E(3, n + 1);
   E << q.F, Vec3(0.0, 0.0, -q.hover_force);
@@ -41,6 +49,8 @@ Polytope level_hover_moments(const detail::Normalized& q) {
   for (std::size_t i = 0; i < pts.size(); ++i) m.col(static_cast<Eigen::Index>(i)) = pts[i];
   return convex_hull(m);
 }
+
+namespace {
 
 // min sum_i (c_f,i u_i)^2 / f_h^2 over u in U with F u = f_h e3, M u = 0 (CGAL's exact QP
 // on the equalities of the hover LP, docs/model.md 4.2); NaN when no input hovers level.

@@ -1,6 +1,8 @@
-// Z0 as the slice m = 0 of the wrench zonotope W U, in closed form (docs/model.md 3.2,
-// "The wrench-slice construction"): facets from 5-subsets of the generators, vertices from
-// the 3-faces inside each facet, no convex hull.
+// A 3-D slice of the wrench zonotope W U in closed form (docs/model.md 3.2, "The
+// wrench-slice construction"): Z0 is the slice m = 0, the level-hover moments the slice
+// f = f_h e3 (docs/model.md 14). Facets from 5-subsets of the generators, vertices from the
+// 3-faces inside each facet, no convex hull. Below, the slice is Y u = y0 and the result
+// lies in the coordinates x = X u.
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -21,14 +23,14 @@ constexpr int kMax = kMaxAnalysisRotors;
 using Vec6 = Eigen::Matrix<double, 6, 1>;
 using Gen6 = Eigen::Matrix<double, 6, Eigen::Dynamic, 0, 6, kMax>;
 
-// A corner of a facet polygon: its force and the facet it is on, in the facet's order.
+// A corner of a facet polygon: its point x and the facet it is on, in the facet's order.
 struct Corner {
   Vec3 f;
   int facet;
 };
 
-// A facet of W U restricted to the slice: a . f <= b, with the generators in its hyperplane
-// (bit mask) and the force and moment of those at their upper bound.
+// A facet of W U restricted to the slice: a . x <= b, with the generators in its hyperplane
+// (bit mask) and the x and y parts of those at their upper bound.
 struct Plane {
   Vec3 a;
   double b;
@@ -166,7 +168,7 @@ void polygon_hull(const std::vector<Vec3>& points, const Vec3& a, double tol, Wo
 
 }  // namespace
 
-bool detail::wrench_slice(const Mat3X& F, const Mat3X& M, const VecX& u_max, Polytope& out) {
+bool detail::wrench_slice(const Mat3X& X, const Mat3X& Y, const VecX& u_max, const Vec3& y0, Polytope& out) {
   int idx[kMax];
   int n = 0;
   for (Eigen::Index i = 0; i < u_max.size(); ++i)
@@ -175,13 +177,14 @@ bool detail::wrench_slice(const Mat3X& F, const Mat3X& M, const VecX& u_max, Pol
       idx[n++] = static_cast<int>(i);
     }
   if (n < 6) return false;  // rank W = 6 needs six generators
-  // Generators g_j = w_j u_max_j of the working rotors; inputs become t_j = u_j / u_max_j in [0, 1].
+  // Generators g_j = (X, Y) e_j u_max_j of the working rotors; inputs become
+  // t_j = u_j / u_max_j in [0, 1].
   Gen6 G(6, n);
   double g_norm[kMax];
-  double scale = 0.0, reach = 0.0;  // the largest generator; a bound on |f| over Z0
+  double scale = 0.0, reach = 0.0;  // the largest generator; a bound on |x| over the slice
   for (int j = 0; j < n; ++j) {
     const double u = u_max[idx[j]];
-    G.col(j) << F.col(idx[j]) * u, M.col(idx[j]) * u;
+    G.col(j) << X.col(idx[j]) * u, Y.col(idx[j]) * u;
     g_norm[j] = G.col(j).norm();
     if (!(g_norm[j] > 0.0)) return false;
     scale = std::max(scale, g_norm[j]);
@@ -231,8 +234,9 @@ bool detail::wrench_slice(const Mat3X& F, const Mat3X& M, const VecX& u_max, Pol
           q.m_base += G.block<3, 1>(3, j);
           q.b += side * dots[j];
         }
+      q.b -= side * nu.tail<3>().dot(y0);  // the plane on the slice y = y0
       if (!(nf > 1e-9)) {
-        // Nearly no force part: 0 <= h on the slice, unless the plane could reach Z0.
+        // Nearly no x part: 0 <= h on the slice, unless the plane could reach it.
         if (q.b > nf * reach) continue;
         degenerate = true;
         return;
@@ -292,7 +296,7 @@ bool detail::wrench_slice(const Mat3X& F, const Mat3X& M, const VecX& u_max, Pol
               m += G.block<3, 1>(3, H[y]);
               f += G.block<3, 1>(0, H[y]);
             }
-            const Vec3 tT = -(*Minv * m);
+            const Vec3 tT = *Minv * (y0 - m);
             if (!(tT.minCoeff() >= -t_tol && tT.maxCoeff() <= 1.0 + t_tol)) continue;
             for (int k = 0; k < 3; ++k) f += std::clamp(tT[k], 0.0, 1.0) * G.block<3, 1>(0, T[k]);
             ws.points.push_back(f);
@@ -337,7 +341,7 @@ bool detail::wrench_slice(const Mat3X& F, const Mat3X& M, const VecX& u_max, Pol
               fb += G.block<3, 1>(0, j);
             }
           }
-          const Vec3 tT = -(*Minv * mo);
+          const Vec3 tT = *Minv * (y0 - mo);
           for (int k3 = 0; k3 < 3; ++k3) fb += std::clamp(tT[k3], 0.0, 1.0) * G.block<3, 1>(0, T[k3]);
           // The basic solution of that corner, if it is one (within rounding of the clipped point).
           if (tT.minCoeff() >= -1e-9 && tT.maxCoeff() <= 1.0 + 1e-9 && (fb - f).cwiseAbs().maxCoeff() <= 1e-8 * scale)

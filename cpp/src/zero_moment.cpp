@@ -221,7 +221,7 @@ Polytope detail::zero_moment_polytope(const Mat3X& F, const Mat3X& M, const VecX
   // Six working rotors: the slice's image (no hull) is cheaper than the 12 facet planes.
   const auto working = (u_max.array() > 0.0).count();
   Polytope z0;
-  if (working > 6 && wrench_slice(F, M, u_max, z0)) return z0;
+  if (working > 6 && wrench_slice(F, M, u_max, Vec3::Zero(), z0)) return z0;
   return zero_moment_polytope_enumerated(F, M, u_max);
 }
 

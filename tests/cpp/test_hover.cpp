@@ -155,6 +155,7 @@ TEST_CASE("the parametric margin equals the bisection over exact queries on irre
     }
     CHECK(a.margin == Approx(b.margin).epsilon(0).margin(1e-9));
     CHECK(a.hoverable == b.hoverable);
+    CHECK(detail::hoverable(q.F, q.M, q.u_max, q.hover_force) == a.hoverable);  // the early-ending test
     (a.margin > 0 ? positive : negative) += 1;
     const StaticHover c = static_hover(p, failed, true);
     CHECK(c.certified);
@@ -162,6 +163,72 @@ TEST_CASE("the parametric margin equals the bisection over exact queries on irre
   }
   CHECK(positive > 5);
   CHECK(negative > 5);
+}
+
+namespace {
+// An irregular platform of n rotors: arms around the centre at perturbed angles and
+// lengths, random tilts, spins, coefficients and bounds, thrust-to-weight from [1.5, 8].
+Platform random_platform(std::mt19937& rng, int n) {
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  Platform p;
+  for (int i = 0; i < n; ++i) {
+    Rotor r;
+    const double angle = 2 * M_PI * (i + 0.6 * unit(rng) - 0.3) / n, arm = 0.6 + 0.8 * unit(rng);
+    r.position = Vec3(arm * std::cos(angle), arm * std::sin(angle), 0.2 * unit(rng) - 0.1);
+    const double tilt = 0.7 * unit(rng), azimuth = 2 * M_PI * unit(rng);
+    r.axis = Vec3(std::sin(tilt) * std::cos(azimuth), std::sin(tilt) * std::sin(azimuth), std::cos(tilt));
+    r.spin = unit(rng) < 0.5 ? 1 : -1;
+    r.c_f = 0.5 + unit(rng);
+    r.kappa = 0.1 * unit(rng);
+    r.u_max = 0.5 + 1.5 * unit(rng);
+    p.rotors.push_back(r);
+  }
+  p.mass = max_total_thrust(p) / ((1.5 + 6.5 * unit(rng)) * p.g);
+  return p;
+}
+}  // namespace
+
+TEST_CASE("robust_to_failures equals the full margin of every failure set (the early-ending test)") {
+  std::mt19937 rng(20261222);
+  int robust = 0, fragile = 0;
+  for (int k = 0; k < 40; ++k) {
+    const Platform p = random_platform(rng, 6 + k % 4);
+    for (int size : {1, 2}) {
+      bool all = true;
+      for (const auto& s : failure_sets(static_cast<int>(p.rotors.size()), size))
+        all = all && static_hover(p, s).hoverable;
+      CHECK(robust_to_failures(p, size) == all);
+      (all ? robust : fragile) += 1;
+    }
+  }
+  CHECK(robust > 5);
+  CHECK(fragile > 5);
+}
+
+TEST_CASE("level-hover moments: the wrench slice f = f_h e3 equals the enumeration's hull") {
+  std::mt19937 rng(2026122201);
+  int compared = 0;
+  for (int k = 0; k < 80; ++k) {
+    const Platform p = random_platform(rng, 6 + k % 4);
+    const detail::Normalized q = detail::normalize(p);
+    const Polytope z0 = detail::zero_moment_polytope(q.F, q.M, q.u_max);
+    if (!level_hover(z0, q.hover_force)) continue;
+    Polytope slice;
+    if (!detail::wrench_slice(q.M, q.F, q.u_max, Vec3(0.0, 0.0, q.hover_force), slice)) continue;
+    const Polytope hull = detail::level_hover_moments_enumerated(q);
+    ++compared;
+    CHECK(slice.volume == Approx(hull.volume).epsilon(1e-10));
+    REQUIRE(slice.vertices.cols() == hull.vertices.cols());
+    for (Eigen::Index i = 0; i < slice.vertices.cols(); ++i) {
+      double nearest = 1e300;
+      for (Eigen::Index j = 0; j < hull.vertices.cols(); ++j)
+        nearest = std::min(nearest, (slice.vertices.col(i) - hull.vertices.col(j)).norm());
+      CHECK(nearest <= 1e-10);
+    }
+    // Same half-spaces: every vertex of one inside the other.
+    CHECK((slice.A * hull.vertices - slice.b.replicate(1, hull.vertices.cols())).maxCoeff() <= 1e-10);
+  }
+  CHECK(compared > 15);
 }
 
 TEST_CASE("no zero-moment force at all: the margin is -inf and Z0 the origin") {

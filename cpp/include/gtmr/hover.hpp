@@ -53,6 +53,9 @@ namespace detail {
 StaticHover static_hover(const Mat3X& F, const Mat3X& M, const VecX& u_max, double hover_force, bool certify = false);
 // The exact method above without the certificate.
 StaticHover static_hover_parametric(const Mat3X& F, const Mat3X& M, const VecX& u_max, double hover_force);
+// static_hover_parametric(...).hoverable, ending the enumeration as soon as the flag is
+// certain (usually after a few basic solutions when hoverable): the robustness flags' test.
+bool hoverable(const Mat3X& F, const Mat3X& M, const VecX& u_max, double hover_force);
 // The certification fallback: bisection on t, each step deciding exactly whether
 // min |F u| <= f_h <= max |F u| over S(t) (QP and vertices). About 100 QPs.
 StaticHover static_hover_bisection(const Mat3X& F, const Mat3X& M, const VecX& u_max, double hover_force);

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "gtmr/allocation.hpp"
 #include "gtmr/failure.hpp"
 #include "gtmr/metrics.hpp"
 #include "gtmr/platform.hpp"
@@ -83,6 +84,10 @@ unsigned report_stages(const ReportOptions& options);
 // analyze() for a platform and options already validated, with their stages: the sweep
 // engine's entry, which validates each point's platform once (when it is made).
 Report analyze_validated(const Platform& platform, const ReportOptions& options, unsigned stages);
+// The level-hover moments { M u : F u = f_h e3, u in U } of a normalized platform by
+// enumeration of the slice's vertices and their hull: the fallback of the wrench-slice
+// construction (docs/model.md 14) and its test oracle.
+Polytope level_hover_moments_enumerated(const Normalized& platform);
 }  // namespace detail
 
 // The value of a metric as a double (flags 0/1, NaN when not evaluated); the metrics

@@ -62,11 +62,12 @@ Mat3X in_span(const ZeroMomentSubspaces& subspaces, const Mat3X& F);
 Mat3X zero_moment_points(const Mat3X& F, const Mat3X& M, const VecX& u_max);
 Polytope zero_moment_polytope(const Mat3X& F, const Mat3X& M, const VecX& u_max);
 Polytope zero_moment_polytope_enumerated(const Mat3X& F, const Mat3X& M, const VecX& u_max);
-// Z0 as the slice m = 0 of the wrench zonotope W U (docs/model.md 3.2): facets from the
-// 5-subsets of generators spanning a hyperplane, each facet's corners from its 3-faces.
-// Returns false, leaving `out` alone, where the slice is not generic (rank W < 6, a facet
-// of more than five generators, a flat Z0, a surface check failing); the enumeration decides then.
-bool wrench_slice(const Mat3X& F, const Mat3X& M, const VecX& u_max, Polytope& out);
+// The slice { X u : Y u = y0, u in U } of the wrench zonotope (docs/model.md 3.2): Z0 is
+// wrench_slice(F, M, u_max, 0), the level-hover moments wrench_slice(M, F, u_max, f_h e3).
+// Facets from the 5-subsets of generators spanning a hyperplane, each facet's corners from
+// its 3-faces. Returns false, leaving `out` alone, where the slice is not generic (rank W < 6,
+// a flat or empty slice, a surface check failing); the enumeration decides then.
+bool wrench_slice(const Mat3X& X, const Mat3X& Y, const VecX& u_max, const Vec3& y0, Polytope& out);
 // The thesis approximation and its volume for a normalized platform (no failed rotors),
 // in normalized units.
 Polytope zero_moment_polytope_thesis(const Normalized& platform);

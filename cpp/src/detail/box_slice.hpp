@@ -11,6 +11,7 @@
 #include <cmath>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include <Eigen/Dense>
@@ -84,7 +85,8 @@ struct SliceBasis {
 };
 
 // Calls visit(basis) for every nonsingular basis of the system, the bases in the
-// lexicographic order of their basic inputs.
+// lexicographic order of their basic inputs. A visit returning bool ends the
+// enumeration by returning false.
 template <class Visit>
 void for_each_basis(const SliceSystem& s, Visit&& visit) {
   if (s.empty) return;
@@ -95,7 +97,8 @@ void for_each_basis(const SliceSystem& s, Visit&& visit) {
   SmallSquare NB(r, r);
   RowBlock NN(r, m);
   Eigen::PartialPivLU<SmallSquare> lu(r);
-  for_each_subset(nf, r, [&](const std::vector<int>& basic) {
+  constexpr bool kCanStop = std::is_same_v<std::invoke_result_t<Visit&, const SliceBasis&>, bool>;
+  for_each_subset(nf, r, [&](const std::vector<int>& basic) -> bool {
     poll_interrupt(static_cast<std::size_t>(nf));  // the work of setting up a basis
     std::array<char, kMaxFree> is_basic{};
     for (int j = 0; j < r; ++j) {
@@ -134,7 +137,13 @@ void for_each_basis(const SliceSystem& s, Visit&& visit) {
       b.K.resize(0, m);
       b.x0.resize(0);
     }
-    if (regular) visit(static_cast<const SliceBasis&>(b));
+    if (!regular) return true;
+    if constexpr (kCanStop) {
+      return visit(static_cast<const SliceBasis&>(b));
+    } else {
+      visit(static_cast<const SliceBasis&>(b));
+      return true;
+    }
   });
 }
 

@@ -5,20 +5,26 @@
 
 #include <cstddef>
 #include <numeric>
+#include <type_traits>
 #include <vector>
 
 namespace gtmr::detail {
 
 // Calls visit(idx) for every k-subset of {0..n-1} in lexicographic order; idx holds the k
 // indices in increasing order (the same vector every call, so no allocation per subset).
-// k = 0 visits the empty set once; k < 0 or k > n visits nothing.
+// k = 0 visits the empty set once; k < 0 or k > n visits nothing. A visit returning bool
+// ends the enumeration by returning false.
 template <class Visit>
 void for_each_subset(int n, int k, Visit&& visit) {
   if (k < 0 || k > n) return;
   std::vector<int> idx(static_cast<std::size_t>(k));
   std::iota(idx.begin(), idx.end(), 0);
   while (true) {
-    visit(static_cast<const std::vector<int>&>(idx));
+    if constexpr (std::is_same_v<std::invoke_result_t<Visit&, const std::vector<int>&>, bool>) {
+      if (!visit(static_cast<const std::vector<int>&>(idx))) return;
+    } else {
+      visit(static_cast<const std::vector<int>&>(idx));
+    }
     int i = k - 1;
     while (i >= 0 && idx[static_cast<std::size_t>(i)] == n - k + i) --i;
     if (i < 0) return;
