@@ -369,7 +369,8 @@ def default_title(ds: Any, name: str, sel: dict) -> str:
 class HeatmapCanvas:
     """One figure reused for every metric at a selection: the axes, the colour bar and the
     boundary contour are laid out once (fixed positions, no tight layout), so each further
-    heat map costs only the image update and the file encoding."""
+    heat map costs only the image update and the file encoding; as PNG (write_png) the
+    static parts are even rendered only once."""
 
     def __init__(self, ds: Any, sel: dict | None = None, *, boundary: bool = True, cmap: str = "viridis"):
         import matplotlib
@@ -401,6 +402,7 @@ class HeatmapCanvas:
         self.ax.set_xlabel("alpha [deg]")
         self.ax.set_ylabel("beta [deg]")
         self.title = self.ax.set_title("", fontsize=9)
+        self._background: Any = None  # the rendered static parts (write_png)
 
     def draw(self, name: str, title: str | None = None) -> Figure:
         """Show metric `name` (a variable of the dataset); returns the figure."""
@@ -412,6 +414,37 @@ class HeatmapCanvas:
         self.colorbar.set_label(f"{name} [{unit}]" if unit and unit != "1" else name)
         self.title.set_text(title if title is not None else default_title(self.ds, name, self.sel))
         return self.fig
+
+    def write_png(self, file: Path) -> None:
+        """Encode the map last drawn as PNG (fast compression). The frame, ticks and axis
+        labels are rendered once per canvas and restored for each map; only the image, the
+        boundary over it, the frame lines it covers, the title and the colour bar (whose
+        ticks follow the metric) are drawn again - most of a heat map's time is tick text."""
+        from matplotlib.backends.backend_agg import FigureCanvasAgg
+        from PIL import Image
+
+        changing = [self.image, *self.ax.collections, self.title, self.cax]
+        if self._background is None:
+            agg = FigureCanvasAgg(self.fig)
+            text = self.title.get_text()
+            self.title.set_text("")  # laid out (at the top of the axes), not drawn
+            hidden = [*(a for a in changing if a is not self.title), *self.ax.spines.values()]
+            for artist in hidden:
+                artist.set_visible(False)
+            agg.draw()
+            self._background = agg.copy_from_bbox(self.fig.bbox)
+            for artist in hidden:
+                artist.set_visible(True)
+            self.title.set_text(text)
+        agg = self.fig.canvas
+        agg.restore_region(self._background)
+        for artist in [*changing[:-1], *self.ax.spines.values()]:
+            self.ax.draw_artist(artist)
+        self.fig.draw_artist(self.cax)
+        width, height = agg.get_width_height()
+        Image.frombuffer("RGBA", (width, height), agg.buffer_rgba(), "raw", "RGBA", 0, 1).save(
+            file, format="png", compress_level=1, dpi=(DPI, DPI)
+        )
 
 
 def layout(ds: Any) -> tuple:
@@ -547,6 +580,9 @@ class _Renderer:
             if self.canvas is None or self.canvas.sel != sel:
                 self.canvas = HeatmapCanvas(self.ds, sel)
             fig = self.canvas.draw(name)
+            if self.suffix == ".png":
+                self.canvas.write_png(file)
+                return
         else:
             fig = _curve(self.ds, name, sel, title=None, boundary=True)
         _write_figure(fig, file, self.suffix)

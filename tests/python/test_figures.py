@@ -149,6 +149,19 @@ def test_heat_map_draws_the_level_hover_boundary(tmp_path, small_ds):
     assert HeatmapCanvas(only_volume).has_boundary
 
 
+def test_heat_map_png_rendering_equals_matplotlib_savefig(tmp_path, small_ds):
+    """write_png renders the static parts once and redraws the rest: every pixel of every
+    map, the first and the later ones, is that of matplotlib's own savefig."""
+    fast = HeatmapCanvas(small_ds)
+    for name in ["force_volume", "level_hover", "tilt_max", "force_volume"]:
+        fast.draw(name)
+        fast.write_png(tmp_path / "fast.png")
+        reference = HeatmapCanvas(small_ds).draw(name)
+        reference.savefig(tmp_path / "reference.png", format="png")
+        a, b = mpimg.imread(tmp_path / "fast.png"), mpimg.imread(tmp_path / "reference.png")
+        assert a.shape == b.shape and np.array_equal(a, b), name
+
+
 def test_a_fixed_angle_gives_a_curve(tmp_path):
     ds = study.sweep(6, np.radians(np.arange(0, 91, 5.0)), [0.0], ["force_volume", "level_hover"])
     p = plot.save(plot.heatmap(ds, "force_volume"), tmp_path / "curve.png")
