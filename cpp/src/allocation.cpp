@@ -39,35 +39,48 @@ Mat6X wrench_matrix(const Platform& p) {
   return W;
 }
 
-RowSpace row_space(const MatX& A, double rel_tol, double scale) {
+namespace {
+
+using Small = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 6, 6>;
+// n x k with k <= 6: A^T of the platforms an analysis takes, without heap allocation.
+using Tall = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxAnalysisRotors, 6>;
+
+// row_space with the n x k work matrices of type TallMatrix (n >= k); with `vectors` false
+// only the singular values and the rank (the same: the Jacobi sweeps do not depend on
+// whether the rotations are accumulated).
+template <class TallMatrix>
+RowSpace row_space_with(const MatX& A, double rel_tol, double scale, bool vectors) {
   const Eigen::Index k = A.rows(), n = A.cols();
-  if (k > 6) throw std::invalid_argument("row_space: " + std::to_string(k) + " rows; expected at most 6");
-  using Small = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 6, 6>;
   RowSpace rs;
   rs.singular_values = VecX::Zero(k);
   rs.U = MatX::Identity(k, k);
   rs.basis.resize(0, n);
   rs.from_rows.resize(0, k);
   if (k == 0 || n == 0) return rs;
+  const unsigned options = vectors ? Eigen::ComputeFullU | Eigen::ComputeFullV : 0u;
   // A QR factorisation reduces A to a small square factor R with the same
   // singular values; the SVD of R is a fixed-size (at most 6 x 6) Jacobi SVD.
-  MatX V;  // right singular vectors, n x min(k, n)
+  TallMatrix V;  // right singular vectors, n x min(k, n)
   if (n >= k) {
-    const Eigen::HouseholderQR<MatX> qr(A.transpose());  // A^T = Q R, R k x k
+    const Eigen::HouseholderQR<TallMatrix> qr(A.transpose());  // A^T = Q R, R k x k
     const Small Rt = qr.matrixQR().topRows(k).template triangularView<Eigen::Upper>().toDenseMatrix().transpose();
-    const Eigen::JacobiSVD<Small> svd(Rt, Eigen::ComputeFullU | Eigen::ComputeFullV);  // R^T = Us S Vs^T
+    const Eigen::JacobiSVD<Small> svd(Rt, options);  // R^T = Us S Vs^T
     rs.singular_values = svd.singularValues();
-    rs.U = svd.matrixU();
-    V = (qr.householderQ() * MatX::Identity(n, k)) * svd.matrixV();
+    if (vectors) {
+      rs.U = svd.matrixU();
+      V = (qr.householderQ() * TallMatrix::Identity(n, k)) * svd.matrixV();
+    }
   } else {
-    const Eigen::HouseholderQR<MatX> qr(A);  // A = Q R, R n x n
+    const Eigen::HouseholderQR<Small> qr(A);  // A = Q R, R n x n
     const Small R = qr.matrixQR().topRows(n).template triangularView<Eigen::Upper>().toDenseMatrix();
-    const Eigen::JacobiSVD<Small> svd(R, Eigen::ComputeFullU | Eigen::ComputeFullV);
+    const Eigen::JacobiSVD<Small> svd(R, options);
     rs.singular_values.head(n) = svd.singularValues();
-    MatX blocks = MatX::Identity(k, k);
-    blocks.topLeftCorner(n, n) = svd.matrixU();
-    rs.U = qr.householderQ() * blocks;
-    V = svd.matrixV();
+    if (vectors) {
+      Small blocks = Small::Identity(k, k);
+      blocks.topLeftCorner(n, n) = svd.matrixU();
+      rs.U = qr.householderQ() * blocks;
+      V = svd.matrixV();
+    }
   }
   const double smax = std::max(rs.singular_values[0], scale);
   int r = 0;
@@ -75,11 +88,23 @@ RowSpace row_space(const MatX& A, double rel_tol, double scale) {
     for (Eigen::Index i = 0; i < rs.singular_values.size(); ++i)
       if (rs.singular_values[i] > rel_tol * smax) ++r;
   rs.rank = r;
+  if (!vectors) return rs;
   rs.basis = V.leftCols(r).transpose();
   // basis = S_r^-1 U_r^T A
   rs.from_rows = rs.singular_values.head(r).cwiseInverse().asDiagonal() * rs.U.leftCols(r).transpose();
   return rs;
 }
+
+RowSpace row_space_of(const MatX& A, double rel_tol, double scale, bool vectors) {
+  const Eigen::Index k = A.rows();
+  if (k > 6) throw std::invalid_argument("row_space: " + std::to_string(k) + " rows; expected at most 6");
+  return A.cols() <= kMaxAnalysisRotors ? row_space_with<Tall>(A, rel_tol, scale, vectors)
+                                        : row_space_with<MatX>(A, rel_tol, scale, vectors);
+}
+
+}  // namespace
+
+RowSpace row_space(const MatX& A, double rel_tol, double scale) { return row_space_of(A, rel_tol, scale, true); }
 
 namespace {
 
@@ -109,8 +134,8 @@ int wide_rank(const MatX& A, double rel_tol, double scale = 0.0) {
 
 int numerical_rank(const MatX& A, double rel_tol, double scale) {
   if (A.size() == 0) return 0;
-  if (A.rows() <= 6) return row_space(A, rel_tol, scale).rank;
-  if (A.cols() <= 6) return row_space(A.transpose(), rel_tol, scale).rank;
+  if (A.rows() <= 6) return row_space_of(A, rel_tol, scale, false).rank;
+  if (A.cols() <= 6) return row_space_of(A.transpose(), rel_tol, scale, false).rank;
   return wide_rank(A, rel_tol, scale);
 }
 
