@@ -42,14 +42,13 @@ Mat6X wrench_matrix(const Platform& p) {
 namespace {
 
 using Small = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 6, 6>;
-// n x k with k <= 6: A^T of the platforms an analysis takes, without heap allocation.
-using Tall = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxAnalysisRotors, 6>;
 
-// row_space with the n x k work matrices of type TallMatrix (n >= k); with `vectors` false
-// only the singular values and the rank (the same: the Jacobi sweeps do not depend on
-// whether the rotations are accumulated).
-template <class TallMatrix>
-RowSpace row_space_with(const MatX& A, double rel_tol, double scale, bool vectors) {
+// row_space; with `vectors` false only the singular values and the rank (the same: the
+// Jacobi sweeps do not depend on whether the rotations are accumulated). The work matrices
+// stay dynamic: fixed-size ones factor with another rounding, and exact programs on
+// boundary data (the allocator's u = u_max) depend on it.
+RowSpace row_space_of(const MatX& A, double rel_tol, double scale, bool vectors) {
+  if (A.rows() > 6) throw std::invalid_argument("row_space: " + std::to_string(A.rows()) + " rows; expected at most 6");
   const Eigen::Index k = A.rows(), n = A.cols();
   RowSpace rs;
   rs.singular_values = VecX::Zero(k);
@@ -60,23 +59,23 @@ RowSpace row_space_with(const MatX& A, double rel_tol, double scale, bool vector
   const unsigned options = vectors ? Eigen::ComputeFullU | Eigen::ComputeFullV : 0u;
   // A QR factorisation reduces A to a small square factor R with the same
   // singular values; the SVD of R is a fixed-size (at most 6 x 6) Jacobi SVD.
-  TallMatrix V;  // right singular vectors, n x min(k, n)
+  MatX V;  // right singular vectors, n x min(k, n)
   if (n >= k) {
-    const Eigen::HouseholderQR<TallMatrix> qr(A.transpose());  // A^T = Q R, R k x k
+    const Eigen::HouseholderQR<MatX> qr(A.transpose());  // A^T = Q R, R k x k
     const Small Rt = qr.matrixQR().topRows(k).template triangularView<Eigen::Upper>().toDenseMatrix().transpose();
     const Eigen::JacobiSVD<Small> svd(Rt, options);  // R^T = Us S Vs^T
     rs.singular_values = svd.singularValues();
     if (vectors) {
       rs.U = svd.matrixU();
-      V = (qr.householderQ() * TallMatrix::Identity(n, k)) * svd.matrixV();
+      V = (qr.householderQ() * MatX::Identity(n, k)) * svd.matrixV();
     }
   } else {
-    const Eigen::HouseholderQR<Small> qr(A);  // A = Q R, R n x n
+    const Eigen::HouseholderQR<MatX> qr(A);  // A = Q R, R n x n
     const Small R = qr.matrixQR().topRows(n).template triangularView<Eigen::Upper>().toDenseMatrix();
     const Eigen::JacobiSVD<Small> svd(R, options);
     rs.singular_values.head(n) = svd.singularValues();
     if (vectors) {
-      Small blocks = Small::Identity(k, k);
+      MatX blocks = MatX::Identity(k, k);
       blocks.topLeftCorner(n, n) = svd.matrixU();
       rs.U = qr.householderQ() * blocks;
       V = svd.matrixV();
@@ -93,13 +92,6 @@ RowSpace row_space_with(const MatX& A, double rel_tol, double scale, bool vector
   // basis = S_r^-1 U_r^T A
   rs.from_rows = rs.singular_values.head(r).cwiseInverse().asDiagonal() * rs.U.leftCols(r).transpose();
   return rs;
-}
-
-RowSpace row_space_of(const MatX& A, double rel_tol, double scale, bool vectors) {
-  const Eigen::Index k = A.rows();
-  if (k > 6) throw std::invalid_argument("row_space: " + std::to_string(k) + " rows; expected at most 6");
-  return A.cols() <= kMaxAnalysisRotors ? row_space_with<Tall>(A, rel_tol, scale, vectors)
-                                        : row_space_with<MatX>(A, rel_tol, scale, vectors);
 }
 
 }  // namespace
