@@ -54,7 +54,7 @@ status: "feasible_unique", "feasible" (a family of inputs) or "infeasible"; inpu
 (n, failed rotors 0); wrench = W input [N, N m] (the closest attainable wrench when
 infeasible); residual = requested - achieved; effort = |input - u_ref|_R [unit input];
 margin [unit input] (negative when infeasible, -inf when the wrench is not in Im W, NaN
-without margin); qp_status (HPIPM's, 0 success; -1: CGAL's exact QP) and qp_iterations.)doc")
+without margin); qp_status (HPIPM's, 0 success; -1: CGAL's exact QP; -2: the exact LP's input, feasible only within the tolerance) and qp_iterations.)doc")
       .def_property_readonly("status", [](const AllocationResult& r) { return allocation_status_name(r.status); })
       .def_readonly("input", &AllocationResult::input)
       .def_property_readonly("wrench", [](const AllocationResult& r) { return VecX(r.wrench); })

@@ -197,9 +197,9 @@ void WrenchAllocator::allocate(const Vec6& wrench, AllocationResult& out) {
   const bool in_span = I.nw > 0 && (w - I.span * (I.span.transpose() * w)).norm() <= 1e-9 * std::max(1.0, w.norm());
   bool feasible = false;
   if (in_span) I.b.noalias() = I.from_rows * w;
+  VecX u_lp;
   if (in_span && I.margin) {
     double t = 0.0;
-    VecX u_lp;
     if (detail::margin_lp(I.E_full, I.b, I.q.u_max, t, u_lp)) {
       out.margin = t;
       feasible = t >= -I.tol;
@@ -223,6 +223,12 @@ void WrenchAllocator::allocate(const Vec6& wrench, AllocationResult& out) {
       if (detail::least_effort_qp(I.E_full, I.b, I.q.u_max, I.R_full, I.u_ref_full, u, objective)) {
         out.input = u;
         out.qp_status = -1;
+        solved = true;
+      } else {
+        // Feasible only within the tolerance (a wrench on the boundary of W U, its data
+        // rounded just outside): the exact QP has no solution, the LP's input is the answer.
+        out.input = u_lp.cwiseMax(0.0).cwiseMin(I.q.u_max);
+        out.qp_status = -2;
         solved = true;
       }
     }

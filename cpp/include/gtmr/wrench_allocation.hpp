@@ -56,7 +56,8 @@ struct AllocationResult {
   // (at most min u_max,i / 2); negative: by how much every bound must widen for w to be
   // attainable; -inf when no widening helps (w not in Im W); NaN when margin = false.
   double margin = 0.0;    // [unit input]
-  int qp_status = 0;      // HPIPM's status of the QP that gave the input (0 success), -1: CGAL's exact QP
+  int qp_status = 0;      // HPIPM's status of the QP that gave the input (0 success), -1: CGAL's exact QP,
+                          // -2: the exact LP's input (feasible within the tolerance only, on the boundary)
   int qp_iterations = 0;  // HPIPM's interior-point iterations
 };
 
