@@ -1275,7 +1275,7 @@ class AllocationResult:
     (n, failed rotors 0); wrench = W input [N, N m] (the closest attainable wrench when
     infeasible); residual = requested - achieved; effort = |input - u_ref|_R [unit input];
     margin [unit input] (negative when infeasible, -inf when the wrench is not in Im W, NaN
-    without margin); qp_status (HPIPM's, 0 success; -1: CGAL's exact QP) and qp_iterations.
+    without margin); qp_status (HPIPM's, 0 success; -1: CGAL's exact QP; -2: the exact LP's input, feasible only within the tolerance) and qp_iterations.
     """
     def __repr__(self) -> str:
         ...
