@@ -84,8 +84,9 @@ def timed_baseline(
     return time.perf_counter() - t0, results
 
 
-def bench_engine(repeat: int) -> tuple[dict, np.ndarray]:
-    """Median wall time [s] of the engine on the default grid per thread count, and its values."""
+def bench_engine(repeat: int) -> tuple[dict, dict]:
+    """Median wall time [s] of the engine on the default grid per thread count, and its values
+    by metric name (each a flat array over the grid)."""
     plan = study.plan(6)
     grid = plan.grid
     runs: dict = {1: [], 2: []}
@@ -103,7 +104,7 @@ def bench_engine(repeat: int) -> tuple[dict, np.ndarray]:
         )
     if not np.array_equal(values[1], values[2], equal_nan=True):
         raise SystemExit("the sweep with 1 and 2 threads gives different numbers")
-    return times, values[2]
+    return times, {name: values[2][:, k] for k, name in enumerate(plan.metrics)}
 
 
 def bench_default(tmp: Path, repeat: int) -> None:
@@ -138,7 +139,7 @@ def bench_cli(tmp: Path) -> None:
         )
 
 
-def bench_baseline(sample: int, repeat: int, engine: dict, values: np.ndarray) -> None:
+def bench_baseline(sample: int, repeat: int, engine: dict, values: dict) -> None:
     """Baseline on a random sample with 1 and 2 processes; check against the sweep; ratios."""
     rng = np.random.default_rng(0)
     flat = rng.choice(len(DEG) ** 2, size=sample, replace=False)
@@ -159,7 +160,7 @@ def bench_baseline(sample: int, repeat: int, engine: dict, values: np.ndarray) -
     # The check, before any ratio: the baseline against the sweep's own numbers at the same points.
     bad, near = [], []
     for (a, b), i, ref in zip(points, flat, results):
-        ours = dict(zip(NAMES, values[i]))
+        ours = {name: values[name][i] for name in NAMES}
         x, y = bl.compare(ours, ref)
         bad += [f"alpha={a:g} beta={b:g} {s}" for s in x]
         near += [f"alpha={a:g} beta={b:g} {s}" for s in y]
