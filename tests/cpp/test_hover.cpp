@@ -123,28 +123,41 @@ TEST_CASE("the high thrust-to-weight margin is limited by the smallest force") {
   CHECK(h.margin <= hover_force(p) / (force_matrix(p) * VecX::Ones(6)).norm() + 1e-12);
 }
 
+namespace {
+// An irregular platform of n rotors: positions in a box (or, `on_arms`, on arms around the
+// centre at perturbed angles and lengths), random tilts, spins, coefficients and bounds,
+// thrust-to-weight from [1.5, 8].
+Platform random_platform(std::mt19937& rng, int n, bool on_arms) {
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  Platform p;
+  for (int i = 0; i < n; ++i) {
+    Rotor r;
+    const double x = unit(rng), y = unit(rng), z = unit(rng);
+    const double angle = 2 * M_PI * (i + 0.6 * x - 0.3) / n, arm = 0.6 + 0.8 * y;
+    r.position = on_arms ? Vec3(arm * std::cos(angle), arm * std::sin(angle), 0.2 * z - 0.1)
+                         : Vec3(2 * x - 1, 2 * y - 1, 0.4 * z - 0.2);
+    const double tilt = 0.7 * unit(rng), azimuth = 2 * M_PI * unit(rng);
+    r.axis = Vec3(std::sin(tilt) * std::cos(azimuth), std::sin(tilt) * std::sin(azimuth), std::cos(tilt));
+    r.spin = unit(rng) < 0.5 ? 1 : -1;
+    r.c_f = 0.5 + unit(rng);
+    r.kappa = 0.1 * unit(rng);
+    r.u_max = 0.5 + 1.5 * unit(rng);
+    p.rotors.push_back(r);
+  }
+  p.mass = max_total_thrust(p) / ((1.5 + 6.5 * unit(rng)) * p.g);
+  return p;
+}
+}  // namespace
+
 TEST_CASE("the parametric margin equals the bisection over exact queries on irregular platforms") {
   // Two computations of docs/model.md 4.2 that share only the definition: quadratic roots per
   // basic solution plus regula falsi on QPs, against bisection on t deciding
   // min |F u| <= f_h <= max |F u| over S(t) from scratch at every step.
   std::mt19937 rng(20261215);
-  std::uniform_real_distribution<double> unit(0.0, 1.0);
   int positive = 0, negative = 0;
   for (int k = 0; k < 40; ++k) {
-    Platform p;
     const int n = 6 + k % 3;
-    for (int i = 0; i < n; ++i) {
-      Rotor r;
-      r.position = Vec3(2 * unit(rng) - 1, 2 * unit(rng) - 1, 0.4 * unit(rng) - 0.2);
-      const double tilt = 0.7 * unit(rng), azimuth = 2 * M_PI * unit(rng);
-      r.axis = Vec3(std::sin(tilt) * std::cos(azimuth), std::sin(tilt) * std::sin(azimuth), std::cos(tilt));
-      r.spin = unit(rng) < 0.5 ? 1 : -1;
-      r.c_f = 0.5 + unit(rng);
-      r.kappa = 0.1 * unit(rng);
-      r.u_max = 0.5 + 1.5 * unit(rng);
-      p.rotors.push_back(r);
-    }
-    p.mass = max_total_thrust(p) / ((1.5 + 6.5 * unit(rng)) * p.g);
+    const Platform p = random_platform(rng, n, false);
     const std::vector<int> failed = k % 4 == 3 ? std::vector<int>{k % n} : std::vector<int>{};
     const detail::Normalized q = detail::normalize(p, failed);
     const StaticHover a = detail::static_hover_parametric(q.F, q.M, q.u_max, q.hover_force);
@@ -165,34 +178,11 @@ TEST_CASE("the parametric margin equals the bisection over exact queries on irre
   CHECK(negative > 5);
 }
 
-namespace {
-// An irregular platform of n rotors: arms around the centre at perturbed angles and
-// lengths, random tilts, spins, coefficients and bounds, thrust-to-weight from [1.5, 8].
-Platform random_platform(std::mt19937& rng, int n) {
-  std::uniform_real_distribution<double> unit(0.0, 1.0);
-  Platform p;
-  for (int i = 0; i < n; ++i) {
-    Rotor r;
-    const double angle = 2 * M_PI * (i + 0.6 * unit(rng) - 0.3) / n, arm = 0.6 + 0.8 * unit(rng);
-    r.position = Vec3(arm * std::cos(angle), arm * std::sin(angle), 0.2 * unit(rng) - 0.1);
-    const double tilt = 0.7 * unit(rng), azimuth = 2 * M_PI * unit(rng);
-    r.axis = Vec3(std::sin(tilt) * std::cos(azimuth), std::sin(tilt) * std::sin(azimuth), std::cos(tilt));
-    r.spin = unit(rng) < 0.5 ? 1 : -1;
-    r.c_f = 0.5 + unit(rng);
-    r.kappa = 0.1 * unit(rng);
-    r.u_max = 0.5 + 1.5 * unit(rng);
-    p.rotors.push_back(r);
-  }
-  p.mass = max_total_thrust(p) / ((1.5 + 6.5 * unit(rng)) * p.g);
-  return p;
-}
-}  // namespace
-
 TEST_CASE("robust_to_failures equals the full margin of every failure set (the early-ending test)") {
   std::mt19937 rng(20261222);
   int robust = 0, fragile = 0;
   for (int k = 0; k < 40; ++k) {
-    const Platform p = random_platform(rng, 6 + k % 4);
+    const Platform p = random_platform(rng, 6 + k % 4, true);
     for (int size : {1, 2}) {
       bool all = true;
       for (const auto& s : failure_sets(static_cast<int>(p.rotors.size()), size))
@@ -209,7 +199,7 @@ TEST_CASE("level-hover moments: the wrench slice f = f_h e3 equals the enumerati
   std::mt19937 rng(2026122201);
   int compared = 0;
   for (int k = 0; k < 80; ++k) {
-    const Platform p = random_platform(rng, 6 + k % 4);
+    const Platform p = random_platform(rng, 6 + k % 4, true);
     const detail::Normalized q = detail::normalize(p);
     const Polytope z0 = detail::zero_moment_polytope(q.F, q.M, q.u_max);
     if (!level_hover(z0, q.hover_force)) continue;
