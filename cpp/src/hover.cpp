@@ -185,10 +185,9 @@ StaticHover detail::static_hover_bisection(const Mat3X& F_raw, const Mat3X& M, c
 namespace {
 
 // static_hover_parametric; with `decide`, only `hoverable` is wanted: the enumeration ends
-// once some basic solution reaches f_h beyond the threshold (t_far above it) and some
-// other stays inside the ball beyond twice the threshold (t_near above it, with room for
-// the QP's rounding), and `margin` is then NaN. Otherwise the result is the full one, so
-// the flag is the same either way.
+// once t_far and t_near are certainly beyond twice the threshold (docs/model.md 5), and
+// `margin` is then NaN. Otherwise the result is the full one, so the flag is the same
+// either way.
 StaticHover parametric_hover(const Mat3X& F_raw, const Mat3X& M, const VecX& umax, double fh, bool decide) {
   const int n = static_cast<int>(umax.size());
   double umax_max = 0.0, t_hi = kInf;
@@ -219,9 +218,9 @@ StaticHover parametric_hover(const Mat3X& F_raw, const Mat3X& M, const VecX& uma
   VecX u_far = VecX::Zero(n), u_vertex_near = VecX::Zero(n);
   using Forces = Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, detail::kMaxFree>;
   Forces G;
-  // One pass over the basic solutions with forces F u; with `stop`, it ends once hoverable
-  // is certain (t_far and t_vertex_near beyond twice the threshold: rounding of F cannot
-  // move them across it).
+  // One pass over the basic solutions with forces Fs u; with `stop`, it ends once hoverable
+  // is certain: t_far and a lower bound on t_near beyond twice the threshold, so that the
+  // rounding of Fs (F itself, not yet projected onto the span of Z0) cannot matter.
   auto scan = [&](const Mat3X& Fs, bool stop) {
     t_far = -kInf;
     t_vertex_near = -kInf;
@@ -276,17 +275,22 @@ StaticHover parametric_hover(const Mat3X& F_raw, const Mat3X& M, const VecX& uma
         // several bounds through the same t (often t = 0); rounding in a0, a1 must not
         // empty such a range, so the bounds get a slack at the rounding level.
         double lo_t = t_lo, hi_t = t_hi;
-        for (int j = 0; j < r; ++j) {
-          // t <= a0 + t a1  and  a0 + t a1 <= u_max - t, as selects (no branch to mispredict:
-          // the loop runs 2^m times per basis)
+        for (int j = 0; j < r && lo_t <= hi_t; ++j) {
+          // t <= a0 + t a1  and  a0 + t a1 <= u_max - t
           const double k1 = 1.0 - a1[j], r1 = a0[j] + slack;
           const double k2 = 1.0 + a1[j], r2 = ub[j] - a0[j] + slack;
-          const double q1 = r1 / k1, q2 = r2 / k2;
-          const double flat1 = r1 < 0.0 ? -kInf : kInf, flat2 = r2 < 0.0 ? -kInf : kInf;  // k ~ 0
-          hi_t = std::min(hi_t, k1 > kFlat ? q1 : k1 < -kFlat ? kInf : flat1);
-          lo_t = std::max(lo_t, k1 < -kFlat ? q1 : -kInf);
-          hi_t = std::min(hi_t, k2 > kFlat ? q2 : k2 < -kFlat ? kInf : flat2);
-          lo_t = std::max(lo_t, k2 < -kFlat ? q2 : -kInf);
+          if (k1 > kFlat)
+            hi_t = std::min(hi_t, r1 / k1);
+          else if (k1 < -kFlat)
+            lo_t = std::max(lo_t, r1 / k1);
+          else if (r1 < 0.0)
+            hi_t = -kInf;
+          if (k2 > kFlat)
+            hi_t = std::min(hi_t, r2 / k2);
+          else if (k2 < -kFlat)
+            lo_t = std::max(lo_t, r2 / k2);
+          else if (r2 < 0.0)
+            hi_t = -kInf;
         }
         // A range ending before t_far - slack can raise neither t_far nor a t_vertex_near
         // that the end uses (only one >= t_far - slack is): the results are those of
