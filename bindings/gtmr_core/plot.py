@@ -60,6 +60,9 @@ DPI = 110
 BOUNDARY_COLOR = "black"
 MAX_SERIES = 12  # lines per curve figure before a dimension gets files of its own
 _TIGHT = "_gtmr_save_tight"  # figures whose saved image is cropped to what is drawn (3-D, polar)
+# The HeatmapCanvas whose write_png encodes a figure: set on the figures of write_heatmaps
+# only, which nobody else draws on (write_png renders only the artists a canvas changes).
+_HEATMAP = "_gtmr_heatmap_canvas"
 FIGURE_SUFFIXES = (".png", ".svg", ".pdf", ".jpg", ".jpeg")
 HTML_SUFFIXES = (".html", ".htm")
 BACKENDS = ("matplotlib", "plotly")
@@ -100,7 +103,12 @@ def save_html(
 
 def _write_figure(fig: Figure, file: Path, suffix: str) -> None:
     """Encode `fig` into `file` in the format of `suffix` (PNG with fast compression: the
-    default zlib level dominates the time of a heat map)."""
+    default zlib level dominates the time of a heat map; a heat map's PNG from its canvas,
+    HeatmapCanvas.write_png)."""
+    canvas = getattr(fig, _HEATMAP, None)
+    if canvas is not None and suffix.lower() == ".png":
+        canvas.write_png(file)
+        return
     kwargs: dict = {"bbox_inches": "tight"} if getattr(fig, _TIGHT, False) else {}
     if suffix.lower() == ".png":
         kwargs["pil_kwargs"] = {"compress_level": 1}
@@ -579,10 +587,8 @@ class _Renderer:
         if self.two_d:
             if self.canvas is None or self.canvas.sel != sel:
                 self.canvas = HeatmapCanvas(self.ds, sel)
+                setattr(self.canvas.fig, _HEATMAP, self.canvas)
             fig = self.canvas.draw(name)
-            if self.suffix == ".png":
-                self.canvas.write_png(file)
-                return
         else:
             fig = _curve(self.ds, name, sel, title=None, boundary=True)
         _write_figure(fig, file, self.suffix)
