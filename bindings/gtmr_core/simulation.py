@@ -285,7 +285,9 @@ def build_options(case: Mapping[str, Any], platform: gtmr_core.Platform) -> gtmr
             raise ValueError("--trajectory and --path are mutually exclusive; give one of them")
         try:
             o.reference = read_trajectory(c["trajectory"], nm.dt)
-        except (OSError, ValueError) as e:
+        except OSError as e:  # missing, unreadable: the file and the system's words, no errno
+            raise ValueError(f"--trajectory {c['trajectory']}: {e.strerror or e}") from None
+        except ValueError as e:
             raise ValueError(f"--trajectory {e}") from None
     pl = gtmr_core.PlantOptions()
     for key in ("mass_error", "inertia_error", "cf_error", "kappa_error", "motor_tau", "rate_limit", "gust"):

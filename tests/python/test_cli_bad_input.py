@@ -285,7 +285,7 @@ COMMAND_CASES = {
         ("zero_radius", ["--path", "circle", "--radius", "0"], "--radius"),
         ("negative_period", ["--path", "circle", "--period", "-8"], "--period"),
         ("tilt_beyond_chart", ["--path", "circle", "--tilt", "90"], "--tilt"),
-        ("missing_trajectory", ["--trajectory", "nowhere.csv"], "--trajectory"),
+        ("missing_trajectory", ["--trajectory", "nowhere.csv"], "--trajectory nowhere.csv: No such file"),
         ("trajectory_without_psi", ["--trajectory", "no_psi_trajectory.csv"], "--trajectory"),
         ("trajectory_time_backwards", ["--trajectory", "backwards_trajectory.csv"], "--trajectory"),
         ("trajectory_beyond_chart", ["--trajectory", "steep_trajectory.csv"], "--trajectory"),
