@@ -131,6 +131,17 @@ int numerical_rank(const MatX& A, double rel_tol, double scale) {
   return wide_rank(A, rel_tol, scale);
 }
 
+bool numerically_nonzero(const MatX& A, double rel_tol, double scale) {
+  // The rank is positive iff the largest singular value s exceeds rel_tol max(s, scale),
+  // i.e. s > 0 and s > rel_tol scale. The margins cover the rounding of s.
+  const double fro = A.norm(), limit = rel_tol * scale;
+  if (!(fro > 0.0)) return false;
+  const double k = std::sqrt(static_cast<double>(std::min(A.rows(), A.cols())));
+  if (fro > k * limit * (1.0 + 1e-12)) return true;
+  if (fro * (1.0 + 1e-12) <= limit) return false;
+  return numerical_rank(A, rel_tol, scale) > 0;
+}
+
 MatX kernel_of(const RowSpace& rs) {
   const Eigen::Index n = rs.basis.cols();
   return orthogonal_completion(rs.basis, n).rightCols(n - rs.rank);

@@ -361,6 +361,10 @@ StaticHover parametric_hover(const Mat3X& F_raw, const Mat3X& M, const VecX& uma
   bool scanned = false;
   if (decide) {
     if (n_working == 0 || sys.rank != 3) return out;  // not hoverable whatever the margin
+    // A working input that is 0 on all of Ker M (the slice has lo = 0) is below t in S(t)
+    // for every t > 0: margin <= 0 (docs/model.md 5). Kernel rows below 1e-13 bound the
+    // margin by 1e-13 (n - 3) max u_max, far below the threshold.
+    if (detail::has_constant_input(sys, 1e-13)) return out;
     scan(F_raw, true);
     if (settled) {
       out.hoverable = true;  // rank 3, t_far and t_near above the threshold

@@ -64,11 +64,10 @@ void check(const OptionLimit& l, const std::string& v, const std::string& label)
 }
 
 const OptionLimit& find_limit(const OptionLimits& limits, const std::string& name) {
-  std::vector<std::string> names;
-  for (const OptionLimit& l : limits) {
+  for (const OptionLimit& l : limits)
     if (l.name == name) return l;
-    names.push_back(l.name);
-  }
+  std::vector<std::string> names;  // only for the message: look-ups run per sweep point
+  for (const OptionLimit& l : limits) names.push_back(l.name);
   detail::invalid("option '" + name + "'", "one of " + join(names, ", "));
 }
 

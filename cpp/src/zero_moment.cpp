@@ -13,13 +13,16 @@
 
 namespace gtmr {
 
-void for_each_slice_vertex(const MatX& M, const VecX& lo, const VecX& hi,
-                           const std::function<void(const VecX&)>& visit) {
-  const detail::SliceSystem sys = detail::slice_system(M, lo, hi);
+namespace {
+
+// The vertices of the slice `sys` of the box [lo, hi]: visit(u) for each, in u (size n,
+// the fixed inputs at lo).
+template <class Visit>
+void slice_vertices(const detail::SliceSystem& sys, const VecX& lo, const VecX& hi, VecX& u, Visit&& visit) {
   double width = 0.0;
   for (int i : sys.free) width = std::max(width, hi[i] - lo[i]);
   const double tol = 1e-12 * width;
-  VecX u = lo;
+  u = lo;
   detail::for_each_basis(sys, [&](const detail::SliceBasis& b) {
     const int r = b.r, m = b.m;
     // Plain arrays in the loop over bound patterns: it runs 2^m times per basis.
@@ -67,6 +70,14 @@ void for_each_slice_vertex(const MatX& M, const VecX& lo, const VecX& hi,
   });
 }
 
+}  // namespace
+
+void for_each_slice_vertex(const MatX& M, const VecX& lo, const VecX& hi,
+                           const std::function<void(const VecX&)>& visit) {
+  VecX u;
+  slice_vertices(detail::slice_system(M, lo, hi), lo, hi, u, visit);
+}
+
 detail::ZeroMomentSubspaces detail::zero_moment_subspaces(const Mat3X& F, const Mat3X& M, const VecX& u_max) {
   const VecX working = (u_max.array() > 0.0).cast<double>();
   const MatX Mw = M * working.asDiagonal(), Fw = F * working.asDiagonal();
@@ -84,7 +95,7 @@ Mat3X detail::in_span(const ZeroMomentSubspaces& s, const Mat3X& F) {
 Mat3X detail::zero_moment_points(const Mat3X& F_raw, const Mat3X& M, const VecX& u_max) {
   const VecX lo = VecX::Zero(u_max.size());
   const Mat3X F = in_span(zero_moment_subspaces(F_raw, M, u_max), F_raw);
-  if (numerical_rank(M * u_max.asDiagonal(), kRankTolerance, 1.0) == 0) {
+  if (!numerically_nonzero(M * u_max.asDiagonal(), kRankTolerance, 1.0)) {
     // No moment at all: Z0 is the force zonotope.
     return zonotope3(F * u_max.asDiagonal()).vertices;
   }
@@ -127,21 +138,27 @@ bool solid_slice_image(const Mat3X& F, const Mat3X& M, const VecX& lo, const Vec
   const double fscale = Ffree.cwiseAbs().maxCoeff();
   if (!(std::abs(Fk.determinant()) > 1e-9 * fscale * fscale * fscale)) return false;
 
-  // Vertices of the slice, deduplicated in input space.
+  // Vertices of the slice, deduplicated in input space: vertex k is verts[k n .. k n + n).
   double width = 0.0;
   for (int i : sys.free) width = std::max(width, hi[i] - lo[i]);
   const double tol = 1e-10 * width;
-  std::vector<VecX> verts;
-  verts.reserve(32);
-  for_each_slice_vertex(M, lo, hi, [&](const VecX& u) {
-    for (const VecX& v : verts)
-      if ((v - u).cwiseAbs().maxCoeff() <= tol) return;
-    verts.push_back(u);
+  const Eigen::Index n = lo.size();
+  thread_local std::vector<double> verts;
+  verts.clear();
+  VecX u;
+  slice_vertices(sys, lo, hi, u, [&](const VecX& x) {
+    for (std::size_t v = 0; v < verts.size(); v += static_cast<std::size_t>(n))
+      if ((Eigen::Map<const VecX>(verts.data() + v, n) - x).cwiseAbs().maxCoeff() <= tol) return;
+    verts.insert(verts.end(), x.data(), x.data() + n);
   });
-  const int V = static_cast<int>(verts.size());
+  const int V = static_cast<int>(verts.size() / static_cast<std::size_t>(n));
   if (V < 4) return false;
+  auto input = [&](int k, int i) { return verts[static_cast<std::size_t>(k * n + i)]; };
   std::vector<Vec3> f(static_cast<std::size_t>(V));
-  for (int k = 0; k < V; ++k) f[static_cast<std::size_t>(k)] = F * verts[static_cast<std::size_t>(k)];
+  for (int k = 0; k < V; ++k) {
+    u = Eigen::Map<const VecX>(verts.data() + static_cast<std::size_t>(k * n), n);
+    f[static_cast<std::size_t>(k)] = F * u;  // the product of a VecX, as before (same rounding)
+  }
 
   // u_i varies along g_i . f on the slice (u = u0 + K Fk^-1 (f - f0)): the normals.
   const MatX G = K * Fk.inverse();  // nf x 3
@@ -149,13 +166,16 @@ bool solid_slice_image(const Mat3X& F, const Mat3X& M, const VecX& lo, const Vec
   std::vector<std::vector<int>> facets;
   double volume = 0.0, surface = 0.0;
   Vec3 closure = Vec3::Zero();
+  std::vector<int> on;  // buffers for one box face at a time
+  std::vector<std::pair<double, int>> by_angle;
+  std::vector<Vec3> poly;
   for (int j = 0; j < nf; ++j) {
     const int i = sys.free[static_cast<std::size_t>(j)];
     for (int side : {-1, 1}) {
       const double bound = side < 0 ? lo[i] : hi[i];
-      std::vector<int> on;
+      on.clear();
       for (int k = 0; k < V; ++k)
-        if (std::abs(verts[static_cast<std::size_t>(k)][i] - bound) <= tol) on.push_back(k);
+        if (std::abs(input(k, i) - bound) <= tol) on.push_back(k);
       if (on.size() < 3) continue;
       Vec3 a = side * G.row(j).transpose();
       if (!(a.norm() > 0.0)) continue;
@@ -165,14 +185,14 @@ bool solid_slice_image(const Mat3X& F, const Mat3X& M, const VecX& lo, const Vec
       for (int k : on) c += f[static_cast<std::size_t>(k)];
       c /= static_cast<double>(on.size());
       const Vec3 e1 = a.unitOrthogonal(), e2 = a.cross(e1);
-      std::vector<std::pair<double, int>> by_angle;
+      by_angle.clear();
       for (int k : on) {
         const Vec3 d = f[static_cast<std::size_t>(k)] - c;
         by_angle.push_back({std::atan2(d.dot(e2), d.dot(e1)), k});
       }
       std::sort(by_angle.begin(), by_angle.end());
       for (std::size_t q = 0; q < on.size(); ++q) on[q] = by_angle[q].second;
-      std::vector<Vec3> poly;
+      poly.clear();
       double b = -std::numeric_limits<double>::infinity();
       for (int k : on) {
         poly.push_back(f[static_cast<std::size_t>(k)]);
@@ -228,7 +248,7 @@ Polytope detail::zero_moment_polytope(const Mat3X& F, const Mat3X& M, const VecX
 Polytope detail::zero_moment_polytope_enumerated(const Mat3X& F, const Mat3X& M, const VecX& u_max) {
   const VecX lo = VecX::Zero(u_max.size());
   Polytope z0;
-  if (numerical_rank(M * u_max.asDiagonal(), kRankTolerance, 1.0) > 0 && solid_slice_image(F, M, lo, u_max, z0))
+  if (numerically_nonzero(M * u_max.asDiagonal(), kRankTolerance, 1.0) && solid_slice_image(F, M, lo, u_max, z0))
     return z0;
   const Mat3X points = zero_moment_points(F, M, u_max);
   // All zero-moment forces exactly 0 (F Ker M = {0}): the point {0}, not a hull of rounding.

@@ -195,6 +195,54 @@ TEST_CASE("robust_to_failures equals the full margin of every failure set (the e
   CHECK(fragile > 5);
 }
 
+TEST_CASE("robust_to_failures where a failure pins another input to 0 (drag-free GTMRs, paired rotors)") {
+  // Without drag, Ker M of a GTMR hexarotor is span(e_i + e_(i+3)): a failure forces the
+  // opposite rotor to 0 and the margin to 0, which the robustness test decides from the
+  // kernel alone. Compared with every failure set's full margin, also on irregular
+  // hexarotors with three such pairs and on GTMRs with drag (no pinning).
+  std::mt19937 rng(2026122202);
+  int pinned = 0, compared = 0;
+  auto check = [&](const Platform& p) {
+    for (int size : {1, 2}) {
+      bool all = true;
+      for (const auto& s : failure_sets(static_cast<int>(p.rotors.size()), size)) {
+        const StaticHover h = static_hover(p, s);
+        all = all && h.hoverable;
+        if (std::abs(h.margin) <= 1e-12) ++pinned;
+      }
+      CHECK(robust_to_failures(p, size) == all);
+      ++compared;
+    }
+  };
+  for (int n : {6, 8})
+    for (double alpha : {-40.0, -15.0, 0.0, 20.0, 35.0})
+      for (double beta : {-30.0, 0.0, 10.0})
+        for (double kappa : {0.0, 0.01}) {
+          GtmrSpec spec;
+          spec.n = n;
+          spec.alpha = alpha * M_PI / 180;
+          spec.beta = beta * M_PI / 180;
+          spec.kappa = kappa;
+          check(make_gtmr(spec));
+        }
+  for (int k = 0; k < 20; ++k) {
+    // Rotor i + 3 opposite rotor i with the same axis and thrust coefficient, no drag: Ker M
+    // is u_i = u_(i+3) as for the GTMR, on otherwise random geometry.
+    Platform p = random_platform(rng, 6, true);
+    for (int i = 0; i < 3; ++i) {
+      Rotor& a = p.rotors[static_cast<std::size_t>(i)];
+      Rotor& b = p.rotors[static_cast<std::size_t>(i + 3)];
+      b.position = -a.position;
+      b.axis = a.axis;
+      b.c_f = a.c_f;
+      a.kappa = b.kappa = 0.0;
+    }
+    check(p);
+  }
+  CHECK(compared == 2 * (60 + 20));
+  CHECK(pinned > 50);
+}
+
 TEST_CASE("level-hover moments: the wrench slice f = f_h e3 equals the enumeration's hull") {
   std::mt19937 rng(2026122201);
   int compared = 0;

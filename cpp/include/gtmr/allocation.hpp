@@ -24,6 +24,9 @@ Mat3X moment_matrix(const Platform& platform);
 Mat6X wrench_matrix(const Platform& platform);
 
 int numerical_rank(const MatX& A, double rel_tol = kRankTolerance, double scale = 0.0);
+// numerical_rank(A, rel_tol, scale) > 0, mostly without the SVD: the largest singular
+// value lies between |A|_F / sqrt(min(rows, cols)) and |A|_F (rel_tol < 1).
+bool numerically_nonzero(const MatX& A, double rel_tol = kRankTolerance, double scale = 0.0);
 
 // Rank-revealing SVD of a matrix A with at most 6 rows (F, M, W and their
 // column subsets): a Householder QR reduces A to a square factor of at most

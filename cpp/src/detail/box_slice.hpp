@@ -74,6 +74,35 @@ inline SliceSystem slice_system(const MatX& M, const VecX& lo, const VecX& hi) {
   return s;
 }
 
+// Whether some free input is constant on a slice of rank 3: its row of the kernel of
+// the free constraints, -N_B^-1 N_N in the basic/nonbasic split, is zero (every entry
+// below `tol`; nonbasic inputs have unit rows). Decided in the best-conditioned basis:
+// N has orthonormal rows, so by Cauchy-Binet the largest |det N_B| is at least
+// 1/sqrt(C(free, 3)) and N_B^-1 adds little rounding.
+inline bool has_constant_input(const SliceSystem& s, double tol) {
+  if (s.empty || s.rank != 3) return false;
+  const int nf = static_cast<int>(s.free.size());
+  double best = 0.0;
+  std::array<int, 3> basis{};
+  for_each_subset(nf, 3, [&](const std::vector<int>& b) {
+    Mat3 NB;
+    for (int j = 0; j < 3; ++j) NB.col(j) = s.N.col(b[static_cast<std::size_t>(j)]);
+    const double det = std::abs(NB.determinant());
+    if (det > best) best = det, basis = {b[0], b[1], b[2]};
+  });
+  if (!(best > 1e-9)) return false;
+  Mat3 NB;
+  for (int j = 0; j < 3; ++j) NB.col(j) = s.N.col(basis[static_cast<std::size_t>(j)]);
+  const Mat3 inv = NB.inverse();
+  Vec3 row_max = Vec3::Zero();  // per basic input, the largest |entry| of its kernel row
+  for (int j = 0; j < nf; ++j)
+    if (j != basis[0] && j != basis[1] && j != basis[2]) {
+      const Vec3 k = inv * Vec3(s.N.col(j));
+      row_max = row_max.cwiseMax(k.cwiseAbs());
+    }
+  return row_max.minCoeff() <= tol;
+}
+
 // One basis: x_B = x0 - K x_N in the free-input coordinates (basic and
 // nonbasic hold positions in SliceSystem::free).
 struct SliceBasis {
