@@ -1,8 +1,10 @@
 #include <cmath>
+#include <random>
 #include <stdexcept>
 
 #include <catch2/catch.hpp>
 
+#include "gtmr/allocation.hpp"
 #include "gtmr/polytope.hpp"
 
 using namespace gtmr;
@@ -102,4 +104,31 @@ TEST_CASE("degenerate inputs give flat polytopes, never a crash") {
   Mat3X bad(3, 1);
   bad << 0, NAN, 0;
   CHECK_THROWS_AS(convex_hull(bad), std::invalid_argument);
+}
+
+TEST_CASE("numerically_nonzero equals numerical_rank > 0, also near the rank tolerance") {
+  // The Frobenius-norm shortcut decides only where it is certain; between its bounds the
+  // SVD decides. Matrices of rank 1 to 3 scaled across the threshold 1e-10 * scale.
+  std::mt19937 rng(2026122203);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  int positive = 0, zero = 0;
+  for (int k = 0; k < 400; ++k) {
+    const int rows = 1 + k % 6, cols = 1 + (k / 6) % 8, rank = 1 + k % 3;
+    MatX A = MatX::Zero(rows, cols);
+    for (int r = 0; r < rank; ++r) {
+      VecX x(rows), y(cols);
+      for (auto& v : x) v = normal(rng);
+      for (auto& v : y) v = normal(rng);
+      A += x * y.transpose();
+    }
+    A *= std::pow(10.0, -11.0 + 2.0 * (k % 40) / 39.0) / A.norm();  // |A|_F from 1e-11 to 1e-9
+    for (double scale : {0.0, 1.0}) {
+      const bool expected = numerical_rank(A, kRankTolerance, scale) > 0;
+      CHECK(numerically_nonzero(A, kRankTolerance, scale) == expected);
+      (expected ? positive : zero) += 1;
+    }
+  }
+  CHECK(numerically_nonzero(MatX::Zero(3, 6), kRankTolerance, 1.0) == false);
+  CHECK(positive > 100);
+  CHECK(zero > 100);
 }
