@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstring>
 #include <numeric>
 #include <stdexcept>
 #include <string>
@@ -96,7 +97,48 @@ RowSpace row_space_of(const MatX& A, double rel_tol, double scale, bool vectors)
 
 }  // namespace
 
-RowSpace row_space(const MatX& A, double rel_tol, double scale) { return row_space_of(A, rel_tol, scale, true); }
+// The last row spaces computed on this thread. One analysis asks for the same one several
+// times (the moment matrix for Z0, for the margin's slice and for its subspaces); a hit
+// returns the stored result, bit for bit what computing it again gives.
+class RowSpaceMemo {
+ public:
+  const RowSpace* find(const MatX& A, double rel_tol, double scale) const {
+    for (int k = 0; k < used_; ++k) {
+      const Entry& e = entries_[static_cast<std::size_t>(k)];
+      if (e.rel_tol == rel_tol && e.scale == scale && e.A.rows() == A.rows() && e.A.cols() == A.cols() &&
+          std::memcmp(e.A.data(), A.data(), sizeof(double) * static_cast<std::size_t>(A.size())) == 0)
+        return &e.rs;
+    }
+    return nullptr;
+  }
+  void store(const MatX& A, double rel_tol, double scale, const RowSpace& rs) {
+    Entry& e = entries_[static_cast<std::size_t>(next_)];
+    e.A = A;
+    e.rel_tol = rel_tol;
+    e.scale = scale;
+    e.rs = rs;
+    next_ = (next_ + 1) % kSize;
+    used_ = std::min(used_ + 1, kSize);
+  }
+
+ private:
+  static constexpr int kSize = 4;
+  struct Entry {
+    MatX A;
+    double rel_tol = 0.0, scale = 0.0;
+    RowSpace rs;
+  };
+  std::array<Entry, kSize> entries_;
+  int next_ = 0, used_ = 0;
+};
+
+RowSpace row_space(const MatX& A, double rel_tol, double scale) {
+  thread_local RowSpaceMemo memo;
+  if (const RowSpace* hit = memo.find(A, rel_tol, scale)) return *hit;
+  RowSpace rs = row_space_of(A, rel_tol, scale, true);
+  memo.store(A, rel_tol, scale, rs);
+  return rs;
+}
 
 namespace {
 
