@@ -371,6 +371,9 @@ StaticHover parametric_hover(const Mat3X& F_raw, const Mat3X& M, const VecX& uma
       out.margin = kNaN;
       return out;
     }
+    // Not hoverable when the basic solutions already end below half the threshold (the
+    // reverse of the settling test, with the same room for rounding): margin <= t_far.
+    if (t_far < 0.5 * threshold) return out;
     scanned = true;
   }
   // Forces in the span of Z0, moments in the rank-decided rows (docs/model.md 8.2).
