@@ -55,6 +55,33 @@ bool margin_lp(const MatX& E, const VecX& e, const VecX& umax, double& t, VecX& 
   return true;
 }
 
+bool nearest_force_input(const Mat3X& F, const MatX& N, const VecX& lo, const VecX& hi, VecX& u) {
+  const int n = static_cast<int>(lo.size()), r = static_cast<int>(N.rows());
+  using Program = CGAL::Quadratic_program<double>;
+  Program qp(CGAL::EQUAL, false, 0.0, false, 0.0);
+  for (int k = 0; k < r; ++k) {
+    for (int i = 0; i < n; ++i) qp.set_a(i, k, N(k, i));
+    qp.set_b(k, 0.0);
+  }
+  for (int k = 0; k < 3; ++k) {
+    for (int i = 0; i < n; ++i) qp.set_a(i, r + k, F(k, i));
+    qp.set_a(n + k, r + k, -1.0);
+    qp.set_b(r + k, 0.0);
+    qp.set_d(n + k, n + k, 2.0);  // CGAL's objective is x^T D x with 2D given: f^T f
+  }
+  for (int i = 0; i < n; ++i) {
+    qp.set_l(i, true, lo[i]);
+    qp.set_u(i, true, hi[i]);
+  }
+  const CGAL::Quadratic_program_solution<CGAL::Gmpzf> s =
+      CGAL::solve_quadratic_program(qp, CGAL::Gmpzf(), bland_pricing());
+  if (!s.is_optimal()) return false;
+  u.resize(n);
+  auto it = s.variable_values_begin();
+  for (int i = 0; i < n; ++i, ++it) u[i] = CGAL::to_double(*it);
+  return true;
+}
+
 bool least_effort_qp(const MatX& E, const VecX& e, const VecX& umax, const VecX& weight, const VecX& u_ref, VecX& u,
                      double& objective) {
   const int n = static_cast<int>(umax.size());

@@ -4,10 +4,6 @@
 #include <cmath>
 #include <limits>
 
-#include <CGAL/Gmpzf.h>
-#include <CGAL/QP_functions.h>
-#include <CGAL/QP_models.h>
-
 #include "detail/box_slice.hpp"
 #include "detail/exact_programs.hpp"
 #include "detail/invalid_argument.hpp"
@@ -37,36 +33,6 @@ void shrunk_bounds(const VecX& umax, double t, VecX& lo, VecX& hi) {
       lo[i] = t;
       hi[i] = umax[i] - t;
     }
-}
-
-// The input of S(t) with the smallest |F u|, from CGAL's exact QP solver (exact
-// arithmetic on the double data): min |f|^2 s.t. F u - f = 0, N u = 0, lo <= u <= hi.
-// Returns false when S(t) is empty.
-bool nearest_force_input(const Mat3X& F, const MatX& N, const VecX& lo, const VecX& hi, VecX& u) {
-  const int n = static_cast<int>(lo.size()), r = static_cast<int>(N.rows());
-  using Program = CGAL::Quadratic_program<double>;
-  Program qp(CGAL::EQUAL, false, 0.0, false, 0.0);
-  for (int k = 0; k < r; ++k) {
-    for (int i = 0; i < n; ++i) qp.set_a(i, k, N(k, i));
-    qp.set_b(k, 0.0);
-  }
-  for (int k = 0; k < 3; ++k) {
-    for (int i = 0; i < n; ++i) qp.set_a(i, r + k, F(k, i));
-    qp.set_a(n + k, r + k, -1.0);
-    qp.set_b(r + k, 0.0);
-    qp.set_d(n + k, n + k, 2.0);  // CGAL's objective is x^T D x with 2D given: f^T f
-  }
-  for (int i = 0; i < n; ++i) {
-    qp.set_l(i, true, lo[i]);
-    qp.set_u(i, true, hi[i]);
-  }
-  const CGAL::Quadratic_program_solution<CGAL::Gmpzf> s =
-      CGAL::solve_quadratic_program(qp, CGAL::Gmpzf(), detail::bland_pricing());
-  if (!s.is_optimal()) return false;
-  u.resize(n);
-  auto it = s.variable_values_begin();
-  for (int i = 0; i < n; ++i, ++it) u[i] = CGAL::to_double(*it);
-  return true;
 }
 
 // max |F u| over the vertices of S(t) (-inf when empty), and the vertex.
@@ -153,7 +119,7 @@ StaticHover detail::static_hover_bisection(const Mat3X& F_raw, const Mat3X& M, c
   // Some u in S(t) has |F u| = f_h iff min |F u| <= f_h <= max |F u| over S(t) (S(t) is convex).
   auto feasible = [&](double t) {
     shrunk_bounds(umax, t, lo, hi);
-    if (!nearest_force_input(F, sub.N, lo, hi, u_near) || (F * u_near).norm() > fh) return false;
+    if (!detail::nearest_force_input(F, sub.N, lo, hi, u_near) || (F * u_near).norm() > fh) return false;
     return farthest_vertex_input(F, M, lo, hi, u_far) >= fh;
   };
   // Below t = 0 the nearest force is 0 and the farthest grows like |t| when F Ker M != 0:
@@ -411,7 +377,7 @@ StaticHover parametric_hover(const Mat3X& F_raw, const Mat3X& M, const VecX& uma
       d_near = (F * u_near).norm();
     }
     if (d_near > fh) {
-      if (nearest_force_input(F, sub.N, lo, hi, u_t))
+      if (detail::nearest_force_input(F, sub.N, lo, hi, u_t))
         u_near = u_t;
       else
         u_near = u_far;
@@ -426,7 +392,7 @@ StaticHover parametric_hover(const Mat3X& F_raw, const Mat3X& M, const VecX& uma
         double t = (it % 4 == 3) ? 0.5 * (a + b) : (a * gb - b * ga) / (gb - ga);
         if (!(t > a && t < b)) t = 0.5 * (a + b);
         shrunk_bounds(umax, t, lo, hi);
-        if (!nearest_force_input(F, sub.N, lo, hi, u_t)) {  // empty by rounding: beyond the slice
+        if (!detail::nearest_force_input(F, sub.N, lo, hi, u_t)) {  // empty by rounding: beyond the slice
           b = t;
           continue;
         }

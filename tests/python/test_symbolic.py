@@ -1,10 +1,11 @@
 """The closed forms of gtmr_core.symbolic against the C++ core's numbers (1e-12 relative) at
-random parameters for n = 4, 6, 8, against the published beta = 0 volume, and the generated
+random parameters for n = 4, 6, 8 (the kernel and the decoupling for n = 4, 6), against the published beta = 0 volume, and the generated
 SymPy, Python and C text of ``gtmr symbolic`` against the expressions."""
 
 from __future__ import annotations
 
 import ctypes
+import functools
 import math
 import random
 import shutil
@@ -55,55 +56,65 @@ def _close(a, b, rel: float = 1e-12) -> None:
     assert a.shape == b.shape and np.max(np.abs(a - b), initial=0.0) <= rel * scale, (a, b)
 
 
-@pytest.fixture(scope="module", params=[4, 6, 8])
-def derived(request):
-    n = request.param
-    return n, {
-        "matrices": symbolic.matrices(n),
-        "volume": symbolic.force_volume(n),
-        "kernel": symbolic.kernel_basis(n),
-        "gram": symbolic.rank_conditions(n),
-        "decoupling": symbolic.decoupling(n),
-    }
+_DERIVED = {
+    "matrices": symbolic.matrices,
+    "volume": symbolic.force_volume,
+    "kernel": symbolic.kernel_basis,
+    "gram": symbolic.rank_conditions,
+    "decoupling": symbolic.decoupling,
+}
 
 
-def test_matrices_and_volume_equal_the_core(derived):
-    n, d = derived
+@functools.lru_cache(maxsize=None)
+def _derived(n: int, what: str):
+    """One closed form of n rotors, derived once for the whole module."""
+    return _DERIVED[what](n)
+
+
+# The echelon kernel basis of n = 8 takes about a minute (a reduced row-echelon form over
+# Q(sqrt 2) with seven symbols); n = 4 and 6 run the same code.
+KERNEL_ROTORS = [4, 6]
+
+
+@pytest.mark.parametrize("n", [4, 6, 8])
+def test_matrices_and_volume_equal_the_core(n):
+    matrices, volume = _derived(n, "matrices"), _derived(n, "volume")
     for x in _points(n):
         p = _platform(n, x)
-        _close(_evaluate(d["matrices"]["F"], x), gtmr_core.force_matrix(p))
-        _close(_evaluate(d["matrices"]["M"], x), gtmr_core.moment_matrix(p))
-        _close(_evaluate(d["matrices"]["W"], x), gtmr_core.wrench_matrix(p))
+        _close(_evaluate(matrices["F"], x), gtmr_core.force_matrix(p))
+        _close(_evaluate(matrices["M"], x), gtmr_core.moment_matrix(p))
+        _close(_evaluate(matrices["W"], x), gtmr_core.wrench_matrix(p))
         generators = gtmr_core.force_matrix(p) * x["u_max"]
-        _close(_evaluate(d["volume"], x), gtmr_core.zonotope_volume(generators), 1e-12)
+        _close(_evaluate(volume, x), gtmr_core.zonotope_volume(generators), 1e-12)
 
 
-def test_rank_conditions_are_the_gram_determinants(derived):
-    n, d = derived
+@pytest.mark.parametrize("n", [4, 6, 8])
+def test_rank_conditions_are_the_gram_determinants(n):
+    gram = _derived(n, "gram")
     # The reference, numpy's determinant of X X^T, loses digits with the conditioning of X (the
     # closed forms themselves meet the core at 1e-12 everywhere else in this file).
     for x in _points(n + 10):
         p = _platform(n, x)
         for name, X in (("F", gtmr_core.force_matrix(p)), ("M", gtmr_core.moment_matrix(p))):
-            _close(_evaluate(d["gram"][name], x), np.linalg.det(X @ X.T), 1e-10)
+            _close(_evaluate(gram[name], x), np.linalg.det(X @ X.T), 1e-10)
         if n >= 6:
             W = gtmr_core.wrench_matrix(p)
-            _close(_evaluate(d["gram"]["W"], x), np.linalg.det(W @ W.T), 1e-9)
+            _close(_evaluate(gram["W"], x), np.linalg.det(W @ W.T), 1e-9)
 
 
-def test_kernel_basis_is_the_cores_echelon_basis_and_in_the_kernel(derived):
-    n, d = derived
-    E = d["kernel"]
-    M = d["matrices"]["M"]
+@pytest.mark.parametrize("n", KERNEL_ROTORS)
+def test_kernel_basis_is_the_cores_echelon_basis_and_in_the_kernel(n):
+    E = _derived(n, "kernel")
+    M = _derived(n, "matrices")["M"]
     assert (M * E).applyfunc(lambda e: sp.simplify(sp.expand_trig(e))).is_zero_matrix
     for x in _points(n + 20):
         core = gtmr_core.echelon_kernel_basis(gtmr_core.moment_matrix(_platform(n, x)))
         _close(_evaluate(E, x), core, 1e-12)
 
 
-def test_decoupling_spans_the_cores_subspaces(derived):
-    n, d = derived
-    A, B, T = (d["decoupling"][k] for k in ("A", "B", "T"))
+@pytest.mark.parametrize("n", KERNEL_ROTORS)
+def test_decoupling_spans_the_cores_subspaces(n):
+    A, B, T = (_derived(n, "decoupling")[k] for k in ("A", "B", "T"))
     assert T.shape == (n, n) and A.cols + B.cols == n
     for x in _points(n + 30):
         core = gtmr_core.allocation(_platform(n, x))

@@ -20,6 +20,10 @@ CGAL::Quadratic_program_options bland_pricing();
 // equalities are inconsistent; u gets n entries.
 bool margin_lp(const MatX& E, const VecX& e, const VecX& u_max, double& t, VecX& u);
 
+// The input of S(t) with the smallest |F u| (docs/model.md 4.2): min |f|^2 s.t. F u - f = 0,
+// N u = 0, lo <= u <= hi. Returns false when that set is empty; u gets n entries.
+bool nearest_force_input(const Mat3X& F, const MatX& N, const VecX& lo, const VecX& hi, VecX& u);
+
 // The least weighted effort: min sum_i weight_i (u_i - u_ref,i)^2 s.t. E u = e,
 // 0 <= u_i <= u_max,i (u_i = 0 where u_max,i = 0); weights > 0. Returns false when
 // infeasible; u gets n entries, `objective` the minimum.
