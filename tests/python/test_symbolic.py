@@ -1,6 +1,7 @@
 """The closed forms of gtmr_core.symbolic against the C++ core's numbers (1e-12 relative) at
-random parameters for n = 4, 6, 8 (the kernel and the decoupling for n = 4, 6), against the published beta = 0 volume, and the generated
-SymPy, Python and C text of ``gtmr symbolic`` against the expressions."""
+random parameters for n = 4, 6, 8 (the kernel and the decoupling for n = 4, 6), against the
+published beta = 0 volume, and the generated SymPy, Python and C text of ``gtmr symbolic``
+against the expressions."""
 
 from __future__ import annotations
 
