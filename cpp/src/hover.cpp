@@ -512,7 +512,8 @@ double tilt_at(const TiltFacets& t, double psi) {
   double tau = kInf;
   const std::size_t m = t.beta.size();
   for (std::size_t k = 0; k < m; ++k) tau = std::min(tau, entry_tau(t.ax[k] * c + t.ay[k] * sn, t.az[k], t.beta[k]));
-  return std::isinf(tau) ? M_PI : 2.0 * std::atan(tau);
+  // + 0.0: a root at -0.0 is a tilt of +0 (the roll and pitch minima negate it).
+  return std::isinf(tau) ? M_PI : 2.0 * std::atan(tau + 0.0);
 }
 
 }  // namespace
@@ -620,9 +621,9 @@ TiltLimits tilt_limits(const Polytope& z0, double fh, int grid) {
   L.tilt_max = best;
   L.tilt_max_azimuth = std::remainder(best_psi, 2.0 * M_PI);
   L.roll_max = tilt_at(t, 0.5 * M_PI);
-  L.roll_min = -tilt_at(t, -0.5 * M_PI);
+  L.roll_min = 0.0 - tilt_at(t, -0.5 * M_PI);  // 0 - x: no -0.0
   L.pitch_max = tilt_at(t, M_PI);
-  L.pitch_min = -tilt_at(t, 0.0);
+  L.pitch_min = 0.0 - tilt_at(t, 0.0);
   return L;
 }
 

@@ -279,6 +279,15 @@ def test_roll_and_pitch_are_the_tilt_curve_on_the_axes():
     assert z0.contains(fh * np.array([-math.sin(theta), 0.0, math.cos(theta)]), 1e-9)
 
 
+def test_a_zero_tilt_is_plus_zero():
+    """The planar hexarotor hovers level with no tilt to spare: every tilt angle is +0, not
+    -0 (which the command line and JSON would print as "-0")."""
+    r = gtmr_core.analyze(gtmr(6, 0, 0))
+    for name in ("roll_min", "roll_max", "pitch_min", "pitch_max", "tilt_omni"):
+        value = getattr(r, name)
+        assert value == 0.0 and math.copysign(1.0, value) == 1.0, (name, value)
+
+
 @given(
     n=st.sampled_from([4, 6, 8]),
     alpha=st.floats(-80, 80),
