@@ -243,6 +243,19 @@ class StagedOutputs:
         for old in old_directories:
             shutil.rmtree(old, ignore_errors=True)
 
+    def name_targets(self, error: OSError) -> None:
+        """Name in `error` the target a temporary output stands for (a file inside a staged
+        directory by its place in the target): the user gave that name, not the temporary."""
+        for attr in ("filename", "filename2"):
+            name = getattr(error, attr, None)
+            if not isinstance(name, (str, bytes, os.PathLike)):
+                continue
+            path = Path(os.fsdecode(name))
+            for tmp, target, _ in self._staged:
+                if path == tmp or tmp in path.parents:
+                    setattr(error, attr, str(target / path.relative_to(tmp)) if path != tmp else str(target))
+                    break
+
     def abort(self) -> None:
         """Remove every temporary output and the directories mkdir() created (if empty)."""
         for tmp, _, is_dir in reversed(self._staged):
@@ -266,7 +279,9 @@ def staged_outputs() -> Iterator[StagedOutputs]:
     try:
         yield out
         out.commit()
-    except BaseException:
+    except BaseException as e:
+        if isinstance(e, OSError):
+            out.name_targets(e)
         out.abort()  # after a failed commit too: no temporary stays
         raise
 

@@ -241,22 +241,18 @@ StaticHover parametric_hover(const Mat3X& F_raw, const Mat3X& M, const VecX& uma
         // several bounds through the same t (often t = 0); rounding in a0, a1 must not
         // empty such a range, so the bounds get a slack at the rounding level.
         double lo_t = t_lo, hi_t = t_hi;
+        // k t <= rhs narrows [lo_t, hi_t]; with |k| <= kFlat it holds for every t or none.
+        auto narrow = [&](double k, double rhs) {
+          if (k > kFlat)
+            hi_t = std::min(hi_t, rhs / k);
+          else if (k < -kFlat)
+            lo_t = std::max(lo_t, rhs / k);
+          else if (rhs < 0.0)
+            hi_t = -kInf;
+        };
         for (int j = 0; j < r && lo_t <= hi_t; ++j) {
-          // t <= a0 + t a1  and  a0 + t a1 <= u_max - t
-          const double k1 = 1.0 - a1[j], r1 = a0[j] + slack;
-          const double k2 = 1.0 + a1[j], r2 = ub[j] - a0[j] + slack;
-          if (k1 > kFlat)
-            hi_t = std::min(hi_t, r1 / k1);
-          else if (k1 < -kFlat)
-            lo_t = std::max(lo_t, r1 / k1);
-          else if (r1 < 0.0)
-            hi_t = -kInf;
-          if (k2 > kFlat)
-            hi_t = std::min(hi_t, r2 / k2);
-          else if (k2 < -kFlat)
-            lo_t = std::max(lo_t, r2 / k2);
-          else if (r2 < 0.0)
-            hi_t = -kInf;
+          narrow(1.0 - a1[j], a0[j] + slack);          // t <= a0 + t a1
+          narrow(1.0 + a1[j], ub[j] - a0[j] + slack);  // a0 + t a1 <= u_max - t
         }
         // A range ending before t_far - slack can raise neither t_far nor a t_vertex_near
         // that the end uses (only one >= t_far - slack is): the results are those of

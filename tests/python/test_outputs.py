@@ -153,5 +153,7 @@ def test_a_full_disk_while_drawing_leaves_no_file_and_no_directory(tmp_path, mon
     ]
     r = run(*args, "-q")
     assert r.exit_code == 2 and r.stderr.count("\n") == 1 and "No space left" in r.stderr, r.stderr
+    # The file is named as the user would find it, not by its temporary name.
+    assert r.stderr.startswith("gtmr: error: P/") and ".tmp" not in r.stderr, r.stderr
     assert calls[0] == 3  # the premise: drawn in this process (few heat maps: no workers)
     assert sorted(p.name for p in tmp_path.iterdir()) == ["s.nc.partial"]
