@@ -55,6 +55,20 @@ bool margin_lp(const MatX& E, const VecX& e, const VecX& umax, double& t, VecX& 
   return true;
 }
 
+namespace {
+using QPSolution = CGAL::Quadratic_program_solution<CGAL::Gmpzf>;
+
+// The exact QP with Bland's pricing; at an optimum, u gets its first n variables.
+QPSolution solve_qp(const CGAL::Quadratic_program<double>& qp, int n, VecX& u) {
+  QPSolution s = CGAL::solve_quadratic_program(qp, CGAL::Gmpzf(), bland_pricing());
+  if (!s.is_optimal()) return s;
+  u.resize(n);
+  auto it = s.variable_values_begin();
+  for (int i = 0; i < n; ++i, ++it) u[i] = CGAL::to_double(*it);
+  return s;
+}
+}  // namespace
+
 bool nearest_force_input(const Mat3X& F, const MatX& N, const VecX& lo, const VecX& hi, VecX& u) {
   const int n = static_cast<int>(lo.size()), r = static_cast<int>(N.rows());
   using Program = CGAL::Quadratic_program<double>;
@@ -73,13 +87,7 @@ bool nearest_force_input(const Mat3X& F, const MatX& N, const VecX& lo, const Ve
     qp.set_l(i, true, lo[i]);
     qp.set_u(i, true, hi[i]);
   }
-  const CGAL::Quadratic_program_solution<CGAL::Gmpzf> s =
-      CGAL::solve_quadratic_program(qp, CGAL::Gmpzf(), bland_pricing());
-  if (!s.is_optimal()) return false;
-  u.resize(n);
-  auto it = s.variable_values_begin();
-  for (int i = 0; i < n; ++i, ++it) u[i] = CGAL::to_double(*it);
-  return true;
+  return solve_qp(qp, n, u).is_optimal();
 }
 
 bool least_effort_qp(const MatX& E, const VecX& e, const VecX& umax, const VecX& weight, const VecX& u_ref, VecX& u,
@@ -100,12 +108,8 @@ bool least_effort_qp(const MatX& E, const VecX& e, const VecX& umax, const VecX&
     c0 += weight[i] * u_ref[i] * u_ref[i];
   }
   qp.set_c0(c0);
-  const CGAL::Quadratic_program_solution<CGAL::Gmpzf> s =
-      CGAL::solve_quadratic_program(qp, CGAL::Gmpzf(), bland_pricing());
+  const QPSolution s = solve_qp(qp, n, u);
   if (!s.is_optimal()) return false;
-  u.resize(n);
-  auto it = s.variable_values_begin();
-  for (int i = 0; i < n; ++i, ++it) u[i] = CGAL::to_double(*it);
   objective = CGAL::to_double(s.objective_value());
   return true;
 }
