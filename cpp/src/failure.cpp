@@ -3,6 +3,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "detail/box_slice.hpp"
+#include "detail/hover_decision.hpp"
 #include "detail/subsets.hpp"
 #include "gtmr/allocation.hpp"
 #include "gtmr/hover.hpp"
@@ -50,11 +52,13 @@ FailureCase analyze_failure(const Platform& p, const std::vector<int>& failed, i
 }
 
 bool detail::robust_to_failures(const Normalized& q, int k) {
+  // A failure removes columns: every set's slice system comes from the full one's.
+  const SliceSystem full = slice_system(q.M, VecX::Zero(q.u_max.size()), q.u_max);
   for (const auto& s : failure_sets(static_cast<int>(q.u_max.size()), k)) {
     poll_interrupt(q.u_max.size());
     VecX bounds = q.u_max;
     for (int i : s) bounds[i] = 0.0;
-    if (!hoverable(q.F, q.M, bounds, q.hover_force)) return false;
+    if (!hoverable(q.F, q.M, bounds, q.hover_force, failure_slice_system(q.M, bounds, full))) return false;
   }
   return true;
 }

@@ -6,6 +6,7 @@
 
 #include "detail/box_slice.hpp"
 #include "detail/exact_programs.hpp"
+#include "detail/hover_decision.hpp"
 #include "detail/invalid_argument.hpp"
 #include "gtmr/allocation.hpp"
 #include "gtmr/interrupt.hpp"
@@ -154,7 +155,9 @@ namespace {
 // once t_far and t_near are certainly beyond twice the threshold (docs/model.md 5), and
 // `margin` is then NaN. Otherwise the result is the full one, so the flag is the same
 // either way.
-StaticHover parametric_hover(const Mat3X& F_raw, const Mat3X& M, const VecX& umax, double fh, bool decide) {
+// `sys` is the slice system of { 0 <= u <= u_max, M u = 0 }.
+StaticHover parametric_hover(const Mat3X& F_raw, const Mat3X& M, const VecX& umax, double fh, bool decide,
+                             const detail::SliceSystem& sys) {
   const int n = static_cast<int>(umax.size());
   double umax_max = 0.0, t_hi = kInf;
   int n_working = 0;
@@ -176,7 +179,6 @@ StaticHover parametric_hover(const Mat3X& F_raw, const Mat3X& M, const VecX& uma
   // t_far, exactly: every vertex of S(t) is a basic solution, affine in t on the range
   // where it is feasible, so t_far is the largest t at which one of them has |F u| >= f_h:
   // one quadratic per basic solution and bound pattern.
-  const detail::SliceSystem sys = detail::slice_system(M, VecX::Zero(n), umax);
   out.rank_M = sys.rank;
   const double threshold = kGeometryTolerance * umax_max;
   bool settled = false;  // decide: hoverable is certain
@@ -421,11 +423,15 @@ StaticHover parametric_hover(const Mat3X& F_raw, const Mat3X& M, const VecX& uma
 }  // namespace
 
 StaticHover detail::static_hover_parametric(const Mat3X& F, const Mat3X& M, const VecX& umax, double fh) {
-  return parametric_hover(F, M, umax, fh, false);
+  return parametric_hover(F, M, umax, fh, false, slice_system(M, VecX::Zero(umax.size()), umax));
 }
 
 bool detail::hoverable(const Mat3X& F, const Mat3X& M, const VecX& umax, double fh) {
-  return parametric_hover(F, M, umax, fh, true).hoverable;
+  return hoverable(F, M, umax, fh, slice_system(M, VecX::Zero(umax.size()), umax));
+}
+
+bool detail::hoverable(const Mat3X& F, const Mat3X& M, const VecX& umax, double fh, const SliceSystem& slice) {
+  return parametric_hover(F, M, umax, fh, true, slice).hoverable;
 }
 
 bool hover_lp(const Platform& p, const std::vector<int>& failed, const Vec3& force, double& t, VecX& u) {

@@ -195,6 +195,45 @@ TEST_CASE("robust_to_failures equals the full margin of every failure set (the e
   CHECK(fragile > 5);
 }
 
+TEST_CASE("robust_to_failures with rotors already failed and with failures that lower rank M") {
+  // The failure sets' slice systems come from the full platform's (docs/model.md 5); here
+  // the full platform has a rotor off already, or losing a rotor leaves moments in a plane.
+  std::mt19937 rng(2026122203);
+  int compared = 0, rank_drops = 0, robust = 0;
+  auto check = [&](const Platform& p, const std::vector<int>& off) {
+    const int n = static_cast<int>(p.rotors.size());
+    const detail::Normalized q = detail::normalize(p, off);
+    for (int size : {1, 2}) {
+      bool all = true;
+      for (auto s : failure_sets(n, size)) {
+        s.insert(s.end(), off.begin(), off.end());
+        const detail::Normalized f = detail::normalize(p, s);
+        if (detail::ranks(f.F, f.M, f.u_max).M < 3) ++rank_drops;
+        all = all && static_hover(p, s).hoverable;
+      }
+      CHECK(detail::robust_to_failures(q, size) == all);
+      ++compared;
+      robust += all;
+    }
+  };
+  for (int k = 0; k < 24; ++k) {
+    Platform p = random_platform(rng, 6 + k % 4, true);
+    Platform light = p;
+    light.mass /= 3.0;  // more thrust to spare: some stay robust
+    check(light, {k % 3});
+    // Every rotor but the first vertical and drag-free: their moments (y, -x, 0) c_f lie
+    // in a plane, and a set failing the first rotor has rank M = 2.
+    for (std::size_t i = 1; i < p.rotors.size(); ++i) {
+      p.rotors[i].axis = Vec3(0.0, 0.0, 1.0);
+      p.rotors[i].kappa = 0.0;
+    }
+    check(p, {});
+  }
+  CHECK(compared == 2 * 2 * 24);
+  CHECK(rank_drops > 100);
+  CHECK(robust > 3);
+}
+
 TEST_CASE("robust_to_failures where a failure pins another input to 0 (drag-free GTMRs, paired rotors)") {
   // Without drag, Ker M of a GTMR hexarotor is span(e_i + e_(i+3)): a failure forces the
   // opposite rotor to 0 and the margin to 0, which the robustness test decides from the

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include <Eigen/Dense>
+#include <Eigen/SVD>
 
 #include "detail/subsets.hpp"
 #include "gtmr/allocation.hpp"
@@ -42,6 +43,7 @@ struct SliceSystem {
   bool empty = false;  // the fixed inputs alone violate M u = 0
   RowBlock N;
   SmallVec c;
+  SmallVec sigma;  // the singular values of the free constraints behind N (rank of them)
 };
 
 inline SliceSystem slice_system(const MatX& M, const VecX& lo, const VecX& hi) {
@@ -71,6 +73,43 @@ inline SliceSystem slice_system(const MatX& M, const VecX& lo, const VecX& hi) {
   s.empty = resid.size() > 0 && resid.cwiseAbs().maxCoeff() > 1e-12 * scale;
   s.N = rs.basis;
   s.c = rs.from_rows * rhs;
+  s.sigma = rs.singular_values.head(s.rank);
+  return s;
+}
+
+// The slice system of { 0 <= u <= bounds, M u = 0 } where bounds is u_max with more inputs
+// at 0 (failed), from full = slice_system(M, 0, u_max): the free constraints are
+// U diag(sigma) N in full, so those of the remaining inputs W are U diag(sigma) N_W and the
+// failure needs only a QR of N_W^T diag(sigma) (|W| x 3) and a 3 x 3 SVD, not M factored
+// again (docs/model.md 5). The rank counts singular values as slice_system does; a full
+// system of rank below 3 or fewer than 3 remaining inputs factor the failure's own columns.
+inline SliceSystem failure_slice_system(const MatX& M, const VecX& bounds, const SliceSystem& full) {
+  using Tall = Eigen::Matrix<double, Eigen::Dynamic, 3, 0, kMaxFree, 3>;
+  SliceSystem s;
+  std::array<int, kMaxFree> position{};  // of each remaining input in full.free
+  for (std::size_t j = 0; j < full.free.size(); ++j)
+    if (bounds[full.free[j]] > 0.0) {
+      position[s.free.size()] = static_cast<int>(j);
+      s.free.push_back(full.free[j]);
+    }
+  const int nw = static_cast<int>(s.free.size());
+  if (full.empty || full.rank != 3 || full.c.cwiseAbs().maxCoeff() != 0.0 || nw < 3)
+    return slice_system(M, VecX::Zero(bounds.size()), bounds);
+  Tall A(nw, 3);
+  for (int j = 0; j < nw; ++j)
+    for (int i = 0; i < 3; ++i) A(j, i) = full.N(i, position[static_cast<std::size_t>(j)]) * full.sigma[i];
+  const Eigen::HouseholderQR<Tall> qr(A);  // A = Q R: the constraints are R^T Q^T
+  const Mat3 Rt = qr.matrixQR().topRows<3>().triangularView<Eigen::Upper>().toDenseMatrix().transpose();
+  const Eigen::JacobiSVD<Mat3> svd(Rt, Eigen::ComputeFullV);  // R^T = Us S Vs^T
+  const Vec3 sv = svd.singularValues();
+  const double smax = std::max(sv[0], 1.0);  // reference scale 1, as in slice_system
+  for (int i = 0; i < 3; ++i)
+    if (sv[i] > kRankTolerance * smax) ++s.rank;
+  // Rows of Vs^T Q^T: orthonormal, spanning the constraints' row space.
+  const Tall Q = qr.householderQ() * Tall::Identity(nw, 3);
+  s.N = (Q * svd.matrixV().leftCols(s.rank)).transpose();
+  s.c = SmallVec::Zero(s.rank);
+  s.sigma = sv.head(s.rank);
   return s;
 }
 
