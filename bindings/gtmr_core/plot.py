@@ -365,31 +365,39 @@ def _selection_text(sel: dict) -> str:
     return ", ".join(f"{k} = {v}" for k, v in sel.items())
 
 
-def default_title(ds: Any, name: str, sel: dict) -> str:
-    """'metric: description' and the sweep's title (with the selection)."""
+def _title_lines(ds: Any, name: str, sel: dict) -> tuple:
+    """('metric: description', the sweep's title with the selection)."""
     desc = ds[name].attrs.get("description", name)
     where = _selection_text(sel)
     head = ds.attrs.get("title", "")
     first = textwrap.shorten(f"{name}: {desc}", width=80, placeholder="...")
-    return f"{first}\n{head}" + (f", {where}" if where else "")
+    return first, head + (f", {where}" if where else "")
+
+
+def default_title(ds: Any, name: str, sel: dict) -> str:
+    """'metric: description' and the sweep's title (with the selection)."""
+    return "\n".join(_title_lines(ds, name, sel))
 
 
 class HeatmapCanvas:
     """One figure reused for every metric at a selection: the axes, the colour bar and the
     boundary contour are laid out once (fixed positions, no tight layout), so each further
     heat map costs only the image update and the file encoding; as PNG (write_png) the
-    static parts are even rendered only once."""
+    static parts are even rendered only once. The cells are coloured here and drawn as an
+    RGBA image (the same pixels as a colour-mapped image, in less than half the time); the
+    colour bar follows a separate scalar mappable."""
 
     def __init__(self, ds: Any, sel: dict | None = None, *, boundary: bool = True, cmap: str = "viridis"):
         import matplotlib
+        from matplotlib.cm import ScalarMappable
 
         self.ds, self.sel = ds, dict(sel or {})
         self.fig = Figure(figsize=FIG_SIZE, dpi=DPI)
         self.ax = self.fig.add_axes((0.11, 0.10, 0.67, 0.78))
         self.cax = self.fig.add_axes((0.81, 0.10, 0.03, 0.78))
         a, b = ds["alpha"].values.astype(float), ds["beta"].values.astype(float)
-        cm = matplotlib.colormaps[cmap].with_extremes(bad="0.85")
-        blank = np.ma.masked_all((len(b), len(a)))
+        self.scale = ScalarMappable(cmap=matplotlib.colormaps[cmap].with_extremes(bad="0.85"))
+        blank = self.scale.to_rgba(np.ma.masked_all((len(b), len(a))), bytes=True)
         if _uniform(a) and _uniform(b):
             ea, eb = _edges(a), _edges(b)
             self.image = self.ax.imshow(
@@ -397,30 +405,65 @@ class HeatmapCanvas:
                 origin="lower",
                 extent=(ea[0], ea[-1], eb[0], eb[-1]),
                 aspect="auto",
-                cmap=cm,
                 interpolation="nearest",
             )
         else:
-            self.image = self.ax.pcolormesh(_edges(a), _edges(b), blank, cmap=cm, shading="flat")
-        self.colorbar = self.fig.colorbar(self.image, cax=self.cax)
+            self.image = self.ax.pcolormesh(_edges(a), _edges(b), blank, shading="flat")
+        # The colour bar: a fixed gradient (static, in axes coordinates) on an axes whose
+        # y limits are the metric's range, so a new metric moves only the ticks (a
+        # matplotlib colorbar rebuilds its mesh on every change of limits).
+        self.cax.imshow(
+            np.linspace(0.0, 1.0, 256)[:, None],
+            cmap=self.scale.cmap,
+            origin="lower",
+            extent=(0.0, 1.0, 0.0, 1.0),
+            transform=self.cax.transAxes,
+            aspect="auto",
+            interpolation="nearest",
+        )
+        self.cax.set_autoscale_on(False)
+        self.cax.xaxis.set_visible(False)
+        self.cax.yaxis.tick_right()
+        self.cax.yaxis.set_label_position("right")
         field = _boundary_field(ds, self.sel) if boundary else None
         self.has_boundary = field is not None
         if field is not None:
             self.ax.contour(a, b, field, levels=[0.5], colors=BOUNDARY_COLOR, linewidths=1.3)
         self.ax.set_xlabel("alpha [deg]")
         self.ax.set_ylabel("beta [deg]")
-        self.title = self.ax.set_title("", fontsize=9)
+        # The title's second line (the sweep's) is the same on every map of the canvas: it is
+        # the axes title, rendered with the static parts; the metric's line is a text one
+        # line above it, drawn per map - together the look of a two-line title.
+        self.heading = self.ax.set_title("", fontsize=9)
+        line = 11.15  # [pt]: where matplotlib puts the first line of a two-line 9 pt title
+        self.title = self.ax.annotate(
+            "",
+            (0.5, 1.0),
+            xycoords="axes fraction",
+            xytext=(0, matplotlib.rcParams["axes.titlepad"] + line),
+            textcoords="offset points",
+            ha="center",
+            va="baseline",
+            fontsize=9,
+        )
         self._background: Any = None  # the rendered static parts (write_png)
 
     def draw(self, name: str, title: str | None = None) -> Figure:
         """Show metric `name` (a variable of the dataset); returns the figure."""
         var = self.ds[name].sel(self.sel) if self.sel else self.ds[name]
         z = np.ma.masked_invalid(np.asarray(var.transpose("beta", "alpha").values, dtype=float))
-        self.image.set_array(z) if not hasattr(self.image, "set_data") else self.image.set_data(z)
-        self.image.set_clim(*_limits(z))
+        lo, hi = _limits(z)
+        self.scale.set_clim(lo, hi)
+        self.cax.set_ylim(lo, hi)
+        rgba = self.scale.to_rgba(z, bytes=True)
+        self.image.set_array(rgba) if not hasattr(self.image, "set_data") else self.image.set_data(rgba)
         unit = self.ds[name].attrs.get("units", "")
-        self.colorbar.set_label(f"{name} [{unit}]" if unit and unit != "1" else name)
-        self.title.set_text(title if title is not None else default_title(self.ds, name, self.sel))
+        self.cax.set_ylabel(f"{name} [{unit}]" if unit and unit != "1" else name)
+        first, heading = _title_lines(self.ds, name, self.sel) if title is None else ("", title)
+        self.title.set_text(first)
+        if heading != self.heading.get_text():
+            self.heading.set_text(heading)
+            self._background = None  # a static part changed
         return self.fig
 
     def write_png(self, file: Path) -> None:
@@ -431,28 +474,25 @@ class HeatmapCanvas:
         from matplotlib.backends.backend_agg import FigureCanvasAgg
         from PIL import Image
 
-        changing = [self.image, *self.ax.collections, self.title, self.cax]
+        changing = [self.image, *self.ax.collections, self.title, self.cax.yaxis]
         if self._background is None:
             agg = FigureCanvasAgg(self.fig)
-            text = self.title.get_text()
-            self.title.set_text("")  # laid out (at the top of the axes), not drawn
-            hidden = [*(a for a in changing if a is not self.title), *self.ax.spines.values()]
+            hidden = [*changing, *self.ax.spines.values()]
             for artist in hidden:
                 artist.set_visible(False)
             agg.draw()
             self._background = agg.copy_from_bbox(self.fig.bbox)
             for artist in hidden:
                 artist.set_visible(True)
-            self.title.set_text(text)
         agg = self.fig.canvas
         agg.restore_region(self._background)
         for artist in [*changing[:-1], *self.ax.spines.values()]:
             self.ax.draw_artist(artist)
-        self.fig.draw_artist(self.cax)
+        self.cax.draw_artist(self.cax.yaxis)
         width, height = agg.get_width_height()
-        Image.frombuffer("RGBA", (width, height), agg.buffer_rgba(), "raw", "RGBA", 0, 1).save(
-            file, format="png", compress_level=1, dpi=(DPI, DPI)
-        )
+        # The figure is opaque: RGB encodes in three quarters of the time of RGBA.
+        image = Image.frombuffer("RGBA", (width, height), agg.buffer_rgba(), "raw", "RGBA", 0, 1)
+        image.convert("RGB").save(file, format="png", compress_level=1, dpi=(DPI, DPI))
 
 
 def layout(ds: Any) -> tuple:

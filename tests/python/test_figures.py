@@ -153,13 +153,21 @@ def test_heat_map_png_rendering_equals_matplotlib_savefig(tmp_path, small_ds):
     """write_png renders the static parts once and redraws the rest: every pixel of every
     map, the first and the later ones, is that of matplotlib's own savefig."""
     fast = HeatmapCanvas(small_ds)
-    for name in ["force_volume", "level_hover", "tilt_max", "force_volume"]:
-        fast.draw(name)
+    # A title of one's own replaces the sweep's line, a static part: rendered again.
+    for name, title in [
+        ("force_volume", None),
+        ("level_hover", None),
+        ("tilt_max", "mine"),
+        ("force_volume", None),
+    ]:
+        fast.draw(name, title)
         fast.write_png(tmp_path / "fast.png")
-        reference = HeatmapCanvas(small_ds).draw(name)
+        reference = HeatmapCanvas(small_ds).draw(name, title)
         reference.savefig(tmp_path / "reference.png", format="png")
         a, b = mpimg.imread(tmp_path / "fast.png"), mpimg.imread(tmp_path / "reference.png")
-        assert a.shape == b.shape and np.array_equal(a, b), name
+        # The fast path writes RGB, savefig RGBA: the figure is opaque.
+        assert a.shape == b.shape[:2] + (3,) and np.all(b[..., 3] == 1.0), name
+        assert np.array_equal(a, b[..., :3]), name
 
 
 def test_a_fixed_angle_gives_a_curve(tmp_path):

@@ -13,6 +13,7 @@ import sys
 from pathlib import Path
 
 import gtmr_core
+import matplotlib
 import numpy as np
 import pytest
 import xarray as xr
@@ -352,8 +353,12 @@ def test_heatmap_shows_the_dataset():
     ds = study.sweep(6, deg("-90:90:10"), deg("-90:90:15"), ["force_volume", "level_hover"])
     fig = plot.heatmap(ds, "force_volume")
     assert isinstance(fig, Figure)
-    image = fig.axes[0].images[0].get_array()
-    assert np.array_equal(np.asarray(image), ds.force_volume.transpose("beta", "alpha").values)
+    # The cells are the dataset's values coloured over the colour bar's range.
+    z = ds.force_volume.transpose("beta", "alpha").values
+    lo, hi = fig.axes[1].get_ylim()
+    assert (lo, hi) == (z.min(), z.max())
+    cells = np.asarray(fig.axes[0].images[0].get_array())
+    assert np.array_equal(cells, matplotlib.colormaps["viridis"]((z - lo) / (hi - lo), bytes=True))
     curve = plot.heatmap(ds.sel(beta=[0.0]), "force_volume")
     assert isinstance(curve, Figure)
     _, y = curve.axes[0].lines[0].get_data()
