@@ -583,6 +583,11 @@ Polytope convex_hull(const Mat3X& points) {
   return scaled(f.dim == 3 ? solid_polytope(P, f) : flat_polytope(P, f), s);
 }
 
+int affine_dimension(const Mat3X& points) {
+  if (points.cols() == 0) return -1;
+  return affine_frame(hull_points(points / point_scale(points), "affine_dimension")).dim;
+}
+
 double convex_hull_volume(const Mat3X& points) {
   if (points.cols() == 0) return 0.0;
   const double s = point_scale(points);

@@ -269,7 +269,10 @@ Polytope zero_moment_polytope_enumerated(const Platform& p, const std::vector<in
 namespace {
 
 // The thesis's points F w_S (3 x 2^k) of a normalized platform; false when 1_n is not in Ker M.
-bool thesis_points(const detail::Normalized& q, Mat3X& pts) {
+// `clipped`: whether some subset sum left the box by more than rounding (1e-13 relative) and
+// was scaled back; otherwise the points are, to 1e-13, the subset sums of the generators
+// F c_j: a zonotope.
+bool thesis_points(const detail::Normalized& q, Mat3X& pts, bool& clipped, Mat3X& generators) {
   const Mat3X& F = q.F;
   const Mat3X& M = q.M;
   const VecX& umax = q.u_max;
@@ -286,6 +289,7 @@ bool thesis_points(const detail::Normalized& q, Mat3X& pts) {
   const int k = static_cast<int>(cols.size());
   if (k > 20) return false;  // 2^k subset sums: beyond any platform the construction was meant for
   pts.resize(3, 1l << k);
+  clipped = false;
   for (long s = 0; s < (1l << k); ++s) {
     poll_interrupt(static_cast<std::size_t>(k));
     VecX w = VecX::Zero(n);
@@ -293,21 +297,30 @@ bool thesis_points(const detail::Normalized& q, Mat3X& pts) {
       if (s & (1l << j)) w += cols[static_cast<std::size_t>(j)];
     const double ratio = w.cwiseQuotient(umax).maxCoeff();
     if (ratio > 1.0) w /= ratio;
+    clipped = clipped || ratio > 1.0 + 1e-13;
     pts.col(s) = F * w;
   }
+  generators.resize(3, k);
+  for (int j = 0; j < k; ++j) generators.col(j) = F * cols[static_cast<std::size_t>(j)];
   return true;
 }
 
 }  // namespace
 
 Polytope detail::zero_moment_polytope_thesis(const Normalized& q) {
-  Mat3X pts;
-  return thesis_points(q, pts) ? convex_hull(pts) : Polytope{};
+  Mat3X pts, generators;
+  bool clipped = false;
+  return thesis_points(q, pts, clipped, generators) ? convex_hull(pts) : Polytope{};
 }
 
 double detail::zero_moment_volume_thesis(const Normalized& q) {
-  Mat3X pts;
-  return thesis_points(q, pts) ? convex_hull_volume(pts) : std::numeric_limits<double>::quiet_NaN();
+  Mat3X pts, generators;
+  bool clipped = false;
+  if (!thesis_points(q, pts, clipped, generators)) return std::numeric_limits<double>::quiet_NaN();
+  if (clipped) return convex_hull_volume(pts);
+  // The hull of the subset sums is the zonotope of the generators: its volume in closed
+  // form (docs/model.md 3.1, 3.3), flat exactly when the hull would be.
+  return affine_dimension(pts) < 3 ? 0.0 : zonotope_volume(generators);
 }
 
 Polytope zero_moment_polytope_thesis(const Platform& p) {

@@ -37,6 +37,9 @@ Polytope convex_hull(const Mat3X& points);
 // Its volume alone, without the facet structure: equal to convex_hull(points).volume.
 // Both work in units of the largest coordinate, so they scale exactly with the input.
 double convex_hull_volume(const Mat3X& points);
+// The dimension (0..3) of the affine hull of the points as convex_hull decides it (within
+// kGeometryTolerance of the largest coordinate); -1 for no points.
+int affine_dimension(const Mat3X& points);
 
 // The polytope scaled by `factor` > 0 about the origin (vertices, offsets, volume).
 Polytope scaled(const Polytope& polytope, double factor);
