@@ -71,6 +71,8 @@ std::vector<Vec3> unique_points(const Mat3X& pts, double tol) {
   std::sort(order.begin(), order.end(), [&](int i, int j) { return pts(0, i) < pts(0, j); });
   std::vector<Vec3> out;
   std::vector<double> xs;
+  out.reserve(order.size());
+  xs.reserve(order.size());
   for (int i : order) {
     const Vec3 p = pts.col(i);
     bool dup = false;

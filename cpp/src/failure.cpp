@@ -13,10 +13,19 @@
 
 namespace gtmr {
 
-std::vector<std::vector<int>> failure_sets(int n, int k) {
+namespace {
+void check_failure_set_size(int n, int k) {
   if (k < 0 || k > n)
     throw std::invalid_argument("failure set size " + std::to_string(k) + ": expected 0.." + std::to_string(n));
+}
+}  // namespace
+
+std::vector<std::vector<int>> failure_sets(int n, int k) {
+  check_failure_set_size(n, k);
   std::vector<std::vector<int>> out;
+  std::size_t count = 1;  // C(n, k), exactly: each partial product is a binomial coefficient
+  for (int i = 1; i <= k; ++i) count = count * static_cast<std::size_t>(n - k + i) / static_cast<std::size_t>(i);
+  out.reserve(count);
   detail::for_each_subset(n, k, [&](const std::vector<int>& s) {
     poll_interrupt(s.size() + 1);
     out.push_back(s);
@@ -53,14 +62,19 @@ FailureCase analyze_failure(const Platform& p, const std::vector<int>& failed, i
 
 bool detail::robust_to_failures(const Normalized& q, int k) {
   // A failure removes columns: every set's slice system comes from the full one's.
-  const SliceSystem full = slice_system(q.M, VecX::Zero(q.u_max.size()), q.u_max);
-  for (const auto& s : failure_sets(static_cast<int>(q.u_max.size()), k)) {
+  const int n = static_cast<int>(q.u_max.size());
+  check_failure_set_size(n, k);
+  const SliceSystem full = slice_system(q.M, VecX::Zero(n), q.u_max);
+  bool robust = true;
+  VecX bounds;
+  detail::for_each_subset(n, k, [&](const std::vector<int>& s) {
     poll_interrupt(q.u_max.size());
-    VecX bounds = q.u_max;
+    bounds = q.u_max;
     for (int i : s) bounds[i] = 0.0;
-    if (!hoverable(q.F, q.M, bounds, q.hover_force, failure_slice_system(q.M, bounds, full))) return false;
-  }
-  return true;
+    robust = hoverable(q.F, q.M, bounds, q.hover_force, failure_slice_system(q.M, bounds, full));
+    return robust;
+  });
+  return robust;
 }
 
 bool robust_to_failures(const Platform& p, int k) { return detail::robust_to_failures(detail::normalize(p), k); }

@@ -486,6 +486,7 @@ TiltFacets tilt_facets(const Polytope& z0, double fh) {
   TiltFacets t;
   t.level = level_hover(z0, fh) && fh > 0.0;
   if (!t.level) return t;
+  for (std::vector<double>* v : {&t.ax, &t.ay, &t.az, &t.beta}) v->reserve(static_cast<std::size_t>(z0.A.rows()));
   for (Eigen::Index k = 0; k < z0.A.rows(); ++k) {
     const double beta = z0.b[k] / fh;
     if (beta >= 1.0) continue;  // never reached: a . d <= 1

@@ -71,6 +71,8 @@ struct Workspace {
   std::vector<Corner> corners;  // every facet's polygon
   std::vector<int> order, vertex_of;
   std::vector<Vec3> vertices;
+  std::vector<double> areas;   // of every facet's polygon
+  std::vector<Vec3> polygon;   // one facet's
   std::vector<unsigned> wide;  // generator sets of the facets of more than five generators seen
 };
 
@@ -268,8 +270,9 @@ bool detail::wrench_slice(const Mat3X& X, const Mat3X& Y, const VecX& u_max, con
     return ws.regular[r] ? &ws.m_inverse[r] : nullptr;
   };
   HalfSpaces hrep;
-  std::vector<double> areas;
-  std::vector<Vec3> polygon;
+  std::vector<double>& areas = ws.areas;
+  std::vector<Vec3>& polygon = ws.polygon;
+  areas.clear();
   ws.corners.clear();
   int facet_count = 0;
   for (std::size_t p = 0; p < ws.planes.size(); ++p) {

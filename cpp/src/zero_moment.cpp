@@ -164,11 +164,13 @@ bool solid_slice_image(const Mat3X& F, const Mat3X& M, const VecX& lo, const Vec
   const MatX G = K * Fk.inverse();  // nf x 3
   detail::HalfSpaces hrep;
   std::vector<std::vector<int>> facets;
+  facets.reserve(2 * static_cast<std::size_t>(nf));  // at most one per box face
   double volume = 0.0, surface = 0.0;
   Vec3 closure = Vec3::Zero();
-  std::vector<int> on;  // buffers for one box face at a time
-  std::vector<std::pair<double, int>> by_angle;
-  std::vector<Vec3> poly;
+  // Buffers for one box face at a time, kept by the thread from one call to the next.
+  thread_local std::vector<int> on;
+  thread_local std::vector<std::pair<double, int>> by_angle;
+  thread_local std::vector<Vec3> poly;
   for (int j = 0; j < nf; ++j) {
     const int i = sys.free[static_cast<std::size_t>(j)];
     for (int side : {-1, 1}) {
@@ -214,6 +216,7 @@ bool solid_slice_image(const Mat3X& F, const Mat3X& M, const VecX& lo, const Vec
   // Vertices and edges in the numbering of the polytope.
   std::vector<int> index(static_cast<std::size_t>(V), -1);
   std::vector<Vec3> corners;
+  corners.reserve(static_cast<std::size_t>(V));
   for (auto& facet : facets)
     for (int& k : facet) {
       if (index[static_cast<std::size_t>(k)] < 0) {

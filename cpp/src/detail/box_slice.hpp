@@ -50,6 +50,7 @@ inline SliceSystem slice_system(const MatX& M, const VecX& lo, const VecX& hi) {
   if (M.rows() > 3) throw std::invalid_argument("slice_system: expected at most 3 constraint rows");
   SliceSystem s;
   const int n = static_cast<int>(M.cols());
+  s.free.reserve(static_cast<std::size_t>(n));
   for (int i = 0; i < n; ++i)
     if (hi[i] > lo[i]) s.free.push_back(i);
   const int nf = static_cast<int>(s.free.size());
@@ -87,6 +88,7 @@ inline SliceSystem failure_slice_system(const MatX& M, const VecX& bounds, const
   using Tall = Eigen::Matrix<double, Eigen::Dynamic, 3, 0, kMaxFree, 3>;
   SliceSystem s;
   std::array<int, kMaxFree> position{};  // of each remaining input in full.free
+  s.free.reserve(full.free.size());
   for (std::size_t j = 0; j < full.free.size(); ++j)
     if (bounds[full.free[j]] > 0.0) {
       position[s.free.size()] = static_cast<int>(j);
