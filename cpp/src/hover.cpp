@@ -60,6 +60,18 @@ VecX hover_input_on_segment(const Mat3X& F, const VecX& near, const VecX& far, d
   return near + std::clamp(s, 0.0, 1.0) * (far - near);
 }
 
+// The far side of the margin (docs/model.md 4.2) for a force f0 + t f1 on t <= hi_t, with
+// A, B, C the coefficients of |f0 + t f1|^2 - f_h^2 and q_hi its value at hi_t: the
+// largest such t with |f0 + t f1| >= f_h, -inf when there is none.
+double far_crossing(double A, double B, double C, double hi_t, double q_hi) {
+  if (q_hi >= 0.0) return hi_t;
+  if (A > 0.0) {  // below f_h at hi_t: the smaller root
+    const double disc = std::max(B * B - 4.0 * A * C, 0.0);
+    return B > 0.0 ? (-B - std::sqrt(disc)) / (2.0 * A) : 2.0 * C / (-B + std::sqrt(disc));
+  }
+  return B < 0.0 ? -C / B : -kInf;
+}
+
 }  // namespace
 
 double hover_force(const Platform& p) { return p.mass * p.g; }
@@ -287,10 +299,7 @@ StaticHover parametric_hover(const Mat3X& F_raw, const Mat3X& M, const VecX& uma
         }
         if (hi_t <= t_far) continue;
         // Far side: the largest t in [lo_t, hi_t] with |f0 + t f1| >= f_h.
-        double t_star;
-        if (q_hi >= 0.0) {
-          t_star = hi_t;
-        } else if (A > 0.0) {  // below f_h at hi_t: the smaller root, if in range
+        if (q_hi < 0.0 && A > 0.0) {
           // Convex and below f_h^2 at both t0 = max(t_far, lo_t) and hi_t (by more than the
           // rounding of the root): below it in between, so no t_star beyond t_far.
           const double t0 = std::max(t_far, lo_t);
@@ -298,13 +307,8 @@ StaticHover parametric_hover(const Mat3X& F_raw, const Mat3X& M, const VecX& uma
             const double at = A * t0 * t0, bt = B * t0;
             if (at + bt + C < -kRootGuard * (at + std::abs(bt) + std::abs(C))) continue;
           }
-          const double disc = std::max(B * B - 4.0 * A * C, 0.0);
-          t_star = B > 0.0 ? (-B - std::sqrt(disc)) / (2.0 * A) : 2.0 * C / (-B + std::sqrt(disc));
-        } else if (B < 0.0) {
-          t_star = -C / B;
-        } else {
-          continue;
         }
+        const double t_star = far_crossing(A, B, C, hi_t, q_hi);
         if (t_star < lo_t || t_star <= t_far) continue;
         t_far = t_star;
         for (int j = 0; j < m; ++j) u_far[nonbasic[j]] = c0[j] + t_star * c1[j];
@@ -424,6 +428,39 @@ StaticHover parametric_hover(const Mat3X& F_raw, const Mat3X& M, const VecX& uma
 
 StaticHover detail::static_hover_parametric(const Mat3X& F, const Mat3X& M, const VecX& umax, double fh) {
   return parametric_hover(F, M, umax, fh, false, slice_system(M, VecX::Zero(umax.size()), umax));
+}
+
+bool detail::scaled_slice_margin(const Polytope& z0, const Mat3X& F, const Mat3X& M, const VecX& umax, double fh,
+                                 double& margin) {
+  const Eigen::Index n = umax.size();
+  if (z0.dimension != 3 || n == 0) return false;
+  const double a = umax[0];
+  if (!(a > 0.0) || (umax.array() != a).any()) return false;  // a failed rotor or unequal limits
+  if ((M * VecX::Ones(n)).cwiseAbs().maxCoeff() >
+      1e-13 * static_cast<double>(n) * std::max(1.0, M.cwiseAbs().maxCoeff()))
+    return false;  // 1_n not in Ker M
+  // S(t) = t 1 + (1 - 2 t / a) S(0), so a vertex z of Z0 moves as z + t (F 1 - 2 z / a).
+  const Vec3 g = F * VecX::Ones(n);
+  const double t_hi = 0.5 * a;
+  double t_far = -kInf;
+  for (Eigen::Index k = 0; k < z0.vertices.cols(); ++k) {
+    const Vec3 f0 = z0.vertices.col(k), f1 = g - (2.0 / a) * f0;
+    const double A = f1.squaredNorm(), B = 2.0 * f0.dot(f1), C = f0.squaredNorm() - fh * fh;
+    t_far = std::max(t_far, far_crossing(A, B, C, t_hi, (A * t_hi + B) * t_hi + C));
+  }
+  if (!(t_far > -kInf)) return false;
+  if (std::abs(t_far) <= kGeometryTolerance * a) t_far = 0.0;  // as static_hover_parametric snaps it
+  if (t_far > 0.0) {
+    // t_near >= t_far when some point of Z0(t_far) is inside the ball: the image t_far F 1
+    // of u = t_far 1, or a vertex. Otherwise the full computation decides.
+    const double s = 1.0 - 2.0 * t_far / a, reach = fh * (1.0 + 1e-14);
+    bool inside = (t_far * g).norm() <= reach;
+    for (Eigen::Index k = 0; k < z0.vertices.cols() && !inside; ++k)
+      inside = (t_far * g + s * Vec3(z0.vertices.col(k))).norm() <= reach;
+    if (!inside) return false;
+  }
+  margin = t_far;
+  return true;
 }
 
 bool detail::hoverable(const Mat3X& F, const Mat3X& M, const VecX& umax, double fh) {

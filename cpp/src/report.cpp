@@ -167,8 +167,9 @@ Report detail::analyze_validated(const Platform& platform, const ReportOptions& 
 
   r.hover_force = hover_force(p);
   const double fh = q.hover_force;  // normalized
+  Polytope z0;                      // normalized; dimension -1 when not needed
   if (need(kStageZeroMoment)) {
-    const Polytope z0 = detail::zero_moment_polytope(q.F, q.M, q.u_max);
+    z0 = detail::zero_moment_polytope(q.F, q.M, q.u_max);
     r.z0 = scaled(z0, f);
     r.z0_volume = r.z0.volume;
     r.z0_vertices = static_cast<int>(r.z0.vertices.cols());
@@ -200,12 +201,18 @@ Report detail::analyze_validated(const Platform& platform, const ReportOptions& 
     if (full) {
       const Polytope z = detail::zero_moment_polytope_thesis(q);
       r.z0_thesis = z.dimension < 0 ? z : scaled(z, f);
-      r.z0_volume_thesis = r.z0_thesis.dimension < 0 ? kNaN : r.z0_thesis.volume;
+      // The metric as the sweep computes it (the polytope's own volume agrees within 1e-12).
+      r.z0_volume_thesis = r.z0_thesis.dimension < 0 ? kNaN : detail::zero_moment_volume_thesis(q) * f3;
     } else {
       r.z0_volume_thesis = detail::zero_moment_volume_thesis(q) * f3;  // metrics only: no facets needed
     }
   }
-  if (need(kStageStaticHover)) {
+  double scaled_margin = 0.0;
+  if (need(kStageStaticHover) && !full && detail::scaled_slice_margin(z0, q.F, q.M, q.u_max, fh, scaled_margin)) {
+    // Metrics only: the margin from Z0 when the slices are scaled copies (docs/model.md 4.2).
+    r.hoverable = ranks.M == 3 && scaled_margin > kGeometryTolerance * q.u_max.maxCoeff();
+    r.hover_margin = scaled_margin * us;
+  } else if (need(kStageStaticHover)) {
     const StaticHover sh = detail::static_hover(q.F, q.M, q.u_max, fh, full && o.certify);
     r.hoverable = sh.hoverable;
     r.hover_margin = sh.margin * us;

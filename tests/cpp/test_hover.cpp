@@ -325,3 +325,65 @@ TEST_CASE("no zero-moment force at all: the margin is -inf and Z0 the origin") {
   CHECK(z0.vertices.cols() == 1);
   CHECK(z0.vertices.norm() == 0.0);
 }
+
+TEST_CASE("the margin from Z0 when the slices are scaled copies equals the full computation") {
+  // docs/model.md 4.2: with one u_max and 1_n in Ker M, S(t) = t 1 + (1 - 2t/u_max) S(0). On
+  // GTMRs of every even n, with and without drag, and on irregular platforms of mirrored
+  // rotor pairs (p, z, spin) and (-p, z, -spin), whose moments cancel pairwise.
+  std::mt19937 rng(2026122204);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  int compared = 0, positive = 0, declined = 0;
+  auto check = [&](const Platform& p) {
+    const detail::Normalized q = detail::normalize(p);
+    const Polytope z0 = detail::zero_moment_polytope(q.F, q.M, q.u_max);
+    const StaticHover full = detail::static_hover_parametric(q.F, q.M, q.u_max, q.hover_force);
+    double margin = std::nan("");
+    if (!detail::scaled_slice_margin(z0, q.F, q.M, q.u_max, q.hover_force, margin)) {
+      ++declined;
+      return;
+    }
+    CHECK(margin == Approx(full.margin).epsilon(0).margin(1e-11));
+    ++compared;
+    positive += margin > 0.0;
+  };
+  for (int n : {4, 6, 8, 10})
+    for (int k = 0; k < 16; ++k) {
+      GtmrSpec s;
+      s.n = n;
+      s.alpha = (unit(rng) - 0.5) * 2.6;
+      s.beta = (unit(rng) - 0.5) * 2.6;
+      s.kappa = k % 2 ? 0.02 : 0.0;
+      s.thrust_to_weight = 1.2 + 1.6 * unit(rng);
+      check(make_gtmr(s));
+    }
+  for (int k = 0; k < 60; ++k) {
+    Platform p = random_platform(rng, 3 + k % 3, true);
+    const std::size_t half = p.rotors.size();
+    for (std::size_t i = 0; i < half; ++i) {
+      Rotor r = p.rotors[i];
+      r.position = -r.position;
+      r.spin = -r.spin;
+      p.rotors.push_back(r);
+    }
+    for (Rotor& r : p.rotors) r.u_max = p.rotors[0].u_max;
+    p.mass = max_total_thrust(p) / ((1.2 + 1.6 * unit(rng)) * p.g);
+    check(p);
+  }
+  INFO("compared " << compared << ", positive " << positive << ", declined " << declined);
+  CHECK(compared > 70);
+  CHECK(positive > 30);
+  CHECK(compared - positive > 10);
+  CHECK(declined > 0);
+  // Not applicable: unequal limits, moments that do not cancel, a failed rotor.
+  Platform uneven = hexa(30, 10);
+  uneven.rotors[0].u_max *= 1.5;
+  Platform tilted_one = hexa(30, 10);
+  tilted_one.rotors[0].axis = Vec3(0.3, 0.0, 1.0).normalized();
+  for (const detail::Normalized& q :
+       {detail::normalize(uneven), detail::normalize(tilted_one), detail::normalize(hexa(30, 10), {2})}) {
+    double margin = 7.0;
+    CHECK_FALSE(detail::scaled_slice_margin(detail::zero_moment_polytope(q.F, q.M, q.u_max), q.F, q.M, q.u_max,
+                                            q.hover_force, margin));
+    CHECK(margin == 7.0);
+  }
+}

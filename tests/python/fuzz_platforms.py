@@ -224,7 +224,8 @@ def check_platform(p: gtmr_core.Platform, failed: list[int]) -> None:
     if th.dimension >= 0 and not failed:
         assert th.volume <= z0.volume * (1 + 1e-7) + 1e-12 * scale**3
     vt = gtmr_core.zero_moment_volume_thesis(p)
-    assert (math.isnan(vt) and th.dimension < 0) or vt == th.volume
+    # The volume alone may take the zonotope's closed form (docs/model.md 3.3).
+    assert (math.isnan(vt) and th.dimension < 0) or abs(vt - th.volume) <= 1e-12 * max(th.volume, scale**3)
     check_geometry(p, failed, z0, fh, level, scale)
     if n <= 10:
         working = [i for i in range(n) if i not in failed]

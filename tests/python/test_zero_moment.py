@@ -155,7 +155,9 @@ def test_thesis_volume_alone_equals_the_thesis_polytope(n, alpha, beta, kappa):
     if th.dimension < 0:
         assert np.isnan(v) and np.isnan(metric)
     else:
-        assert v == th.volume == metric == gtmr_core.analyze(p).z0_volume_thesis
+        # The volume alone may take the zonotope's closed form (docs/model.md 3.3).
+        assert v == metric == gtmr_core.analyze(p).z0_volume_thesis
+        assert v == pytest.approx(th.volume, rel=1e-12, abs=1e-12)
 
 
 # What the degenerate cases are: Z0's dimension, and whether f_h e3 is in it.
