@@ -430,15 +430,20 @@ StaticHover detail::static_hover_parametric(const Mat3X& F, const Mat3X& M, cons
   return parametric_hover(F, M, umax, fh, false, slice_system(M, VecX::Zero(umax.size()), umax));
 }
 
-bool detail::scaled_slice_margin(const Polytope& z0, const Mat3X& F, const Mat3X& M, const VecX& umax, double fh,
-                                 double& margin) {
+bool detail::scaled_slices(const Mat3X& M, const VecX& umax) {
   const Eigen::Index n = umax.size();
-  if (z0.dimension != 3 || n == 0) return false;
+  if (n == 0) return false;
   const double a = umax[0];
   if (!(a > 0.0) || (umax.array() != a).any()) return false;  // a failed rotor or unequal limits
-  if ((M * VecX::Ones(n)).cwiseAbs().maxCoeff() >
-      1e-13 * static_cast<double>(n) * std::max(1.0, M.cwiseAbs().maxCoeff()))
-    return false;  // 1_n not in Ker M
+  return (M * VecX::Ones(n)).cwiseAbs().maxCoeff() <=
+         1e-13 * static_cast<double>(n) * std::max(1.0, M.cwiseAbs().maxCoeff());  // 1_n in Ker M
+}
+
+bool detail::scaled_slice_margin(const Polytope& z0, const Mat3X& F, const Mat3X& M, const VecX& umax, double fh,
+                                 double& margin) {
+  if (z0.dimension != 3 || !scaled_slices(M, umax)) return false;
+  const Eigen::Index n = umax.size();
+  const double a = umax[0];
   // S(t) = t 1 + (1 - 2 t / a) S(0), so a vertex z of Z0 moves as z + t (F 1 - 2 z / a).
   const Vec3 g = F * VecX::Ones(n);
   const double t_hi = 0.5 * a;

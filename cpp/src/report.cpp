@@ -167,7 +167,7 @@ Report detail::analyze_validated(const Platform& platform, const ReportOptions& 
 
   r.hover_force = hover_force(p);
   const double fh = q.hover_force;  // normalized
-  Polytope z0;                      // normalized; dimension -1 when not needed
+  Polytope z0;                      // normalized; dimension -1 when not computed
   if (need(kStageZeroMoment)) {
     z0 = detail::zero_moment_polytope(q.F, q.M, q.u_max);
     r.z0 = scaled(z0, f);
@@ -207,17 +207,25 @@ Report detail::analyze_validated(const Platform& platform, const ReportOptions& 
       r.z0_volume_thesis = detail::zero_moment_volume_thesis(q) * f3;  // metrics only: no facets needed
     }
   }
-  double scaled_margin = 0.0;
-  if (need(kStageStaticHover) && !full && detail::scaled_slice_margin(z0, q.F, q.M, q.u_max, fh, scaled_margin)) {
-    // Metrics only: the margin from Z0 when the slices are scaled copies (docs/model.md 4.2).
-    r.hoverable = ranks.M == 3 && scaled_margin > kGeometryTolerance * q.u_max.maxCoeff();
-    r.hover_margin = scaled_margin * us;
-  } else if (need(kStageStaticHover)) {
-    const StaticHover sh = detail::static_hover(q.F, q.M, q.u_max, fh, full && o.certify);
-    r.hoverable = sh.hoverable;
-    r.hover_margin = sh.margin * us;
-    r.hover_direction = sh.direction;
-    if (sh.certified) r.hover_input = sh.input * us;
+  if (need(kStageStaticHover)) {
+    // The margin from Z0 when the slices are scaled copies (docs/model.md 4.2), in every mode
+    // (a report and a sweep give the same bits); the full computation otherwise, and in a
+    // full report for the attitude and the certified inputs.
+    if (!need(kStageZeroMoment) && detail::scaled_slices(q.M, q.u_max))
+      z0 = detail::zero_moment_polytope(q.F, q.M, q.u_max);  // the same margin whichever metrics are asked for
+    double margin = 0.0;
+    const bool scaled = detail::scaled_slice_margin(z0, q.F, q.M, q.u_max, fh, margin);
+    if (scaled) r.hoverable = ranks.M == 3 && margin > kGeometryTolerance * q.u_max.maxCoeff();
+    if (!scaled || full) {
+      const StaticHover sh = detail::static_hover(q.F, q.M, q.u_max, fh, full && o.certify);
+      if (!scaled) {
+        margin = sh.margin;
+        r.hoverable = sh.hoverable;
+      }
+      r.hover_direction = sh.direction;
+      if (sh.certified) r.hover_input = sh.input * us;
+    }
+    r.hover_margin = margin * us;
     if (full && o.certify && r.level_hover) {
       double t;
       VecX u;

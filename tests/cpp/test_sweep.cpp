@@ -54,6 +54,26 @@ TEST_CASE("a sweep equals point-by-point analyze() calls, bit for bit") {
   }
 }
 
+TEST_CASE("a metric has the same bits whichever metrics are asked for, and in a full report") {
+  SweepGrid g = hexa_grid(30.0);
+  g.axes.insert(g.axes.begin(), SweepAxis{"kappa", {0.0, 0.016}});
+  for (std::size_t i = 0; i < sweep_size(g); ++i) {
+    const SweepPoint p = sweep_point(g, i);
+    ReportOptions all;
+    for (const MetricInfo& m : metric_infos()) all.metrics.push_back(m.name);
+    ReportOptions table;
+    table.failures = 2;  // robust2 from the failure table
+    const Report every = analyze(p.platform, all), full = analyze(p.platform, table);
+    for (const MetricInfo& m : metric_infos()) {
+      INFO("point " << i << " metric " << m.name);
+      ReportOptions one;
+      one.metrics = {m.name};
+      CHECK(same(m.value(analyze(p.platform, one)), m.value(every)));
+      CHECK(same(m.value(full), m.value(every)));
+    }
+  }
+}
+
 TEST_CASE("grid order is row-major: the last axis varies fastest") {
   SweepGrid g;
   g.base.n = 6;

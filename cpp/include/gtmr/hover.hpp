@@ -56,11 +56,12 @@ StaticHover static_hover_parametric(const Mat3X& F, const Mat3X& M, const VecX& 
 // static_hover_parametric(...).hoverable, ending the enumeration as soon as the flag is
 // certain (usually after a few basic solutions when hoverable): the robustness flags' test.
 bool hoverable(const Mat3X& F, const Mat3X& M, const VecX& u_max, double hover_force);
-// The margin of static_hover_parametric from the zero-moment polytope z0 alone, when every
-// rotor works with one u_max and 1_n is in Ker M (every even-n GTMR): then
-// S(t) = t 1 + (1 - 2 t / u_max) S(0) and the far side comes from z0's vertices
-// (docs/model.md 4.2). False (margin untouched) when that does not apply or the near side
-// is not settled by it.
+// Whether every rotor works with one u_max and 1_n is in Ker M (every even-n GTMR): then
+// the zero-moment slices S(t) = t 1 + (1 - 2 t / u_max) S(0) are scaled copies.
+bool scaled_slices(const Mat3X& M, const VecX& u_max);
+// The margin of static_hover_parametric from the zero-moment polytope z0 alone when the
+// slices are scaled copies: the far side from z0's vertices (docs/model.md 4.2). False
+// (margin untouched) when that does not apply or the near side is not settled by it.
 bool scaled_slice_margin(const Polytope& z0, const Mat3X& F, const Mat3X& M, const VecX& u_max, double hover_force,
                          double& margin);
 // The certification fallback: bisection on t, each step deciding exactly whether
