@@ -60,6 +60,9 @@ VecX hover_input_on_segment(const Mat3X& F, const VecX& near, const VecX& far, d
   return near + std::clamp(s, 0.0, 1.0) * (far - near);
 }
 
+// A margin within rounding of zero (kGeometryTolerance max u_max, degenerate slices) is zero.
+double snapped_margin(double t, double umax_max) { return std::abs(t) <= kGeometryTolerance * umax_max ? 0.0 : t; }
+
 // The far side of the margin (docs/model.md 4.2) for a force f0 + t f1 on t <= hi_t, with
 // A, B, C the coefficients of |f0 + t f1|^2 - f_h^2 and q_hi its value at hi_t: the
 // largest such t with |f0 + t f1| >= f_h, -inf when there is none.
@@ -153,11 +156,11 @@ StaticHover detail::static_hover_bisection(const Mat3X& F_raw, const Mat3X& M, c
     }
     feasible(a);
   }
-  out.margin = std::abs(a) <= kGeometryTolerance * umax_max ? 0.0 : a;
+  out.margin = snapped_margin(a, umax_max);
   out.input = hover_input_on_segment(F, u_near, u_far, fh);
   const Vec3 f = F * out.input;
   if (f.norm() > 0.0) out.direction = f.normalized();
-  out.hoverable = out.rank_M == 3 && out.margin > kGeometryTolerance * umax_max;
+  out.hoverable = detail::hover_flag(out.rank_M, out.margin, umax_max);
   return out;
 }
 
@@ -358,8 +361,7 @@ StaticHover parametric_hover(const Mat3X& F_raw, const Mat3X& M, const VecX& uma
     out.margin = -kInf;
     return out;
   }
-  // Snap rounding noise around a margin of exactly zero (degenerate slices).
-  if (std::abs(t_far) <= kGeometryTolerance * umax_max) t_far = 0.0;
+  t_far = snapped_margin(t_far, umax_max);
   for (int i = 0; i < n; ++i)
     if (umax[i] > 0.0) u_far[i] = std::clamp(u_far[i], t_far, umax[i] - t_far);
 
@@ -420,7 +422,7 @@ StaticHover parametric_hover(const Mat3X& F_raw, const Mat3X& M, const VecX& uma
   const Vec3 f = F * out.input;
   if (f.norm() > 0.0) out.direction = f.normalized();
   out.margin = margin;
-  out.hoverable = out.rank_M == 3 && margin > threshold;
+  out.hoverable = detail::hover_flag(out.rank_M, margin, umax_max);
   return out;
 }
 
@@ -428,6 +430,10 @@ StaticHover parametric_hover(const Mat3X& F_raw, const Mat3X& M, const VecX& uma
 
 StaticHover detail::static_hover_parametric(const Mat3X& F, const Mat3X& M, const VecX& umax, double fh) {
   return parametric_hover(F, M, umax, fh, false, slice_system(M, VecX::Zero(umax.size()), umax));
+}
+
+bool detail::hover_flag(int rank_M, double margin, double umax_max) {
+  return rank_M == 3 && margin > kGeometryTolerance * umax_max;
 }
 
 bool detail::scaled_slices(const Mat3X& M, const VecX& umax) {
@@ -454,7 +460,7 @@ bool detail::scaled_slice_margin(const Polytope& z0, const Mat3X& F, const Mat3X
     t_far = std::max(t_far, far_crossing(A, B, C, t_hi, (A * t_hi + B) * t_hi + C));
   }
   if (!(t_far > -kInf)) return false;
-  if (std::abs(t_far) <= kGeometryTolerance * a) t_far = 0.0;  // as static_hover_parametric snaps it
+  t_far = snapped_margin(t_far, a);
   if (t_far > 0.0) {
     // t_near >= t_far when some point of Z0(t_far) is inside the ball: the image t_far F 1
     // of u = t_far 1, or a vertex. Otherwise the full computation decides.

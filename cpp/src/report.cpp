@@ -215,7 +215,7 @@ Report detail::analyze_validated(const Platform& platform, const ReportOptions& 
       z0 = detail::zero_moment_polytope(q.F, q.M, q.u_max);  // the same margin whichever metrics are asked for
     double margin = 0.0;
     const bool scaled = detail::scaled_slice_margin(z0, q.F, q.M, q.u_max, fh, margin);
-    if (scaled) r.hoverable = ranks.M == 3 && margin > kGeometryTolerance * q.u_max.maxCoeff();
+    if (scaled) r.hoverable = detail::hover_flag(ranks.M, margin, q.u_max.maxCoeff());
     if (!scaled || full) {
       const StaticHover sh = detail::static_hover(q.F, q.M, q.u_max, fh, full && o.certify);
       if (!scaled) {

@@ -56,6 +56,9 @@ StaticHover static_hover_parametric(const Mat3X& F, const Mat3X& M, const VecX& 
 // static_hover_parametric(...).hoverable, ending the enumeration as soon as the flag is
 // certain (usually after a few basic solutions when hoverable): the robustness flags' test.
 bool hoverable(const Mat3X& F, const Mat3X& M, const VecX& u_max, double hover_force);
+// The hover flag of a margin (docs/model.md 4.2): rank M = 3 and the margin above
+// kGeometryTolerance times the largest u_max.
+bool hover_flag(int rank_M, double margin, double umax_max);
 // Whether every rotor works with one u_max and 1_n is in Ker M (every even-n GTMR): then
 // the zero-moment slices S(t) = t 1 + (1 - 2 t / u_max) S(0) are scaled copies.
 bool scaled_slices(const Mat3X& M, const VecX& u_max);
