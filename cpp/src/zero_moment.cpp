@@ -293,9 +293,10 @@ bool thesis_points(const detail::Normalized& q, Mat3X& pts, bool& clipped, Mat3X
   if (k > 20) return false;  // 2^k subset sums: beyond any platform the construction was meant for
   pts.resize(3, 1l << k);
   clipped = false;
+  VecX w(n);  // one buffer for the 2^k subset sums
   for (long s = 0; s < (1l << k); ++s) {
     poll_interrupt(static_cast<std::size_t>(k));
-    VecX w = VecX::Zero(n);
+    w.setZero();
     for (int j = 0; j < k; ++j)
       if (s & (1l << j)) w += cols[static_cast<std::size_t>(j)];
     const double ratio = w.cwiseQuotient(umax).maxCoeff();
