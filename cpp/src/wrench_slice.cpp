@@ -22,6 +22,8 @@ namespace {
 constexpr int kMax = kMaxAnalysisRotors;
 using Vec6 = Eigen::Matrix<double, 6, 1>;
 using Gen6 = Eigen::Matrix<double, 6, Eigen::Dynamic, 0, 6, kMax>;
+// Thinner slices go to the enumeration (docs/model.md 3.2, "When it applies").
+constexpr double kThinSlice = 1e-4;
 
 // A corner of a facet polygon: its point x and the facet it is on, in the facet's order.
 struct Corner {
@@ -416,6 +418,14 @@ bool detail::wrench_slice(const Mat3X& X, const Mat3X& Y, const VecX& u_max, con
     incidences += facets[q].size();
   }
   if (!(closure.norm() <= 1e-9 * surface)) return false;
+  // A slice thinner than kThinSlice of its extent (2 V / S is the thickness of a slab): the
+  // clipped corners' rounding grows as one over the thickness, the enumeration's does not.
+  Vec3 low = ws.vertices.front(), high = low;
+  for (const Vec3& f : ws.vertices) {
+    low = low.cwiseMin(f);
+    high = high.cwiseMax(f);
+  }
+  if (!(2.0 * volume >= kThinSlice * surface * (high - low).maxCoeff())) return false;
   auto edges = detail::facet_edges(facets);
   const auto V = static_cast<long>(ws.vertices.size()), E = static_cast<long>(edges.size()),
              Fc = static_cast<long>(facets.size());

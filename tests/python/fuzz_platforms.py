@@ -130,8 +130,9 @@ def vertex_count_is_well_posed(z0: gtmr_core.Polytope, rel: float = 1e-6) -> boo
 
 
 def assert_same_polytope(z: gtmr_core.Polytope, ref: gtmr_core.Polytope, scale: float) -> None:
-    """z and ref are one polytope: dimension, volume to 1e-12 relative, vertices as sets and
-    facet planes as sets (to 1e-10 of `scale`, the size of the force set [N]). Where ref's
+    """z and ref are one polytope: dimension, volume to 1e-12 relative, vertices as sets (to
+    1e-10 of `scale`, the size of the force set [N]) and facet planes as sets (to 1e-9, more
+    for a sliver facet, whose vertices fix its plane less well). Where ref's
     vertex count is not well-posed (vertices within rounding of an edge or a face, which the
     hull keeps), z's vertices are among ref's and ref's lie in z, within the same tolerance."""
     assert z.dimension == ref.dimension
@@ -150,8 +151,12 @@ def assert_same_polytope(z: gtmr_core.Polytope, ref: gtmr_core.Polytope, scale: 
         planes = np.hstack([np.asarray(z.A), np.asarray(z.b)[:, None] / scale])
         ref_planes = np.hstack([np.asarray(ref.A), np.asarray(ref.b)[:, None] / scale])
         assert len(planes) == len(ref_planes)
-        gap = np.abs(planes[:, None, :] - ref_planes[None, :, :]).max(axis=2)
-        assert gap.min(axis=1).max() <= 1e-9 and gap.min(axis=0).max() <= 1e-9
+        # A plane through vertices known to 1e-12 of scale is known to 1e-12 scale / w, w the
+        # facet's width: a sliver facet's plane is not well-posed to 1e-9.
+        width = np.array([np.linalg.svd(V[f] - V[f].mean(axis=0), compute_uv=False)[1] for f in z.facets])
+        tol = 1e-9 + 1e-12 * scale / np.maximum(width, 1e-300)
+        gap = np.abs(planes[:, None, :] - ref_planes[None, :, :]).max(axis=2) - tol[:, None]
+        assert gap.min(axis=1).max() <= 0.0 and gap.min(axis=0).max() <= 0.0
 
 
 def _close(a: float, b: float, rel: float = 1e-7, scale: float = 0.0) -> bool:

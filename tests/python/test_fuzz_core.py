@@ -8,7 +8,7 @@ import gtmr_core
 import numpy as np
 import pytest
 from conftest import force_moment
-from fuzz_platforms import check_platform, check_relabel_and_rotation, platform_cases
+from fuzz_platforms import build, check_platform, check_relabel_and_rotation, platform_cases
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -19,6 +19,22 @@ EXAMPLES = int(os.environ.get("GTMR_FUZZ_EXAMPLES", "1500"))
 @given(case=platform_cases())
 def test_every_public_function_on_any_platform(case):
     check_platform(*case)
+
+
+@pytest.mark.parametrize(
+    "args, failed",
+    [
+        (("gtmr_extreme", 13, 3348068311, 1.0, 100.0, True, 4.0), [6]),
+        (("gtmr_extreme", 9, 993949228, 1.0, 100.0, True, 1.01), [8]),
+        (("gtmr_extreme", 14, 146701809, 0.01, 0.0001, False, 4.0), [2]),
+        (("coincident", 11, 3922290134, 0.0001, 100.0, True, 20.0), []),
+    ],
+)
+def test_platforms_the_long_fuzz_run_found(args, failed):
+    """What `fuzz_long.py --count 20000 --seed 2222` found: Z0 1e-5 thin (GTMRs 0.001 deg off
+    90 deg, where the wrench slice must leave Z0 to the enumeration, docs/model.md 3.2) and a
+    sliver facet whose plane its vertices fix only to about 1e-9."""
+    check_platform(build(*args), failed)
 
 
 @settings(max_examples=max(EXAMPLES // 5, 50), deadline=None, derandomize=True)
