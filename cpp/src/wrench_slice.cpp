@@ -48,17 +48,28 @@ struct Labelled {
 };
 
 // Sutherland-Hodgman with edge labels: the part of the convex polygon `poly` with
-// a . f <= b, the new edge along that plane labelled `cut`.
-void clip_labelled(const std::vector<Labelled>& poly, const Vec3& a, double b, int cut, std::vector<Labelled>& out) {
+// a . f <= b, the new edge along that plane labelled `cut`. Returns false, `out` untouched,
+// when the plane cuts nothing off (`side` is a buffer for the corners' signed distances).
+bool clip_labelled(const std::vector<Labelled>& poly, const Vec3& a, double b, int cut, std::vector<double>& side,
+                   std::vector<Labelled>& out) {
+  const std::size_t m = poly.size();
+  side.resize(m);
+  bool outside = false;
+  for (std::size_t k = 0; k < m; ++k) {
+    side[k] = a.dot(poly[k].f) - b;
+    outside = outside || side[k] > 0.0;
+  }
+  if (!outside) return false;
   out.clear();
-  for (std::size_t k = 0; k < poly.size(); ++k) {
+  for (std::size_t k = 0; k < m; ++k) {
     const Labelled& p = poly[k];
-    const Labelled& q = poly[(k + 1) % poly.size()];
-    const double sp = a.dot(p.f) - b, sq = a.dot(q.f) - b;
+    const Labelled& q = poly[(k + 1) % m];
+    const double sp = side[k], sq = side[(k + 1) % m];
     if (sp <= 0.0) out.push_back(p);
     if ((sp < 0.0 && sq > 0.0) || (sp > 0.0 && sq < 0.0))
       out.push_back({p.f + (q.f - p.f) * (sp / (sp - sq)), sp < 0.0 ? cut : p.edge});
   }
+  return true;
 }
 
 // Per-thread buffers: the sweep engine calls this once per design point.
@@ -68,6 +79,7 @@ struct Workspace {
   std::vector<Plane> planes;    // every facet of W U with a force part, restricted to m = 0
   std::vector<Vec3> points;     // the corners found on one facet
   std::vector<Labelled> clip_a, clip_b;
+  std::vector<double> side;  // the clipped polygon's corners' distances to the cutting plane
   std::vector<std::pair<double, double>> plane;
   std::vector<int> chain;
   std::vector<Corner> corners;  // every facet's polygon
@@ -204,6 +216,11 @@ bool detail::wrench_slice(const Mat3X& X, const Mat3X& Y, const VecX& u_max, con
   for_each_subset(n, 5, [&](const std::vector<int>& C) {
     if (degenerate) return;
     poll_interrupt(static_cast<std::size_t>(n));
+    // Five generators of a hyperplane of more than five already taken: the same hyperplane.
+    unsigned subset = 0;
+    for (int j : C) subset |= 1u << j;
+    for (unsigned w : ws.wide)
+      if ((subset & ~w) == 0u) return;
     Vec6 nu;
     if (!hyperplane_normal(G, C, nu)) return;
     // The generators in the hyperplane: C and any other within rounding of it.
@@ -224,7 +241,6 @@ bool detail::wrench_slice(const Mat3X& X, const Mat3X& Y, const VecX& u_max, con
         degenerate = true;
         return;
       }
-      if (std::find(ws.wide.begin(), ws.wide.end(), in_plane) != ws.wide.end()) return;
       ws.wide.push_back(in_plane);
     }
     const double nf = nu.head<3>().norm();
@@ -315,8 +331,8 @@ bool detail::wrench_slice(const Mat3X& X, const Mat3X& Y, const VecX& u_max, con
       ws.clip_a = {{o + R * (e1 + e2), -1}, {o + R * (e2 - e1), -1}, {o - R * (e1 + e2), -1}, {o + R * (e1 - e2), -1}};
       for (std::size_t r = 0; r < ws.planes.size() && ws.clip_a.size() >= 3; ++r)
         if (r != p) {
-          clip_labelled(ws.clip_a, ws.planes[r].a, ws.planes[r].b, static_cast<int>(r), ws.clip_b);
-          std::swap(ws.clip_a, ws.clip_b);
+          if (clip_labelled(ws.clip_a, ws.planes[r].a, ws.planes[r].b, static_cast<int>(r), ws.side, ws.clip_b))
+            std::swap(ws.clip_a, ws.clip_b);
         }
       // Each corner is on this plane and those of its two edges: the generators in all three
       // hyperplanes are free, every other sits at the bound its facets give, so the corner is
