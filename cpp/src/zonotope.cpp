@@ -24,10 +24,21 @@ double zonotope_volume(const MatX& G) {
       }
     return vol;
   }
+  if (d == 6) {  // the wrench zonotope: fixed-size factors, no allocation per subset
+    using Mat6 = Eigen::Matrix<double, 6, 6>;
+    Mat6 S;
+    Eigen::PartialPivLU<Mat6> lu;
+    detail::for_each_subset(n, d, [&](const std::vector<int>& idx) {
+      for (int c = 0; c < d; ++c) S.col(c) = G.col(idx[static_cast<std::size_t>(c)]);
+      vol += std::abs(lu.compute(S).determinant());
+    });
+    return vol;
+  }
   MatX S(d, d);
+  Eigen::PartialPivLU<MatX> lu(d);
   detail::for_each_subset(n, d, [&](const std::vector<int>& idx) {
     for (int c = 0; c < d; ++c) S.col(c) = G.col(idx[static_cast<std::size_t>(c)]);
-    vol += std::abs(S.partialPivLu().determinant());
+    vol += std::abs(lu.compute(S).determinant());
   });
   return vol;
 }
