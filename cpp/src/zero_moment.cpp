@@ -113,6 +113,15 @@ Mat3X zero_moment_points(const Platform& p, const std::vector<int>& failed) {
 
 namespace {
 
+// A monotone stand-in for atan2(y, x) in (-2, 2] (the same order, starting at -pi, signed
+// zeros included) without the transcendental: the facet loops only need the order.
+double pseudo_angle(double y, double x) {
+  const double l1 = std::abs(x) + std::abs(y);
+  if (!(l1 > 0.0)) return 0.0;
+  const double r = x / l1;
+  return std::signbit(y) ? r - 1.0 : 1.0 - r;
+}
+
 // Z0 when the zero-moment slice is 3-dimensional and F maps it one-to-one
 // (n - rank M = 3 working inputs beyond the rank, the common hexarotor case).
 // Then Z0 = F S is an affine image of the slice S: the vertices of Z0 are the
@@ -147,8 +156,11 @@ bool solid_slice_image(const Mat3X& F, const Mat3X& M, const VecX& lo, const Vec
   verts.clear();
   VecX u;
   slice_vertices(sys, lo, hi, u, [&](const VecX& x) {
-    for (std::size_t v = 0; v < verts.size(); v += static_cast<std::size_t>(n))
-      if ((Eigen::Map<const VecX>(verts.data() + v, n) - x).cwiseAbs().maxCoeff() <= tol) return;
+    for (std::size_t v = 0; v < verts.size(); v += static_cast<std::size_t>(n)) {
+      Eigen::Index i = 0;  // the first input farther than tol ends the comparison
+      while (i < n && std::abs(verts[v + static_cast<std::size_t>(i)] - x[i]) <= tol) ++i;
+      if (i == n) return;
+    }
     verts.insert(verts.end(), x.data(), x.data() + n);
   });
   const int V = static_cast<int>(verts.size() / static_cast<std::size_t>(n));
@@ -190,7 +202,7 @@ bool solid_slice_image(const Mat3X& F, const Mat3X& M, const VecX& lo, const Vec
       by_angle.clear();
       for (int k : on) {
         const Vec3 d = f[static_cast<std::size_t>(k)] - c;
-        by_angle.push_back({std::atan2(d.dot(e2), d.dot(e1)), k});
+        by_angle.push_back({pseudo_angle(d.dot(e2), d.dot(e1)), k});
       }
       std::sort(by_angle.begin(), by_angle.end());
       for (std::size_t q = 0; q < on.size(); ++q) on[q] = by_angle[q].second;

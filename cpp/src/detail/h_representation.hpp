@@ -9,6 +9,7 @@
 #include <array>
 #include <cmath>
 #include <cstddef>
+#include <cstdint>
 #include <vector>
 
 #include "gtmr/types.hpp"
@@ -54,18 +55,21 @@ class HalfSpaces {
 // The edges {min, max} of the facet loops, sorted and each once. A facet of two vertices
 // (a segment) has one edge, not the loop a -> b -> a.
 inline std::vector<std::array<int, 2>> facet_edges(const std::vector<std::vector<int>>& facets) {
-  std::vector<std::array<int, 2>> edges;
-  std::size_t count = 0;
-  for (const auto& f : facets) count += f.size();
-  edges.reserve(count);
+  // Sorted as one 64-bit key each (min above max): the order of the pairs, compared once.
+  thread_local std::vector<std::uint64_t> keys;
+  keys.clear();
   for (const auto& f : facets)
     for (std::size_t k = 0; k < f.size(); ++k) {
       if (f.size() == 2 && k == 1) break;
       const int a = f[k], b = f[(k + 1) % f.size()];
-      edges.push_back({std::min(a, b), std::max(a, b)});
+      keys.push_back(static_cast<std::uint64_t>(static_cast<std::uint32_t>(std::min(a, b))) << 32 |
+                     static_cast<std::uint32_t>(std::max(a, b)));
     }
-  std::sort(edges.begin(), edges.end());
-  edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
+  std::sort(keys.begin(), keys.end());
+  keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
+  std::vector<std::array<int, 2>> edges(keys.size());
+  for (std::size_t e = 0; e < keys.size(); ++e)
+    edges[e] = {static_cast<int>(keys[e] >> 32), static_cast<int>(keys[e] & 0xffffffffu)};
   return edges;
 }
 
