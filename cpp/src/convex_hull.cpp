@@ -11,12 +11,17 @@
 #include <stdexcept>
 #include <string>
 
+// GCC 12 at -O3 reports the locate outputs of Triangulation_3::insert as maybe
+// uninitialized (locate always sets them): a false positive inside CGAL, silenced there only.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #include <CGAL/Convex_hull_traits_adapter_2.h>
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Triangulation_3.h>
 #include <CGAL/Triangulation_vertex_base_with_info_3.h>
 #include <CGAL/convex_hull_2.h>
 #include <CGAL/property_map.h>
+#pragma GCC diagnostic pop
 
 #include "detail/h_representation.hpp"
 #include "gtmr/interrupt.hpp"
