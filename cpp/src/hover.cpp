@@ -39,7 +39,7 @@ void shrunk_bounds(const VecX& umax, double t, VecX& lo, VecX& hi) {
 // max |F u| over the vertices of S(t) (-inf when empty), and the vertex.
 double farthest_vertex_input(const Mat3X& F, const Mat3X& M, const VecX& lo, const VecX& hi, VecX& u) {
   double best = -kInf;
-  for_each_slice_vertex(M, lo, hi, [&](const VecX& v) {
+  detail::visit_slice_vertices(M, lo, hi, [&](const VecX& v) {
     const double d = (F * v).norm();
     if (d > best) {
       best = d;

@@ -5,6 +5,7 @@
 #include <limits>
 #include <stdexcept>
 
+#include "detail/box_slice.hpp"
 #include "detail/exact_programs.hpp"
 #include "detail/option_table.hpp"
 #include "gtmr/allocation.hpp"
@@ -44,7 +45,7 @@ Polytope detail::level_hover_moments_enumerated(const detail::Normalized& q) {
   hi << q.u_max, 1.0;
   lo[n] = 1.0;
   std::vector<Vec3> pts;
-  for_each_slice_vertex(E, lo, hi, [&](const VecX& u) { pts.push_back(q.M * u.head(n)); });
+  detail::visit_slice_vertices(E, lo, hi, [&](const VecX& u) { pts.push_back(q.M * u.head(n)); });
   Mat3X m(3, static_cast<Eigen::Index>(pts.size()));
   for (std::size_t i = 0; i < pts.size(); ++i) m.col(static_cast<Eigen::Index>(i)) = pts[i];
   return convex_hull(m);

@@ -13,69 +13,9 @@
 
 namespace gtmr {
 
-namespace {
-
-// The vertices of the slice `sys` of the box [lo, hi]: visit(u) for each, in u (size n,
-// the fixed inputs at lo).
-template <class Visit>
-void slice_vertices(const detail::SliceSystem& sys, const VecX& lo, const VecX& hi, VecX& u, Visit&& visit) {
-  double width = 0.0;
-  for (int i : sys.free) width = std::max(width, hi[i] - lo[i]);
-  const double tol = 1e-12 * width;
-  u = lo;
-  detail::for_each_basis(sys, [&](const detail::SliceBasis& b) {
-    const int r = b.r, m = b.m;
-    // Plain arrays in the loop over bound patterns: it runs 2^m times per basis.
-    int bi[3], ni[detail::kMaxFree];
-    double blo[3], bhi[3], uB[3], K[detail::kMaxFree][3], uN[detail::kMaxFree], step[detail::kMaxFree];
-    for (int j = 0; j < r; ++j) {
-      bi[j] = sys.free[static_cast<std::size_t>(b.basic[static_cast<std::size_t>(j)])];
-      blo[j] = lo[bi[j]] - tol;
-      bhi[j] = hi[bi[j]] + tol;
-      uB[j] = b.x0[j];
-    }
-    for (int k = 0; k < m; ++k) {
-      ni[k] = sys.free[static_cast<std::size_t>(b.nonbasic[static_cast<std::size_t>(k)])];
-      uN[k] = lo[ni[k]];
-      step[k] = hi[ni[k]] - lo[ni[k]];
-      for (int j = 0; j < r; ++j) {
-        K[k][j] = b.K(j, k);
-        uB[j] -= K[k][j] * uN[k];
-      }
-    }
-    // Gray code: one nonbasic input flips between its bounds per step. The bound it
-    // sits at is kept as a bit: lo + (hi - lo) - (hi - lo) need not round back to lo.
-    const unsigned long count = 1ul << m;
-    for (unsigned long p = 0; p < count; ++p) {
-      if (detail::gray_poll_due(p)) poll_interrupt(detail::gray_poll_work(p, count));
-      if (p > 0) {
-        const detail::GrayStep g = detail::gray_step(p);
-        const int k = g.bit;
-        const double delta = g.to_upper ? step[k] : -step[k];
-        uN[k] = g.to_upper ? hi[ni[k]] : lo[ni[k]];
-        for (int j = 0; j < r; ++j) uB[j] -= K[k][j] * delta;
-      }
-      bool ok = true;
-      for (int j = 0; j < r; ++j) ok = ok && uB[j] >= blo[j] && uB[j] <= bhi[j];
-      if (!ok) continue;
-      // Recompute the vertex directly: no drift from the incremental updates.
-      for (int k = 0; k < m; ++k) u[ni[k]] = uN[k];
-      for (int j = 0; j < r; ++j) {
-        double x = b.x0[j];
-        for (int k = 0; k < m; ++k) x -= K[k][j] * uN[k];
-        u[bi[j]] = std::min(std::max(x, lo[bi[j]]), hi[bi[j]]);
-      }
-      visit(u);
-    }
-  });
-}
-
-}  // namespace
-
 void for_each_slice_vertex(const MatX& M, const VecX& lo, const VecX& hi,
                            const std::function<void(const VecX&)>& visit) {
-  VecX u;
-  slice_vertices(detail::slice_system(M, lo, hi), lo, hi, u, visit);
+  detail::visit_slice_vertices(M, lo, hi, visit);
 }
 
 detail::ZeroMomentSubspaces detail::zero_moment_subspaces(const Mat3X& F, const Mat3X& M, const VecX& u_max) {
@@ -100,7 +40,7 @@ Mat3X detail::zero_moment_points(const Mat3X& F_raw, const Mat3X& M, const VecX&
     return zonotope3(F * u_max.asDiagonal()).vertices;
   }
   std::vector<Vec3> pts;
-  for_each_slice_vertex(M, lo, u_max, [&](const VecX& u) { pts.push_back(F * u); });
+  detail::visit_slice_vertices(M, lo, u_max, [&](const VecX& u) { pts.push_back(F * u); });
   Mat3X out(3, static_cast<Eigen::Index>(pts.size()));
   for (std::size_t i = 0; i < pts.size(); ++i) out.col(static_cast<Eigen::Index>(i)) = pts[i];
   return out;
@@ -155,7 +95,7 @@ bool solid_slice_image(const Mat3X& F, const Mat3X& M, const VecX& lo, const Vec
   thread_local std::vector<double> verts;
   verts.clear();
   VecX u;
-  slice_vertices(sys, lo, hi, u, [&](const VecX& x) {
+  detail::slice_vertices(sys, lo, hi, u, [&](const VecX& x) {
     for (std::size_t v = 0; v < verts.size(); v += static_cast<std::size_t>(n)) {
       Eigen::Index i = 0;  // the first input farther than tol ends the comparison
       while (i < n && std::abs(verts[v + static_cast<std::size_t>(i)] - x[i]) <= tol) ++i;

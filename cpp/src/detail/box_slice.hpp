@@ -7,6 +7,7 @@
 // the enumeration loops.
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <stdexcept>
@@ -215,6 +216,69 @@ void for_each_basis(const SliceSystem& s, Visit&& visit) {
       return true;
     }
   });
+}
+
+// The vertices of the slice `sys` of the box [lo, hi]: visit(u) for each, in u (size n,
+// the fixed inputs at lo).
+template <class Visit>
+void slice_vertices(const SliceSystem& sys, const VecX& lo, const VecX& hi, VecX& u, Visit&& visit) {
+  double width = 0.0;
+  for (int i : sys.free) width = std::max(width, hi[i] - lo[i]);
+  const double tol = 1e-12 * width;
+  u = lo;
+  for_each_basis(sys, [&](const SliceBasis& b) {
+    const int r = b.r, m = b.m;
+    // Plain arrays in the loop over bound patterns: it runs 2^m times per basis.
+    int bi[3], ni[kMaxFree];
+    double blo[3], bhi[3], uB[3], K[kMaxFree][3], uN[kMaxFree], step[kMaxFree];
+    for (int j = 0; j < r; ++j) {
+      bi[j] = sys.free[static_cast<std::size_t>(b.basic[static_cast<std::size_t>(j)])];
+      blo[j] = lo[bi[j]] - tol;
+      bhi[j] = hi[bi[j]] + tol;
+      uB[j] = b.x0[j];
+    }
+    for (int k = 0; k < m; ++k) {
+      ni[k] = sys.free[static_cast<std::size_t>(b.nonbasic[static_cast<std::size_t>(k)])];
+      uN[k] = lo[ni[k]];
+      step[k] = hi[ni[k]] - lo[ni[k]];
+      for (int j = 0; j < r; ++j) {
+        K[k][j] = b.K(j, k);
+        uB[j] -= K[k][j] * uN[k];
+      }
+    }
+    // Gray code: one nonbasic input flips between its bounds per step. The bound it
+    // sits at is kept as a bit: lo + (hi - lo) - (hi - lo) need not round back to lo.
+    const unsigned long count = 1ul << m;
+    for (unsigned long p = 0; p < count; ++p) {
+      if (gray_poll_due(p)) poll_interrupt(gray_poll_work(p, count));
+      if (p > 0) {
+        const GrayStep g = gray_step(p);
+        const int k = g.bit;
+        const double delta = g.to_upper ? step[k] : -step[k];
+        uN[k] = g.to_upper ? hi[ni[k]] : lo[ni[k]];
+        for (int j = 0; j < r; ++j) uB[j] -= K[k][j] * delta;
+      }
+      bool ok = true;
+      for (int j = 0; j < r; ++j) ok = ok && uB[j] >= blo[j] && uB[j] <= bhi[j];
+      if (!ok) continue;
+      // Recompute the vertex directly: no drift from the incremental updates.
+      for (int k = 0; k < m; ++k) u[ni[k]] = uN[k];
+      for (int j = 0; j < r; ++j) {
+        double x = b.x0[j];
+        for (int k = 0; k < m; ++k) x -= K[k][j] * uN[k];
+        u[bi[j]] = std::min(std::max(x, lo[bi[j]]), hi[bi[j]]);
+      }
+      visit(u);
+    }
+  });
+}
+
+// The vertices of { u : lo <= u <= hi, M u = 0 }: visit(u) for each (the template behind the
+// public for_each_slice_vertex, for callers inside the library: no std::function per vertex).
+template <class Visit>
+void visit_slice_vertices(const MatX& M, const VecX& lo, const VecX& hi, Visit&& visit) {
+  VecX u;
+  slice_vertices(slice_system(M, lo, hi), lo, hi, u, visit);
 }
 
 }  // namespace gtmr::detail
