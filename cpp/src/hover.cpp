@@ -528,13 +528,16 @@ namespace {
 struct TiltFacets {
   bool level = false;
   std::vector<double> ax, ay, az, beta;
+  // The azimuth-free parts of entry_tau's quadratic, once per facet.
+  std::vector<double> a2, a0, c4;
 };
 
 TiltFacets tilt_facets(const Polytope& z0, double fh) {
   TiltFacets t;
   t.level = level_hover(z0, fh) && fh > 0.0;
   if (!t.level) return t;
-  for (std::vector<double>* v : {&t.ax, &t.ay, &t.az, &t.beta}) v->reserve(static_cast<std::size_t>(z0.A.rows()));
+  for (std::vector<double>* v : {&t.ax, &t.ay, &t.az, &t.beta, &t.a2, &t.a0, &t.c4})
+    v->reserve(static_cast<std::size_t>(z0.A.rows()));
   for (Eigen::Index k = 0; k < z0.A.rows(); ++k) {
     const double beta = z0.b[k] / fh;
     if (beta >= 1.0) continue;  // never reached: a . d <= 1
@@ -542,16 +545,20 @@ TiltFacets tilt_facets(const Polytope& z0, double fh) {
     t.ay.push_back(z0.A(k, 1));
     t.az.push_back(z0.A(k, 2));
     t.beta.push_back(std::max(beta, z0.A(k, 2)));  // level hover holds: absorb rounding at delta = 0
+    const double q = t.az.back(), a2 = -(t.beta.back() + q), a0 = q - t.beta.back();
+    t.a2.push_back(a2);
+    t.a0.push_back(a0);
+    t.c4.push_back(4.0 * a2 * a0);
   }
   return t;
 }
 
 // Smallest tau = tan(delta / 2) >= 0 where s sin(delta) + q cos(delta) > beta,
 // given q <= beta; +inf when never. (With tau, the condition is the quadratic
-// -(beta + q) tau^2 + 2 s tau + (q - beta) > 0.)
-inline double entry_tau(double s, double q, double beta) {
-  const double a2 = -(beta + q), a1 = 2.0 * s, a0 = q - beta;
-  const double D = a1 * a1 - 4.0 * a2 * a0;
+// a2 tau^2 + 2 s tau + a0 > 0, a2 = -(beta + q), a0 = q - beta; c4 = 4 a2 a0.)
+inline double entry_tau(double s, double a2, double a0, double c4) {
+  const double a1 = 2.0 * s;
+  const double D = a1 * a1 - c4;
   if (a2 > 0.0) return a1 >= 0.0 ? -2.0 * a0 / (a1 + std::sqrt(D)) : (-a1 + std::sqrt(D)) / (2.0 * a2);
   if (a1 > 0.0 && D > 0.0) return -2.0 * a0 / (a1 + std::sqrt(D));
   return kInf;
@@ -562,7 +569,8 @@ double tilt_at(const TiltFacets& t, double psi) {
   const double c = std::cos(psi), sn = std::sin(psi);
   double tau = kInf;
   const std::size_t m = t.beta.size();
-  for (std::size_t k = 0; k < m; ++k) tau = std::min(tau, entry_tau(t.ax[k] * c + t.ay[k] * sn, t.az[k], t.beta[k]));
+  for (std::size_t k = 0; k < m; ++k)
+    tau = std::min(tau, entry_tau(t.ax[k] * c + t.ay[k] * sn, t.a2[k], t.a0[k], t.c4[k]));
   // + 0.0: a root at -0.0 is a tilt of +0 (the roll and pitch minima negate it).
   return std::isinf(tau) ? M_PI : 2.0 * std::atan(tau + 0.0);
 }
