@@ -64,13 +64,14 @@ double ball_intersection_volume(const Polytope& poly, double r) {
   if (std::isinf(r)) return poly.volume;
   const double scale = poly.vertices.cwiseAbs().maxCoeff();
   double vol = 0.0;
+  thread_local std::vector<Vec3> pts;
   for (std::size_t k = 0; k < poly.facets.size(); ++k) {
     const Vec3 a = poly.A.row(static_cast<Eigen::Index>(k)).transpose();
     const double h = poly.b[static_cast<Eigen::Index>(k)];
     if (std::abs(h) <= 1e-13 * scale) continue;  // facet through the origin: a flat cone
     const Vec3 foot = h * a;
     const Vec3 e1 = a.unitOrthogonal(), e2 = a.cross(e1);
-    const std::vector<Vec3> pts = detail::facet_points(poly, k);
+    detail::facet_points(poly, k, pts);
     double integral = 0.0;
     for (std::size_t j = 0; j < pts.size(); ++j) {
       const Vec3 p = pts[j] - foot, q = pts[(j + 1) % pts.size()] - foot;

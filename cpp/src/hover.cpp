@@ -647,7 +647,8 @@ TiltLimits tilt_limits(const Polytope& z0, double fh, int grid) {
   }
   grid = std::max(grid, 8);
   const double step = 2.0 * M_PI / grid;
-  std::vector<std::pair<double, double>> samples;
+  thread_local std::vector<std::pair<double, double>> samples;
+  samples.clear();
   for (int j = 0; j < grid; ++j) {
     const double psi = -M_PI + j * step;
     samples.push_back({try_psi(psi), psi});

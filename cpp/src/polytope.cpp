@@ -58,8 +58,8 @@ double polygon_area(const std::vector<Vec3>& polygon, const Vec3& normal) {
 namespace {
 
 // Sutherland-Hodgman: the part of a convex polygon with a . x <= b.
-std::vector<Vec3> clip_polygon(const std::vector<Vec3>& poly, const Vec3& a, double b) {
-  std::vector<Vec3> out;
+void clip_polygon(const std::vector<Vec3>& poly, const Vec3& a, double b, std::vector<Vec3>& out) {
+  out.clear();
   for (std::size_t k = 0; k < poly.size(); ++k) {
     const Vec3& p = poly[k];
     const Vec3& q = poly[(k + 1) % poly.size()];
@@ -67,7 +67,6 @@ std::vector<Vec3> clip_polygon(const std::vector<Vec3>& poly, const Vec3& a, dou
     if (sp <= 0.0) out.push_back(p);
     if ((sp < 0.0 && sq > 0.0) || (sp > 0.0 && sq < 0.0)) out.push_back(p + (q - p) * (sp / (sp - sq)));
   }
-  return out;
 }
 
 }  // namespace
@@ -96,8 +95,10 @@ double clipped_volume(const Polytope& poly, const Vec3& a_in, double b_in) {
   x0 /= std::max(crossings, 1);
   x0 -= (a.dot(x0) - b) * a;  // exactly on the plane
   double vol = 0.0;
+  thread_local std::vector<Vec3> facet, q;  // kept from one call to the next
   for (std::size_t k = 0; k < poly.facets.size(); ++k) {
-    const std::vector<Vec3> q = clip_polygon(detail::facet_points(poly, k), a, b);
+    detail::facet_points(poly, k, facet);
+    clip_polygon(facet, a, b, q);
     if (q.size() < 3) continue;
     const Vec3 ak = poly.A.row(static_cast<Eigen::Index>(k)).transpose();
     vol += (poly.b[static_cast<Eigen::Index>(k)] - ak.dot(x0)) * polygon_area(q, ak) / 3.0;

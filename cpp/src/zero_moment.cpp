@@ -116,7 +116,8 @@ bool solid_slice_image(const Mat3X& F, const Mat3X& M, const VecX& lo, const Vec
   const MatX G = K * Fk.inverse();  // nf x 3
   detail::HalfSpaces hrep;
   std::vector<std::vector<int>> facets;
-  facets.reserve(2 * static_cast<std::size_t>(nf));  // at most one per box face
+  hrep.reserve(2 * static_cast<std::size_t>(nf));  // at most one facet per box face
+  facets.reserve(2 * static_cast<std::size_t>(nf));
   double volume = 0.0, surface = 0.0;
   Vec3 closure = Vec3::Zero();
   // Buffers for one box face at a time, kept by the thread from one call to the next.

@@ -36,6 +36,10 @@ class HalfSpaces {
     return false;
   }
   std::size_t size() const { return normals_.size(); }
+  void reserve(std::size_t count) {
+    normals_.reserve(count);
+    offsets_.reserve(count);
+  }
 
   // The m x 3 normals and m offsets, in the order added.
   void write(MatX3& A, VecX& b) const {

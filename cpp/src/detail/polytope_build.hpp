@@ -10,12 +10,11 @@
 
 namespace gtmr::detail {
 
-// The vertices of facet k in their order (counter-clockwise seen from outside).
-inline std::vector<Vec3> facet_points(const Polytope& poly, std::size_t k) {
-  std::vector<Vec3> pts;
-  pts.reserve(poly.facets[k].size());
+// The vertices of facet k in their order (counter-clockwise seen from outside), into `pts`
+// (a buffer the caller keeps from one facet to the next).
+inline void facet_points(const Polytope& poly, std::size_t k, std::vector<Vec3>& pts) {
+  pts.clear();
   for (int i : poly.facets[k]) pts.push_back(poly.vertices.col(i));
-  return pts;
 }
 
 }  // namespace gtmr::detail
