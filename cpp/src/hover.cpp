@@ -94,24 +94,54 @@ StaticHover static_hover(const Platform& p, const std::vector<int>& failed, bool
   return out;
 }
 
-StaticHover detail::static_hover(const Mat3X& F, const Mat3X& M, const VecX& umax, double fh, bool certify) {
-  StaticHover out = static_hover_parametric(F, M, umax, fh);
+namespace {
+// The scaled-slice margin and its flag into `out` where they apply (docs/model.md 4.2).
+bool apply_scaled_margin(const Mat3X& F, const Mat3X& M, const VecX& umax, double fh, const Polytope* z0,
+                         StaticHover& out) {
+  if (!detail::scaled_slices(M, umax)) return false;
+  double margin = 0.0;
+  const bool applies = detail::scaled_slice_margin(z0 != nullptr ? *z0 : detail::zero_moment_polytope(F, M, umax), F, M,
+                                                   umax, fh, margin);
+  if (applies) {
+    out.margin = margin;
+    out.hoverable = detail::hover_flag(out.rank_M, margin, umax.maxCoeff());
+  }
+  return applies;
+}
+
+StaticHover certified_static_hover(const Mat3X& F, const Mat3X& M, const VecX& umax, double fh, bool certify) {
+  StaticHover out = detail::static_hover_parametric(F, M, umax, fh);
   if (!certify) return out;
   // Certified: the exact LP at the returned attitude reaches the returned margin.
   const double tol = 1e-9 * umax.maxCoeff();
   auto certify_with_lp = [&](StaticHover& h) {
     double t = 0.0;
     VecX u;
-    const bool solved = h.input.size() > 0 && hover_lp(F, M, umax, fh * h.direction, t, u);
+    const bool solved = h.input.size() > 0 && detail::hover_lp(F, M, umax, fh * h.direction, t, u);
     h.lp_margin = solved ? t : kNaN;
     h.certified = solved && std::abs(t - h.margin) <= tol;
     if (h.certified) h.input = u;
   };
   certify_with_lp(out);
   if (out.certified || out.input.size() == 0) return out;
-  StaticHover fallback = static_hover_bisection(F, M, umax, fh);
+  StaticHover fallback = detail::static_hover_bisection(F, M, umax, fh);
   certify_with_lp(fallback);
   return fallback;
+}
+}  // namespace
+
+StaticHover detail::static_hover(const Mat3X& F, const Mat3X& M, const VecX& umax, double fh, bool certify,
+                                 const Polytope* z0) {
+  StaticHover out = certified_static_hover(F, M, umax, fh, certify);
+  apply_scaled_margin(F, M, umax, fh, z0, out);
+  return out;
+}
+
+StaticHover detail::static_hover_margin(const Mat3X& F, const Mat3X& M, const VecX& umax, double fh, int rank_M,
+                                        const Polytope* z0) {
+  StaticHover out;
+  out.rank_M = rank_M;
+  return apply_scaled_margin(F, M, umax, fh, z0, out) ? out : static_hover_parametric(F, M, umax, fh);
 }
 
 StaticHover detail::static_hover_bisection(const Mat3X& F_raw, const Mat3X& M, const VecX& umax, double fh) {

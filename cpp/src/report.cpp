@@ -209,24 +209,15 @@ Report detail::analyze_validated(const Platform& platform, const ReportOptions& 
     }
   }
   if (need(kStageStaticHover)) {
-    // The margin from Z0 when the slices are scaled copies (docs/model.md 4.2), in every mode
-    // (a report and a sweep give the same bits); the full computation otherwise, and in a
-    // full report for the attitude and the certified inputs.
-    if (!need(kStageZeroMoment) && detail::scaled_slices(q.M, q.u_max))
-      z0 = detail::zero_moment_polytope(q.F, q.M, q.u_max);  // the same margin whichever metrics are asked for
-    double margin = 0.0;
-    const bool scaled = detail::scaled_slice_margin(z0, q.F, q.M, q.u_max, fh, margin);
-    if (scaled) r.hoverable = detail::hover_flag(ranks.M, margin, q.u_max.maxCoeff());
-    if (!scaled || full) {
-      const StaticHover sh = detail::static_hover(q.F, q.M, q.u_max, fh, full && o.certify);
-      if (!scaled) {
-        margin = sh.margin;
-        r.hoverable = sh.hoverable;
-      }
-      r.hover_direction = sh.direction;
-      if (sh.certified) r.hover_input = sh.input * us;
-    }
-    r.hover_margin = margin * us;
+    // One margin rule in every mode (docs/model.md 4.2), with the Z0 already computed; the
+    // attitude and the certified inputs only in a full report.
+    const Polytope* known = z0.dimension >= 0 ? &z0 : nullptr;
+    const StaticHover sh = full ? detail::static_hover(q.F, q.M, q.u_max, fh, o.certify, known)
+                                : detail::static_hover_margin(q.F, q.M, q.u_max, fh, ranks.M, known);
+    r.hoverable = sh.hoverable;
+    r.hover_margin = sh.margin * us;
+    r.hover_direction = sh.direction;
+    if (sh.certified) r.hover_input = sh.input * us;
     if (full && o.certify && r.level_hover) {
       double t;
       VecX u;

@@ -49,8 +49,16 @@ StaticHover static_hover(const Platform& platform, const std::vector<int>& faile
 namespace detail {
 // The same on a normalized platform (allocation.hpp: matrices, bounds with failed
 // rotors at 0, f_h), so that loops over failure sets build F and M once. The margin
-// is in normalized input units.
-StaticHover static_hover(const Mat3X& F, const Mat3X& M, const VecX& u_max, double hover_force, bool certify = false);
+// is in normalized input units. Where the slices are scaled copies the margin and flag are
+// scaled_slice_margin's (z0: the zero-moment polytope if the caller has it, else computed
+// here), so every caller reports the same margin (docs/model.md 4.2).
+StaticHover static_hover(const Mat3X& F, const Mat3X& M, const VecX& u_max, double hover_force, bool certify = false,
+                         const Polytope* z0 = nullptr);
+// static_hover's margin and flag alone (rank_M, margin, hoverable; no attitude or input):
+// from z0 where the slices are scaled copies, else static_hover_parametric's. rank_M is
+// that of M over the working rotors.
+StaticHover static_hover_margin(const Mat3X& F, const Mat3X& M, const VecX& u_max, double hover_force, int rank_M,
+                                const Polytope* z0 = nullptr);
 // The exact method above without the certificate.
 StaticHover static_hover_parametric(const Mat3X& F, const Mat3X& M, const VecX& u_max, double hover_force);
 // static_hover_parametric(...).hoverable, ending the enumeration as soon as the flag is
