@@ -225,10 +225,10 @@ Polytope zero_moment_polytope_enumerated(const Platform& p, const std::vector<in
 namespace {
 
 // The thesis's points F w_S (3 x 2^k) of a normalized platform; false when 1_n is not in Ker M.
-// `clipped`: whether some subset sum left the box by more than rounding (1e-13 relative) and
-// was scaled back; otherwise the points are, to 1e-13, the subset sums of the generators
-// F c_j: a zonotope.
-bool thesis_points(const detail::Normalized& q, Mat3X& pts, bool& clipped, Mat3X& generators) {
+// If asked for, `clipped`: whether some subset sum left the box by more than rounding (1e-13
+// relative) and was scaled back; otherwise the points are, to 1e-13, the subset sums of the
+// `generators` F c_j: a zonotope.
+bool thesis_points(const detail::Normalized& q, Mat3X& pts, bool* clipped = nullptr, Mat3X* generators = nullptr) {
   const Mat3X& F = q.F;
   const Mat3X& M = q.M;
   const VecX& umax = q.u_max;
@@ -245,7 +245,7 @@ bool thesis_points(const detail::Normalized& q, Mat3X& pts, bool& clipped, Mat3X
   const int k = static_cast<int>(cols.size());
   if (k > 20) return false;  // 2^k subset sums: beyond any platform the construction was meant for
   pts.resize(3, 1l << k);
-  clipped = false;
+  bool scaled_back = false;
   VecX w(n);  // one buffer for the 2^k subset sums
   for (long s = 0; s < (1l << k); ++s) {
     poll_interrupt(static_cast<std::size_t>(k));
@@ -254,26 +254,28 @@ bool thesis_points(const detail::Normalized& q, Mat3X& pts, bool& clipped, Mat3X
       if (s & (1l << j)) w += cols[static_cast<std::size_t>(j)];
     const double ratio = w.cwiseQuotient(umax).maxCoeff();
     if (ratio > 1.0) w /= ratio;
-    clipped = clipped || ratio > 1.0 + 1e-13;
+    scaled_back = scaled_back || ratio > 1.0 + 1e-13;
     pts.col(s) = F * w;
   }
-  generators.resize(3, k);
-  for (int j = 0; j < k; ++j) generators.col(j) = F * cols[static_cast<std::size_t>(j)];
+  if (clipped != nullptr) *clipped = scaled_back;
+  if (generators != nullptr) {
+    generators->resize(3, k);
+    for (int j = 0; j < k; ++j) generators->col(j) = F * cols[static_cast<std::size_t>(j)];
+  }
   return true;
 }
 
 }  // namespace
 
 Polytope detail::zero_moment_polytope_thesis(const Normalized& q) {
-  Mat3X pts, generators;
-  bool clipped = false;
-  return thesis_points(q, pts, clipped, generators) ? convex_hull(pts) : Polytope{};
+  Mat3X pts;
+  return thesis_points(q, pts) ? convex_hull(pts) : Polytope{};
 }
 
 double detail::zero_moment_volume_thesis(const Normalized& q) {
   Mat3X pts, generators;
   bool clipped = false;
-  if (!thesis_points(q, pts, clipped, generators)) return std::numeric_limits<double>::quiet_NaN();
+  if (!thesis_points(q, pts, &clipped, &generators)) return std::numeric_limits<double>::quiet_NaN();
   if (clipped) return convex_hull_volume(pts);
   // The hull of the subset sums is the zonotope of the generators: its volume in closed
   // form (docs/model.md 3.1, 3.3), flat exactly when the hull would be.
