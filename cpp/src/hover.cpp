@@ -99,9 +99,10 @@ namespace {
 bool apply_scaled_margin(const Mat3X& F, const Mat3X& M, const VecX& umax, double fh, const Polytope* z0,
                          StaticHover& out) {
   if (!detail::scaled_slices(M, umax)) return false;
+  Polytope computed;  // only when the caller has no Z0 (a ?: of *z0 and a new one would copy *z0)
+  if (z0 == nullptr) computed = detail::zero_moment_polytope(F, M, umax);
   double margin = 0.0;
-  const bool applies = detail::scaled_slice_margin(z0 != nullptr ? *z0 : detail::zero_moment_polytope(F, M, umax), F, M,
-                                                   umax, fh, margin);
+  const bool applies = detail::scaled_slice_margin(z0 != nullptr ? *z0 : computed, F, M, umax, fh, margin);
   if (applies) {
     out.margin = margin;
     out.hoverable = detail::hover_flag(out.rank_M, margin, umax.maxCoeff());

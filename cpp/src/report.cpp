@@ -171,10 +171,10 @@ Report detail::analyze_validated(const Platform& platform, const ReportOptions& 
   Polytope z0;                      // normalized; dimension -1 when not computed
   if (need(kStageZeroMoment)) {
     z0 = detail::zero_moment_polytope(q.F, q.M, q.u_max);
-    r.z0 = scaled(z0, f);
-    r.z0_volume = r.z0.volume;
-    r.z0_vertices = static_cast<int>(r.z0.vertices.cols());
-    r.max_force = r.z0.vertices.cols() > 0 ? r.z0.vertices.colwise().norm().maxCoeff() : 0.0;
+    if (full) r.z0 = scaled(z0, f);  // the object only in a full report; the metrics as scaled() gives them
+    r.z0_volume = z0.volume * f3;
+    r.z0_vertices = static_cast<int>(z0.vertices.cols());
+    r.max_force = z0.vertices.cols() > 0 ? (z0.vertices * f).colwise().norm().maxCoeff() : 0.0;
     r.level_hover = level_hover(z0, fh);
     r.force_radius = r.level_hover ? inner_radius(z0, Vec3(0.0, 0.0, fh)) * f : 0.0;
     if (need(kStageHoverMoments))

@@ -62,7 +62,7 @@ struct Report {
   // Failures
   std::optional<bool> robust1, robust2;
   std::vector<FailureCase> failures;
-  // Objects
+  // Objects: only in a full report (no metrics listed in the options)
   Zonotope3 force_zonotope;
   Polytope z0, z0_thesis;
   Vec3 hover_direction = Vec3::UnitZ();  // body direction of the hover force at the margin
