@@ -6,6 +6,7 @@
 #include <cmath>
 #include <limits>
 
+#include "detail/polygon_clip.hpp"
 #include "detail/polytope_build.hpp"
 
 namespace gtmr {
@@ -55,22 +56,6 @@ double polygon_area(const std::vector<Vec3>& polygon, const Vec3& normal) {
   return 0.5 * normal.dot(sum);
 }
 
-namespace {
-
-// Sutherland-Hodgman: the part of a convex polygon with a . x <= b.
-void clip_polygon(const std::vector<Vec3>& poly, const Vec3& a, double b, std::vector<Vec3>& out) {
-  out.clear();
-  for (std::size_t k = 0; k < poly.size(); ++k) {
-    const Vec3& p = poly[k];
-    const Vec3& q = poly[(k + 1) % poly.size()];
-    const double sp = a.dot(p) - b, sq = a.dot(q) - b;
-    if (sp <= 0.0) out.push_back(p);
-    if ((sp < 0.0 && sq > 0.0) || (sp > 0.0 && sq < 0.0)) out.push_back(p + (q - p) * (sp / (sp - sq)));
-  }
-}
-
-}  // namespace
-
 double clipped_volume(const Polytope& poly, const Vec3& a_in, double b_in) {
   if (poly.dimension < 3) return 0.0;
   const double norm = a_in.norm();
@@ -95,10 +80,13 @@ double clipped_volume(const Polytope& poly, const Vec3& a_in, double b_in) {
   x0 /= std::max(crossings, 1);
   x0 -= (a.dot(x0) - b) * a;  // exactly on the plane
   double vol = 0.0;
-  thread_local std::vector<Vec3> facet, q;  // kept from one call to the next
+  thread_local std::vector<Vec3> facet, clipped;  // kept from one call to the next
+  thread_local std::vector<double> side;
+  const auto point = [](const Vec3& x) -> const Vec3& { return x; };
+  const auto cut = [](const Vec3& p, const Vec3& q, double t, bool) -> Vec3 { return p + (q - p) * t; };
   for (std::size_t k = 0; k < poly.facets.size(); ++k) {
     detail::facet_points(poly, k, facet);
-    clip_polygon(facet, a, b, q);
+    const std::vector<Vec3>& q = detail::clip_convex_polygon(facet, a, b, side, clipped, point, cut) ? clipped : facet;
     if (q.size() < 3) continue;
     const Vec3 ak = poly.A.row(static_cast<Eigen::Index>(k)).transpose();
     vol += (poly.b[static_cast<Eigen::Index>(k)] - ak.dot(x0)) * polygon_area(q, ak) / 3.0;

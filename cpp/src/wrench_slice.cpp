@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "detail/h_representation.hpp"
+#include "detail/polygon_clip.hpp"
 #include "detail/subsets.hpp"
 #include "gtmr/interrupt.hpp"
 #include "gtmr/platform.hpp"
@@ -46,31 +47,6 @@ struct Labelled {
   Vec3 f;
   int edge;
 };
-
-// Sutherland-Hodgman with edge labels: the part of the convex polygon `poly` with
-// a . f <= b, the new edge along that plane labelled `cut`. Returns false, `out` untouched,
-// when the plane cuts nothing off (`side` is a buffer for the corners' signed distances).
-bool clip_labelled(const std::vector<Labelled>& poly, const Vec3& a, double b, int cut, std::vector<double>& side,
-                   std::vector<Labelled>& out) {
-  const std::size_t m = poly.size();
-  side.resize(m);
-  bool outside = false;
-  for (std::size_t k = 0; k < m; ++k) {
-    side[k] = a.dot(poly[k].f) - b;
-    outside = outside || side[k] > 0.0;
-  }
-  if (!outside) return false;
-  out.clear();
-  for (std::size_t k = 0; k < m; ++k) {
-    const Labelled& p = poly[k];
-    const Labelled& q = poly[(k + 1) % m];
-    const double sp = side[k], sq = side[(k + 1) % m];
-    if (sp <= 0.0) out.push_back(p);
-    if ((sp < 0.0 && sq > 0.0) || (sp > 0.0 && sq < 0.0))
-      out.push_back({p.f + (q.f - p.f) * (sp / (sp - sq)), sp < 0.0 ? cut : p.edge});
-  }
-  return true;
-}
 
 // Per-thread buffers: the sweep engine calls this once per design point.
 struct Workspace {
@@ -330,11 +306,16 @@ bool detail::wrench_slice(const Mat3X& X, const Mat3X& Y, const VecX& u_max, con
       const Vec3 o = q.a * q.b, e1 = q.a.unitOrthogonal(), e2 = q.a.cross(e1);
       const double R = 2.0 * reach + std::abs(q.b);
       ws.clip_a = {{o + R * (e1 + e2), -1}, {o + R * (e2 - e1), -1}, {o - R * (e1 + e2), -1}, {o + R * (e1 - e2), -1}};
-      for (std::size_t r = 0; r < ws.planes.size() && ws.clip_a.size() >= 3; ++r)
-        if (r != p) {
-          if (clip_labelled(ws.clip_a, ws.planes[r].a, ws.planes[r].b, static_cast<int>(r), ws.side, ws.clip_b))
-            std::swap(ws.clip_a, ws.clip_b);
-        }
+      // A new corner's edge: along the cutting plane r when it enters, else the edge it is on.
+      const auto point = [](const Labelled& c) -> const Vec3& { return c.f; };
+      for (std::size_t r = 0; r < ws.planes.size() && ws.clip_a.size() >= 3; ++r) {
+        const auto cut = [r](const Labelled& c, const Labelled& d, double t, bool entering) {
+          return Labelled{c.f + (d.f - c.f) * t, entering ? static_cast<int>(r) : c.edge};
+        };
+        if (r != p &&
+            detail::clip_convex_polygon(ws.clip_a, ws.planes[r].a, ws.planes[r].b, ws.side, ws.clip_b, point, cut))
+          std::swap(ws.clip_a, ws.clip_b);
+      }
       // Each corner is on this plane and those of its two edges: the generators in all three
       // hyperplanes are free, every other sits at the bound its facets give, so the corner is
       // a basic solution; solved as one (the clipped point carries the planes' rounding).
