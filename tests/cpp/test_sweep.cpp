@@ -64,6 +64,8 @@ TEST_CASE("a metric has the same bits whichever metrics are asked for, and in a 
     ReportOptions table;
     table.failures = 2;  // robust2 from the failure table
     const Report every = analyze(p.platform, all), full = analyze(p.platform, table);
+    CHECK(every.z0.dimension == -1);  // the objects only in a full report
+    CHECK(full.z0.vertices.cols() == full.z0_vertices);
     for (const MetricInfo& m : metric_infos()) {
       INFO("point " << i << " metric " << m.name);
       ReportOptions one;
