@@ -115,7 +115,8 @@ void bind_analysis(py::module_& m) {
       .def_readonly("pitch_min", &TiltLimits::pitch_min)
       .def_readonly("pitch_max", &TiltLimits::pitch_max);
   m.def("tilt_limits", &tilt_limits, py::arg("z0"), py::arg("hover_force"), py::arg("grid") = ReportOptions{}.tilt_grid,
-        "tilt_max (refined to 1e-9 rad), tilt_omni (closed form), roll and pitch ranges.");
+        "tilt_max (exact candidates, a grid of `grid` azimuths as a safety net), tilt_omni (closed form), roll and "
+        "pitch ranges.");
 
   py::class_<FailureCase>(m, "FailureCase", "Analysis with the rotors in `failed` (0-based) off.")
       .def_readonly("failed", &FailureCase::failed)
@@ -243,7 +244,7 @@ void bind_analysis(py::module_& m) {
 failures     : list every failure set of size 1..failures (0, 1, 2)
 robust2      : evaluate robust2 even when failures < 2
 tilt_samples : points of the tilt curve over psi in [-pi, pi)
-tilt_grid    : azimuth grid before refining tilt_max
+tilt_grid    : azimuths sampled beside tilt_max's exact candidates
 certify      : exact-LP hover inputs
 metrics      : names to evaluate (default: all); skips what they do not need
 failed       : rotors (0-based) off for the whole analysis)doc");

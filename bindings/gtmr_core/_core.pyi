@@ -1419,7 +1419,7 @@ def analyze(platform: Platform, failures: typing.SupportsInt | typing.SupportsIn
     failures     : list every failure set of size 1..failures (0, 1, 2)
     robust2      : evaluate robust2 even when failures < 2
     tilt_samples : points of the tilt curve over psi in [-pi, pi)
-    tilt_grid    : azimuth grid before refining tilt_max
+    tilt_grid    : azimuths sampled beside tilt_max's exact candidates
     certify      : exact-LP hover inputs
     metrics      : names to evaluate (default: all); skips what they do not need
     failed       : rotors (0-based) off for the whole analysis
@@ -1664,7 +1664,7 @@ def tilt_limit(z0: Polytope, hover_force: typing.SupportsFloat | typing.Supports
     """
 def tilt_limits(z0: Polytope, hover_force: typing.SupportsFloat | typing.SupportsIndex, grid: typing.SupportsInt | typing.SupportsIndex = 36) -> TiltLimits:
     """
-    tilt_max (refined to 1e-9 rad), tilt_omni (closed form), roll and pitch ranges.
+    tilt_max (exact candidates, a grid of `grid` azimuths as a safety net), tilt_omni (closed form), roll and pitch ranges.
     """
 def validate(platform: Platform) -> None:
     """

@@ -554,6 +554,11 @@ double cap_volume(const Polytope& z0, double fh) {
 
 namespace {
 
+// Tangent meridians of two caps closer than this [rad] are one (rounding of their azimuths).
+constexpr double kTangentMeridianTolerance = 1e-12;
+// A maximum at a jump of the tilt curve is reported this far [rad] beside it (docs/model.md 4.4).
+constexpr double kJumpSide = 1e-9;
+
 // The facets that the sphere of radius f_h can cross, in the form used by the
 // tilt computations (structure of arrays): a . d > beta is a violation, beta = b / f_h.
 struct TiltFacets {
@@ -595,15 +600,21 @@ inline double entry_tau(double s, double a2, double a0, double c4) {
   return kInf;
 }
 
-double tilt_at(const TiltFacets& t, double psi) {
+// delta_max(psi), the caps k with left_out(k) not counted (those only touched along psi).
+template <class LeftOut>
+double tilt_at(const TiltFacets& t, double psi, LeftOut left_out) {
   if (!t.level) return kNaN;
   const double c = std::cos(psi), sn = std::sin(psi);
   double tau = kInf;
   const std::size_t m = t.beta.size();
   for (std::size_t k = 0; k < m; ++k)
-    tau = std::min(tau, entry_tau(t.ax[k] * c + t.ay[k] * sn, t.a2[k], t.a0[k], t.c4[k]));
+    if (!left_out(k)) tau = std::min(tau, entry_tau(t.ax[k] * c + t.ay[k] * sn, t.a2[k], t.a0[k], t.c4[k]));
   // + 0.0: a root at -0.0 is a tilt of +0 (the roll and pitch minima negate it).
   return std::isinf(tau) ? M_PI : 2.0 * std::atan(tau + 0.0);
+}
+
+double tilt_at(const TiltFacets& t, double psi) {
+  return tilt_at(t, psi, [](std::size_t) { return false; });
 }
 
 }  // namespace
@@ -636,17 +647,21 @@ TiltLimits tilt_limits(const Polytope& z0, double fh, int grid) {
       L.tilt_omni_azimuth = std::atan2(t.ay[k], t.ax[k]);
     }
   }
-  // Maximum: kinks (the sphere meets an edge), then a grid refined by golden section.
+  // Maximum: over the azimuths where the curve can peak (docs/model.md 4.4), and a grid.
   double best = -1.0, best_psi = 0.0;
-  auto try_psi = [&](double psi) {
-    poll_interrupt(t.beta.size() + 1);
-    const double d = tilt_at(t, psi);
+  bool at_jump = false;  // whether best is the limit at a tangent meridian
+  auto consider = [&](double d, double psi, bool jump = false) {
     if (d > best) {
       best = d;
       best_psi = psi;
+      at_jump = jump;
     }
-    return d;
   };
+  auto try_psi = [&](double psi) {
+    poll_interrupt(t.beta.size() + 1);
+    consider(tilt_at(t, psi), psi);
+  };
+  // Kinks: the sphere meets an edge of Z0.
   for (const auto& e : z0.edges) {
     const Vec3 a = z0.vertices.col(e[0]), d = z0.vertices.col(e[1]) - a;
     const double A = d.squaredNorm(), B = 2.0 * a.dot(d), C = a.squaredNorm() - fh * fh;
@@ -658,11 +673,12 @@ TiltLimits tilt_limits(const Polytope& z0, double fh, int grid) {
       if (std::hypot(x.x(), x.y()) > 0.0) try_psi(std::atan2(x.y(), x.x()));
     }
   }
-  // The other local maxima of delta_max(psi) (docs/model.md section 4: the curve is the
-  // first entry into the caps {d : a . d > beta}): between kinks it follows one
-  // cap's near boundary, which only rises toward the meridians tangent to the cap
-  // (where the curve jumps up to the next cap: evaluate just past the tangency) or,
-  // for a cap over the south pole, peaks on the meridian opposite its centre.
+  // Between kinks the curve follows one cap's near boundary, which only rises toward the
+  // meridians tangent to the cap (where the curve jumps) or, for a cap over the south pole,
+  // peaks on the meridian opposite its centre. Along a tangent meridian the cap is touched,
+  // not entered: the curve there leaves it out, its limit from beside the jump, exactly.
+  thread_local std::vector<std::pair<double, int>> tangent;  // (azimuth in [-pi, pi], cap)
+  tangent.clear();
   for (std::size_t k = 0; k < t.beta.size(); ++k) {
     const double ah = std::hypot(t.ax[k], t.ay[k]);
     if (!(ah > 0.0)) continue;
@@ -673,43 +689,44 @@ TiltLimits tilt_limits(const Polytope& z0, double fh, int grid) {
     for (double sgn : {1.0, -1.0}) {
       const double g0 = std::asin(sgn * sw / ah);
       for (double psi : {psi_a - g0, psi_a - (M_PI - g0)})
-        for (double eps : {-1e-9, 1e-9}) try_psi(psi + eps);
+        tangent.push_back({std::remainder(psi, 2.0 * M_PI), static_cast<int>(k)});
     }
   }
+  // Caps tangent to one meridian within rounding are all touched along it: left out together.
+  std::sort(tangent.begin(), tangent.end());
+  thread_local std::vector<char> touched;
+  touched.assign(t.beta.size(), 0);
+  const std::size_t T = tangent.size();
+  auto mark = [&](std::size_t i, char value) {
+    auto near = [&](std::size_t j) {
+      const double d = std::abs(tangent[i].first - tangent[j].first);
+      return std::min(d, 2.0 * M_PI - d) <= kTangentMeridianTolerance;
+    };
+    touched[static_cast<std::size_t>(tangent[i].second)] = value;
+    for (std::size_t s = 1; s < T && near((i + s) % T); ++s)
+      touched[static_cast<std::size_t>(tangent[(i + s) % T].second)] = value;
+    for (std::size_t s = 1; s < T && near((i + T - s) % T); ++s)
+      touched[static_cast<std::size_t>(tangent[(i + T - s) % T].second)] = value;
+  };
+  for (std::size_t i = 0; i < T; ++i) {
+    poll_interrupt(t.beta.size() + 1);
+    mark(i, 1);
+    const double psi = tangent[i].first;
+    consider(tilt_at(t, psi, [&](std::size_t k) { return touched[k] != 0; }), psi, true);
+    mark(i, 0);
+  }
+  // A grid of azimuths: a safety net under the candidates above.
   grid = std::max(grid, 8);
   const double step = 2.0 * M_PI / grid;
-  thread_local std::vector<std::pair<double, double>> samples;
-  samples.clear();
-  for (int j = 0; j < grid; ++j) {
-    const double psi = -M_PI + j * step;
-    samples.push_back({try_psi(psi), psi});
-  }
-  // A grid refined by golden section: a safety net under the candidates above.
-  std::partial_sort(samples.begin(), samples.begin() + 2, samples.end(),
-                    [](const auto& x, const auto& y) { return x.first > y.first; });
-  const double g = 0.5 * (std::sqrt(5.0) - 1.0);
-  for (int k = 0; k < 2; ++k) {
-    double a = samples[static_cast<std::size_t>(k)].second - step,
-           b = samples[static_cast<std::size_t>(k)].second + step;
-    double x1 = b - g * (b - a), x2 = a + g * (b - a);
-    double f1 = try_psi(x1), f2 = try_psi(x2);
-    while (b - a > 1e-9) {
-      if (f1 >= f2) {
-        b = x2;
-        x2 = x1;
-        f2 = f1;
-        x1 = b - g * (b - a);
-        f1 = try_psi(x1);
-      } else {
-        a = x1;
-        x1 = x2;
-        f1 = f2;
-        x2 = a + g * (b - a);
-        f2 = try_psi(x2);
-      }
-    }
-  }
+  for (int j = 0; j < grid; ++j) try_psi(-M_PI + j * step);
   L.tilt_max = best;
+  if (at_jump) {
+    // The curve at the rounded tangent azimuth may take either side of the jump: report
+    // the azimuth 1e-9 rad beside it on the side of the top, where the curve is tilt_max
+    // within 1e-9 times its slope.
+    const double below = tilt_at(t, best_psi - kJumpSide), above = tilt_at(t, best_psi + kJumpSide);
+    best_psi += above >= below ? kJumpSide : -kJumpSide;
+  }
   L.tilt_max_azimuth = std::remainder(best_psi, 2.0 * M_PI);
   L.roll_max = tilt_at(t, 0.5 * M_PI);
   L.roll_min = 0.0 - tilt_at(t, -0.5 * M_PI);  // 0 - x: no -0.0

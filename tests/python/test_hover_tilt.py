@@ -254,13 +254,34 @@ def assert_tilt_limits_exact(
         return float(tilt_curve_numpy(hull, fh, np.array([psi]))[0])
 
     assert ref(lim.tilt_max_azimuth) == pytest.approx(lim.tilt_max, abs=1e-9)
-    assert dense.max() <= lim.tilt_max + 1e-8  # a kink within the 1e-9 rad refinement costs ~1e-9
+    assert dense.max() <= lim.tilt_max + 1e-12  # the candidates are exact: no sample beats them
     assert ref(lim.tilt_omni_azimuth) == pytest.approx(lim.tilt_omni, abs=1e-9)
     assert dense.min() >= lim.tilt_omni - 1e-8
     assert lim.roll_max == pytest.approx(ref(math.pi / 2), abs=1e-9)
     assert lim.roll_min == pytest.approx(-ref(-math.pi / 2), abs=1e-9)
     assert lim.pitch_max == pytest.approx(ref(math.pi), abs=1e-9)  # R = Ry(theta): psi = 180 deg
     assert lim.pitch_min == pytest.approx(-ref(0.0), abs=1e-9)
+
+
+def test_tilt_max_at_a_jump_is_the_limit_of_the_curve_there():
+    """GTMR n = 7 at (41, -5) deg without drag: the curve peaks where it jumps, on a meridian
+    tangent to a cap (touched there, not entered). tilt_max is the limit of scipy's curve
+    approached from the top of the jump, to 1e-13 rad - a sample 1e-9 rad beside it is 2e-10
+    rad lower - and its azimuth lies 1e-9 rad beside the jump, on the top (docs/model.md 4.4)."""
+    p = gtmr(7, 41, -5)
+    z0 = gtmr_core.zero_moment_polytope(p)
+    fh = p.hover_force
+    lim = gtmr_core.tilt_limits(z0, fh)
+    hull = scipy_hull(p)
+    psi0 = lim.tilt_max_azimuth
+    # Toward the jump from the azimuth, on either side (one of them nears the jump to 1e-15).
+    closer = 1e-9 * (1.0 - np.logspace(-1, -6, 30))
+    near = tilt_curve_numpy(hull, fh, np.concatenate([psi0 - closer, psi0 + closer]))
+    assert lim.tilt_max == pytest.approx(near.max(), abs=1e-13)
+    assert float(tilt_curve_numpy(hull, fh, np.array([psi0]))[0]) == pytest.approx(lim.tilt_max, abs=1e-9)
+    # The premise: past the jump, 1e-9 rad beyond it, the curve is far lower.
+    beyond = tilt_curve_numpy(hull, fh, np.array([psi0 - 2e-9, psi0 + 2e-9]))
+    assert beyond.min() < lim.tilt_max - 0.1
 
 
 def test_roll_and_pitch_are_the_tilt_curve_on_the_axes():

@@ -118,9 +118,9 @@ struct TiltLimits {
 // tilt_omni in closed form (distance from e3 to the nearest spherical cap cut
 // off by a facet); tilt_max over the exact candidates - the kinks of the curve
 // (sphere-edge intersections), the meridians tangent to a cap (the curve jumps
-// there) and the meridians opposite caps over the south pole (smooth maxima) -
-// and a grid of `grid` azimuths refined by golden section to 1e-9 rad as a
-// safety net. All NaN without level hover.
+// there: the limit beside the jump, the cap only touched) and the meridians
+// opposite caps over the south pole (smooth maxima) - and a grid of `grid`
+// azimuths as a safety net (docs/model.md 4.4). All NaN without level hover.
 // The default azimuth grid (also ReportOptions::tilt_grid and analyze_failure's).
 constexpr int kDefaultTiltGrid = 36;
 TiltLimits tilt_limits(const Polytope& z0, double hover_force, int grid = kDefaultTiltGrid);

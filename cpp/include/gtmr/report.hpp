@@ -23,7 +23,7 @@ struct ReportOptions {
   int failures = 1;                  // list every failure set of size 1..failures (0, 1 or 2)
   bool robust2 = false;              // evaluate robust2 even when failures < 2
   int tilt_samples = 360;            // points of the tilt curve over psi in [-pi, pi); 0: none
-  int tilt_grid = kDefaultTiltGrid;  // azimuth grid before the golden-section refinement of tilt_max
+  int tilt_grid = kDefaultTiltGrid;  // azimuths sampled beside tilt_max's exact candidates
   bool certify = true;               // exact-LP hover inputs (hover_input, level_input)
   // Metric names to evaluate; empty: all. Parts no requested metric needs are skipped.
   std::vector<std::string> metrics;
