@@ -8,6 +8,7 @@
 #include "detail/exact_programs.hpp"
 #include "detail/hover_decision.hpp"
 #include "detail/invalid_argument.hpp"
+#include "detail/option_table.hpp"
 #include "gtmr/allocation.hpp"
 #include "gtmr/interrupt.hpp"
 #include "gtmr/zero_moment.hpp"
@@ -631,7 +632,14 @@ VecX tilt_curve(const Polytope& z0, double fh, const VecX& psi) {
   return out;
 }
 
+const OptionLimit& tilt_grid_limit() {
+  static const OptionLimit limit = detail::integer_in("tilt_grid", 8, detail::kNoBound, "",
+                                                      "azimuths sampled beside the exact candidates of tilt_max");
+  return limit;
+}
+
 TiltLimits tilt_limits(const Polytope& z0, double fh, int grid) {
+  check(tilt_grid_limit(), grid);
   TiltLimits L{kNaN, kNaN, kNaN, kNaN, kNaN, kNaN, kNaN, kNaN};
   const TiltFacets t = tilt_facets(z0, fh);
   if (!t.level) return L;
@@ -716,7 +724,6 @@ TiltLimits tilt_limits(const Polytope& z0, double fh, int grid) {
     mark(i, 0);
   }
   // A grid of azimuths: a safety net under the candidates above.
-  grid = std::max(grid, 8);
   const double step = 2.0 * M_PI / grid;
   for (int j = 0; j < grid; ++j) try_psi(-M_PI + j * step);
   L.tilt_max = best;

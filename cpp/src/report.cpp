@@ -87,8 +87,7 @@ const OptionLimits& report_option_limits() {
   static const OptionLimits table = {
       one_of("failures", {0, 1, 2}, "list every failure set of size 1..failures", "0, 1 or 2"),
       integer_in("tilt_samples", 0, kNoBound, "", "points of the tilt curve over psi; 0: none"),
-      integer_in("tilt_grid", 8, kNoBound, "",
-                 "azimuths sampled beside the exact candidates of tilt_max (a safety net)"),
+      tilt_grid_limit(),
   };
   return table;
 }

@@ -284,6 +284,22 @@ def test_tilt_max_at_a_jump_is_the_limit_of_the_curve_there():
     assert beyond.min() < lim.tilt_max - 0.1
 
 
+def test_a_tilt_grid_below_eight_is_refused_everywhere():
+    """One rule (the option limit tilt_grid): the free function, a failure case and a report
+    refuse a grid of fewer than 8 azimuths with the same message, instead of widening it."""
+    p = gtmr(6, 35, 10)
+    z0 = gtmr_core.zero_moment_polytope(p)
+    message = "tilt_grid = 7: expected an integer >= 8"
+    for call in (
+        lambda: gtmr_core.tilt_limits(z0, p.hover_force, 7),
+        lambda: gtmr_core.analyze_failure(p, [0], tilt_grid=7),
+        lambda: gtmr_core.analyze(p, tilt_grid=7),
+    ):
+        with pytest.raises(ValueError, match=message):
+            call()
+    assert gtmr_core.tilt_limits(z0, p.hover_force, 8).tilt_max > 0.0
+
+
 def test_roll_and_pitch_are_the_tilt_curve_on_the_axes():
     p = gtmr(6, 35, 10)
     z0 = gtmr_core.zero_moment_polytope(p)

@@ -5,6 +5,7 @@
 
 #include <vector>
 
+#include "gtmr/option_limits.hpp"
 #include "gtmr/platform.hpp"
 #include "gtmr/polytope.hpp"
 #include "gtmr/types.hpp"
@@ -123,6 +124,9 @@ struct TiltLimits {
 // azimuths as a safety net (docs/model.md 4.4). All NaN without level hover.
 // The default azimuth grid (also ReportOptions::tilt_grid and analyze_failure's).
 constexpr int kDefaultTiltGrid = 36;
+// The accepted grids, the option limit "tilt_grid" (an integer >= 8) of the report and the
+// sweep; tilt_limits throws std::invalid_argument for others.
+const OptionLimit& tilt_grid_limit();
 TiltLimits tilt_limits(const Polytope& z0, double hover_force, int grid = kDefaultTiltGrid);
 
 }  // namespace gtmr
