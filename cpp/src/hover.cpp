@@ -80,7 +80,21 @@ double far_crossing(double A, double B, double C, double hi_t, double q_hi) {
 
 double hover_force(const Platform& p) { return p.mass * p.g; }
 
+namespace {
+// The inputs of the hover-force queries on Z0 (level hover, hover and cap volumes, tilt):
+// a weight f_h = m g > 0 [N] and finite azimuths [rad].
+void check_hover_force(double fh) {
+  static const OptionLimit limit = detail::positive("hover_force", "N", "the weight m g the rotors carry");
+  check(limit, fh);
+}
+const OptionLimit& azimuth_limit() {
+  static const OptionLimit limit = detail::finite("psi", "rad", "azimuth of the tilt direction");
+  return limit;
+}
+}  // namespace
+
 bool level_hover(const Polytope& z0, double fh) {
+  check_hover_force(fh);
   if (z0.dimension < 0) return false;
   return max_violation(z0, Vec3(0, 0, fh)) <= kGeometryTolerance * std::max(polytope_scale(z0), fh);
 }
@@ -546,9 +560,13 @@ bool detail::hover_lp(const Mat3X& F, const Mat3X& M, const VecX& umax, const Ve
   return detail::hover_equalities(F, M, umax, force, E, e) && detail::margin_lp(E, e, umax, t, u);
 }
 
-double hover_volume(const Polytope& z0, double fh) { return clipped_volume(z0, Vec3(0, 0, -1), -fh); }
+double hover_volume(const Polytope& z0, double fh) {
+  check_hover_force(fh);
+  return clipped_volume(z0, Vec3(0, 0, -1), -fh);
+}
 
 double cap_volume(const Polytope& z0, double fh) {
+  check_hover_force(fh);
   if (z0.dimension < 3) return 0.0;
   return std::max(0.0, z0.volume - ball_intersection_volume(z0, fh));
 }
@@ -571,7 +589,7 @@ struct TiltFacets {
 
 TiltFacets tilt_facets(const Polytope& z0, double fh) {
   TiltFacets t;
-  t.level = level_hover(z0, fh) && fh > 0.0;
+  t.level = level_hover(z0, fh);  // throws unless fh > 0
   if (!t.level) return t;
   for (std::vector<double>* v : {&t.ax, &t.ay, &t.az, &t.beta, &t.a2, &t.a0, &t.c4})
     v->reserve(static_cast<std::size_t>(z0.A.rows()));
@@ -620,9 +638,14 @@ double tilt_at(const TiltFacets& t, double psi) {
 
 }  // namespace
 
-double tilt_limit(const Polytope& z0, double fh, double psi) { return tilt_at(tilt_facets(z0, fh), psi); }
+double tilt_limit(const Polytope& z0, double fh, double psi) {
+  check(azimuth_limit(), psi);
+  return tilt_at(tilt_facets(z0, fh), psi);
+}
 
 VecX tilt_curve(const Polytope& z0, double fh, const VecX& psi) {
+  for (Eigen::Index i = 0; i < psi.size(); ++i)
+    if (!accepts(azimuth_limit(), psi[i])) check(azimuth_limit(), psi[i], "psi[" + std::to_string(i) + "]");
   const TiltFacets t = tilt_facets(z0, fh);
   VecX out(psi.size());
   for (Eigen::Index i = 0; i < psi.size(); ++i) {

@@ -300,6 +300,29 @@ def test_a_tilt_grid_below_eight_is_refused_everywhere():
     assert gtmr_core.tilt_limits(z0, p.hover_force, 8).tilt_max > 0.0
 
 
+@pytest.mark.parametrize("fh", [0.0, -1.0, math.nan, math.inf])
+def test_the_queries_on_z0_refuse_a_bad_hover_force_or_azimuth(fh):
+    """f_h = m g is a finite number > 0 [N] and an azimuth is finite: a ValueError naming the
+    value, not a NaN, pi or a volume of a meaningless clip."""
+    p = gtmr(6, 35, 10)
+    z0 = gtmr_core.zero_moment_polytope(p)
+    for query in (
+        gtmr_core.level_hover,
+        gtmr_core.hover_volume,
+        gtmr_core.cap_volume,
+        gtmr_core.tilt_limits,
+        lambda z, f: gtmr_core.tilt_limit(z, f, 0.3),
+        lambda z, f: gtmr_core.tilt_curve(z, f, np.zeros(3)),
+    ):
+        with pytest.raises(ValueError, match=r"hover_force = .*: expected a finite number > 0"):
+            query(z0, fh)
+    fh_ok = p.hover_force
+    with pytest.raises(ValueError, match=r"psi = nan: expected a finite number"):
+        gtmr_core.tilt_limit(z0, fh_ok, math.nan)
+    with pytest.raises(ValueError, match=r"psi\[1\] = inf: expected a finite number"):
+        gtmr_core.tilt_curve(z0, fh_ok, np.array([0.0, math.inf]))
+
+
 def test_roll_and_pitch_are_the_tilt_curve_on_the_axes():
     p = gtmr(6, 35, 10)
     z0 = gtmr_core.zero_moment_polytope(p)

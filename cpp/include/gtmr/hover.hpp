@@ -15,7 +15,9 @@ namespace gtmr {
 // f_h = m g [N].
 double hover_force(const Platform& platform);
 
-// f_h e3 in Z0 (within kGeometryTolerance of its size).
+// f_h e3 in Z0 (within kGeometryTolerance of its size). This and every query below on Z0
+// and f_h throw std::invalid_argument unless f_h is a finite number > 0 [N] and each
+// azimuth psi is finite.
 bool level_hover(const Polytope& z0, double hover_force);
 
 // Static hoverability (Michieletto, Ryll, Franchi; docs/model.md section 4.2):
