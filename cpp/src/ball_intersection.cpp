@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "detail/invalid_argument.hpp"
 #include "detail/polytope_build.hpp"
 
 namespace gtmr {
@@ -60,7 +61,8 @@ double edge_term(const Vec2& A, const Vec2& B, double H, double r) {
 }  // namespace
 
 double ball_intersection_volume(const Polytope& poly, double r) {
-  if (poly.dimension < 3 || !(r > 0.0)) return 0.0;
+  if (!(r >= 0.0)) detail::invalid("radius", detail::number_text(r), "a number >= 0 (inf: the whole polytope)");
+  if (poly.dimension < 3 || r == 0.0) return 0.0;
   if (std::isinf(r)) return poly.volume;
   const double scale = poly.vertices.cwiseAbs().maxCoeff();
   double vol = 0.0;

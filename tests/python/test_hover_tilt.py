@@ -323,6 +323,27 @@ def test_the_queries_on_z0_refuse_a_bad_hover_force_or_azimuth(fh):
         gtmr_core.tilt_curve(z0, fh_ok, np.array([0.0, math.inf]))
 
 
+def test_the_polytope_queries_refuse_non_finite_input():
+    """A NaN point, normal, offset or radius is a ValueError naming it, not a False, a NaN or
+    a volume of 0; a radius of 0 or inf and a negative tolerance stay valid."""
+    c = cube(-1, 1)
+    nan = math.nan
+    for call, message in [
+        (lambda: c.contains(np.array([nan, 0.0, 0.0])), r"x\[0\] = nan: expected a finite number"),
+        (lambda: c.contains(np.zeros(3), nan), r"tol = nan"),
+        (lambda: gtmr_core.clip(c, np.array([0.0, 0.0, 1.0]), nan), r"b = nan: expected a finite number"),
+        (lambda: gtmr_core.clipped_volume(c, np.array([0.0, math.inf, 1.0]), 0.0), r"a\[1\] = inf"),
+        (lambda: gtmr_core.radial_function(c, np.array([0.0, 0.0, nan])), r"direction\[2\] = nan"),
+        (lambda: gtmr_core.ball_intersection_volume(c, -1.0), r"radius = -1: expected a number >= 0"),
+        (lambda: gtmr_core.ball_intersection_volume(c, nan), r"radius = nan"),
+    ]:
+        with pytest.raises(ValueError, match=message):
+            call()
+    assert gtmr_core.ball_intersection_volume(c, 0.0) == 0.0
+    assert gtmr_core.ball_intersection_volume(c, math.inf) == pytest.approx(8.0, rel=1e-15)
+    assert not c.contains(np.array([0.0, 0.0, 1.0]), -1e-9) and c.contains(np.zeros(3), -0.5)
+
+
 def test_roll_and_pitch_are_the_tilt_curve_on_the_axes():
     p = gtmr(6, 35, 10)
     z0 = gtmr_core.zero_moment_polytope(p)

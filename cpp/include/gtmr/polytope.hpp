@@ -46,6 +46,8 @@ Polytope scaled(const Polytope& polytope, double factor);
 
 // Largest signed violation max_k (a_k . x - b_k) (<= 0 inside).
 double max_violation(const Polytope& polytope, const Vec3& x);
+// The queries below throw std::invalid_argument for a non-finite point, direction, normal
+// or offset (and a NaN tolerance or radius, a negative radius).
 bool contains(const Polytope& polytope, const Vec3& x, double abs_tol);
 
 // P intersected with { x : a . x <= b }, as a polytope.
@@ -57,8 +59,9 @@ double clipped_volume(const Polytope& polytope, const Vec3& a, double b);
 // units of |d|). NaN when the origin is not in P.
 double radial_function(const Polytope& polytope, const Vec3& direction);
 
-// vol(P intersected with the ball of radius r about the origin), exact (closed
-// form per facet: cone from the origin, integral of min(1, r/|x|)^3 over the facet).
+// vol(P intersected with the ball of radius r >= 0 about the origin), exact (closed
+// form per facet: cone from the origin, integral of min(1, r/|x|)^3 over the facet);
+// r = inf gives vol(P).
 double ball_intersection_volume(const Polytope& polytope, double radius);
 
 // Area of a planar polygon given by its vertices in order, about unit normal n.
