@@ -83,9 +83,9 @@ double hover_force(const Platform& p) { return p.mass * p.g; }
 namespace {
 // The inputs of the hover-force queries on Z0 (level hover, hover and cap volumes, tilt):
 // a weight f_h = m g > 0 [N] and finite azimuths [rad].
-void check_hover_force(double fh) {
+const OptionLimit& hover_force_limit() {
   static const OptionLimit limit = detail::positive("hover_force", "N", "the weight m g the rotors carry");
-  check(limit, fh);
+  return limit;
 }
 const OptionLimit& azimuth_limit() {
   static const OptionLimit limit = detail::finite("psi", "rad", "azimuth of the tilt direction");
@@ -94,7 +94,7 @@ const OptionLimit& azimuth_limit() {
 }  // namespace
 
 bool level_hover(const Polytope& z0, double fh) {
-  check_hover_force(fh);
+  check(hover_force_limit(), fh);
   if (z0.dimension < 0) return false;
   return max_violation(z0, Vec3(0, 0, fh)) <= kGeometryTolerance * std::max(polytope_scale(z0), fh);
 }
@@ -529,9 +529,7 @@ bool detail::hoverable(const Mat3X& F, const Mat3X& M, const VecX& umax, double 
 }
 
 bool hover_lp(const Platform& p, const std::vector<int>& failed, const Vec3& force, double& t, VecX& u) {
-  for (int k = 0; k < 3; ++k)
-    if (!std::isfinite(force[k]))
-      detail::invalid("force[" + std::to_string(k) + "] = " + detail::number_text(force[k]), "a finite force [N]");
+  detail::check_finite_components(force, "force", "a finite force [N]");
   const detail::Normalized q = detail::normalize(p, failed);
   if (!detail::hover_lp(q.F, q.M, q.u_max, force / q.scales.force, t, u)) return false;
   t *= q.scales.input;
@@ -561,12 +559,12 @@ bool detail::hover_lp(const Mat3X& F, const Mat3X& M, const VecX& umax, const Ve
 }
 
 double hover_volume(const Polytope& z0, double fh) {
-  check_hover_force(fh);
+  check(hover_force_limit(), fh);
   return clipped_volume(z0, Vec3(0, 0, -1), -fh);
 }
 
 double cap_volume(const Polytope& z0, double fh) {
-  check_hover_force(fh);
+  check(hover_force_limit(), fh);
   if (z0.dimension < 3) return 0.0;
   return std::max(0.0, z0.volume - ball_intersection_volume(z0, fh));
 }

@@ -5,7 +5,6 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <string>
 
 #include "detail/invalid_argument.hpp"
 #include "detail/polygon_clip.hpp"
@@ -15,15 +14,6 @@ namespace gtmr {
 
 namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-
-// The queries take finite points, directions and offsets: a NaN would give a meaningless
-// answer, not an error.
-void check_finite(double v, const std::string& name) {
-  if (!std::isfinite(v)) detail::invalid(name, detail::number_text(v), "a finite number");
-}
-void check_finite(const Vec3& v, const std::string& name) {
-  for (int k = 0; k < 3; ++k) check_finite(v[k], name + "[" + std::to_string(k) + "]");
-}
 }  // namespace
 
 Polytope scaled(const Polytope& poly, double factor) {
@@ -40,14 +30,15 @@ double max_violation(const Polytope& poly, const Vec3& x) {
 }
 
 bool contains(const Polytope& poly, const Vec3& x, double abs_tol) {
-  check_finite(x, "x");
+  // Finite points, directions and offsets: a NaN would give a meaningless answer, not an error.
+  detail::check_finite_components(x, "x");
   if (std::isnan(abs_tol)) detail::invalid("tol", "nan", "a number");
   return max_violation(poly, x) <= abs_tol;
 }
 
 Polytope clip(const Polytope& poly, const Vec3& a, double b) {
-  check_finite(a, "a");
-  check_finite(b, "b");
+  detail::check_finite_components(a, "a");
+  detail::check_finite(b, "b");
   std::vector<Vec3> kept;
   const Eigen::Index V = poly.vertices.cols();
   VecX s(V);
@@ -74,8 +65,8 @@ double polygon_area(const std::vector<Vec3>& polygon, const Vec3& normal) {
 }
 
 double clipped_volume(const Polytope& poly, const Vec3& a_in, double b_in) {
-  check_finite(a_in, "a");
-  check_finite(b_in, "b");
+  detail::check_finite_components(a_in, "a");
+  detail::check_finite(b_in, "b");
   if (poly.dimension < 3) return 0.0;
   const double norm = a_in.norm();
   if (!(norm > 0.0)) return b_in >= 0.0 ? poly.volume : 0.0;
@@ -114,7 +105,7 @@ double clipped_volume(const Polytope& poly, const Vec3& a_in, double b_in) {
 }
 
 double radial_function(const Polytope& poly, const Vec3& d) {
-  check_finite(d, "direction");
+  detail::check_finite_components(d, "direction");
   if (poly.dimension < 0) return kNaN;
   const double scale = poly.vertices.cwiseAbs().maxCoeff();
   const double tol = kGeometryTolerance * std::max(scale, 1e-300);

@@ -393,13 +393,11 @@ bool detail::wrench_slice(const Mat3X& X, const Mat3X& Y, const VecX& u_max, con
     ws.vertex_of[static_cast<std::size_t>(k)] = found;
   }
   std::vector<std::vector<int>> facets(static_cast<std::size_t>(facet_count));
-  for (std::size_t k = 0; k < nc; ++k) {  // each facet's corners are contiguous: reserve once
-    if (k == 0 || ws.corners[k].facet != ws.corners[k - 1].facet) {
-      std::size_t end = k;
-      while (end < nc && ws.corners[end].facet == ws.corners[k].facet) ++end;
-      facets[static_cast<std::size_t>(ws.corners[k].facet)].reserve(end - k);
+  for (std::size_t k = 0, start = 0; k <= nc; ++k)  // each facet's corners are contiguous: reserve once
+    if (k == nc || ws.corners[k].facet != ws.corners[start].facet) {
+      if (k > start) facets[static_cast<std::size_t>(ws.corners[start].facet)].reserve(k - start);
+      start = k;
     }
-  }
   for (std::size_t k = 0; k < nc; ++k) {
     auto& facet = facets[static_cast<std::size_t>(ws.corners[k].facet)];
     const int v = ws.vertex_of[k];

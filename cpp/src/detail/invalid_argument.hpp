@@ -3,6 +3,7 @@
 #pragma once
 
 #include <charconv>
+#include <cmath>
 #include <stdexcept>
 #include <string>
 
@@ -21,6 +22,19 @@ inline std::string number_text(double v) {
 
 [[noreturn]] inline void invalid(const std::string& name, const std::string& value, const std::string& range) {
   invalid(name + " = " + value, range);
+}
+
+// Throws "name = v: expected <expected>" unless v is finite.
+inline void check_finite(double v, const char* name, const char* expected = "a finite number") {
+  if (!std::isfinite(v)) invalid(name, number_text(v), expected);
+}
+
+// The same for the first non-finite component k of a vector, as "name[k]" (the label is
+// built only then: checks on hot paths cost a comparison per component).
+template <class Vector>
+void check_finite_components(const Vector& v, const char* name, const char* expected = "a finite number") {
+  for (int k = 0; k < static_cast<int>(v.size()); ++k)
+    if (!std::isfinite(v[k])) invalid(std::string(name) + "[" + std::to_string(k) + "]", number_text(v[k]), expected);
 }
 
 }  // namespace gtmr::detail
