@@ -44,42 +44,59 @@ namespace {
 
 using Small = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 6, 6>;
 
-// row_space; with `vectors` false only the singular values and the rank (the same: the
-// Jacobi sweeps do not depend on whether the rotations are accumulated). The work matrices
-// stay dynamic: fixed-size ones factor with another rounding, and exact programs on
-// boundary data (the allocator's u = u_max) depend on it.
-RowSpace row_space_of(const MatX& A, double rel_tol, double scale, bool vectors) {
+// Work buffers of row_space_of and orthogonal_completion, one set per thread: the same
+// types and operations as temporaries (so the same rounding), allocating only when a size
+// changes.
+struct RowSpaceWork {
+  Eigen::HouseholderQR<MatX> qr;
+  MatX leading;                                                       // the leading columns of Q
+  MatX V;                                                             // right singular vectors
+  Eigen::Matrix<double, 1, Eigen::Dynamic, Eigen::RowMajor> reflect;  // Householder workspace
+};
+RowSpaceWork& row_space_work() {
+  thread_local RowSpaceWork w;
+  return w;
+}
+
+// row_space into rs; with `vectors` false only the singular values and the rank (the same:
+// the Jacobi sweeps do not depend on whether the rotations are accumulated). The work
+// matrices stay dynamic: fixed-size ones factor with another rounding, and exact programs
+// on boundary data (the allocator's u = u_max) depend on it. A must not be part of rs.
+void row_space_of(const MatX& A, double rel_tol, double scale, bool vectors, RowSpace& rs) {
   if (A.rows() > 6) throw std::invalid_argument("row_space: " + std::to_string(A.rows()) + " rows; expected at most 6");
+  RowSpaceWork& w = row_space_work();
   const Eigen::Index k = A.rows(), n = A.cols();
-  RowSpace rs;
-  rs.singular_values = VecX::Zero(k);
-  rs.U = MatX::Identity(k, k);
+  rs.singular_values.setZero(k);
+  rs.U.setIdentity(k, k);
   rs.basis.resize(0, n);
   rs.from_rows.resize(0, k);
-  if (k == 0 || n == 0) return rs;
+  rs.rank = 0;
+  if (k == 0 || n == 0) return;
   const unsigned options = vectors ? Eigen::ComputeFullU | Eigen::ComputeFullV : 0u;
   // A QR factorisation reduces A to a small square factor R with the same
   // singular values; the SVD of R is a fixed-size (at most 6 x 6) Jacobi SVD.
-  MatX V;  // right singular vectors, n x min(k, n)
   if (n >= k) {
-    const Eigen::HouseholderQR<MatX> qr(A.transpose());  // A^T = Q R, R k x k
-    const Small Rt = qr.matrixQR().topRows(k).template triangularView<Eigen::Upper>().toDenseMatrix().transpose();
+    w.qr.compute(A.transpose());  // A^T = Q R, R k x k
+    const Small Rt = w.qr.matrixQR().topRows(k).transpose().template triangularView<Eigen::Lower>();
     const Eigen::JacobiSVD<Small> svd(Rt, options);  // R^T = Us S Vs^T
     rs.singular_values = svd.singularValues();
     if (vectors) {
       rs.U = svd.matrixU();
-      V = (qr.householderQ() * MatX::Identity(n, k)) * svd.matrixV();
+      w.leading.setIdentity(n, k);  // Q times the identity's leading columns, as householderQ() * I
+      w.qr.householderQ().applyThisOnTheLeft(w.leading, w.reflect, n == k);
+      w.V = w.leading * svd.matrixV();
     }
   } else {
-    const Eigen::HouseholderQR<MatX> qr(A);  // A = Q R, R n x n
-    const Small R = qr.matrixQR().topRows(n).template triangularView<Eigen::Upper>().toDenseMatrix();
+    w.qr.compute(A);  // A = Q R, R n x n
+    const Small R = w.qr.matrixQR().topRows(n).template triangularView<Eigen::Upper>();
     const Eigen::JacobiSVD<Small> svd(R, options);
     rs.singular_values.head(n) = svd.singularValues();
     if (vectors) {
-      MatX blocks = MatX::Identity(k, k);
-      blocks.topLeftCorner(n, n) = svd.matrixU();
-      rs.U = qr.householderQ() * blocks;
-      V = svd.matrixV();
+      w.leading.setIdentity(k, k);
+      w.leading.topLeftCorner(n, n) = svd.matrixU();
+      w.qr.householderQ().applyThisOnTheLeft(w.leading, w.reflect, false);  // as householderQ() * blocks
+      rs.U = w.leading;
+      w.V = svd.matrixV();
     }
   }
   const double smax = std::max(rs.singular_values[0], scale);
@@ -88,37 +105,37 @@ RowSpace row_space_of(const MatX& A, double rel_tol, double scale, bool vectors)
     for (Eigen::Index i = 0; i < rs.singular_values.size(); ++i)
       if (rs.singular_values[i] > rel_tol * smax) ++r;
   rs.rank = r;
-  if (!vectors) return rs;
-  rs.basis = V.leftCols(r).transpose();
+  if (!vectors) return;
+  rs.basis = w.V.leftCols(r).transpose();
   // basis = S_r^-1 U_r^T A
   rs.from_rows = rs.singular_values.head(r).cwiseInverse().asDiagonal() * rs.U.leftCols(r).transpose();
-  return rs;
 }
 
 }  // namespace
 
 // The last row spaces computed on this thread. One analysis asks for the same one several
 // times (the moment matrix for Z0, for the margin's slice and for its subspaces); a hit
-// returns the stored result, bit for bit what computing it again gives.
+// returns the stored result, bit for bit what computing it again gives. A miss computes
+// into the oldest entry, whose buffers it takes over.
 class RowSpaceMemo {
  public:
-  const RowSpace* find(const MatX& A, double rel_tol, double scale) const {
+  const RowSpace& get(const MatX& A, double rel_tol, double scale) {
     for (int k = 0; k < used_; ++k) {
       const Entry& e = entries_[static_cast<std::size_t>(k)];
-      if (e.rel_tol == rel_tol && e.scale == scale && e.A.rows() == A.rows() && e.A.cols() == A.cols() &&
+      if (e.complete && e.rel_tol == rel_tol && e.scale == scale && e.A.rows() == A.rows() && e.A.cols() == A.cols() &&
           std::memcmp(e.A.data(), A.data(), sizeof(double) * static_cast<std::size_t>(A.size())) == 0)
-        return &e.rs;
+        return e.rs;
     }
-    return nullptr;
-  }
-  void store(const MatX& A, double rel_tol, double scale, const RowSpace& rs) {
     Entry& e = entries_[static_cast<std::size_t>(next_)];
-    e.A = A;
+    e.complete = false;  // until row_space_of returns (it may throw)
+    e.A = A;             // A may be part of e.rs: factor the copy
+    row_space_of(e.A, rel_tol, scale, true, e.rs);
+    e.complete = true;
     e.rel_tol = rel_tol;
     e.scale = scale;
-    e.rs = rs;
     next_ = (next_ + 1) % kSize;
     used_ = std::min(used_ + 1, kSize);
+    return e.rs;
   }
 
  private:
@@ -126,31 +143,32 @@ class RowSpaceMemo {
   struct Entry {
     MatX A;
     double rel_tol = 0.0, scale = 0.0;
+    bool complete = false;
     RowSpace rs;
   };
   std::array<Entry, kSize> entries_;
   int next_ = 0, used_ = 0;
 };
 
-RowSpace row_space(const MatX& A, double rel_tol, double scale) {
+const RowSpace& detail::row_space_view(const MatX& A, double rel_tol, double scale) {
   thread_local RowSpaceMemo memo;
-  if (const RowSpace* hit = memo.find(A, rel_tol, scale)) return *hit;
-  RowSpace rs = row_space_of(A, rel_tol, scale, true);
-  memo.store(A, rel_tol, scale, rs);
-  return rs;
+  return memo.get(A, rel_tol, scale);
 }
+
+RowSpace row_space(const MatX& A, double rel_tol, double scale) { return detail::row_space_view(A, rel_tol, scale); }
 
 namespace {
 
-// Orthonormal bases of Im A^T (first rank columns) and Ker A (the rest): a
+// Orthonormal bases of Im A^T (first rank columns of Q) and Ker A (the rest): a
 // Householder completion of the row-space basis.
-MatX orthogonal_completion(const MatX& rows, Eigen::Index n) {
-  if (rows.rows() == 0) return MatX::Identity(n, n);
-  const Eigen::HouseholderQR<MatX> qr(rows.transpose());
-  MatX Q = qr.householderQ() * MatX::Identity(n, n);
+void orthogonal_completion(const MatX& rows, Eigen::Index n, MatX& Q) {
+  Q.setIdentity(n, n);
+  if (rows.rows() == 0) return;
+  RowSpaceWork& w = row_space_work();
+  w.qr.compute(rows.transpose());
+  w.qr.householderQ().applyThisOnTheLeft(Q, w.reflect, true);  // as householderQ() * Identity(n, n)
   // Keep the first columns an exact copy of the basis (householderQ may flip signs).
   Q.leftCols(rows.rows()) = rows.transpose();
-  return Q;
 }
 
 int wide_rank(const MatX& A, double rel_tol, double scale = 0.0) {
@@ -168,9 +186,13 @@ int wide_rank(const MatX& A, double rel_tol, double scale = 0.0) {
 
 int numerical_rank(const MatX& A, double rel_tol, double scale) {
   if (A.size() == 0) return 0;
-  if (A.rows() <= 6) return row_space_of(A, rel_tol, scale, false).rank;
-  if (A.cols() <= 6) return row_space_of(A.transpose(), rel_tol, scale, false).rank;
-  return wide_rank(A, rel_tol, scale);
+  if (A.rows() > 6 && A.cols() > 6) return wide_rank(A, rel_tol, scale);
+  thread_local RowSpace rs;  // its buffers, kept for the next call
+  if (A.rows() <= 6)
+    row_space_of(A, rel_tol, scale, false, rs);
+  else
+    row_space_of(A.transpose(), rel_tol, scale, false, rs);
+  return rs.rank;
 }
 
 bool numerically_nonzero(const MatX& A, double rel_tol, double scale) {
@@ -186,19 +208,21 @@ bool numerically_nonzero(const MatX& A, double rel_tol, double scale) {
 
 MatX kernel_of(const RowSpace& rs) {
   const Eigen::Index n = rs.basis.cols();
-  return orthogonal_completion(rs.basis, n).rightCols(n - rs.rank);
+  thread_local MatX Q;
+  orthogonal_completion(rs.basis, n, Q);
+  return Q.rightCols(n - rs.rank);
 }
 
 MatX kernel_basis(const MatX& A, double rel_tol, double scale) {
   if (A.rows() == 0) return MatX::Identity(A.cols(), A.cols());
-  if (A.rows() <= 6) return kernel_of(row_space(A, rel_tol, scale));
+  if (A.rows() <= 6) return kernel_of(detail::row_space_view(A, rel_tol, scale));
   const Eigen::JacobiSVD<MatX> svd(A, Eigen::ComputeFullV);
   return svd.matrixV().rightCols(A.cols() - wide_rank(A, rel_tol, scale));
 }
 
 MatX row_space_basis(const MatX& A, double rel_tol, double scale) {
   if (A.rows() == 0) return MatX(A.cols(), 0);
-  if (A.rows() <= 6) return row_space(A, rel_tol, scale).basis.transpose();
+  if (A.rows() <= 6) return detail::row_space_view(A, rel_tol, scale).basis.transpose();
   const Eigen::JacobiSVD<MatX> svd(A, Eigen::ComputeFullV);
   return svd.matrixV().leftCols(wide_rank(A, rel_tol, scale));
 }
@@ -267,9 +291,9 @@ Allocation allocation(const Platform& p) {
   a.rank_F = r.F;
   a.rank_W = r.W;
   a.fully_actuated = a.rank_W == 6;
-  const RowSpace rs = row_space(Mq, kRankTolerance, 1.0);
+  const RowSpace& rs = detail::row_space_view(Mq, kRankTolerance, 1.0);
   a.rank_M = rs.rank;
-  a.T = orthogonal_completion(rs.basis, a.M.cols());
+  orthogonal_completion(rs.basis, a.M.cols(), a.T);
   a.A = a.T.leftCols(rs.rank);
   a.B = a.T.rightCols(a.M.cols() - rs.rank);
   return a;

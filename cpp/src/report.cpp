@@ -147,7 +147,7 @@ Report detail::analyze_validated(const Platform& platform, const ReportOptions& 
     const double l = characteristic_length(p);
     Mat6X X(6, n);
     X << q.F * q.u_max.cwiseSign().asDiagonal(), q.M * q.u_max.cwiseSign().asDiagonal() * (l > 0.0 ? L / l : 1.0);
-    const VecX sv = ranks.W == 6 ? row_space(X, kRankTolerance, 1.0).singular_values : VecX();
+    const VecX sv = ranks.W == 6 ? detail::row_space_view(X, kRankTolerance, 1.0).singular_values : VecX();
     r.wrench_sigma_min = ranks.W == 6 ? sv[5] * f / us : 0.0;
     r.wrench_condition = ranks.W == 6 ? sv[0] / sv[5] : kInf;
   }

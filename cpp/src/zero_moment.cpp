@@ -21,10 +21,12 @@ void for_each_slice_vertex(const MatX& M, const VecX& lo, const VecX& hi,
 detail::ZeroMomentSubspaces detail::zero_moment_subspaces(const Mat3X& F, const Mat3X& M, const VecX& u_max) {
   const VecX working = (u_max.array() > 0.0).cast<double>();
   const MatX Mw = M * working.asDiagonal(), Fw = F * working.asDiagonal();
-  const RowSpace moments = row_space(Mw, kRankTolerance, 1.0);
+  const RowSpace& moments = row_space_view(Mw, kRankTolerance, 1.0);
+  ZeroMomentSubspaces s{moments.basis, {}};
   // Ker Mw holds the failed rotors' directions too; Fw maps them to 0.
-  const RowSpace span = row_space(Fw * kernel_of(moments), kRankTolerance, 1.0);
-  return {moments.basis, span.U.leftCols(span.rank)};
+  const RowSpace& span = row_space_view(Fw * kernel_of(moments), kRankTolerance, 1.0);  // ends `moments`
+  s.Q = span.U.leftCols(span.rank);
+  return s;
 }
 
 Mat3X detail::in_span(const ZeroMomentSubspaces& s, const Mat3X& F) {

@@ -68,6 +68,10 @@ struct Allocation {
 Allocation allocation(const Platform& platform);
 
 namespace detail {
+// row_space(A, rel_tol, scale) without the copy: the result stays valid until the next
+// row_space call on this thread (a per-thread memo of the last few).
+const RowSpace& row_space_view(const MatX& A, double rel_tol = kRankTolerance, double scale = 0.0);
+
 // rank F, rank M, rank W of a normalized platform's matrices with the columns in
 // `working` (nonzero entries) kept: W = [F; M] (lengths already in units of the platform).
 struct Ranks {

@@ -55,11 +55,16 @@ inline SliceSystem slice_system(const MatX& M, const VecX& lo, const VecX& hi) {
   for (int i = 0; i < n; ++i)
     if (hi[i] > lo[i]) s.free.push_back(i);
   const int nf = static_cast<int>(s.free.size());
-  MatX Mf(M.rows(), nf);
+  // Work buffers kept by the thread (allocating only when a size changes); the same
+  // operations as temporaries, so the same rounding.
+  thread_local MatX Mf;
+  thread_local VecX fixed, rhs, resid;
+  Mf.resize(M.rows(), nf);
   for (int j = 0; j < nf; ++j) Mf.col(j) = M.col(s.free[static_cast<std::size_t>(j)]);
-  VecX fixed = lo;
+  fixed = lo;
   for (int i : s.free) fixed[i] = 0.0;
-  const VecX rhs = -(M * fixed);
+  rhs.noalias() = M * fixed;
+  rhs = -rhs;  // -(M fixed)
   const double scale = std::max(1.0, M.cwiseAbs().maxCoeff() * hi.cwiseAbs().maxCoeff());
   if (nf > kMaxFree) check_analysis_rotors(nf, "zero-moment enumeration");
   if (nf == 0 || M.rows() == 0) {
@@ -68,10 +73,10 @@ inline SliceSystem slice_system(const MatX& M, const VecX& lo, const VecX& hi) {
     s.empty = rhs.size() > 0 && rhs.cwiseAbs().maxCoeff() > 1e-12 * scale;
     return s;
   }
-  const RowSpace rs = row_space(Mf, kRankTolerance, 1.0);  // normalized platforms: reference scale 1
+  const RowSpace& rs = row_space_view(Mf, kRankTolerance, 1.0);  // normalized platforms: reference scale 1
   s.rank = rs.rank;
   // Constraints outside the row space must hold by themselves.
-  const VecX resid = rs.U.rightCols(M.rows() - s.rank).transpose() * rhs;
+  resid.noalias() = rs.U.rightCols(M.rows() - s.rank).transpose() * rhs;
   s.empty = resid.size() > 0 && resid.cwiseAbs().maxCoeff() > 1e-12 * scale;
   s.N = rs.basis;
   s.c = rs.from_rows * rhs;
