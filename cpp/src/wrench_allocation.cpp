@@ -287,8 +287,8 @@ AllocationResult allocate(const Platform& platform, const Vec6& wrench, const Al
 }
 
 Vec6 hover_wrench(const Platform& platform, double roll, double pitch) {
-  for (const auto& [name, v] : {std::pair<const char*, double>{"roll", roll}, {"pitch", pitch}})
-    if (!std::isfinite(v)) detail::invalid(name, detail::number_text(v), "a finite angle [rad]");
+  detail::check_finite(roll, "roll", "a finite angle [rad]");
+  detail::check_finite(pitch, "pitch", "a finite angle [rad]");
   Vec6 w = Vec6::Zero();
   w.head<3>() = hover_force(platform) *
                 Vec3(-std::sin(pitch), std::sin(roll) * std::cos(pitch), std::cos(roll) * std::cos(pitch));

@@ -260,6 +260,10 @@ def test_bad_input_names_the_value():
         gtmr_core.allocate(p, np.zeros(6), failed=[6])
     with pytest.raises(ValueError, match="every rotor"):
         gtmr_core.allocate(p, np.zeros(6), failed=range(6))
+    with pytest.raises(ValueError, match=r"roll = nan: expected a finite angle \[rad\]"):
+        gtmr_core.hover_wrench(p, math.nan, 0.0)
+    with pytest.raises(ValueError, match=r"pitch = -inf: expected a finite angle \[rad\]"):
+        gtmr_core.hover_wrench(p, 0.0, -math.inf)
 
 
 def test_cli_allocate_text_and_json():
