@@ -91,7 +91,7 @@ bool nearest_force_input(const Mat3X& F, const MatX& N, const VecX& lo, const Ve
 }
 
 bool least_effort_qp(const MatX& E, const VecX& e, const VecX& umax, const VecX& weight, const VecX& u_ref, VecX& u,
-                     double& objective) {
+                     double& objective, double widen) {
   const int n = static_cast<int>(umax.size());
   using Program = CGAL::Quadratic_program<double>;
   // Variables u; objective u^T D u + c^T u + c0 with CGAL's 2D given (D = diag(weight)).
@@ -102,7 +102,9 @@ bool least_effort_qp(const MatX& E, const VecX& e, const VecX& umax, const VecX&
   }
   double c0 = 0.0;
   for (int i = 0; i < n; ++i) {
-    qp.set_u(i, true, std::max(umax[i], 0.0));
+    const bool working = umax[i] > 0.0;
+    if (working && widen > 0.0) qp.set_l(i, true, -widen);
+    qp.set_u(i, true, working ? umax[i] + widen : 0.0);
     qp.set_d(i, i, 2.0 * weight[i]);
     qp.set_c(i, -2.0 * weight[i] * u_ref[i]);
     c0 += weight[i] * u_ref[i] * u_ref[i];

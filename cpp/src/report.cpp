@@ -77,7 +77,15 @@ double level_hover_effort(const detail::Normalized& q) {
   }
   VecX u;
   double objective;
-  if (!detail::least_effort_qp(E, e, q.u_max, weight, VecX::Zero(n), u, objective)) return kNaN;
+  if (detail::least_effort_qp(E, e, q.u_max, weight, VecX::Zero(n), u, objective)) return objective / fh2;
+  // Level hover holds to 1e-10 (docs/model.md 4.1, 14): rounding can leave f_h e3 just
+  // outside the image of U. The hover LP's margin t < 0 is then that deficit, and the QP
+  // runs on U widened by 2 |t| (t is rounded to double), at least 8 ulps of the largest
+  // bound (u_max + |t| can round back to u_max).
+  double t;
+  if (!detail::margin_lp(E, e, q.u_max, t, u) || !(t < 0.0)) return kNaN;
+  const double widen = std::max(-2.0 * t, 8.0 * std::numeric_limits<double>::epsilon() * q.u_max.maxCoeff());
+  if (!detail::least_effort_qp(E, e, q.u_max, weight, VecX::Zero(n), u, objective, widen)) return kNaN;
   return objective / fh2;
 }
 }  // namespace

@@ -61,7 +61,6 @@ struct Workspace {
   std::vector<Corner> corners;  // every facet's polygon
   std::vector<int> order, vertex_of;
   std::vector<Vec3> vertices;
-  std::vector<double> areas;   // of every facet's polygon
   std::vector<Vec3> polygon;   // one facet's
   std::vector<unsigned> wide;  // generator sets of the facets of more than five generators seen
 };
@@ -265,9 +264,7 @@ bool detail::wrench_slice(const Mat3X& X, const Mat3X& Y, const VecX& u_max, con
   };
   HalfSpaces hrep;
   hrep.reserve(ws.planes.size());
-  std::vector<double>& areas = ws.areas;
   std::vector<Vec3>& polygon = ws.polygon;
-  areas.clear();
   ws.corners.clear();
   int facet_count = 0;
   for (std::size_t p = 0; p < ws.planes.size(); ++p) {
@@ -358,7 +355,6 @@ bool detail::wrench_slice(const Mat3X& X, const Mat3X& Y, const VecX& u_max, con
     const double area = polygon.size() >= 3 ? polygon_area(polygon, q.a) : 0.0;
     if (!(area > 1e-12 * scale * scale)) continue;  // touches the slice in an edge or a point
     hrep.add(q.a, q.b);
-    areas.push_back(area);
     for (const Vec3& f : polygon) ws.corners.push_back({f, facet_count});
     ++facet_count;
   }
@@ -410,14 +406,20 @@ bool detail::wrench_slice(const Mat3X& X, const Mat3X& Y, const VecX& u_max, con
   MatX3 normals;
   VecX offsets;
   hrep.write(normals, offsets);
+  // The areas from the merged vertices, not from each facet's own clipped corners: a copy
+  // of a vertex clipped on one facet can be rounded farther than the one kept.
   double volume = 0.0, surface = 0.0;
   Vec3 closure = Vec3::Zero();
   std::size_t incidences = 0;
   for (std::size_t q = 0; q < facets.size(); ++q) {
     if (facets[q].size() < 3) return false;
-    volume += offsets[static_cast<Eigen::Index>(q)] * areas[q] / 3.0;
-    closure += areas[q] * normals.row(static_cast<Eigen::Index>(q)).transpose();
-    surface += areas[q];
+    const Vec3 a = normals.row(static_cast<Eigen::Index>(q)).transpose();
+    ws.polygon.clear();
+    for (int v : facets[q]) ws.polygon.push_back(ws.vertices[static_cast<std::size_t>(v)]);
+    const double area = polygon_area(ws.polygon, a);
+    volume += offsets[static_cast<Eigen::Index>(q)] * area / 3.0;
+    closure += area * a;
+    surface += area;
     incidences += facets[q].size();
   }
   if (!(closure.norm() <= 1e-9 * surface)) return false;

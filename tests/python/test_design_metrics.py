@@ -10,6 +10,8 @@ import gtmr_core
 import numpy as np
 import pytest
 import scipy.optimize as sopt
+from conftest import rebuilt
+from fuzz_platforms import build
 from gtmr_core import study
 from hypothesis import given, settings
 from hypothesis import strategies as st
@@ -51,6 +53,26 @@ def inner_radius(points: np.ndarray, center: np.ndarray) -> float:
     return max(0.0, float(np.min(-(hull.equations[:, :3] @ center + hull.equations[:, 3]))))
 
 
+def scipy_hover_effort(p: gtmr_core.Platform) -> float:
+    """min sum (c_f,i u_i)^2 / f_h^2 over 0 <= u <= u_max with W u = (0, 0, f_h, 0, 0, 0), by
+    scipy's SLSQP from the middle of the box."""
+    F, M, u_max = matrices(p)
+    fh = gtmr_core.hover_force(p)
+    W, w = np.vstack([F, M]), np.array([0, 0, fh, 0, 0, 0])
+    c_f = np.linalg.norm(F, axis=0)
+    res = sopt.minimize(
+        lambda u: np.sum((c_f * u) ** 2),
+        0.5 * u_max,
+        jac=lambda u: 2 * c_f**2 * u,
+        constraints=[{"type": "eq", "fun": lambda u: W @ u - w, "jac": lambda u: W}],
+        bounds=[(0, b) for b in u_max],
+        method="SLSQP",
+        options={"ftol": 1e-15, "maxiter": 1000},
+    )
+    assert res.success
+    return float(res.fun / fh**2)
+
+
 PLATFORMS = [
     (6, 35, 10, 0.0),
     (6, 35, 10, 0.03),
@@ -77,23 +99,8 @@ def test_radii_are_facet_distances_of_brute_force_hulls(n, alpha, beta, kappa):
 @pytest.mark.parametrize(("n", "alpha", "beta", "kappa"), PLATFORMS)
 def test_hover_effort_against_scipy(n, alpha, beta, kappa):
     p = gtmr_core.make_gtmr(n, math.radians(alpha), math.radians(beta), kappa=kappa, c_f=1.7, u_max=0.6)
-    F, M, u_max = matrices(p)
-    fh = gtmr_core.hover_force(p)
-    W = np.vstack([F, M])
-    w = np.array([0, 0, fh, 0, 0, 0])
-    c_f = np.linalg.norm(F, axis=0)
-    res = sopt.minimize(
-        lambda u: np.sum((c_f * u) ** 2),
-        np.full(n, 0.5) * u_max,
-        jac=lambda u: 2 * c_f**2 * u,
-        constraints=[{"type": "eq", "fun": lambda u: W @ u - w, "jac": lambda u: W}],
-        bounds=[(0, b) for b in u_max],
-        method="SLSQP",
-        options={"ftol": 1e-15, "maxiter": 1000},
-    )
-    assert res.success
     effort = gtmr_core.analyze(p, failures=0, metrics=["hover_effort"]).hover_effort
-    assert effort == pytest.approx(res.fun / fh**2, rel=1e-7)
+    assert effort == pytest.approx(scipy_hover_effort(p), rel=1e-7)
     assert effort >= 1 / n - 1e-12
 
 
@@ -106,6 +113,33 @@ def test_hover_effort_bound_of_parallel_vertical_rotors_and_no_level_hover():
     r = gtmr_core.analyze(heavy, failures=0, metrics=NEW + ["level_hover"])
     assert not r.level_hover and math.isnan(r.hover_effort)
     assert r.force_radius == 0 and r.moment_radius == 0
+
+
+@pytest.mark.parametrize("n", [4, 6, 8, 10, 12])
+@pytest.mark.parametrize("alpha", [60.0, -60.0])
+def test_hover_effort_where_level_hover_needs_every_rotor_at_full_thrust(n, alpha):
+    # cos(alpha) = 1 / TWR: the one level-hover input is u = u_max, so the effort is
+    # n u_max^2 / f_h^2 = 4 / n with f_h = n / 2. Level hover holds to 1e-10 (docs/model.md
+    # 4.1) with f_h e3 on the corner of Z0, where rounding may put it just outside; the effort
+    # is then that of U widened by the rounding (14), not NaN.
+    p = gtmr_core.make_gtmr(n, math.radians(alpha), 0.0, thrust_to_weight=2.0)
+    r = gtmr_core.analyze(p, failures=0, metrics=["hover_effort", "level_hover", "force_radius"])
+    assert r.level_hover and r.force_radius == pytest.approx(0.0, abs=1e-12)
+    assert r.hover_effort == pytest.approx(4 / n, rel=1e-12)
+
+
+def test_hover_effort_is_defined_wherever_level_hover_holds_whatever_the_numbering():
+    # A platform of the long fuzz run (seed 3131) whose f_h e3 lies on the boundary of Z0:
+    # one numbering of its rotors left the exact QP infeasible by 4e-18 and gave NaN.
+    p = build("mixed", 8, 1587217783, 0.0001, 1.0, True, 20.0)
+    q = rebuilt(p, np.random.default_rng(6250).permutation(p.n))
+    efforts = []
+    for platform in (p, q):
+        r = gtmr_core.analyze(platform, failures=0, metrics=["hover_effort", "level_hover"])
+        assert r.level_hover
+        efforts.append(r.hover_effort)
+    assert efforts[1] == pytest.approx(efforts[0], rel=1e-12)
+    assert efforts[0] == pytest.approx(scipy_hover_effort(p), rel=1e-6)
 
 
 @settings(max_examples=25, deadline=None)

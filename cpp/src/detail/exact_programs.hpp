@@ -25,10 +25,10 @@ bool margin_lp(const MatX& E, const VecX& e, const VecX& u_max, double& t, VecX&
 bool nearest_force_input(const Mat3X& F, const MatX& N, const VecX& lo, const VecX& hi, VecX& u);
 
 // The least weighted effort: min sum_i weight_i (u_i - u_ref,i)^2 s.t. E u = e,
-// 0 <= u_i <= u_max,i (u_i = 0 where u_max,i = 0); weights > 0. Returns false when
-// infeasible; u gets n entries, `objective` the minimum.
+// -widen <= u_i <= u_max,i + widen (u_i = 0 where u_max,i = 0); weights > 0, widen >= 0.
+// Returns false when infeasible; u gets n entries, `objective` the minimum.
 bool least_effort_qp(const MatX& E, const VecX& e, const VecX& u_max, const VecX& weight, const VecX& u_ref, VecX& u,
-                     double& objective);
+                     double& objective, double widen = 0.0);
 
 }  // namespace gtmr::detail
 
