@@ -60,6 +60,15 @@ def test_gtmr_matches_the_enumeration_and_the_generator_planes(n: int, alpha: fl
     assert z.volume == pytest.approx(ConvexHull(V).volume, rel=1e-10)
 
 
+def test_the_volume_comes_from_the_merged_vertices() -> None:
+    # A 14-rotor GTMR of the long fuzz run (seed 3131): facet areas from each facet's own
+    # clipped corners put the volume 7e-12 off the enumeration (docs/model.md 3.2).
+    p = build("gtmr", 14, 570513611, 0.01, 100.0, False, 1.01)
+    assert_same_polytope(
+        gtmr_core.zero_moment_polytope(p), gtmr_core.zero_moment_polytope_enumerated(p), force_scale(p)
+    )
+
+
 @pytest.mark.parametrize("kind", KINDS)
 @pytest.mark.parametrize("n", [6, 7, 9, 11])
 def test_any_platform_and_failure_matches_the_enumeration(kind: str, n: int) -> None:
